@@ -1,0 +1,76 @@
+# slds: switching linear dynamical systems of human motion, switches at ground contacts.
+cmake_minimum_required(VERSION 3.16)
+project(slds VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+# Every program lands in build/bin (DESIGN.md section 3).
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(SLDS_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SLDS_BUILD_EXPERIMENTS "Build the experiment programs" ON)
+option(SLDS_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(SLDS_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+
+# Never -march=native: the packaged Ceres is built without it and Eigen's alignment
+# assumptions then differ between our objects and libceres (DESIGN.md section 5).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres 2.0 REQUIRED)
+find_package(glog REQUIRED)
+find_package(gflags REQUIRED)
+find_package(nlohmann_json 3.2 REQUIRED)
+
+# The library: every .cc below the four library folders. Tests, programs and benchmarks
+# live elsewhere, so a glob is safe here and keeps folders independent.
+file(GLOB SLDS_SOURCES CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/models/*.cc
+  ${PROJECT_SOURCE_DIR}/mocap/*.cc
+  ${PROJECT_SOURCE_DIR}/detection/*.cc
+  ${PROJECT_SOURCE_DIR}/estimation/*.cc)
+add_library(slds ${SLDS_SOURCES})
+add_library(slds::slds ALIAS slds)
+target_include_directories(slds PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:include/slds>)
+target_link_libraries(slds PUBLIC Eigen3::Eigen Ceres::ceres glog::glog
+                      PRIVATE nlohmann_json::nlohmann_json)
+target_compile_options(slds PRIVATE -Wall -Wextra)
+
+if(SLDS_BUILD_EXPERIMENTS)
+  add_subdirectory(experiments)
+endif()
+if(SLDS_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(benchmarks)
+endif()
+if(SLDS_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(SLDS_BUILD_FUZZERS AND EXISTS ${PROJECT_SOURCE_DIR}/mocap/fuzz/CMakeLists.txt)
+  add_subdirectory(mocap/fuzz)
+endif()
+
+# Installed package: find_package(slds) then target_link_libraries(... slds::slds).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS slds EXPORT sldsTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+foreach(dir models mocap detection estimation)
+  install(DIRECTORY ${dir}/ DESTINATION include/slds/${dir} FILES_MATCHING PATTERN "*.h")
+endforeach()
+install(EXPORT sldsTargets NAMESPACE slds:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/slds)
+configure_package_config_file(cmake/sldsConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/sldsConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/slds)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/sldsConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/sldsConfig.cmake ${CMAKE_BINARY_DIR}/sldsConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/slds)

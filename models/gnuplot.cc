@@ -1,0 +1,76 @@
+#include "models/gnuplot.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+
+#include <glog/logging.h>
+
+#include "models/file_util.h"
+
+namespace slds {
+
+std::string GnuplotQuote(const std::string& text) {
+  std::string quoted = "'";
+  for (char c : text) {
+    if (c == '\'') {
+      quoted += "''";
+    } else {
+      quoted += c;
+    }
+  }
+  return quoted + "'";
+}
+
+std::string GnuplotDataBlock(const std::string& name,
+                             const std::vector<Eigen::VectorXd>& columns) {
+  CHECK(!columns.empty());
+  std::string text = "$" + name + " << EOD\n";
+  char buffer[32];
+  for (Eigen::Index row = 0; row < columns[0].size(); ++row) {
+    for (size_t j = 0; j < columns.size(); ++j) {
+      CHECK_EQ(columns[j].size(), columns[0].size());
+      std::snprintf(buffer, sizeof(buffer), j == 0 ? "%.9g" : " %.9g", columns[j](row));
+      text += buffer;
+    }
+    text += '\n';
+  }
+  return text + "EOD\n";
+}
+
+Status RenderGnuplotPng(const std::string& script, const std::string& png_path,
+                        const PlotOptions& options) {
+  const std::string temporary_png = png_path + ".tmp." + std::to_string(::getpid()) + ".png";
+  const std::string script_path = png_path + ".gp";
+  const std::string full_script =
+      "set terminal pngcairo size " + std::to_string(options.width) + "," +
+      std::to_string(options.height) + " font " + GnuplotQuote(options.font) +
+      " noenhanced\nset output " + GnuplotQuote(temporary_png) + "\n" + script +
+      "\nunset output\n";
+  SLDS_RETURN_IF_ERROR(WriteFileAtomically(script_path, full_script));
+  const std::string log_path = png_path + ".log";
+  const std::string command = "gnuplot " + GnuplotQuote(script_path) + " > " +
+                              GnuplotQuote(log_path) + " 2>&1";
+  const int rc = std::system(command.c_str());
+  std::string log;
+  ReadFileToString(log_path, &log);
+  std::remove(log_path.c_str());
+  if (!options.keep_script) std::remove(script_path.c_str());
+  if (rc != 0) {
+    std::remove(temporary_png.c_str());
+    if (WIFEXITED(rc) && WEXITSTATUS(rc) == 127) {
+      return Status::Error(png_path + ": gnuplot is not installed (apt-get install gnuplot-nox)");
+    }
+    const size_t newline = log.find('\n', log.find_first_not_of('\n'));
+    return Status::Error(png_path + ": gnuplot failed: " + log.substr(0, newline));
+  }
+  if (std::rename(temporary_png.c_str(), png_path.c_str()) != 0) {
+    std::remove(temporary_png.c_str());
+    return Status::Error(png_path + ": cannot write the figure");
+  }
+  return Status::Ok();
+}
+
+}  // namespace slds

@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# The whole test suite: set-up and build (scripts/setup.sh), then every test with ctest.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+echo "== running the test suite (ctest)"
+ctest --test-dir build --output-on-failure -j "$(nproc)" --timeout 900
