@@ -1,0 +1,252 @@
+#include "mocap/motion.h"
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+#include "mocap/text_lines.h"
+#include "models/file_util.h"
+
+namespace slds {
+
+Status Motion::Validate(const Skeleton& skeleton) const {
+  if (channel_names != skeleton.ChannelNames()) {
+    return Status::Error("motion: channels differ from the skeleton's (expected " +
+                         std::to_string(skeleton.NumChannels()) +
+                         " channels in skeleton order)");
+  }
+  if (values.rows() != static_cast<int>(channel_names.size())) {
+    return Status::Error("motion: values has " + std::to_string(values.rows()) +
+                         " rows for " + std::to_string(channel_names.size()) + " channels");
+  }
+  if (!values.allFinite()) return Status::Error("motion: values must be finite");
+  if (!(sample_rate_hz > 0.0) || !std::isfinite(sample_rate_hz)) {
+    return Status::Error("motion: sample_rate_hz must be positive");
+  }
+  return Status::Ok();
+}
+
+Status ParseAmc(const std::string& contents, const std::string& path,
+                const Skeleton& skeleton, Motion* motion) {
+  std::vector<TextLine> lines;
+  SLDS_RETURN_IF_ERROR(SplitTextLines(contents, path, &lines));
+  std::map<std::string, int> bone_of_name;
+  for (int b = 0; b < skeleton.num_bones(); ++b) bone_of_name[skeleton.bones[b].name] = b;
+  const std::vector<int> offsets = skeleton.ChannelOffsets();
+  const int num_channels = skeleton.NumChannels();
+  int bones_with_dofs = 0;
+  for (const Bone& bone : skeleton.bones) bones_with_dofs += bone.dofs.empty() ? 0 : 1;
+
+  bool radians = !skeleton.angles_in_degrees;
+  bool any_content = false;
+  std::vector<double> values;  // Frame-major.
+  std::vector<int> bone_line;  // Line where each bone appeared in the current frame.
+  int frame_count = 0, first_frame = 0, frame_line = 0, previous_frame = 0;
+  std::map<int, int> frame_lines;  // Frame number -> line.
+
+  // Checks that the frame just read has every bone with dofs.
+  auto check_frame = [&](bool last) -> Status {
+    if (frame_count == 0) return Status::Ok();
+    for (int b = 0; b < skeleton.num_bones(); ++b) {
+      if (skeleton.bones[b].dofs.empty() || bone_line[b] > 0) continue;
+      const std::string what = last ? "truncated last frame " : "frame ";
+      return Status::Error(AtLine(path, frame_line) + what + std::to_string(previous_frame) +
+                           ": missing bone '" + skeleton.bones[b].name + "' (expected all " +
+                           std::to_string(bones_with_dofs) + " bones with dofs)");
+    }
+    return Status::Ok();
+  };
+
+  for (const TextLine& line : lines) {
+    const std::vector<std::string> tokens = SplitTokens(line.text);
+    if (tokens.empty() || tokens[0][0] == '#') continue;
+    any_content = true;
+    if (tokens[0][0] == ':') {
+      if (frame_count > 0) {
+        return Status::Error(AtLine(path, line.number) + "keyword " + QuoteToken(tokens[0]) +
+                             " after the first frame (expected a bone or frame number)");
+      }
+      const std::string keyword = ToLower(tokens[0]);
+      if (keyword == ":degrees") {
+        radians = false;
+      } else if (keyword == ":radians") {
+        radians = true;
+      } else if (keyword != ":fully-specified") {
+        return Status::Error(AtLine(path, line.number) + "unknown keyword " +
+                             QuoteToken(tokens[0]) +
+                             " (expected :FULLY-SPECIFIED, :DEGREES or :RADIANS)");
+      }
+      continue;
+    }
+    int number = 0;
+    if (tokens.size() == 1 && ParseInt(tokens[0], &number)) {
+      SLDS_RETURN_IF_ERROR(check_frame(/*last=*/false));
+      const auto seen = frame_lines.find(number);
+      if (seen != frame_lines.end()) {
+        return Status::Error(AtLine(path, line.number) + "duplicate frame number " +
+                             std::to_string(number) + " (first at line " +
+                             std::to_string(seen->second) + ")");
+      }
+      if (frame_count > 0 && number != previous_frame + 1) {
+        return Status::Error(AtLine(path, line.number) + "expected frame number " +
+                             std::to_string(previous_frame + 1) + ", found " +
+                             std::to_string(number));
+      }
+      if (frame_count == 0) first_frame = number;
+      frame_lines[number] = line.number;
+      previous_frame = number;
+      frame_line = line.number;
+      ++frame_count;
+      values.resize(values.size() + num_channels, 0.0);
+      bone_line.assign(skeleton.bones.size(), 0);
+      continue;
+    }
+    const auto it = bone_of_name.find(tokens[0]);
+    if (frame_count == 0) {
+      return Status::Error(AtLine(path, line.number) + "expected a frame number, found " +
+                           QuoteToken(tokens[0]));
+    }
+    if (it == bone_of_name.end()) {
+      return Status::Error(AtLine(path, line.number) + "unknown bone " + QuoteToken(tokens[0]) +
+                           " (not in the ASF skeleton)");
+    }
+    const int b = it->second;
+    const Bone& bone = skeleton.bones[b];
+    if (bone_line[b] > 0) {
+      return Status::Error(AtLine(path, line.number) + "bone '" + bone.name +
+                           "' appears twice in frame " + std::to_string(previous_frame) +
+                           " (first at line " + std::to_string(bone_line[b]) + ")");
+    }
+    bone_line[b] = line.number;
+    const size_t expected = bone.dofs.size();
+    if (tokens.size() - 1 != expected) {
+      return Status::Error(AtLine(path, line.number) + "bone '" + bone.name + "': expected " +
+                           std::to_string(expected) + " values, found " +
+                           std::to_string(tokens.size() - 1));
+    }
+    double* column = values.data() + values.size() - num_channels;
+    for (size_t i = 0; i < expected; ++i) {
+      double value;
+      if (!ParseFiniteDouble(tokens[i + 1], &value)) {
+        return Status::Error(AtLine(path, line.number) + "bone '" + bone.name + "' value " +
+                             std::to_string(i + 1) + ": expected a finite number, found " +
+                             QuoteToken(tokens[i + 1]));
+      }
+      if (radians && IsRotation(bone.dofs[i])) value *= 180.0 / M_PI;
+      column[offsets[b] + i] = value;
+    }
+  }
+  if (!any_content) {
+    return Status::Error(path + ": empty file (expected an AMC motion: header and frames)");
+  }
+  if (frame_count == 0) {
+    return Status::Error(AtLine(path, lines.back().number) +
+                         "no frames (expected a frame number after the header)");
+  }
+  SLDS_RETURN_IF_ERROR(check_frame(/*last=*/true));
+  Motion result;
+  result.channel_names = skeleton.ChannelNames();
+  result.values = Eigen::Map<const Eigen::MatrixXd>(values.data(), num_channels, frame_count);
+  result.first_frame_number = first_frame;
+  *motion = std::move(result);
+  return Status::Ok();
+}
+
+Status ReadAmc(const std::string& path, const Skeleton& skeleton, Motion* motion) {
+  std::string contents;
+  SLDS_RETURN_IF_ERROR(ReadFileToString(path, &contents));
+  return ParseAmc(contents, path, skeleton, motion);
+}
+
+Status ReadAsfAmc(const std::string& asf_path, const std::string& amc_path, Skeleton* skeleton,
+                  Motion* motion) {
+  Skeleton read_skeleton;
+  Motion read_motion;
+  SLDS_RETURN_IF_ERROR(ReadAsf(asf_path, &read_skeleton));
+  SLDS_RETURN_IF_ERROR(ReadAmc(amc_path, read_skeleton, &read_motion));
+  *skeleton = std::move(read_skeleton);
+  *motion = std::move(read_motion);
+  return Status::Ok();
+}
+
+bool AmcWriteOptions::IsValid(std::string* error) const {
+  if (precision < 1 || precision > 17) {
+    *error = "precision must be in [1, 17]";
+    return false;
+  }
+  if (header_comment.find('\n') != std::string::npos ||
+      (!header_comment.empty() && header_comment[0] != '#')) {
+    *error = "header_comment must be one line starting with '#'";
+    return false;
+  }
+  return true;
+}
+
+Status FormatAmc(const Skeleton& skeleton, const Motion& motion, const AmcWriteOptions& options,
+                 std::string* text) {
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("AmcWriteOptions: " + error);
+  SLDS_RETURN_IF_ERROR(motion.Validate(skeleton));
+  const std::string eol = options.crlf ? "\r\n" : "\n";
+  std::string out;
+  if (!options.header_comment.empty()) out += options.header_comment + eol;
+  out += ":FULLY-SPECIFIED" + eol;
+  out += (options.radians ? ":RADIANS" : ":DEGREES") + eol;
+  const std::vector<int> offsets = skeleton.ChannelOffsets();
+  char buffer[64];
+  for (int t = 0; t < motion.num_frames(); ++t) {
+    out += std::to_string(motion.first_frame_number + t) + eol;
+    for (int b = 0; b < skeleton.num_bones(); ++b) {
+      const Bone& bone = skeleton.bones[b];
+      if (bone.dofs.empty()) continue;
+      out += bone.name;
+      for (size_t i = 0; i < bone.dofs.size(); ++i) {
+        double value = motion.values(offsets[b] + static_cast<int>(i), t);
+        if (options.radians && IsRotation(bone.dofs[i])) value *= M_PI / 180.0;
+        std::snprintf(buffer, sizeof(buffer), " %.*g", options.precision, value);
+        out += buffer;
+      }
+      out += eol;
+    }
+  }
+  *text = std::move(out);
+  return Status::Ok();
+}
+
+Status WriteAmc(const std::string& path, const Skeleton& skeleton, const Motion& motion,
+                const AmcWriteOptions& options) {
+  std::string text;
+  SLDS_RETURN_IF_ERROR(FormatAmc(skeleton, motion, options, &text).WithContext(path));
+  return WriteFileAtomically(path, text);
+}
+
+Status MotionToSequence(const Skeleton& skeleton, const Motion& motion, Sequence* sequence) {
+  SLDS_RETURN_IF_ERROR(motion.Validate(skeleton));
+  Sequence result;
+  result.samples = motion.values;
+  result.channel_names = motion.channel_names;
+  result.sample_rate_hz = motion.sample_rate_hz;
+  *sequence = std::move(result);
+  return Status::Ok();
+}
+
+Status SequenceToMotion(const Skeleton& skeleton, const Sequence& sequence, Motion* motion) {
+  const std::vector<std::string> names = skeleton.ChannelNames();
+  Motion result;
+  result.channel_names = names;
+  result.values.resize(static_cast<int>(names.size()), sequence.num_frames());
+  for (size_t c = 0; c < names.size(); ++c) {
+    const int index = sequence.ChannelIndex(names[c]);
+    if (index < 0) {
+      return Status::Error("sequence: missing channel '" + names[c] +
+                           "' (expected every skeleton channel)");
+    }
+    result.values.row(static_cast<int>(c)) = sequence.samples.row(index);
+  }
+  result.sample_rate_hz = sequence.sample_rate_hz;
+  SLDS_RETURN_IF_ERROR(result.Validate(skeleton).WithContext("sequence"));
+  *motion = std::move(result);
+  return Status::Ok();
+}
+
+}  // namespace slds
