@@ -38,7 +38,7 @@ target_include_directories(slds PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:include/slds>)
 target_link_libraries(slds PUBLIC Eigen3::Eigen Ceres::ceres glog::glog
-                      PRIVATE nlohmann_json::nlohmann_json)
+                      nlohmann_json::nlohmann_json)
 target_compile_options(slds PRIVATE -Wall -Wextra)
 
 if(SLDS_BUILD_EXPERIMENTS)

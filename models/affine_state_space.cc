@@ -8,6 +8,8 @@
 #include <Eigen/LU>
 #include <glog/logging.h>
 
+#include "models/random.h"
+
 namespace slds {
 namespace {
 
@@ -148,14 +150,13 @@ Eigen::MatrixXd SimulateWithInnovations(const AffineStateSpace& model,
   const Eigen::MatrixXd L = ldlt.transpositionsP().transpose() *
                             Eigen::MatrixXd(ldlt.matrixL()) *
                             ldlt.vectorD().cwiseMax(0.0).cwiseSqrt().asDiagonal();
-  std::normal_distribution<double> normal(0.0, 1.0);
   Eigen::MatrixXd y(m, T);
   if (innovations != nullptr) innovations->resize(m, T);
   if (states != nullptr) states->resize(model.state_dim(), T);
   Eigen::VectorXd x = x0;
   Eigen::VectorXd z(m);
   for (int k = 0; k < T; ++k) {
-    for (int i = 0; i < m; ++i) z(i) = normal(*generator);
+    for (int i = 0; i < m; ++i) z(i) = DrawStandardNormal(generator);
     const Eigen::VectorXd e = L * z;
     if (innovations != nullptr) innovations->col(k) = e;
     if (states != nullptr) states->col(k) = x;

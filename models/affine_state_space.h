@@ -70,8 +70,9 @@ Eigen::MatrixXd Simulate(const AffineStateSpace& model, const Eigen::VectorXd& x
                          const Eigen::MatrixXd& u = Eigen::MatrixXd(),
                          Eigen::MatrixXd* states = nullptr);
 
-// Stochastic simulation: innovations e[k] ~ N(0, R) drawn from the generator (so a
-// seeded generator gives identical output). innovations, if given, receives e (m x T).
+// Stochastic simulation: innovations e[k] ~ N(0, R) drawn from the generator with
+// models/random.h (so a seeded generator gives bit-identical output everywhere).
+// innovations, if given, receives e (m x T).
 Eigen::MatrixXd SimulateWithInnovations(const AffineStateSpace& model,
                                         const Eigen::VectorXd& x0, int T,
                                         std::mt19937_64* generator,
