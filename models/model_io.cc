@@ -178,6 +178,10 @@ nlohmann::json SwitchingSystemToJson(const SwitchingSystem& system) {
     }
     entry["length_mean"] = mode.length_mean;
     entry["length_stddev"] = mode.length_stddev;
+    if (mode.has_reset_map()) {
+      entry["reset_matrix"] = MatrixToJson(mode.reset_matrix);
+      entry["reset_offset"] = VectorToJson(mode.reset_offset);
+    }
     json["modes"].push_back(std::move(entry));
   }
   return json;
@@ -217,6 +221,16 @@ Status SwitchingSystemFromJson(const nlohmann::json& json, const std::string& co
                                     &mode.length_mean));
     SLDS_RETURN_IF_ERROR(ReadNumber(entry["length_stddev"], where + ".length_stddev",
                                     &mode.length_stddev));
+    if (entry.contains("reset_matrix") != entry.contains("reset_offset")) {
+      return Status::Error("field " + where +
+                           ": reset_matrix and reset_offset go together");
+    }
+    if (entry.contains("reset_matrix")) {
+      SLDS_RETURN_IF_ERROR(MatrixFromJson(entry["reset_matrix"], where + ".reset_matrix",
+                                          &mode.reset_matrix));
+      SLDS_RETURN_IF_ERROR(VectorFromJson(entry["reset_offset"], where + ".reset_offset",
+                                          &mode.reset_offset));
+    }
     result.modes.push_back(std::move(mode));
   }
   std::string error;

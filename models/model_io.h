@@ -7,7 +7,9 @@
 // (B and D may be omitted when p = 0). A switching system is
 //   {"format": "slds.switching_system", "format_version": 1,
 //    "modes": [{"model": {...}, "initial_states": [[..n..], ...],
-//               "length_mean": 67.5, "length_stddev": 2.3}, ...]}
+//               "length_mean": 67.5, "length_stddev": 2.3,
+//               "reset_matrix": [[..n_l..] x n_next], "reset_offset": [..n_next..]}, ...]}
+// (the reset map is optional).
 // Numbers are written with 17 significant digits, so writing then reading gives
 // identical doubles. Reading a bad file fails naming the field ("modes[1].model.A
 // row 2: expected 4 numbers, found 3").

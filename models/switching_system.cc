@@ -10,6 +10,13 @@
 
 namespace slds {
 
+Eigen::VectorXd SwitchingMode::MeanInitialState() const {
+  Eigen::VectorXd mean = Eigen::VectorXd::Zero(model.state_dim());
+  for (const Eigen::VectorXd& x0 : initial_states) mean += x0;
+  if (!initial_states.empty()) mean /= static_cast<double>(initial_states.size());
+  return mean;
+}
+
 bool SwitchingSystem::IsValid(std::string* error) const {
   CHECK(error != nullptr);
   if (modes.empty()) {
@@ -42,6 +49,21 @@ bool SwitchingSystem::IsValid(std::string* error) const {
       }
       if (!mode.initial_states[i].allFinite()) {
         *error = where + "initial state " + std::to_string(i) + " has a non-finite entry";
+        return false;
+      }
+    }
+    if (mode.reset_matrix.size() > 0 || mode.reset_offset.size() > 0) {
+      const int next_dim = modes[(l + 1) % num_modes()].model.state_dim();
+      if (mode.reset_matrix.rows() != next_dim ||
+          mode.reset_matrix.cols() != mode.model.state_dim() ||
+          mode.reset_offset.size() != next_dim) {
+        *error = where + "reset map must be " + std::to_string(next_dim) + " x " +
+                 std::to_string(mode.model.state_dim()) + " with an offset of size " +
+                 std::to_string(next_dim);
+        return false;
+      }
+      if (!mode.reset_matrix.allFinite() || !mode.reset_offset.allFinite()) {
+        *error = where + "reset map has a non-finite entry";
         return false;
       }
     }

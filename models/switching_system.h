@@ -40,6 +40,18 @@ struct SwitchingMode {
   std::vector<Eigen::VectorXd> initial_states;  // bank of x0, each of size n_l
   double length_mean = 0.0;                     // frames
   double length_stddev = 0.0;                   // frames
+  // Optional learned contact map (the paper's eq. 3, x(tau+) = g(x(tau-)), linearized):
+  // the initial state of the next mode's segment from this mode's state at the switch,
+  //   x0_next = reset_matrix * x_end + reset_offset,
+  // with x_end = A x[last] + b the state one step past this segment's last frame.
+  // reset_matrix is n_next x n_l; both empty when not learned (predictors then start
+  // the next segment from the mean of the next mode's bank).
+  Eigen::MatrixXd reset_matrix;
+  Eigen::VectorXd reset_offset;
+
+  bool has_reset_map() const { return reset_matrix.size() > 0; }
+  // Mean of the initial-state bank (zero if the bank is empty).
+  Eigen::VectorXd MeanInitialState() const;
 };
 
 struct SwitchingSystem {
@@ -50,7 +62,8 @@ struct SwitchingSystem {
 
   // At least one mode; every model valid; the same output dimension and input
   // dimension in every mode; initial states of the right size and finite; segment
-  // length statistics finite and non-negative.
+  // length statistics finite and non-negative; reset maps (where present) of shape
+  // n_next x n_l and n_next.
   bool IsValid(std::string* error) const;
 
   std::string ToString() const;

@@ -21,6 +21,9 @@ SwitchingSystem RandomSystem(int seed) {
     mode.length_stddev = 2.3 / 7.0;
     system.modes.push_back(mode);
   }
+  // Mode 0 carries a contact map into mode 1 (4 x 3).
+  system.modes[0].reset_matrix = Eigen::MatrixXd::Random(4, 3);
+  system.modes[0].reset_offset = Eigen::VectorXd::Random(4);
   return system;
 }
 
@@ -73,7 +76,11 @@ TEST(ModelIoTest, SwitchingSystemRoundTripIsExact) {
     EXPECT_EQ(loaded.modes[l].initial_states[1], system.modes[l].initial_states[1]);
     EXPECT_EQ(loaded.modes[l].length_mean, system.modes[l].length_mean);
     EXPECT_EQ(loaded.modes[l].length_stddev, system.modes[l].length_stddev);
+    EXPECT_EQ(loaded.modes[l].reset_matrix, system.modes[l].reset_matrix);
+    EXPECT_EQ(loaded.modes[l].reset_offset, system.modes[l].reset_offset);
   }
+  EXPECT_TRUE(loaded.modes[0].has_reset_map());
+  EXPECT_FALSE(loaded.modes[1].has_reset_map());
   // Writing the loaded model again gives the same bytes.
   const std::string again = testing::TempPath("switching_again.json");
   ASSERT_TRUE(WriteSwitchingSystem(loaded, again).ok());
@@ -135,6 +142,16 @@ TEST(ModelIoTest, BadFilesNameTheField) {
     nlohmann::json j = good;
     j["modes"] = 3;
     cases.push_back({j.dump(), "field modes: expected an array of modes"});
+  }
+  {
+    nlohmann::json j = good;
+    j["modes"][0]["reset_matrix"] = {{1.0, 2.0, 3.0}};
+    cases.push_back({j.dump(), "mode 0: reset map must be 4 x 3 with an offset of size 4"});
+  }
+  {
+    nlohmann::json j = good;
+    j["modes"][0].erase("reset_offset");
+    cases.push_back({j.dump(), "reset_matrix and reset_offset go together"});
   }
   cases.push_back({"{\"modes\": [", "not valid JSON"});
   cases.push_back({"", "not valid JSON"});
