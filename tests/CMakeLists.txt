@@ -17,10 +17,10 @@ foreach(src ${SLDS_TESTS})
                        DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 if(SLDS_BUILD_EXPERIMENTS)
-  # Program tests call the binaries in build/bin.
+  # Tests of the programs' shared code link it; program tests call build/bin.
   foreach(src ${SLDS_TESTS})
     get_filename_component(name ${src} NAME_WE)
-    add_dependencies(${name} slds_experiments_common)
+    target_link_libraries(${name} PRIVATE slds_experiments_common)
   endforeach()
 endif()
 
