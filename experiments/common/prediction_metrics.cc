@@ -178,4 +178,17 @@ std::vector<int> PredictionErrors::Horizons() const {
   return std::vector<int>(horizons.begin(), horizons.end());
 }
 
+nlohmann::json HorizonTable(const PredictionErrors& errors, bool near_switches) {
+  nlohmann::json table = nlohmann::json::array();
+  for (int k : errors.Horizons()) {
+    nlohmann::json row = {{"frames", k}};
+    for (const std::string& predictor : errors.Predictors()) {
+      const double rms = errors.Rms(predictor, k, near_switches);
+      if (!std::isnan(rms)) row[predictor] = rms;
+    }
+    table.push_back(std::move(row));
+  }
+  return table;
+}
+
 }  // namespace slds

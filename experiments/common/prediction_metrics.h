@@ -74,6 +74,11 @@ class PredictionErrors {
   std::map<std::pair<std::string, int>, Sums> sums_;
 };
 
+// The summary lists of the slds_evaluate contract: [{"frames": k, "<predictor>": rms,
+// ...}, ...] for every horizon, over all predicted frames or (near_switches) only the
+// frames near switches. Predictors without data at a horizon are left out.
+nlohmann::json HorizonTable(const PredictionErrors& errors, bool near_switches);
+
 }  // namespace slds
 
 #endif  // SLDS_EXPERIMENTS_COMMON_PREDICTION_METRICS_H_
