@@ -69,6 +69,10 @@ bool GaitModel::IsValid(std::string* error) const {
     *error = "gait model: mode_events needs one entry per mode";
     return false;
   }
+  if (training_amc.size() != training_asf.size()) {
+    *error = "gait model: training_amc and training_asf must pair up";
+    return false;
+  }
   if (switch_latency < 0 || !(sample_rate_hz > 0)) {
     *error = "gait model: switch_latency must be >= 0 and sample_rate_hz > 0";
     return false;
@@ -94,6 +98,8 @@ Status WriteGaitModel(const GaitModel& model, const std::string& path) {
   json["mode_events"] = model.mode_events;
   json["switch_latency"] = model.switch_latency;
   json["sample_rate_hz"] = model.sample_rate_hz;
+  json["training_amc"] = model.training_amc;
+  json["training_asf"] = model.training_asf;
   json["root"] = {{"velocity", VectorToJson(model.root_velocity)},
                   {"mean_position", VectorToJson(model.root_mean_position)},
                   {"mean_orientation", VectorToJson(model.root_mean_orientation)}};
@@ -121,6 +127,12 @@ Status ReadGaitModel(const std::string& path, GaitModel* model) {
     result.var_order = json["var_order"].get<int>();
     result.switch_latency = json["switch_latency"].get<int>();
     result.sample_rate_hz = json["sample_rate_hz"].get<double>();
+    if (json.contains("training_amc")) {
+      result.training_amc = json["training_amc"].get<std::vector<std::string>>();
+    }
+    if (json.contains("training_asf")) {
+      result.training_asf = json["training_asf"].get<std::vector<std::string>>();
+    }
   } catch (const nlohmann::json::exception& e) {
     return fail(std::string("bad field type: ") + e.what());
   }

@@ -16,7 +16,8 @@
 // "pca_mean": [...], "pca_basis": [[...]], "switching": {slds.switching_system},
 // "linear": {slds.affine_state_space}, "linear_x0": [...], "var": {...},
 // "var_order": 2, "segmentation": "robust", "mode_events": ["heel_strike:left", ...],
-// "switch_latency": 10, "sample_rate_hz": 120, "root": {...}}.
+// "switch_latency": 10, "sample_rate_hz": 120, "training_amc": [...],
+// "training_asf": [...], "root": {...}}.
 #ifndef SLDS_EXPERIMENTS_COMMON_GAIT_MODEL_H_
 #define SLDS_EXPERIMENTS_COMMON_GAIT_MODEL_H_
 
@@ -48,6 +49,11 @@ struct GaitModel {
   std::vector<std::string> mode_events;
   int switch_latency = 10;            // frames before a detected switch may be used
   double sample_rate_hz = 120.0;
+
+  // The clips the model was learned from (paths as given), for synthesis on the same
+  // skeleton and realism comparisons.
+  std::vector<std::string> training_amc;
+  std::vector<std::string> training_asf;
 
   // Root motion for synthesis (ASF length units / frame and degrees).
   Eigen::Vector3d root_velocity = Eigen::Vector3d::Zero();
