@@ -1,0 +1,99 @@
+#include "experiments/common/gait_model.h"
+
+#include <functional>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "models/file_util.h"
+#include "models/model_io.h"
+#include "tests/testing/test_util.h"
+
+namespace slds {
+namespace {
+
+GaitModel SmallModel() {
+  std::mt19937_64 generator(1);
+  GaitModel model;
+  model.channels = {"a.rx", "b.rx", "c.rz"};
+  model.pca_mean = Eigen::Vector3d(1, 2, 3);
+  Eigen::MatrixXd basis = Eigen::MatrixXd::Zero(3, 2);
+  basis(0, 0) = 1;
+  basis(2, 1) = 1;
+  model.pca_basis = basis;
+  model.switching.modes.resize(2);
+  for (int l = 0; l < 2; ++l) {
+    model.switching.modes[l].model = testing::RandomStableSystem(3, 2, &generator);
+    model.switching.modes[l].initial_states = {Eigen::Vector3d(l, 1, 2)};
+    model.switching.modes[l].length_mean = 60 + l;
+    model.switching.modes[l].length_stddev = 2;
+  }
+  model.linear = testing::RandomStableSystem(3, 2, &generator);
+  model.linear_x0 = Eigen::Vector3d(0.5, 0, 0);
+  model.var = testing::RandomStableSystem(4, 2, &generator);
+  model.var_order = 2;
+  model.mode_events = {"heel_strike:left", "heel_strike:right"};
+  model.training_amc = {"x.amc"};
+  model.training_asf = {"x.asf"};
+  model.root_velocity = Eigen::Vector3d(0.1, 0, 0.2);
+  return model;
+}
+
+TEST(GaitModelTest, ProjectAndReconstructInvertOnTheBasis) {
+  const GaitModel model = SmallModel();
+  Eigen::MatrixXd angles(3, 2);
+  angles << 2, 5, 2, 2, 4, 1;  // channel b equals its mean: inside the span
+  const Eigen::MatrixXd y = model.Project(angles);
+  EXPECT_DOUBLE_EQ(y(0, 1), 4.0);
+  EXPECT_DOUBLE_EQ(y(1, 1), -2.0);
+  EXPECT_LT((model.Reconstruct(y) - angles).norm(), 1e-12);
+}
+
+TEST(GaitModelTest, RoundTripIsExact) {
+  const GaitModel model = SmallModel();
+  const std::string path = testing::TempPath("gait_model.json");
+  ASSERT_TRUE(WriteGaitModel(model, path).ok());
+  GaitModel loaded;
+  const Status status = ReadGaitModel(path, &loaded);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_EQ(loaded.channels, model.channels);
+  EXPECT_EQ(loaded.pca_basis, model.pca_basis);
+  EXPECT_EQ(loaded.switching.modes[1].model.A, model.switching.modes[1].model.A);
+  EXPECT_EQ(loaded.linear_x0, model.linear_x0);
+  EXPECT_EQ(loaded.var.A, model.var.A);
+  EXPECT_EQ(loaded.mode_events, model.mode_events);
+  EXPECT_EQ(loaded.training_amc, model.training_amc);
+  EXPECT_EQ(loaded.root_velocity, model.root_velocity);
+}
+
+TEST(GaitModelTest, BadFilesAreReportedWithTheField) {
+  const GaitModel model = SmallModel();
+  const std::string path = testing::TempPath("gait_model_bad.json");
+  ASSERT_TRUE(WriteGaitModel(model, path).ok());
+  nlohmann::json json;
+  ASSERT_TRUE(ReadJsonFile(path, &json).ok());
+  struct Case {
+    std::function<void(nlohmann::json*)> corrupt;
+    std::string expected;
+  } cases[] = {
+      {[](nlohmann::json* j) { j->erase("pca_basis"); }, "field pca_basis: missing"},
+      {[](nlohmann::json* j) { (*j)["format"] = "slds.switching_system"; }, "not a gait model"},
+      {[](nlohmann::json* j) { (*j)["switching"]["modes"][0]["model"]["A"][2] = {1.0}; },
+       "switching.modes[0].model.A row 2: expected 3 numbers, found 1"},
+      {[](nlohmann::json* j) { (*j)["var_order"] = 3; }, "var: state dimension"},
+      {[](nlohmann::json* j) { (*j)["channels"] = {"a.rx"}; }, "channels, pca_mean"},
+      {[](nlohmann::json* j) { (*j)["root"].erase("velocity"); }, "root.velocity: missing"},
+  };
+  for (const Case& test_case : cases) {
+    nlohmann::json corrupted = json;
+    test_case.corrupt(&corrupted);
+    ASSERT_TRUE(WriteFileAtomically(path, corrupted.dump()).ok());
+    GaitModel loaded;
+    const Status status = ReadGaitModel(path, &loaded);
+    ASSERT_FALSE(status.ok()) << test_case.expected;
+    EXPECT_NE(status.message().find(test_case.expected), std::string::npos) << status.message();
+  }
+}
+
+}  // namespace
+}  // namespace slds
