@@ -1,0 +1,178 @@
+// mocap_info: what is in a CMU trial. Prints frames, bones, channels, duration, speed,
+// the kinematic contact reference (heel strikes and toe-offs per foot, step times) and
+// the realism figures (foot skating, ground penetration), as text and as JSON.
+//
+//   build/bin/mocap_info --asf=../shared/data/cmu/07.asf --amc=../shared/data/cmu/07_01.amc \
+//       --summary_json=07_01.json --filmstrip_png=07_01_strip.png --plot_png=07_01_hips.png
+//
+// Bad input (unreadable or malformed files, bad flags): one line, exit code 2.
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+#include <gflags/gflags.h>
+#include <nlohmann/json.hpp>
+
+#include "experiments/common/program.h"
+#include "mocap/bvh.h"
+#include "mocap/contact_reference.h"
+#include "mocap/figures.h"
+#include "mocap/kinematics.h"
+#include "mocap/motion.h"
+#include "mocap/realism.h"
+
+DEFINE_string(asf, "", "ASF skeleton (required)");
+DEFINE_string(amc, "", "AMC motion of that skeleton (required)");
+DEFINE_double(sample_rate_hz, 120.0, "frame rate (AMC files do not record it; CMU: 120)");
+DEFINE_string(summary_json, "", "write the summary here as JSON");
+DEFINE_string(filmstrip_png, "", "stick-figure filmstrip of the clip (PNG)");
+DEFINE_int32(filmstrip_frames, 8, "frames in the filmstrip, evenly spaced");
+DEFINE_string(plot_png, "", "plot of --plot_channels over time with contacts marked (PNG)");
+DEFINE_string(plot_channels, "lfemur.rx,rfemur.rx,ltibia.rx,rtibia.rx",
+              "comma list of bone.dof channels for --plot_png");
+DEFINE_string(bvh_out, "", "also write the motion as BVH (metres) here");
+DEFINE_bool(quiet, false, "print nothing on stdout (only write the outputs)");
+
+namespace slds {
+namespace {
+
+nlohmann::json EventsJson(const ContactReference& reference) {
+  nlohmann::json events = nlohmann::json::array();
+  for (const ContactEvent& e : reference.events) {
+    events.push_back({{"frame", e.frame}, {"kind", ContactKindName(e.kind)},
+                      {"side", SideName(e.side)}});
+  }
+  return events;
+}
+
+std::string FramesText(const std::vector<int>& frames) {
+  std::ostringstream out;
+  for (size_t i = 0; i < frames.size(); ++i) out << (i ? " " : "") << frames[i];
+  return out.str();
+}
+
+int Main() {
+  if (FLAGS_asf.empty()) ExitWithFlagError("asf", "required (an ASF skeleton)");
+  if (FLAGS_amc.empty()) ExitWithFlagError("amc", "required (an AMC motion)");
+  if (!(FLAGS_sample_rate_hz > 0.0) || !std::isfinite(FLAGS_sample_rate_hz)) {
+    ExitWithFlagError("sample_rate_hz", "expected a positive number");
+  }
+  if (FLAGS_filmstrip_frames < 1 || FLAGS_filmstrip_frames > 100) {
+    ExitWithFlagError("filmstrip_frames", "expected an integer in [1, 100]");
+  }
+  const std::vector<std::string> plot_channels =
+      ParseStringListOrExit("plot_channels", FLAGS_plot_channels);
+
+  Skeleton skeleton;
+  Motion motion;
+  ExitIfError(ReadAsfAmc(FLAGS_asf, FLAGS_amc, &skeleton, &motion));
+  motion.sample_rate_hz = FLAGS_sample_rate_hz;
+  JointPositions joints;
+  ExitIfError(ComputeJointPositions(skeleton, motion, &joints));
+  const int frames = motion.num_frames();
+  const double duration = frames / motion.sample_rate_hz;
+  // Mean horizontal root speed: horizontal path length over the clip's time span.
+  double path = 0.0;
+  const Eigen::Matrix3Xd& root = joints.positions[0];
+  for (int t = 1; t < frames; ++t) {
+    path += std::hypot(root(0, t) - root(0, t - 1), root(2, t) - root(2, t - 1));
+  }
+  const double speed = frames > 1 ? path * motion.sample_rate_hz / (frames - 1) : 0.0;
+  int bones_with_dofs = 0;
+  for (const Bone& bone : skeleton.bones) bones_with_dofs += bone.dofs.empty() ? 0 : 1;
+
+  nlohmann::json summary = {{"asf", FLAGS_asf},
+                            {"amc", FLAGS_amc},
+                            {"frames", frames},
+                            {"bones", skeleton.num_bones()},
+                            {"bones_with_dofs", bones_with_dofs},
+                            {"channels", motion.num_channels()},
+                            {"channel_names", motion.channel_names},
+                            {"sample_rate_hz", motion.sample_rate_hz},
+                            {"duration_s", duration},
+                            {"speed_mps", speed}};
+  std::ostringstream text;
+  text << "frames " << frames << ", bones " << skeleton.num_bones() << " (" << bones_with_dofs
+       << " with dofs), channels " << motion.num_channels() << ", duration " << duration
+       << " s at " << motion.sample_rate_hz << " Hz, speed " << speed << " m/s\n";
+
+  ContactReference reference;
+  const Status contacts =
+      frames >= 3 ? ComputeContactReference(skeleton, joints, motion.sample_rate_hz,
+                                            ContactReferenceOptions(), &reference)
+                  : Status::Error("contact reference: fewer than 3 frames");
+  if (contacts.ok()) {
+    std::vector<int> strikes = reference.Frames(ContactKind::kHeelStrike);
+    std::vector<double> steps;
+    for (size_t i = 1; i < strikes.size(); ++i) {
+      steps.push_back((strikes[i] - strikes[i - 1]) / motion.sample_rate_hz);
+    }
+    double mean_step = 0.0;
+    for (const double s : steps) mean_step += s / steps.size();
+    nlohmann::json contact_intervals = nlohmann::json::array();
+    for (const ContactInterval& c : reference.contacts) {
+      contact_intervals.push_back({{"begin", c.begin}, {"end", c.end}, {"side", SideName(c.side)}});
+    }
+    summary["events"] = EventsJson(reference);
+    summary["heel_strikes"] = strikes;
+    summary["step_times_s"] = steps;
+    summary["mean_step_time_s"] = steps.empty() ? nlohmann::json(nullptr) : nlohmann::json(mean_step);
+    summary["contacts"] = contact_intervals;
+    text << "contacts: " << reference.BriefReport() << "\n";
+    for (const Side side : {Side::kLeft, Side::kRight}) {
+      text << "  " << SideName(side) << " heel strikes: "
+           << FramesText(reference.Frames(ContactKind::kHeelStrike, side)) << "; toe-offs: "
+           << FramesText(reference.Frames(ContactKind::kToeOff, side)) << "\n";
+    }
+    if (!steps.empty()) text << "  mean step time " << mean_step << " s\n";
+  } else {
+    summary["contacts_error"] = contacts.message();
+    text << "contacts: not available (" << contacts.message() << ")\n";
+  }
+  RealismSummary realism;
+  const Status realism_status =
+      frames >= 3 ? ComputeRealism(skeleton, joints, motion.sample_rate_hz, RealismOptions(),
+                                   &realism)
+                  : Status::Error("realism: fewer than 3 frames");
+  if (realism_status.ok()) {
+    summary["realism"] = {{"skating_mean_mps", realism.skating_mean_mps},
+                          {"skating_p95_mps", realism.skating_p95_mps},
+                          {"penetration_mean_m", realism.penetration_mean_m},
+                          {"penetration_max_m", realism.penetration_max_m},
+                          {"contact_frames", realism.contact_frames},
+                          {"floor", {realism.floor[0], realism.floor[1], realism.floor[2]}}};
+    text << "realism: " << realism.BriefReport() << "\n";
+  } else {
+    summary["realism_error"] = realism_status.message();
+    text << "realism: not available (" << realism_status.message() << ")\n";
+  }
+
+  if (!FLAGS_filmstrip_png.empty()) {
+    FilmstripOptions options;
+    options.num_frames = FLAGS_filmstrip_frames;
+    options.title = FLAGS_amc;
+    ExitIfError(RenderFilmstrip(skeleton, motion, options, FLAGS_filmstrip_png));
+  }
+  if (!FLAGS_plot_png.empty()) {
+    Sequence sequence;
+    ExitIfError(MotionToSequence(skeleton, motion, &sequence));
+    ChannelPlotOptions options;
+    options.channels = plot_channels;
+    options.title = FLAGS_amc;
+    ExitIfError(RenderChannelPlot(sequence, reference, options, FLAGS_plot_png));
+  }
+  if (!FLAGS_bvh_out.empty()) ExitIfError(WriteBvh(FLAGS_bvh_out, skeleton, motion));
+  WriteSummaryOrExit(FLAGS_summary_json, summary);
+  if (!FLAGS_quiet) std::cout << text.str();
+  return 0;
+}
+
+}  // namespace
+}  // namespace slds
+
+int main(int argc, char** argv) {
+  slds::ParseFlagsOrExit("Prints what is in an ASF/AMC trial: frames, bones, channels, "
+                         "duration, speed, contacts, realism.",
+                         &argc, &argv);
+  return slds::Main();
+}

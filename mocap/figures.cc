@@ -1,0 +1,175 @@
+#include "mocap/figures.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "mocap/kinematics.h"
+#include "models/gnuplot.h"
+
+namespace slds {
+namespace {
+
+std::string Number(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.6g", value);
+  return buffer;
+}
+
+// 0 = left limb, 1 = right limb, 2 = trunk/head (by the CMU naming: l*/r* prefix).
+int LimbOf(const std::string& name) {
+  if (name.size() > 1 && name[0] == 'l' && name != "lowerback" && name != "lowerneck") return 0;
+  if (name.size() > 1 && name[0] == 'r' && name != "root") return 1;
+  return 2;
+}
+
+}  // namespace
+
+bool FilmstripOptions::IsValid(std::string* error) const {
+  if (frames.empty() && (num_frames < 1 || num_frames > 100)) {
+    *error = "num_frames must be in [1, 100]";
+    return false;
+  }
+  if (!(spacing_m > 0.0) || height_pixels < 100 || height_pixels > 4000) {
+    *error = "spacing_m must be > 0 and height_pixels in [100, 4000]";
+    return false;
+  }
+  return true;
+}
+
+bool ChannelPlotOptions::IsValid(std::string* error) const {
+  if (channels.empty()) {
+    *error = "channels must not be empty";
+    return false;
+  }
+  if (width < 100 || height < 100 || width > 8000 || height > 8000) {
+    *error = "width and height must be in [100, 8000]";
+    return false;
+  }
+  return true;
+}
+
+Status RenderFilmstrip(const Skeleton& skeleton, const Motion& motion,
+                       const FilmstripOptions& options, const std::string& png_path) {
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("FilmstripOptions: " + error);
+  JointPositions joints;
+  SLDS_RETURN_IF_ERROR(ComputeJointPositions(skeleton, motion, &joints));
+  const int n = motion.num_frames();
+  if (n < 1) return Status::Error("filmstrip: the motion has no frames");
+  std::vector<int> frames = options.frames;
+  if (frames.empty()) {
+    const int count = std::min(options.num_frames, n);
+    for (int k = 0; k < count; ++k) {
+      frames.push_back(count == 1 ? 0 : static_cast<int>(std::lround(k * (n - 1.0) / (count - 1))));
+    }
+  }
+  for (const int t : frames) {
+    if (t < 0 || t >= n) {
+      return Status::Error("filmstrip: frame " + std::to_string(t) + " is outside [0, " +
+                           std::to_string(n) + ")");
+    }
+  }
+  const Eigen::Matrix3Xd& root = joints.positions[0];
+  Eigen::Vector2d travel(root(0, n - 1) - root(0, 0), root(2, n - 1) - root(2, 0));
+  if (travel.norm() < 1e-6) travel = Eigen::Vector2d(1.0, 0.0);  // Standing: view along x.
+  travel.normalize();
+  std::string blocks[3];
+  double min_y = 0.0, max_y = 0.0;
+  for (size_t k = 0; k < frames.size(); ++k) {
+    const int t = frames[k];
+    const double shift = k * options.spacing_m;
+    auto u = [&](const Eigen::Vector3d& p) {
+      return travel.dot(Eigen::Vector2d(p[0] - root(0, t), p[2] - root(2, t))) + shift;
+    };
+    for (int b = 1; b < skeleton.num_bones(); ++b) {
+      const Bone& bone = skeleton.bones[b];
+      const Eigen::Vector3d a = joints.positions[bone.parent].col(t);
+      const Eigen::Vector3d e = joints.positions[b].col(t);
+      std::string& block = blocks[LimbOf(bone.name)];
+      block += Number(u(a)) + " " + Number(a[1]) + "\n" + Number(u(e)) + " " + Number(e[1]) +
+               "\n\n";
+      min_y = std::min({min_y, a[1], e[1]});
+      max_y = std::max({max_y, a[1], e[1]});
+    }
+  }
+  std::string script;
+  const char* names[3] = {"left", "right", "trunk"};
+  for (int i = 0; i < 3; ++i) {
+    script += "$" + std::string(names[i]) + " << EOD\n" + blocks[i] + "EOD\n";
+  }
+  const double x_min = -0.5 * options.spacing_m - 0.3;
+  const double x_max = (frames.size() - 0.5) * options.spacing_m + 0.3;
+  const double y_min = min_y - 0.05, y_max = max_y + 0.1;
+  if (!options.title.empty()) script += "set title " + GnuplotQuote(options.title) + "\n";
+  script += "set size ratio -1\nunset key\nunset ytics\nset xtics format ''\n";
+  script += "set xrange [" + Number(x_min) + ":" + Number(x_max) + "]\n";
+  script += "set yrange [" + Number(y_min) + ":" + Number(y_max) + "]\n";
+  script += "set arrow from " + Number(x_min) + ",0 to " + Number(x_max) +
+            ",0 nohead lc rgb 'gray50'\n";
+  for (size_t k = 0; k < frames.size(); ++k) {
+    script += "set label " + GnuplotQuote(std::to_string(frames[k])) + " at " +
+              Number(k * options.spacing_m) + "," + Number(y_min + 0.02) + " center\n";
+  }
+  script += "plot $trunk with lines lw 3 lc rgb 'black', $left with lines lw 3 lc rgb '#1f5fbf', "
+            "$right with lines lw 3 lc rgb '#d62728'\n";
+  PlotOptions plot;
+  plot.height = options.height_pixels;
+  const double aspect = (x_max - x_min) / (y_max - y_min);
+  plot.width = std::max(200, std::min(8000, static_cast<int>(options.height_pixels * aspect)));
+  return RenderGnuplotPng(script, png_path, plot);
+}
+
+Status RenderChannelPlot(const Sequence& sequence, const ContactReference& reference,
+                         const ChannelPlotOptions& options, const std::string& png_path) {
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("ChannelPlotOptions: " + error);
+  Sequence chosen;
+  SLDS_RETURN_IF_ERROR(sequence.SelectChannels(options.channels, &chosen).WithContext("plot"));
+  if (chosen.num_frames() < 2) return Status::Error("plot: expected at least 2 frames");
+  const double dt = 1.0 / chosen.sample_rate_hz;
+  std::vector<Eigen::VectorXd> columns;
+  columns.push_back(Eigen::VectorXd::LinSpaced(chosen.num_frames(), 0.0,
+                                               (chosen.num_frames() - 1) * dt));
+  for (int c = 0; c < chosen.num_channels(); ++c) {
+    columns.push_back(chosen.samples.row(c).transpose());
+  }
+  std::string script = GnuplotDataBlock("channels", columns);
+  const double lo = chosen.samples.minCoeff(), hi = chosen.samples.maxCoeff();
+  const double range = std::max(hi - lo, 1e-6);
+  const double bar_left = lo - 0.06 * range, bar_right = lo - 0.12 * range;
+  if (!options.title.empty()) script += "set title " + GnuplotQuote(options.title) + "\n";
+  script += "set xlabel 'time (s)'\nset key outside right\nset grid\n";
+  script += "set xrange [0:" + Number((chosen.num_frames() - 1) * dt) + "]\n";
+  script += "set yrange [" + Number(lo - 0.18 * range) + ":" + Number(hi + 0.05 * range) + "]\n";
+  int object = 1;
+  for (const ContactEvent& e : reference.events) {
+    const std::string color = e.side == Side::kLeft ? "'#1f5fbf'" : "'#d62728'";
+    const std::string style = e.kind == ContactKind::kHeelStrike ? "dt 1" : "dt 2";
+    script += "set arrow " + std::to_string(object++) + " from " + Number(e.frame * dt) +
+              ", graph 0 to " + Number(e.frame * dt) + ", graph 1 nohead lc rgb " + color +
+              " " + style + "\n";
+  }
+  for (const ContactInterval& c : reference.contacts) {
+    const double y = c.side == Side::kLeft ? bar_left : bar_right;
+    const std::string color = c.side == Side::kLeft ? "'#1f5fbf'" : "'#d62728'";
+    script += "set arrow " + std::to_string(object++) + " from " + Number(c.begin * dt) + "," +
+              Number(y) + " to " + Number((c.end - 1) * dt) + "," + Number(y) +
+              " nohead lw 6 lc rgb " + color + "\n";
+  }
+  script += "plot ";
+  for (int c = 0; c < chosen.num_channels(); ++c) {
+    if (c > 0) script += ", ";
+    script += "$channels using 1:" + std::to_string(c + 2) + " with lines lw 2 title " +
+              GnuplotQuote(chosen.channel_names[c]);
+  }
+  // Legend entries for the markers.
+  script += ", NaN with lines lc rgb '#1f5fbf' title 'left strike (solid) / toe-off (dashed)'"
+            ", NaN with lines lc rgb '#d62728' title 'right strike / toe-off'\n";
+  PlotOptions plot;
+  plot.width = options.width;
+  plot.height = options.height;
+  return RenderGnuplotPng(script, png_path, plot);
+}
+
+}  // namespace slds

@@ -1,0 +1,60 @@
+// Pictures of motion: a stick-figure filmstrip (frames side by side, as in the paper's
+// Figure 4) and a plot of chosen channels over time with the contacts marked. Both are
+// gnuplot scripts rendered to PNG through models/gnuplot.h.
+//
+// Filmstrip: the skeleton seen from the side. Each drawn frame is projected on the
+// vertical plane of the direction of travel (the root's overall horizontal
+// displacement): horizontal axis = distance along travel relative to that frame's root
+// plus k * spacing_m for the k-th drawn frame, vertical axis = height (y). Left limbs
+// are blue, right limbs red, the trunk, neck and head black.
+//
+//   slds::FilmstripOptions options;
+//   options.num_frames = 10;                         // evenly spaced over the clip
+//   SLDS_RETURN_IF_ERROR(slds::RenderFilmstrip(skeleton, motion, options, "strip.png"));
+//   slds::ChannelPlotOptions plot;
+//   plot.channels = {"lfemur.rx", "rfemur.rx"};
+//   SLDS_RETURN_IF_ERROR(slds::RenderChannelPlot(sequence, reference, plot, "hips.png"));
+#ifndef SLDS_MOCAP_FIGURES_H_
+#define SLDS_MOCAP_FIGURES_H_
+
+#include <string>
+#include <vector>
+
+#include "mocap/contact_reference.h"
+#include "mocap/motion.h"
+#include "mocap/skeleton.h"
+#include "models/sequence.h"
+#include "models/status.h"
+
+namespace slds {
+
+struct FilmstripOptions {
+  // Frames to draw (0-based); when empty, num_frames frames evenly spaced over the clip.
+  std::vector<int> frames;
+  int num_frames = 8;
+  double spacing_m = 0.7;     // Horizontal gap between drawn frames.
+  int height_pixels = 420;    // Width follows from the number of frames.
+  std::string title;
+  bool IsValid(std::string* error) const;
+};
+
+Status RenderFilmstrip(const Skeleton& skeleton, const Motion& motion,
+                       const FilmstripOptions& options, const std::string& png_path);
+
+struct ChannelPlotOptions {
+  std::vector<std::string> channels = {"lfemur.rx", "rfemur.rx", "ltibia.rx", "rtibia.rx"};
+  int width = 1000;
+  int height = 500;
+  std::string title;
+  bool IsValid(std::string* error) const;
+};
+
+// Channels over time (seconds); heel strikes as solid vertical lines and toe-offs as
+// dashed ones (blue left, red right); contact intervals as bars under the curves.
+// reference may have no events (then nothing is marked).
+Status RenderChannelPlot(const Sequence& sequence, const ContactReference& reference,
+                         const ChannelPlotOptions& options, const std::string& png_path);
+
+}  // namespace slds
+
+#endif  // SLDS_MOCAP_FIGURES_H_

@@ -1,0 +1,161 @@
+#include "mocap/realism.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/QR>
+
+namespace slds {
+
+bool RealismOptions::IsValid(std::string* error) const {
+  if (left_ball_bone.empty() || left_toe_bone.empty() || right_ball_bone.empty() ||
+      right_toe_bone.empty()) {
+    *error = "foot bone names must not be empty";
+    return false;
+  }
+  if (!floor.allFinite()) {
+    *error = "floor must be finite";
+    return false;
+  }
+  if (!(min_floor_span_m > 0.0)) {
+    *error = "min_floor_span_m must be > 0";
+    return false;
+  }
+  if (!(floor_speed_mps > 0.0) || !(contact_height_m > 0.0)) {
+    *error = "floor_speed_mps and contact_height_m must be > 0";
+    return false;
+  }
+  return true;
+}
+
+std::string RealismSummary::BriefReport() const {
+  char buffer[256];
+  std::snprintf(buffer, sizeof(buffer),
+                "skating %.3f m/s (p95 %.3f), penetration mean %.4f m max %.4f m, "
+                "%d contact frames of %d",
+                skating_mean_mps, skating_p95_mps, penetration_mean_m, penetration_max_m,
+                contact_frames, frames);
+  return buffer;
+}
+
+Status ComputeRealism(const Skeleton& skeleton, const JointPositions& joints,
+                      double sample_rate_hz, const RealismOptions& options,
+                      RealismSummary* summary) {
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("RealismOptions: " + error);
+  if (!(sample_rate_hz > 0.0)) return Status::Error("realism: sample rate must be > 0");
+  if (static_cast<int>(joints.positions.size()) != skeleton.num_bones()) {
+    return Status::Error("realism: joint positions do not match the skeleton");
+  }
+  const std::string* names[4] = {&options.left_ball_bone, &options.left_toe_bone,
+                                 &options.right_ball_bone, &options.right_toe_bone};
+  const Eigen::Matrix3Xd* points[4];
+  for (int i = 0; i < 4; ++i) {
+    const int b = skeleton.BoneIndex(*names[i]);
+    if (b < 0) return Status::Error("realism: the skeleton has no bone '" + *names[i] + "'");
+    points[i] = &joints.positions[b];
+  }
+  const int n = joints.num_frames();
+  if (n < 3) return Status::Error("realism: expected at least 3 frames, found " + std::to_string(n));
+  auto speed = [&](const Eigen::Matrix3Xd& p, int t, bool horizontal) {
+    const int a = std::max(0, t - 1), b = std::min(n - 1, t + 1);
+    Eigen::Vector3d d = p.col(b) - p.col(a);
+    if (horizontal) d[1] = 0.0;
+    return d.norm() * sample_rate_hz / (b - a);
+  };
+  // The support point: the lowest of the four foot points per frame.
+  std::vector<int> lowest(n, 0);
+  for (int t = 0; t < n; ++t) {
+    for (int i = 1; i < 4; ++i) {
+      if ((*points[i])(1, t) < (*points[lowest[t]])(1, t)) lowest[t] = i;
+    }
+  }
+  RealismSummary result;
+  result.frames = n;
+  result.floor = options.floor;
+  if (options.fit_floor) {
+    std::vector<int> standing;
+    for (int t = 0; t < n; ++t) {
+      if (speed(*points[lowest[t]], t, false) < options.floor_speed_mps) standing.push_back(t);
+    }
+    if (standing.size() < 3) {
+      return Status::Error("realism: fewer than 3 frames with a foot standing still (slower than " +
+                           std::to_string(options.floor_speed_mps) + " m/s); cannot fit a floor");
+    }
+    // The plane may only tilt along horizontal directions the standing points span: a
+    // straight walk spans about 10 cm across its path, and a slope fitted across it
+    // would be noise extrapolated to the swinging foot. Principal axes of the points'
+    // (x, z) first, a slope along each axis with a standard deviation above
+    // min_floor_span_m, then least squares by QR.
+    const int count = static_cast<int>(standing.size());
+    Eigen::Matrix2Xd xz(2, count);
+    Eigen::VectorXd height(count);
+    for (int i = 0; i < count; ++i) {
+      const Eigen::Vector3d p = points[lowest[standing[i]]]->col(standing[i]);
+      xz.col(i) = Eigen::Vector2d(p[0], p[2]);
+      height[i] = p[1];
+    }
+    const Eigen::Vector2d center = xz.rowwise().mean();
+    const Eigen::Matrix2Xd centered = xz.colwise() - center;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> axes(centered * centered.transpose() /
+                                                              count);
+    std::vector<Eigen::Vector2d> slopes_along;
+    for (int k = 0; k < 2; ++k) {
+      if (std::sqrt(std::max(0.0, axes.eigenvalues()[k])) >= options.min_floor_span_m) {
+        slopes_along.push_back(axes.eigenvectors().col(k));
+      }
+    }
+    Eigen::MatrixXd design(count, 1 + static_cast<int>(slopes_along.size()));
+    design.col(0).setOnes();
+    for (size_t k = 0; k < slopes_along.size(); ++k) {
+      design.col(1 + static_cast<int>(k)) = (slopes_along[k].transpose() * centered).transpose();
+    }
+    const Eigen::VectorXd coefficients = design.householderQr().solve(height);
+    Eigen::Vector2d gradient = Eigen::Vector2d::Zero();
+    for (size_t k = 0; k < slopes_along.size(); ++k) {
+      gradient += coefficients[1 + static_cast<int>(k)] * slopes_along[k];
+    }
+    result.floor = Eigen::Vector3d(coefficients[0] - gradient.dot(center), gradient[0],
+                                   gradient[1]);
+    if (!result.floor.allFinite()) result.floor = Eigen::Vector3d(height.mean(), 0.0, 0.0);
+  }
+  auto floor_at = [&](const Eigen::Vector3d& p) {
+    return result.floor[0] + result.floor[1] * p[0] + result.floor[2] * p[2];
+  };
+  std::vector<double> skating;
+  double penetration_sum = 0.0;
+  for (int t = 0; t < n; ++t) {
+    const Eigen::Vector3d low = points[lowest[t]]->col(t);
+    const double depth = std::max(0.0, floor_at(low) - low[1]);
+    penetration_sum += depth;
+    result.penetration_max_m = std::max(result.penetration_max_m, depth);
+    // The support point: the lowest foot point, when it is on the floor.
+    if (low[1] - floor_at(low) < options.contact_height_m) {
+      skating.push_back(speed(*points[lowest[t]], t, true));
+    }
+  }
+  result.penetration_mean_m = penetration_sum / n;
+  result.contact_frames = static_cast<int>(skating.size());
+  if (!skating.empty()) {
+    double sum = 0.0;
+    for (const double s : skating) sum += s;
+    result.skating_mean_mps = sum / skating.size();
+    const size_t k = std::min(skating.size() - 1, static_cast<size_t>(0.95 * skating.size()));
+    std::nth_element(skating.begin(), skating.begin() + k, skating.end());
+    result.skating_p95_mps = skating[k];
+  }
+  *summary = result;
+  return Status::Ok();
+}
+
+Status ComputeRealism(const Skeleton& skeleton, const Motion& motion,
+                      const RealismOptions& options, RealismSummary* summary) {
+  JointPositions joints;
+  SLDS_RETURN_IF_ERROR(ComputeJointPositions(skeleton, motion, &joints));
+  return ComputeRealism(skeleton, joints, motion.sample_rate_hz, options, summary);
+}
+
+}  // namespace slds
