@@ -1,0 +1,404 @@
+#include "detection/gait_events.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include <glog/logging.h>
+
+#include "detection/peaks.h"
+
+namespace slds {
+namespace {
+
+constexpr int kLeft = 0;
+constexpr int kRight = 1;
+
+// Extrema (maxima of sign * x) at least spacing apart, away from the clip edges where
+// a monotone signal would fake one.
+std::vector<int> Extrema(const Eigen::VectorXd& x, double sign, int half_width) {
+  const Eigen::VectorXd signed_x = sign * x;
+  std::vector<int> result;
+  const int T = static_cast<int>(x.size());
+  for (int s : LocalMaxima(signed_x, half_width)) {
+    if (s <= 1 || s >= T - 2) continue;
+    result.push_back(s);
+  }
+  return result;
+}
+
+double WeightedMedian(std::vector<std::pair<double, double>> values) {
+  CHECK(!values.empty());
+  std::sort(values.begin(), values.end());
+  double total = 0.0;
+  for (const auto& v : values) total += v.second;
+  double running = 0.0;
+  for (size_t k = 0; k < values.size(); ++k) {
+    running += values[k].second;
+    if (running >= 0.5 * total - 1e-12) {
+      // Exactly half: average with the next value (an even split).
+      if (std::abs(running - 0.5 * total) < 1e-12 && k + 1 < values.size()) {
+        return 0.5 * (values[k].first + values[k + 1].first);
+      }
+      return values[k].first;
+    }
+  }
+  return values.back().first;
+}
+
+struct CueAnalysis {
+  double stride = 0.0;
+  double step = 0.0;
+  std::array<std::array<std::vector<int>, kNumGaitCues>, 2> cue_frames;
+};
+
+Status AnalyzeCues(const Eigen::Ref<const Eigen::MatrixXd>& angles, double sample_rate_hz,
+                   const GaitEventOptions& options, CueAnalysis* analysis) {
+  if (angles.rows() != 4) {
+    return Status::Error("gait events: expected 4 angle channels (left hip, right hip, "
+                         "left knee, right knee), got " +
+                         std::to_string(angles.rows()));
+  }
+  if (!(sample_rate_hz > 0.0)) {
+    return Status::Error("gait events: sample rate must be positive");
+  }
+  const int T = static_cast<int>(angles.cols());
+  const int min_lag = std::max(2, static_cast<int>(options.min_stride_seconds * sample_rate_hz));
+  const int max_lag = static_cast<int>(options.max_stride_seconds * sample_rate_hz);
+  const int min_frames = static_cast<int>(1.5 * min_lag) + options.smoothing_width;
+  if (T < min_frames) {
+    return Status::Error("gait events: series has " + std::to_string(T) +
+                         " frames; at least " + std::to_string(min_frames) +
+                         " (1.5 strides of " + std::to_string(options.min_stride_seconds) +
+                         " s) are needed");
+  }
+  for (int t = 0; t < T; ++t) {
+    for (int c = 0; c < 4; ++c) {
+      if (!std::isfinite(angles(c, t))) {
+        return Status::Error("gait events: angle channel " + std::to_string(c) +
+                             " at frame " + std::to_string(t) + " is not a finite number");
+      }
+    }
+  }
+  std::array<Eigen::VectorXd, 2> hip, shank;
+  for (int side = 0; side < 2; ++side) {
+    hip[side] = MovingAverage(angles.row(side).transpose(), options.smoothing_width);
+    const Eigen::VectorXd knee =
+        MovingAverage(angles.row(2 + side).transpose(), options.smoothing_width);
+    shank[side] = hip[side] + knee;
+  }
+  const Eigen::VectorXd difference = hip[kLeft] - hip[kRight];
+  const double stride = EstimatePeriod(difference, min_lag, std::min(max_lag, T - 2));
+  if (!(stride > 0.0)) {
+    return Status::Error("gait events: no periodic gait found (the autocorrelation of the "
+                         "hip angle difference has no peak between " +
+                         std::to_string(options.min_stride_seconds) + " and " +
+                         std::to_string(options.max_stride_seconds) + " s)");
+  }
+  analysis->stride = stride;
+  analysis->step = 0.5 * stride;
+  const int half_width =
+      std::max(1, static_cast<int>(std::lround(0.5 * options.min_extremum_spacing * stride)));
+  for (int side = 0; side < 2; ++side) {
+    const int other = 1 - side;
+    analysis->cue_frames[side][kCueHipFlexion] = Extrema(hip[side], -1.0, half_width);
+    analysis->cue_frames[side][kCueShankForward] = Extrema(shank[side], -1.0, half_width);
+    analysis->cue_frames[side][kCueContralateralHip] = Extrema(hip[other], 1.0, half_width);
+    analysis->cue_frames[side][kCueToeOffHip] = Extrema(hip[side], 1.0, half_width);
+  }
+  return Status::Ok();
+}
+
+double LagFrames(const CueCalibration& calibration, LagUnit unit, double step) {
+  return unit == LagUnit::kFrames ? calibration.lag : calibration.lag * step;
+}
+
+}  // namespace
+
+const char* EventKindName(EventKind kind) {
+  switch (kind) {
+    case EventKind::kHeelStrike: return "heel_strike";
+    case EventKind::kToeOff: return "toe_off";
+    case EventKind::kSwitch: return "switch";
+  }
+  return "switch";
+}
+
+const char* SideName(Side side) {
+  switch (side) {
+    case Side::kLeft: return "left";
+    case Side::kRight: return "right";
+    case Side::kUnknown: return "unknown";
+  }
+  return "unknown";
+}
+
+const char* GaitName(Gait gait) { return gait == Gait::kWalk ? "walk" : "run"; }
+
+const char* GaitCueName(int cue) {
+  switch (cue) {
+    case kCueHipFlexion: return "hip_flexion_min";
+    case kCueShankForward: return "shank_forward_min";
+    case kCueContralateralHip: return "contralateral_hip_max";
+    case kCueToeOffHip: return "hip_extension_max";
+  }
+  return "unknown";
+}
+
+GaitEventOptions::GaitEventOptions() {
+  // Placeholder calibration, replaced below by the values learned on the shared clips.
+  for (auto& gait : calibration) {
+    for (auto& cue : gait) cue = CueCalibration();
+  }
+  calibration[0][kCueContralateralHip].lag = -10.0;
+  calibration[1][kCueContralateralHip].lag = 2.0;
+}
+
+bool GaitEventOptions::IsValid(std::string* error) const {
+  if (smoothing_width < 1 || smoothing_width % 2 == 0) {
+    *error = "smoothing_width must be an odd number >= 1";
+    return false;
+  }
+  if (!(min_extremum_spacing > 0.0 && min_extremum_spacing < 1.0)) {
+    *error = "min_extremum_spacing must be in (0, 1)";
+    return false;
+  }
+  if (!(min_stride_seconds > 0.0 && max_stride_seconds > min_stride_seconds)) {
+    *error = "stride search range must satisfy 0 < min_stride_seconds < max_stride_seconds";
+    return false;
+  }
+  if (!(run_step_seconds > 0.0)) {
+    *error = "run_step_seconds must be positive";
+    return false;
+  }
+  if (!(fusion_window > 0.0 && fusion_window <= 1.0)) {
+    *error = "fusion_window must be in (0, 1]";
+    return false;
+  }
+  if (!(min_step_fraction >= 0.0 && min_step_fraction < 1.0)) {
+    *error = "min_step_fraction must be in [0, 1)";
+    return false;
+  }
+  if (force_gait < -1 || force_gait > 1) {
+    *error = "force_gait must be -1 (classify), 0 (walk) or 1 (run)";
+    return false;
+  }
+  for (const auto& gait : calibration) {
+    for (const auto& cue : gait) {
+      if (!std::isfinite(cue.lag) || !(cue.spread > 0.0)) {
+        *error = "every cue calibration needs a finite lag and a positive spread";
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+std::string GaitEvents::BriefReport() const {
+  std::ostringstream out;
+  int toe_offs = 0;
+  for (const GaitEvent& event : events) toe_offs += event.kind == EventKind::kToeOff;
+  out << "gait " << GaitName(gait) << ", stride " << stride_frames << " frames, "
+      << heel_strikes.size() << " heel strikes, " << toe_offs << " toe-offs";
+  return out.str();
+}
+
+double EstimatePeriod(const Eigen::Ref<const Eigen::VectorXd>& x, int min_lag, int max_lag) {
+  const int T = static_cast<int>(x.size());
+  if (min_lag < 1 || max_lag <= min_lag || max_lag >= T - 1) return 0.0;
+  const Eigen::VectorXd centered = x.array() - x.mean();
+  const double energy = centered.squaredNorm() / T;
+  if (!(energy > 0.0)) return 0.0;
+  Eigen::VectorXd r = Eigen::VectorXd::Zero(max_lag + 2);
+  for (int lag = std::max(1, min_lag - 1); lag <= max_lag + 1 && lag < T; ++lag) {
+    r(lag) = centered.head(T - lag).dot(centered.tail(T - lag)) / (T - lag) / energy;
+  }
+  // The first local maximum that reaches 80 % of the largest one: a multiple of the
+  // period has about the same autocorrelation, the period itself comes first.
+  double best = 0.0;
+  for (int lag = min_lag; lag <= max_lag; ++lag) best = std::max(best, r(lag));
+  if (!(best > 0.1)) return 0.0;
+  for (int lag = min_lag; lag <= max_lag; ++lag) {
+    if (r(lag) >= 0.8 * best && r(lag) >= r(lag - 1) && r(lag) >= r(lag + 1)) {
+      const double a = r(lag - 1), b = r(lag), c = r(lag + 1);
+      const double denominator = a - 2.0 * b + c;
+      const double shift = std::abs(denominator) > 1e-12 ? 0.5 * (a - c) / denominator : 0.0;
+      return lag + std::max(-0.5, std::min(0.5, shift));
+    }
+  }
+  return 0.0;
+}
+
+Status DetectGaitEvents(const Eigen::Ref<const Eigen::MatrixXd>& angles,
+                        double sample_rate_hz, GaitMethod method,
+                        const GaitEventOptions& options, GaitEvents* events) {
+  CHECK(events != nullptr);
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("gait events: " + error);
+  CueAnalysis analysis;
+  SLDS_RETURN_IF_ERROR(AnalyzeCues(angles, sample_rate_hz, options, &analysis));
+  const int T = static_cast<int>(angles.cols());
+  GaitEvents result;
+  result.stride_frames = analysis.stride;
+  result.step_frames = analysis.step;
+  result.cue_frames = analysis.cue_frames;
+  if (options.force_gait >= 0) {
+    result.gait = static_cast<Gait>(options.force_gait);
+  } else {
+    result.gait = analysis.step / sample_rate_hz < options.run_step_seconds ? Gait::kRun
+                                                                           : Gait::kWalk;
+  }
+  const auto& calibration = options.calibration[static_cast<int>(result.gait)];
+  const double step = analysis.step;
+
+  // Heel strikes per side: candidates from the cues, clustered, fused.
+  struct Strike {
+    double frame;
+    int side;
+    int support;
+  };
+  std::vector<Strike> strikes;
+  for (int side = 0; side < 2; ++side) {
+    std::vector<std::pair<double, double>> candidates;  // (frame, weight)
+    for (int cue = 0; cue < kNumGaitCues; ++cue) {
+      if (cue == kCueToeOffHip) continue;
+      const bool wanted = method == GaitMethod::kHipExtremum
+                              ? cue == kCueContralateralHip
+                              : calibration[cue].use;
+      if (!wanted) continue;
+      const double lag = LagFrames(calibration[cue], options.lag_unit, step);
+      const double spread = options.lag_unit == LagUnit::kFrames
+                                ? calibration[cue].spread
+                                : calibration[cue].spread * step;
+      const double weight = 1.0 / std::max(1e-6, spread * spread);
+      for (int frame : analysis.cue_frames[side][cue]) {
+        candidates.emplace_back(frame + lag, weight);
+      }
+    }
+    std::sort(candidates.begin(), candidates.end());
+    const double window = options.fusion_window * step;
+    size_t begin = 0;
+    while (begin < candidates.size()) {
+      size_t end = begin + 1;
+      while (end < candidates.size() &&
+             candidates[end].first - candidates[end - 1].first <= window) {
+        ++end;
+      }
+      std::vector<std::pair<double, double>> cluster(candidates.begin() + begin,
+                                                     candidates.begin() + end);
+      strikes.push_back({WeightedMedian(cluster), side, static_cast<int>(cluster.size())});
+      begin = end;
+    }
+  }
+  std::sort(strikes.begin(), strikes.end(),
+            [](const Strike& a, const Strike& b) { return a.frame < b.frame; });
+  // Minimum step time: of two strikes too close together keep the better supported.
+  std::vector<Strike> kept;
+  for (const Strike& strike : strikes) {
+    if (!kept.empty() && strike.frame - kept.back().frame < options.min_step_fraction * step) {
+      if (strike.support > kept.back().support) kept.back() = strike;
+      continue;
+    }
+    kept.push_back(strike);
+  }
+  for (const Strike& strike : kept) {
+    const int frame = static_cast<int>(std::lround(strike.frame));
+    if (frame < 0 || frame >= T) continue;
+    result.heel_strikes.push_back(frame);
+    result.events.push_back({frame, EventKind::kHeelStrike,
+                             strike.side == kLeft ? Side::kLeft : Side::kRight});
+  }
+  for (int side = 0; side < 2; ++side) {
+    const double lag = LagFrames(calibration[kCueToeOffHip], options.lag_unit, step);
+    for (int frame : analysis.cue_frames[side][kCueToeOffHip]) {
+      const int t = static_cast<int>(std::lround(frame + lag));
+      if (t < 0 || t >= T) continue;
+      result.events.push_back(
+          {t, EventKind::kToeOff, side == kLeft ? Side::kLeft : Side::kRight});
+    }
+  }
+  std::sort(result.events.begin(), result.events.end(),
+            [](const GaitEvent& a, const GaitEvent& b) { return a.frame < b.frame; });
+  *events = std::move(result);
+  return Status::Ok();
+}
+
+std::string GaitCalibrationSummary::BriefReport() const {
+  std::ostringstream out;
+  for (int gait = 0; gait < 2; ++gait) {
+    for (int cue = 0; cue < kNumGaitCues; ++cue) {
+      out << GaitName(static_cast<Gait>(gait)) << " " << GaitCueName(cue) << ": "
+          << offsets[gait][cue].size() << " pairs; ";
+    }
+  }
+  out << "walk steps up to " << max_walk_step_seconds << " s, run steps from "
+      << min_run_step_seconds << " s";
+  return out.str();
+}
+
+Status LearnGaitCalibration(const std::vector<GaitTrainingClip>& clips,
+                            GaitEventOptions* options, GaitCalibrationSummary* summary) {
+  CHECK(options != nullptr);
+  CHECK(summary != nullptr);
+  std::string error;
+  if (!options->IsValid(&error)) return Status::Error("gait calibration: " + error);
+  if (clips.empty()) return Status::Error("gait calibration: no training clips");
+  GaitCalibrationSummary result;
+  result.max_walk_step_seconds = 0.0;
+  result.min_run_step_seconds = 1e9;
+  for (size_t k = 0; k < clips.size(); ++k) {
+    const GaitTrainingClip& clip = clips[k];
+    CueAnalysis analysis;
+    SLDS_RETURN_IF_ERROR(AnalyzeCues(clip.angles, clip.sample_rate_hz, *options, &analysis)
+                             .WithContext("training clip " + std::to_string(k)));
+    const int gait = static_cast<int>(clip.gait);
+    const double step_seconds = analysis.step / clip.sample_rate_hz;
+    if (clip.gait == Gait::kWalk) {
+      result.max_walk_step_seconds = std::max(result.max_walk_step_seconds, step_seconds);
+    } else {
+      result.min_run_step_seconds = std::min(result.min_run_step_seconds, step_seconds);
+    }
+    for (int side = 0; side < 2; ++side) {
+      for (int cue = 0; cue < kNumGaitCues; ++cue) {
+        const std::vector<int>& reference =
+            cue == kCueToeOffHip ? clip.toe_offs[side] : clip.heel_strikes[side];
+        for (int frame : analysis.cue_frames[side][cue]) {
+          double best = 1e18;
+          for (int r : reference) {
+            if (std::abs(r - frame) < std::abs(best)) best = r - frame;
+          }
+          if (std::abs(best) > analysis.step * 0.5) continue;
+          result.offsets[gait][cue].push_back(
+              options->lag_unit == LagUnit::kFrames ? best : best / analysis.step);
+        }
+      }
+    }
+  }
+  for (int gait = 0; gait < 2; ++gait) {
+    double best_spread = 1e18;
+    for (int cue = 0; cue < kNumGaitCues; ++cue) {
+      const std::vector<double>& offsets = result.offsets[gait][cue];
+      CueCalibration& calibration = options->calibration[gait][cue];
+      if (offsets.empty()) continue;  // keep the previous calibration for this gait
+      calibration.lag = Median(offsets);
+      std::vector<double> deviations;
+      for (double o : offsets) deviations.push_back(std::abs(o - calibration.lag));
+      const double floor = options->lag_unit == LagUnit::kFrames ? 0.5 : 0.01;
+      calibration.spread = std::max(floor, 1.4826 * Median(deviations));
+      if (cue != kCueToeOffHip) best_spread = std::min(best_spread, calibration.spread);
+    }
+    for (int cue = 0; cue < kNumGaitCues; ++cue) {
+      if (cue == kCueToeOffHip || result.offsets[gait][cue].empty()) continue;
+      CueCalibration& calibration = options->calibration[gait][cue];
+      calibration.use = calibration.spread <= 2.5 * best_spread;
+    }
+  }
+  if (result.max_walk_step_seconds > 0.0 && result.min_run_step_seconds < 1e9) {
+    options->run_step_seconds =
+        0.5 * (result.max_walk_step_seconds + result.min_run_step_seconds);
+  }
+  *summary = std::move(result);
+  return Status::Ok();
+}
+
+}  // namespace slds

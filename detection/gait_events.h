@@ -1,0 +1,151 @@
+// Gait events (heel strikes, toe-offs, left/right) from hip and knee sagittal angles.
+//
+// On real motion capture the subspace residual peaks at several dynamic events per
+// contact, often 5-15 frames from the heel strike (DESIGN.md section 5), so the
+// detector for real gait reads the timing from the joint angles themselves. Inputs are
+// four channels only, never forward kinematics or foot positions:
+//
+//   h_L, h_R  hip sagittal angles (CMU femur.rx: negative = flexion, leg forward)
+//   k_L, k_R  knee angles         (CMU tibia.rx: positive = flexion)
+//   s = h + k  shank inclination relative to the pelvis (negative = shank forward)
+//
+// each smoothed by a centered moving average. A cue is an extremum that occurs once per
+// stride of one leg; each cue c has a lag (learned on training clips, one per gait)
+// from the cue to the event it predicts:
+//
+//   event time = cue time + lag_c                  (LagUnit::kFrames)
+//   event time = cue time + lag_c * step_period    (LagUnit::kStepFraction)
+//
+// Heel-strike cues for side X (other side Y): min h_X (peak hip flexion), min s_X (shank
+// furthest forward), max h_Y (the other hip's peak extension). Toe-off cue: max h_X.
+// The hip_extremum baseline is the single cue max h_Y -> heel strike of X (the brief's
+// "maxima of femur.rx, shifted by a fixed lag"). The robust method fuses the cues of one
+// stride by a weighted median (weights 1 / spread^2 learned with the lags), so one
+// misleading cue does not move the estimate, then keeps left/right alternation and a
+// minimum step time. The gait (walk or run) is classified from the step period
+// (autocorrelation of h_L - h_R) against a learned threshold, so no label is needed.
+//
+//   slds::GaitEventOptions options;          // defaults learned on the shared clips
+//   slds::GaitEvents events;
+//   slds::Status status = slds::DetectGaitEvents(angles, options, &events);
+//   // angles: 4 x T rows (h_L, h_R, k_L, k_R); events.heel_strikes, events.events.
+#ifndef SLDS_DETECTION_GAIT_EVENTS_H_
+#define SLDS_DETECTION_GAIT_EVENTS_H_
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "models/status.h"
+
+namespace slds {
+
+enum class EventKind { kHeelStrike, kToeOff, kSwitch };
+enum class Side { kLeft, kRight, kUnknown };
+const char* EventKindName(EventKind kind);  // "heel_strike", "toe_off", "switch"
+const char* SideName(Side side);            // "left", "right", "unknown"
+
+struct GaitEvent {
+  int frame = 0;
+  EventKind kind = EventKind::kSwitch;
+  Side side = Side::kUnknown;
+};
+
+enum class Gait { kWalk = 0, kRun = 1 };
+const char* GaitName(Gait gait);
+
+// The cues, in a fixed order (indices into the lag tables).
+enum GaitCue {
+  kCueHipFlexion = 0,         // min h_X      -> heel strike X
+  kCueShankForward = 1,       // min s_X      -> heel strike X
+  kCueContralateralHip = 2,   // max h_Y      -> heel strike X   (hip_extremum baseline)
+  kCueToeOffHip = 3,          // max h_X      -> toe-off X
+  kNumGaitCues = 4
+};
+const char* GaitCueName(int cue);
+
+enum class LagUnit { kFrames, kStepFraction };
+
+struct CueCalibration {
+  double lag = 0.0;     // in frames or step fractions (lag_unit)
+  double spread = 1.0;  // robust spread of the offset on the training clips, same unit
+  bool use = true;      // fused into the robust heel-strike estimate
+};
+
+struct GaitEventOptions {
+  // Moving-average width for the angles (frames, odd).
+  int smoothing_width = 5;
+  // Extrema of a cue closer than this fraction of the stride period are one extremum.
+  double min_extremum_spacing = 0.6;
+  // Stride period search range in seconds (autocorrelation of h_L - h_R).
+  double min_stride_seconds = 0.4;
+  double max_stride_seconds = 2.0;
+  // Step periods (half a stride) below this many seconds are classified as running.
+  double run_step_seconds = 0.42;
+  // A heel strike estimate joins a stride's fusion only within this fraction of a step
+  // period of the cue median.
+  double fusion_window = 0.3;
+  // Two heel strikes closer than this fraction of a step period: the later is dropped.
+  double min_step_fraction = 0.5;
+  LagUnit lag_unit = LagUnit::kFrames;
+  // calibration[gait][cue]; defaults: learned on the shared CMU clips (see docs).
+  std::array<std::array<CueCalibration, kNumGaitCues>, 2> calibration;
+  // If >= 0, forces the gait instead of classifying it.
+  int force_gait = -1;
+
+  GaitEventOptions();
+  bool IsValid(std::string* error) const;
+};
+
+struct GaitEvents {
+  std::vector<int> heel_strikes;  // every heel strike, increasing
+  std::vector<GaitEvent> events;  // heel strikes and toe-offs, increasing frame
+  Gait gait = Gait::kWalk;
+  double stride_frames = 0.0;     // estimated stride period (frames)
+  double step_frames = 0.0;       // stride / 2
+  // Raw cue extrema per side (for learning lags): cue_frames[side][cue].
+  std::array<std::array<std::vector<int>, kNumGaitCues>, 2> cue_frames;
+  std::string BriefReport() const;
+};
+
+// angles: 4 x T, rows h_L, h_R, k_L, k_R (degrees), sample rate in Hz. method
+// "robust" fuses the heel-strike cues; "hip_extremum" uses the contralateral hip cue
+// alone (toe-offs from the toe-off cue in both). Fails on too short (< 1.5 strides of
+// the minimum stride) or non-finite input, or if no periodic gait is found.
+enum class GaitMethod { kRobust, kHipExtremum };
+Status DetectGaitEvents(const Eigen::Ref<const Eigen::MatrixXd>& angles,
+                        double sample_rate_hz, GaitMethod method,
+                        const GaitEventOptions& options, GaitEvents* events);
+
+// Stride period (frames) from the autocorrelation of x within [min_lag, max_lag]; 0 if
+// no positive autocorrelation peak exists.
+double EstimatePeriod(const Eigen::Ref<const Eigen::VectorXd>& x, int min_lag, int max_lag);
+
+// Learning the calibration from training clips with reference events.
+struct GaitTrainingClip {
+  Eigen::MatrixXd angles;  // 4 x T as above
+  double sample_rate_hz = 120.0;
+  std::array<std::vector<int>, 2> heel_strikes;  // reference, per side (left, right)
+  std::array<std::vector<int>, 2> toe_offs;
+  Gait gait = Gait::kWalk;  // label of the training clip
+};
+struct GaitCalibrationSummary {
+  // offsets[gait][cue]: reference event - cue frame for every cue extremum paired with
+  // its nearest reference event of the matching side within half a step.
+  std::array<std::array<std::vector<double>, kNumGaitCues>, 2> offsets;
+  double max_walk_step_seconds = 0.0;
+  double min_run_step_seconds = 0.0;
+  std::string BriefReport() const;
+};
+// Fits every cue's lag (median offset) and spread (1.4826 MAD, at least 0.5 frame or
+// its fraction) per gait, with the given lag unit, and the run/walk step threshold
+// (midpoint between the longest training run step and the shortest walk step).
+// options->calibration and run_step_seconds are overwritten; other fields kept.
+Status LearnGaitCalibration(const std::vector<GaitTrainingClip>& clips,
+                            GaitEventOptions* options, GaitCalibrationSummary* summary);
+
+}  // namespace slds
+
+#endif  // SLDS_DETECTION_GAIT_EVENTS_H_

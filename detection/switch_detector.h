@@ -1,0 +1,106 @@
+// Switch detection on a Sequence: the paper's method, a robust default, a baseline.
+//
+// Methods (SwitchDetectorOptions::method):
+//
+//  kPaper        the paper, faithfully: E_hat on the chosen channels (projection_residual.h,
+//                i block rows, optional rank r), peaks = window-local maxima (11 frames)
+//                above the threshold (a number, or automatic: median + 3 MAD of the
+//                signal); a peak at sample s (= column s - i) is a switch at s.
+//
+//  kRobust       (default) no per-clip tuning.
+//                * Gait data (the four gait channels, by default lfemur.rx, rfemur.rx,
+//                  ltibia.rx, rtibia.rx, are in the sequence): heel strikes and toe-offs,
+//                  left and right, from the joint-angle cues of gait_events.h, fused by a
+//                  weighted median with lags learned on training clips; cadence from the
+//                  autocorrelation, alternation and a minimum step time. On real motion
+//                  capture the residual's peaks are 5-15 frames off the heel strike and
+//                  also mark toe-offs (DESIGN.md section 5), so here the residual is
+//                  reported, not used for timing.
+//                * Any other data: the residual with an automatic threshold (median +
+//                  robust_mad_k MAD, never below a relative floor), clusters of peaks
+//                  within min_separation merged to their largest, then a robust refit:
+//                  M_hat is re-fitted without the columns around the detected switches
+//                  and E_hat recomputed, which makes it (for exact data) vanish away from
+//                  switches. Each switch is then placed at its impulse onset (the first
+//                  column above the refit noise floor, + 2i - 1, which is exact for exact
+//                  data even when the largest column is not at tau - i) when the floor is
+//                  at rounding level, else at the refit peak (sample = column + i).
+//
+//  kHipExtremum  baseline: each hip's femur.rx maxima (5-frame moving average, one per
+//                stride) shifted by one learned lag per gait -> the other foot's heel
+//                strike. Needs the gait channels.
+//
+// The detector reads only the chosen channels' samples (and the four gait channels for
+// the gait path): never forward kinematics, foot positions or a contact reference.
+//
+//   slds::SwitchDetectorOptions options;          // robust, i = 3
+//   slds::SwitchDetection detection;
+//   slds::Status status = slds::DetectSwitches(sequence, options, &detection);
+//   for (int s : detection.switches) ...           // heel strikes / switches
+#ifndef SLDS_DETECTION_SWITCH_DETECTOR_H_
+#define SLDS_DETECTION_SWITCH_DETECTOR_H_
+
+#include <string>
+#include <vector>
+
+#include "detection/gait_events.h"
+#include "detection/projection_residual.h"
+#include "models/sequence.h"
+#include "models/status.h"
+
+namespace slds {
+
+enum class DetectionMethod { kRobust, kPaper, kHipExtremum };
+const char* DetectionMethodName(DetectionMethod method);
+// "robust", "paper", "hip_extremum"; false for anything else.
+bool ParseDetectionMethod(const std::string& name, DetectionMethod* method);
+
+struct SwitchDetectorOptions {
+  DetectionMethod method = DetectionMethod::kRobust;
+  // Channels the residual is computed on; empty = every channel of the sequence.
+  std::vector<std::string> channels;
+  // Gait channels (left hip, right hip, left knee, right knee sagittal angles).
+  std::vector<std::string> gait_channels = {"lfemur.rx", "rfemur.rx", "ltibia.rx",
+                                            "rtibia.rx"};
+  // Residual: i, rank r (0 = none), etc.
+  ProjectionResidualOptions residual;
+  // Peak picking: window (odd frames) and threshold; automatic_threshold uses median +
+  // paper_mad_k MAD (paper) or median + robust_mad_k MAD (robust) instead of `threshold`.
+  int window = 11;
+  bool automatic_threshold = true;
+  double threshold = 0.0;
+  double paper_mad_k = 3.0;
+  // Robust residual path (non-gait data).
+  double robust_mad_k = 8.0;
+  double robust_relative_floor = 1e-6;  // threshold >= floor * max (rounding noise)
+  int min_separation = 0;               // frames; 0 = 2 i
+  // A refit noise floor below this fraction of the peak counts as exact data (onset
+  // localization); above it the peak is used.
+  double exact_floor_ratio = 1e-6;
+  // Gait cues (robust and hip_extremum on gait data).
+  GaitEventOptions gait;
+  // Robust only: use the gait path when the gait channels are present.
+  bool use_gait_cues = true;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct SwitchDetection {
+  std::vector<int> switches;       // heel strikes, or every switch for non-gait data
+  std::vector<GaitEvent> events;   // labelled events (kind kSwitch for non-gait data)
+  ProjectionResidual residual;     // on the chosen channels (always computed)
+  double threshold = 0.0;          // the residual threshold used (0 on the gait path)
+  bool used_gait_cues = false;
+  GaitEvents gait;                 // when used_gait_cues
+  std::vector<std::string> channels;  // the channels the residual used
+  std::string BriefReport() const;
+};
+
+// Fails with a one-line message: unknown channel names, too few frames for i,
+// non-finite samples, i < 1, rank out of range, hip_extremum without gait channels.
+Status DetectSwitches(const Sequence& sequence, const SwitchDetectorOptions& options,
+                      SwitchDetection* detection);
+
+}  // namespace slds
+
+#endif  // SLDS_DETECTION_SWITCH_DETECTOR_H_

@@ -1,0 +1,278 @@
+#include "detection/projection_residual.h"
+
+#include <random>
+#include <vector>
+
+#include <Eigen/QR>
+#include <Eigen/SVD>
+#include <gtest/gtest.h>
+
+#include "detection/peaks.h"
+#include "detection/switch_detector.h"
+#include "models/affine_state_space.h"
+#include "tests/testing/test_util.h"
+
+namespace slds {
+namespace {
+
+// Random switching data: `segments` segments cycling through `modes` random stable
+// affine systems, each segment from its own random initial state.
+Eigen::MatrixXd SwitchingData(int n, int m, int modes, int segments, uint64_t seed,
+                              std::vector<int>* switches) {
+  std::mt19937_64 generator(seed);
+  std::vector<AffineStateSpace> systems;
+  for (int l = 0; l < modes; ++l) {
+    systems.push_back(testing::RandomStableSystem(n, m, &generator));
+  }
+  std::uniform_int_distribution<int> length(40, 70);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::vector<Eigen::MatrixXd> pieces;
+  int total = 0;
+  switches->clear();
+  for (int s = 0; s < segments; ++s) {
+    const int L = length(generator);
+    Eigen::VectorXd x0(n);
+    for (int k = 0; k < n; ++k) x0(k) = normal(generator);
+    if (s > 0) switches->push_back(total);
+    pieces.push_back(Simulate(systems[s % modes], x0, L));
+    total += L;
+  }
+  Eigen::MatrixXd y(m, total);
+  int at = 0;
+  for (const Eigen::MatrixXd& piece : pieces) {
+    y.middleCols(at, piece.cols()) = piece;
+    at += piece.cols();
+  }
+  return y;
+}
+
+TEST(ProjectionResidualTest, BlockHankelShapesAndEntries) {
+  Eigen::MatrixXd y(2, 8);
+  for (int t = 0; t < 8; ++t) y.col(t) << t, 10 * t;
+  Eigen::MatrixXd Y_p, Y_f, W_p;
+  BuildBlockHankel(y, 2, &Y_p, &Y_f, &W_p);
+  ASSERT_EQ(Y_p.rows(), 4);
+  ASSERT_EQ(Y_p.cols(), 5);  // j = T - 2i + 1
+  EXPECT_EQ(Y_p(2, 3), 4.0);    // block row 1, column 3: y_4 first channel
+  EXPECT_EQ(Y_f(1, 0), 20.0);   // block row 0 of Y_f: y_2, second channel
+  EXPECT_EQ(Y_f(3, 4), 70.0);   // y_{2i-1+4} = y_7
+  EXPECT_EQ(W_p.rows(), 5);
+  EXPECT_EQ(W_p.row(4).sum(), 5.0);
+}
+
+TEST(ProjectionResidualTest, MatchesExplicitProjectionOnRandomData) {
+  std::mt19937_64 generator(3);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  Eigen::MatrixXd y(3, 120);
+  for (int t = 0; t < y.cols(); ++t) {
+    for (int c = 0; c < 3; ++c) y(c, t) = normal(generator) + 5.0;
+  }
+  for (int chunk : {1, 7, 256}) {
+    ProjectionResidualOptions options;
+    options.block_rows = 3;
+    options.chunk_columns = chunk;
+    ProjectionResidual residual;
+    ASSERT_TRUE(ComputeProjectionResidual(y, options, &residual).ok());
+    Eigen::MatrixXd Y_p, Y_f, W_p;
+    BuildBlockHankel(y, 3, &Y_p, &Y_f, &W_p);
+    // Reference: Y_f minus its orthogonal projection on the row space of W_p (QR).
+    Eigen::HouseholderQR<Eigen::MatrixXd> qr(W_p.transpose());
+    const Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(W_p.cols(), W_p.rows());
+    const Eigen::MatrixXd E = Y_f - (Y_f * Q) * Q.transpose();
+    const Eigen::VectorXd norms = E.colwise().norm().transpose();
+    EXPECT_LT((residual.column_norms - norms).norm(), 1e-10 * norms.norm()) << chunk;
+    EXPECT_LT((residual.M_hat * W_p - (Y_f - E)).norm(), 1e-9 * Y_f.norm());
+    EXPECT_EQ(residual.wp_rank, 10);
+    EXPECT_EQ(residual.signal(3), residual.column_norms(0));  // aligned at t + i
+    EXPECT_EQ(residual.signal(0), 0.0);
+  }
+}
+
+TEST(ProjectionResidualTest, RankConstraintIsBestApproximationOfTheProjection) {
+  std::mt19937_64 generator(4);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  Eigen::MatrixXd y(2, 200);
+  for (int t = 0; t < y.cols(); ++t) y.col(t) << normal(generator), normal(generator);
+  ProjectionResidualOptions options;
+  options.block_rows = 3;
+  options.rank = 2;
+  ProjectionResidual residual;
+  ASSERT_TRUE(ComputeProjectionResidual(y, options, &residual).ok());
+  Eigen::MatrixXd Y_p, Y_f, W_p;
+  BuildBlockHankel(y, 3, &Y_p, &Y_f, &W_p);
+  const Eigen::MatrixXd prediction = residual.M_hat * W_p;
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(prediction);
+  EXPECT_LT(svd.singularValues()(2), 1e-9 * svd.singularValues()(0));
+  // |E_hat|^2 = |E_full|^2 + sum of the dropped squared singular values.
+  ProjectionResidualOptions full = options;
+  full.rank = 0;
+  ProjectionResidual unconstrained;
+  ASSERT_TRUE(ComputeProjectionResidual(y, full, &unconstrained).ok());
+  double dropped = 0.0;
+  for (size_t k = 2; k < unconstrained.rank_singular_values.size(); ++k) {
+    dropped += unconstrained.rank_singular_values[k] * unconstrained.rank_singular_values[k];
+  }
+  EXPECT_NEAR(residual.column_norms.squaredNorm(),
+              unconstrained.column_norms.squaredNorm() + dropped,
+              1e-8 * residual.column_norms.squaredNorm());
+}
+
+// Known answer: on exact 2- and 3-mode affine switching data with i m >= the combined
+// order, the robust residual path finds every switch at its exact sample, and the
+// first-pass residual (the paper's) has its impulse support starting at tau - 2i + 1.
+TEST(ProjectionResidualTest, ExactSwitchesOnRandomTwoAndThreeModeSystems) {
+  struct Case { int n, m, modes; };
+  const std::vector<Case> cases = {{2, 1, 2}, {3, 2, 2}, {2, 2, 3}, {4, 2, 3}, {3, 3, 2},
+                                   {2, 3, 3}};
+  for (size_t k = 0; k < cases.size(); ++k) {
+    const Case& c = cases[k];
+    std::vector<int> truth;
+    const Eigen::MatrixXd y = SwitchingData(c.n, c.m, c.modes, 8, 100 + k, &truth);
+    Sequence sequence;
+    sequence.samples = y;
+    for (int ch = 0; ch < c.m; ++ch) sequence.channel_names.push_back("y" + std::to_string(ch));
+    SwitchDetectorOptions options;
+    options.residual.block_rows = (c.modes * c.n + 1 + c.m - 1) / c.m + 1;
+    SwitchDetection detection;
+    ASSERT_TRUE(DetectSwitches(sequence, options, &detection).ok());
+    EXPECT_EQ(detection.switches, truth) << "n " << c.n << " m " << c.m << " modes " << c.modes;
+  }
+}
+
+TEST(ProjectionResidualTest, PaperPeakIsIColumnsBeforeAnIsolatedSwitch) {
+  // One switch between two first-order systems observed directly (y = x): the impulse
+  // column tau - i holds Gamma_i S, the largest, so the paper's peak is exact.
+  Eigen::MatrixXd y(1, 120);
+  for (int t = 0; t < 60; ++t) y(0, t) = 2.0 * std::pow(0.9, t) + 1.0;
+  for (int t = 60; t < 120; ++t) y(0, t) = -3.0 * std::pow(0.7, t - 60) + 0.5;
+  for (int i : {3, 4, 5}) {
+    ProjectionResidualOptions options;
+    options.block_rows = i;
+    ProjectionResidual residual;
+    ASSERT_TRUE(ComputeProjectionResidual(y, options, &residual).ok());
+    Eigen::Index column;
+    residual.column_norms.maxCoeff(&column);
+    EXPECT_EQ(column, 60 - i) << "i = " << i;
+    Eigen::Index sample;
+    residual.signal.maxCoeff(&sample);
+    EXPECT_EQ(sample, 60);
+  }
+}
+
+TEST(ProjectionResidualTest, NoiseRobustnessWithFixedSeed) {
+  std::vector<int> truth;
+  Eigen::MatrixXd y = SwitchingData(2, 2, 2, 10, 7, &truth);
+  std::mt19937_64 generator(11);
+  std::normal_distribution<double> normal(0.0, 1e-3);
+  for (int t = 0; t < y.cols(); ++t) {
+    for (int c = 0; c < y.rows(); ++c) y(c, t) += normal(generator);
+  }
+  Sequence sequence;
+  sequence.samples = y;
+  sequence.channel_names = {"a", "b"};
+  SwitchDetectorOptions options;
+  options.residual.block_rows = 4;
+  SwitchDetection detection;
+  ASSERT_TRUE(DetectSwitches(sequence, options, &detection).ok());
+  ASSERT_EQ(detection.switches.size(), truth.size());
+  for (size_t s = 0; s < truth.size(); ++s) {
+    EXPECT_LE(std::abs(detection.switches[s] - truth[s]), 2) << s;
+  }
+}
+
+TEST(ProjectionResidualTest, TooShortSeriesIsAnError) {
+  const Eigen::MatrixXd y = Eigen::MatrixXd::Random(2, 12);
+  ProjectionResidualOptions options;
+  options.block_rows = 3;
+  ProjectionResidual residual;
+  const Status status = ComputeProjectionResidual(y, options, &residual);
+  ASSERT_FALSE(status.ok());
+  EXPECT_EQ(status.message(),
+            "projection residual: series has 12 frames; i = 3 block rows of 2 channels need "
+            "at least 16 (2i - 1 + i m + 1 + 4)");
+  EXPECT_EQ(MinimumFramesForBlockRows(2, 3), 16);
+  EXPECT_TRUE(ComputeProjectionResidual(Eigen::MatrixXd::Random(2, 16), options, &residual).ok());
+}
+
+TEST(ProjectionResidualTest, BlockRowsBelowOneIsAnError) {
+  ProjectionResidualOptions options;
+  options.block_rows = 0;
+  ProjectionResidual residual;
+  const Status status = ComputeProjectionResidual(Eigen::MatrixXd::Random(2, 50), options, &residual);
+  ASSERT_FALSE(status.ok());
+  EXPECT_EQ(status.message(), "projection residual: block_rows (i) must be >= 1, got 0");
+}
+
+TEST(ProjectionResidualTest, RankAboveWpRowsIsAnError) {
+  ProjectionResidualOptions options;
+  options.rank = 8;
+  ProjectionResidual residual;
+  const Status status = ComputeProjectionResidual(Eigen::MatrixXd::Random(2, 50), options, &residual);
+  ASSERT_FALSE(status.ok());
+  EXPECT_EQ(status.message(), "projection residual: rank 8 exceeds the i m + 1 = 7 rows of W_p");
+}
+
+TEST(ProjectionResidualTest, NonFiniteSamplesAreAnError) {
+  Eigen::MatrixXd y = Eigen::MatrixXd::Random(2, 50);
+  y(1, 17) = std::numeric_limits<double>::quiet_NaN();
+  ProjectionResidual residual;
+  Status status = ComputeProjectionResidual(y, ProjectionResidualOptions(), &residual);
+  ASSERT_FALSE(status.ok());
+  EXPECT_EQ(status.message(), "projection residual: sample of channel 1 at frame 17 is not a "
+                              "finite number (NaN or Inf)");
+  y(1, 17) = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(ComputeProjectionResidual(y, ProjectionResidualOptions(), &residual).ok());
+}
+
+// Documented fallback: constant or duplicated channels make W_p rank deficient; the
+// projection uses W_p's numerical row space, and the result equals that of the data
+// without the redundant channel (whose residual rows are zero / duplicated).
+TEST(ProjectionResidualTest, RankDeficientWpFallsBackToNumericalRowSpace) {
+  std::vector<int> truth;
+  const Eigen::MatrixXd y = SwitchingData(2, 2, 2, 6, 5, &truth);
+  ProjectionResidualOptions options;
+  options.block_rows = 4;
+  ProjectionResidual base;
+  ASSERT_TRUE(ComputeProjectionResidual(y, options, &base).ok());
+  // Constant third channel: W_p loses i rows of rank (they are multiples of the ones row).
+  Eigen::MatrixXd with_constant(3, y.cols());
+  with_constant << y, Eigen::RowVectorXd::Constant(y.cols(), 4.0);
+  ProjectionResidual constant;
+  ASSERT_TRUE(ComputeProjectionResidual(with_constant, options, &constant).ok());
+  EXPECT_EQ(constant.wp_rows, 13);
+  EXPECT_EQ(constant.wp_rank, 9);
+  EXPECT_LT((constant.column_norms - base.column_norms).norm(), 1e-8 * base.column_norms.norm());
+  // Duplicated channel: every residual row appears twice, so norms scale by sqrt(2)
+  // where the duplicated channel's rows carry the residual.
+  Eigen::MatrixXd duplicated(3, y.cols());
+  duplicated << y, y.row(0);
+  ProjectionResidual dup;
+  ASSERT_TRUE(ComputeProjectionResidual(duplicated, options, &dup).ok());
+  EXPECT_EQ(dup.wp_rank, 9);
+  EXPECT_TRUE(dup.column_norms.allFinite());
+  EXPECT_GE(dup.column_norms.minCoeff(), 0.0);
+  // All constant: nothing to explain, E_hat = 0.
+  ProjectionResidual flat;
+  ASSERT_TRUE(ComputeProjectionResidual(Eigen::MatrixXd::Constant(2, 60, 3.0), options, &flat).ok());
+  EXPECT_EQ(flat.wp_rank, 1);
+  EXPECT_LT(flat.column_norms.maxCoeff(), 1e-12);
+}
+
+TEST(ProjectionResidualTest, SuggestBlockRowsFromSingularValues) {
+  std::mt19937_64 generator(9);
+  // One mode, n = 4, m = 2: order with the constant state 5 -> i = 3.
+  const AffineStateSpace model = testing::RandomStableSystem(4, 2, &generator, 0.9, 0.98);
+  Eigen::VectorXd x0 = Eigen::VectorXd::Ones(4);
+  const Eigen::MatrixXd y = Simulate(model, x0, 300);
+  BlockRowsSuggestion suggestion;
+  ASSERT_TRUE(SuggestBlockRows(y, 8, 1e-8, &suggestion).ok());
+  EXPECT_EQ(suggestion.order_estimate, 5);
+  EXPECT_EQ(suggestion.block_rows, 3);
+  const Status bad = SuggestBlockRows(y.leftCols(10), 8, 1e-8, &suggestion);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.message(), "suggest block rows: series has 10 frames; a depth-8 Hankel matrix "
+                           "of 2 channels needs at least 28");
+}
+
+}  // namespace
+}  // namespace slds
