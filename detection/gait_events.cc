@@ -20,7 +20,7 @@ std::vector<int> Extrema(const Eigen::VectorXd& x, double sign, int half_width) 
   const Eigen::VectorXd signed_x = sign * x;
   std::vector<int> result;
   const int T = static_cast<int>(x.size());
-  for (int s : LocalMaxima(signed_x, half_width)) {
+  for (int s : WindowMaxima(signed_x, half_width)) {
     if (s <= 1 || s >= T - 2) continue;
     result.push_back(s);
   }
@@ -124,11 +124,11 @@ const char* EventKindName(EventKind kind) {
   return "switch";
 }
 
-const char* SideName(Side side) {
+const char* EventSideName(EventSide side) {
   switch (side) {
-    case Side::kLeft: return "left";
-    case Side::kRight: return "right";
-    case Side::kUnknown: return "unknown";
+    case EventSide::kLeft: return "left";
+    case EventSide::kRight: return "right";
+    case EventSide::kUnknown: return "unknown";
   }
   return "unknown";
 }
@@ -306,7 +306,7 @@ Status DetectGaitEvents(const Eigen::Ref<const Eigen::MatrixXd>& angles,
     if (frame < 0 || frame >= T) continue;
     result.heel_strikes.push_back(frame);
     result.events.push_back({frame, EventKind::kHeelStrike,
-                             strike.side == kLeft ? Side::kLeft : Side::kRight});
+                             strike.side == kLeft ? EventSide::kLeft : EventSide::kRight});
   }
   for (int side = 0; side < 2; ++side) {
     const double lag = LagFrames(calibration[kCueToeOffHip], options.lag_unit, step);
@@ -314,7 +314,7 @@ Status DetectGaitEvents(const Eigen::Ref<const Eigen::MatrixXd>& angles,
       const int t = static_cast<int>(std::lround(frame + lag));
       if (t < 0 || t >= T) continue;
       result.events.push_back(
-          {t, EventKind::kToeOff, side == kLeft ? Side::kLeft : Side::kRight});
+          {t, EventKind::kToeOff, side == kLeft ? EventSide::kLeft : EventSide::kRight});
     }
   }
   std::sort(result.events.begin(), result.events.end(),

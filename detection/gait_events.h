@@ -43,14 +43,14 @@
 namespace slds {
 
 enum class EventKind { kHeelStrike, kToeOff, kSwitch };
-enum class Side { kLeft, kRight, kUnknown };
+enum class EventSide { kLeft, kRight, kUnknown };
 const char* EventKindName(EventKind kind);  // "heel_strike", "toe_off", "switch"
-const char* SideName(Side side);            // "left", "right", "unknown"
+const char* EventSideName(EventSide side);            // "left", "right", "unknown"
 
 struct GaitEvent {
   int frame = 0;
   EventKind kind = EventKind::kSwitch;
-  Side side = Side::kUnknown;
+  EventSide side = EventSide::kUnknown;
 };
 
 enum class Gait { kWalk = 0, kRun = 1 };

@@ -19,7 +19,7 @@ bool PeakOptions::IsValid(std::string* error) const {
   return true;
 }
 
-std::vector<int> LocalMaxima(const Eigen::Ref<const Eigen::VectorXd>& x, int half_width) {
+std::vector<int> WindowMaxima(const Eigen::Ref<const Eigen::VectorXd>& x, int half_width) {
   CHECK_GE(half_width, 0);
   const int T = static_cast<int>(x.size());
   std::vector<int> peaks;
@@ -43,7 +43,7 @@ std::vector<int> FindWindowPeaks(const Eigen::Ref<const Eigen::VectorXd>& signal
   std::string error;
   CHECK(options.IsValid(&error)) << error;
   std::vector<int> peaks;
-  for (int s : LocalMaxima(signal, options.window / 2)) {
+  for (int s : WindowMaxima(signal, options.window / 2)) {
     if (signal(s) > options.threshold) peaks.push_back(s);
   }
   return peaks;

@@ -49,7 +49,7 @@ Eigen::VectorXd MovingAverage(const Eigen::Ref<const Eigen::VectorXd>& x, int wi
 
 // Samples s with x[s] >= every x in [s - half_width, s + half_width] (first of a plateau),
 // strict local maxima of a smooth signal at a minimum spacing. No threshold.
-std::vector<int> LocalMaxima(const Eigen::Ref<const Eigen::VectorXd>& x, int half_width);
+std::vector<int> WindowMaxima(const Eigen::Ref<const Eigen::VectorXd>& x, int half_width);
 
 }  // namespace slds
 

@@ -225,7 +225,7 @@ Status DetectSwitches(const Sequence& sequence, const SwitchDetectorOptions& opt
     SLDS_RETURN_IF_ERROR(RobustResidualSwitches(selected.samples, options, &result));
   }
   if (!result.used_gait_cues) {
-    for (int s : result.switches) result.events.push_back({s, EventKind::kSwitch, Side::kUnknown});
+    for (int s : result.switches) result.events.push_back({s, EventKind::kSwitch, EventSide::kUnknown});
   }
   *detection = std::move(result);
   return Status::Ok();

@@ -1,0 +1,46 @@
+// Reading a motion for the detection programs: .amc (with its .asf) or .csv.
+//
+// AMC: the sequence of every AMC channel ("bone.dof"), the default detection channels
+// lfemur.rx, rfemur.rx, ltibia.rx, rtibia.rx, and the kinematic reference (Zeni heel
+// strikes and toe-offs per foot, from mocap/) used only for scoring and figures.
+// CSV: a header row of channel names; default channels are every column; no reference.
+//
+//   slds::DetectionInputOptions options;
+//   options.input = "35_01.amc";
+//   options.asf = "35.asf";
+//   slds::DetectionInput input;
+//   slds::Status status = slds::ReadDetectionInput(options, &input);
+#ifndef SLDS_EXPERIMENTS_COMMON_DETECTION_INPUT_H_
+#define SLDS_EXPERIMENTS_COMMON_DETECTION_INPUT_H_
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "models/sequence.h"
+#include "models/status.h"
+
+namespace slds {
+
+struct DetectionInputOptions {
+  std::string input;
+  std::string asf;
+  double sample_rate_hz = 120.0;  // CSV only (AMC is 120 Hz)
+};
+
+struct DetectionInput {
+  Sequence sequence;
+  std::vector<std::string> default_channels;
+  bool is_amc = false;
+  // Kinematic reference (AMC only): per side (0 left, 1 right), and merged heel strikes.
+  std::array<std::vector<int>, 2> heel_strikes;
+  std::array<std::vector<int>, 2> toe_offs;
+  std::vector<int> reference_heel_strikes;
+  std::vector<int> reference_toe_offs;
+};
+
+Status ReadDetectionInput(const DetectionInputOptions& options, DetectionInput* input);
+
+}  // namespace slds
+
+#endif  // SLDS_EXPERIMENTS_COMMON_DETECTION_INPUT_H_

@@ -1,0 +1,150 @@
+// slds_detect: contact switches of a motion (the paper's section 3.1, made robust).
+//
+//   build/bin/slds_detect --input=walk.csv --summary_json=out.json
+//   build/bin/slds_detect --input=35_01.amc --asf=35.asf --method=paper --rank=8 \
+//       --residual_csv=residual.csv --figure_png=35_01.png
+//
+// Input: .amc (with --asf; default channels lfemur.rx,rfemur.rx,ltibia.rx,rtibia.rx)
+// or .csv with a header row (default: every column). Summary keys: switches (heel
+// strikes, or every switch for data without a gait), events ({frame, kind, side}),
+// block_rows, frames, threshold, method, channels.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <string>
+
+#include <gflags/gflags.h>
+
+#include "detection/detection_figure.h"
+#include "detection/switch_detector.h"
+#include "detection/switch_scoring.h"
+#include "experiments/common/detection_input.h"
+#include "experiments/common/program.h"
+#include "models/file_util.h"
+#include "models/sequence_io.h"
+
+DEFINE_string(input, "", "Motion: .amc (needs --asf) or .csv with a header row.");
+DEFINE_string(asf, "", "Skeleton for an .amc input.");
+DEFINE_string(method, "robust", "robust (default), paper or hip_extremum.");
+DEFINE_string(channels, "", "Comma list of channels for the residual (default: the four "
+                            "leg angles for AMC, every column for CSV).");
+DEFINE_int32(block_rows, 3, "i, block rows of the Hankel matrices (>= 1).");
+DEFINE_int32(rank, 0, "Rank r of M_hat W_p (0 = no constraint; the paper uses 2m).");
+DEFINE_int32(window, 11, "Peak window in frames (odd).");
+DEFINE_string(threshold, "auto", "Residual threshold: a number, or auto (median + k MAD).");
+DEFINE_double(sample_rate_hz, 120.0, "Frame rate of a CSV input.");
+DEFINE_string(reference, "", "Optional comma list of reference switch frames to mark in the "
+                             "figure and score (AMC inputs use the kinematic heel strikes "
+                             "when this is empty).");
+DEFINE_int32(tolerance, 4, "Scoring tolerance in frames for the reference (summary only).");
+DEFINE_string(residual_csv, "", "Writes sample,residual (aligned: a peak at s = switch at s).");
+DEFINE_string(figure_png, "", "Writes a figure like the paper's Figures 2-3.");
+DEFINE_string(summary_json, "", "Writes the summary JSON here.");
+
+int main(int argc, char** argv) {
+  slds::ParseFlagsOrExit("Detects contact switches in a motion.", &argc, &argv);
+  slds::DetectionInputOptions input_options;
+  input_options.input = FLAGS_input;
+  input_options.asf = FLAGS_asf;
+  input_options.sample_rate_hz = FLAGS_sample_rate_hz;
+  slds::SwitchDetectorOptions options;
+  if (!slds::ParseDetectionMethod(FLAGS_method, &options.method)) {
+    slds::ExitWithFlagError("method", "expected robust, paper or hip_extremum, got '" +
+                                          FLAGS_method + "'");
+  }
+  if (FLAGS_block_rows < 1) slds::ExitWithFlagError("block_rows", "expected an integer >= 1");
+  if (FLAGS_rank < 0) slds::ExitWithFlagError("rank", "expected an integer >= 0");
+  if (FLAGS_window < 1 || FLAGS_window % 2 == 0) {
+    slds::ExitWithFlagError("window", "expected an odd integer >= 1");
+  }
+  if (!(FLAGS_sample_rate_hz > 0.0)) {
+    slds::ExitWithFlagError("sample_rate_hz", "expected a positive number");
+  }
+  if (FLAGS_tolerance < 0) slds::ExitWithFlagError("tolerance", "expected an integer >= 0");
+  if (FLAGS_threshold != "auto") {
+    char* end = nullptr;
+    const double value = std::strtod(FLAGS_threshold.c_str(), &end);
+    if (FLAGS_threshold.empty() || end != FLAGS_threshold.c_str() + FLAGS_threshold.size() ||
+        !std::isfinite(value) || value < 0.0) {
+      slds::ExitWithFlagError("threshold", "expected a number >= 0 or auto, got '" +
+                                               FLAGS_threshold + "'");
+    }
+    options.automatic_threshold = false;
+    options.threshold = value;
+  }
+  options.residual.block_rows = FLAGS_block_rows;
+  options.residual.rank = FLAGS_rank;
+  options.window = FLAGS_window;
+  if (!FLAGS_channels.empty()) {
+    options.channels = slds::ParseStringListOrExit("channels", FLAGS_channels);
+  }
+  std::vector<int> reference;
+  if (!FLAGS_reference.empty()) {
+    reference = slds::ParseIntListOrExit("reference", FLAGS_reference);
+  }
+  slds::DetectionInput input;
+  slds::ExitIfError(slds::ReadDetectionInput(input_options, &input));
+  if (options.channels.empty()) options.channels = input.default_channels;
+  if (reference.empty()) reference = input.reference_heel_strikes;
+
+  slds::SwitchDetection detection;
+  slds::ExitIfError(slds::DetectSwitches(input.sequence, options, &detection)
+                        .WithContext(FLAGS_input));
+
+  nlohmann::json summary;
+  summary["input"] = FLAGS_input;
+  summary["method"] = slds::DetectionMethodName(options.method);
+  summary["switches"] = detection.switches;
+  nlohmann::json events = nlohmann::json::array();
+  for (const slds::GaitEvent& event : detection.events) {
+    events.push_back({{"frame", event.frame},
+                      {"kind", slds::EventKindName(event.kind)},
+                      {"side", slds::EventSideName(event.side)}});
+  }
+  summary["events"] = events;
+  summary["block_rows"] = FLAGS_block_rows;
+  summary["rank"] = FLAGS_rank;
+  summary["frames"] = input.sequence.num_frames();
+  summary["threshold"] = detection.threshold;
+  summary["channels"] = detection.channels;
+  summary["wp_rank"] = detection.residual.wp_rank;
+  summary["wp_rows"] = detection.residual.wp_rows;
+  summary["used_gait_cues"] = detection.used_gait_cues;
+  if (detection.used_gait_cues) {
+    summary["gait"] = slds::GaitName(detection.gait.gait);
+    summary["stride_frames"] = detection.gait.stride_frames;
+  }
+  if (!reference.empty()) {
+    slds::SwitchScoreOptions score_options;
+    score_options.tolerance = FLAGS_tolerance;
+    const slds::SwitchScore score =
+        slds::ScoreSwitches(detection.switches, reference, score_options);
+    summary["reference"] = reference;
+    summary["score"] = {{"tolerance", FLAGS_tolerance}, {"precision", score.precision},
+                        {"recall", score.recall}, {"f1", score.f1},
+                        {"offset_mean", score.offset_mean}, {"offset_sd", score.offset_sd}};
+  }
+  if (!FLAGS_residual_csv.empty()) {
+    std::string text = "sample,residual\n";
+    for (int s = 0; s < detection.residual.signal.size(); ++s) {
+      char line[64];
+      std::snprintf(line, sizeof(line), "%d,%.17g\n", s, detection.residual.signal(s));
+      text += line;
+    }
+    slds::ExitIfError(slds::WriteFileAtomically(FLAGS_residual_csv, text));
+  }
+  if (!FLAGS_figure_png.empty()) {
+    slds::DetectionFigure figure;
+    figure.title = slds::FileStem(FLAGS_input) + " (" + FLAGS_method + ", i = " +
+                   std::to_string(FLAGS_block_rows) + ")";
+    slds::ExitIfError(input.sequence.SelectChannels(detection.channels, &figure.channels));
+    figure.residual = detection.residual.signal;
+    figure.detected = detection.switches;
+    figure.reference = reference;
+    slds::ExitIfError(slds::RenderDetectionFigure(figure, FLAGS_figure_png));
+  }
+  slds::WriteSummaryOrExit(FLAGS_summary_json, summary);
+  std::cout << detection.BriefReport() << "\n";
+  return 0;
+}
