@@ -16,12 +16,13 @@ constexpr int kRight = 1;
 
 // Extrema (maxima of sign * x) at least spacing apart, away from the clip edges where
 // a monotone signal would fake one.
-std::vector<int> Extrema(const Eigen::VectorXd& x, double sign, int half_width) {
+std::vector<int> Extrema(const Eigen::VectorXd& x, double sign, int half_width,
+                         int edge) {
   const Eigen::VectorXd signed_x = sign * x;
   std::vector<int> result;
   const int T = static_cast<int>(x.size());
   for (int s : WindowMaxima(signed_x, half_width)) {
-    if (s <= 1 || s >= T - 2) continue;
+    if (s < edge || s >= T - edge) continue;
     result.push_back(s);
   }
   return result;
@@ -88,7 +89,7 @@ Status AnalyzeCues(const Eigen::Ref<const Eigen::MatrixXd>& angles, double sampl
     shank[side] = hip[side] + knee;
   }
   const Eigen::VectorXd difference = hip[kLeft] - hip[kRight];
-  const double stride = EstimatePeriod(difference, min_lag, std::min(max_lag, T - 2));
+  const double stride = EstimatePeriod(difference, min_lag, std::min(max_lag, (3 * T) / 4));
   if (!(stride > 0.0)) {
     return Status::Error("gait events: no periodic gait found (the autocorrelation of the "
                          "hip angle difference has no peak between " +
@@ -99,12 +100,15 @@ Status AnalyzeCues(const Eigen::Ref<const Eigen::MatrixXd>& angles, double sampl
   analysis->step = 0.5 * stride;
   const int half_width =
       std::max(1, static_cast<int>(std::lround(0.5 * options.min_extremum_spacing * stride)));
+  // Near the edges the moving average is one-sided and a monotone stretch ends in a
+  // fake extremum: only extrema at least the smoothing width inside count.
+  const int edge = std::max(2, options.smoothing_width / 2 + 1);
   for (int side = 0; side < 2; ++side) {
     const int other = 1 - side;
-    analysis->cue_frames[side][kCueHipFlexion] = Extrema(hip[side], -1.0, half_width);
-    analysis->cue_frames[side][kCueShankForward] = Extrema(shank[side], -1.0, half_width);
-    analysis->cue_frames[side][kCueContralateralHip] = Extrema(hip[other], 1.0, half_width);
-    analysis->cue_frames[side][kCueToeOffHip] = Extrema(hip[side], 1.0, half_width);
+    analysis->cue_frames[side][kCueHipFlexion] = Extrema(hip[side], -1.0, half_width, edge);
+    analysis->cue_frames[side][kCueShankForward] = Extrema(shank[side], -1.0, half_width, edge);
+    analysis->cue_frames[side][kCueContralateralHip] = Extrema(hip[other], 1.0, half_width, edge);
+    analysis->cue_frames[side][kCueToeOffHip] = Extrema(hip[side], 1.0, half_width, edge);
   }
   return Status::Ok();
 }
@@ -146,12 +150,21 @@ const char* GaitCueName(int cue) {
 }
 
 GaitEventOptions::GaitEventOptions() {
-  // Placeholder calibration, replaced below by the values learned on the shared clips.
-  for (auto& gait : calibration) {
-    for (auto& cue : gait) cue = CueCalibration();
-  }
-  calibration[0][kCueContralateralHip].lag = -10.0;
-  calibration[1][kCueContralateralHip].lag = 2.0;
+  // Learned by LearnGaitCalibration (frames) on all 19 shared CMU clips; the procedure
+  // (cues, lag unit, selection rule) was chosen leave-one-subject-out, see
+  // docs/detection.md and build/bin/detection_evaluation.
+  auto set = [this](Gait gait, int cue, double lag, double spread, bool use) {
+    calibration[static_cast<int>(gait)][cue] = {lag, spread, use};
+  };
+  set(Gait::kWalk, kCueHipFlexion, 10.0, 4.45, false);
+  set(Gait::kWalk, kCueShankForward, 0.0, 0.5, true);
+  set(Gait::kWalk, kCueContralateralHip, -9.0, 1.48, false);
+  set(Gait::kWalk, kCueToeOffHip, 11.0, 1.48, true);
+  set(Gait::kRun, kCueHipFlexion, 13.0, 1.48, true);
+  set(Gait::kRun, kCueShankForward, -1.0, 1.48, true);
+  set(Gait::kRun, kCueContralateralHip, 5.0, 1.48, true);
+  set(Gait::kRun, kCueToeOffHip, 9.0, 1.48, true);
+  run_step_seconds = 0.453;
 }
 
 bool GaitEventOptions::IsValid(std::string* error) const {
@@ -211,13 +224,15 @@ double EstimatePeriod(const Eigen::Ref<const Eigen::VectorXd>& x, int min_lag, i
   if (!(energy > 0.0)) return 0.0;
   Eigen::VectorXd r = Eigen::VectorXd::Zero(max_lag + 2);
   for (int lag = std::max(1, min_lag - 1); lag <= max_lag + 1 && lag < T; ++lag) {
-    r(lag) = centered.head(T - lag).dot(centered.tail(T - lag)) / (T - lag) / energy;
+    // Biased estimate (divided by T): long lags with few overlapping samples cannot
+    // produce a spurious maximum, and multiples of the period come out lower.
+    r(lag) = centered.head(T - lag).dot(centered.tail(T - lag)) / T / energy;
   }
   // The first local maximum that reaches 80 % of the largest one: a multiple of the
   // period has about the same autocorrelation, the period itself comes first.
   double best = 0.0;
   for (int lag = min_lag; lag <= max_lag; ++lag) best = std::max(best, r(lag));
-  if (!(best > 0.1)) return 0.0;
+  if (!(best > 0.05)) return 0.0;
   for (int lag = min_lag; lag <= max_lag; ++lag) {
     if (r(lag) >= 0.8 * best && r(lag) >= r(lag - 1) && r(lag) >= r(lag + 1)) {
       const double a = r(lag - 1), b = r(lag), c = r(lag + 1);
@@ -255,7 +270,7 @@ Status DetectGaitEvents(const Eigen::Ref<const Eigen::MatrixXd>& angles,
   struct Strike {
     double frame;
     int side;
-    int support;
+    double weight;  // summed weights of the fused cues
   };
   std::vector<Strike> strikes;
   for (int side = 0; side < 2; ++side) {
@@ -286,21 +301,41 @@ Status DetectGaitEvents(const Eigen::Ref<const Eigen::MatrixXd>& angles,
       }
       std::vector<std::pair<double, double>> cluster(candidates.begin() + begin,
                                                      candidates.begin() + end);
-      strikes.push_back({WeightedMedian(cluster), side, static_cast<int>(cluster.size())});
+      double weight = 0.0;
+      for (const auto& c : cluster) weight += c.second;
+      strikes.push_back({WeightedMedian(cluster), side, weight});
       begin = end;
     }
   }
+  // Cadence: strikes of one foot are a stride apart; of two closer than
+  // min_same_side_fraction strides keep the better supported (edge artifacts and
+  // spurious extrema have fewer cues behind them).
+  auto prune = [](std::vector<Strike>* list, auto too_close) {
+    bool changed = true;
+    while (changed) {
+      changed = false;
+      for (size_t k = 0; k + 1 < list->size(); ++k) {
+        for (size_t l = k + 1; l < list->size(); ++l) {
+          if (!too_close((*list)[k], (*list)[l])) continue;
+          list->erase(list->begin() + ((*list)[k].weight >= (*list)[l].weight ? l : k));
+          changed = true;
+          break;
+        }
+        if (changed) break;
+      }
+    }
+  };
   std::sort(strikes.begin(), strikes.end(),
             [](const Strike& a, const Strike& b) { return a.frame < b.frame; });
-  // Minimum step time: of two strikes too close together keep the better supported.
-  std::vector<Strike> kept;
-  for (const Strike& strike : strikes) {
-    if (!kept.empty() && strike.frame - kept.back().frame < options.min_step_fraction * step) {
-      if (strike.support > kept.back().support) kept.back() = strike;
-      continue;
-    }
-    kept.push_back(strike);
-  }
+  const double stride = analysis.stride;
+  prune(&strikes, [&](const Strike& a, const Strike& b) {
+    return a.side == b.side && std::abs(b.frame - a.frame) < options.min_same_side_fraction * stride;
+  });
+  // Minimum step time between any two strikes (alternation).
+  prune(&strikes, [&](const Strike& a, const Strike& b) {
+    return std::abs(b.frame - a.frame) < options.min_step_fraction * step;
+  });
+  const std::vector<Strike>& kept = strikes;
   for (const Strike& strike : kept) {
     const int frame = static_cast<int>(std::lround(strike.frame));
     if (frame < 0 || frame >= T) continue;
@@ -331,8 +366,8 @@ std::string GaitCalibrationSummary::BriefReport() const {
           << offsets[gait][cue].size() << " pairs; ";
     }
   }
-  out << "walk steps up to " << max_walk_step_seconds << " s, run steps from "
-      << min_run_step_seconds << " s";
+  out << "walk steps from " << min_walk_step_seconds << " s, run steps up to "
+      << max_run_step_seconds << " s";
   return out.str();
 }
 
@@ -344,8 +379,8 @@ Status LearnGaitCalibration(const std::vector<GaitTrainingClip>& clips,
   if (!options->IsValid(&error)) return Status::Error("gait calibration: " + error);
   if (clips.empty()) return Status::Error("gait calibration: no training clips");
   GaitCalibrationSummary result;
-  result.max_walk_step_seconds = 0.0;
-  result.min_run_step_seconds = 1e9;
+  result.min_walk_step_seconds = 1e9;
+  result.max_run_step_seconds = 0.0;
   for (size_t k = 0; k < clips.size(); ++k) {
     const GaitTrainingClip& clip = clips[k];
     CueAnalysis analysis;
@@ -354,9 +389,9 @@ Status LearnGaitCalibration(const std::vector<GaitTrainingClip>& clips,
     const int gait = static_cast<int>(clip.gait);
     const double step_seconds = analysis.step / clip.sample_rate_hz;
     if (clip.gait == Gait::kWalk) {
-      result.max_walk_step_seconds = std::max(result.max_walk_step_seconds, step_seconds);
+      result.min_walk_step_seconds = std::min(result.min_walk_step_seconds, step_seconds);
     } else {
-      result.min_run_step_seconds = std::min(result.min_run_step_seconds, step_seconds);
+      result.max_run_step_seconds = std::max(result.max_run_step_seconds, step_seconds);
     }
     for (int side = 0; side < 2; ++side) {
       for (int cue = 0; cue < kNumGaitCues; ++cue) {
@@ -393,9 +428,9 @@ Status LearnGaitCalibration(const std::vector<GaitTrainingClip>& clips,
       calibration.use = calibration.spread <= 2.5 * best_spread;
     }
   }
-  if (result.max_walk_step_seconds > 0.0 && result.min_run_step_seconds < 1e9) {
+  if (result.min_walk_step_seconds < 1e9 && result.max_run_step_seconds > 0.0) {
     options->run_step_seconds =
-        0.5 * (result.max_walk_step_seconds + result.min_run_step_seconds);
+        0.5 * (result.min_walk_step_seconds + result.max_run_step_seconds);
   }
   *summary = std::move(result);
   return Status::Ok();

@@ -83,12 +83,15 @@ struct GaitEventOptions {
   double min_stride_seconds = 0.4;
   double max_stride_seconds = 2.0;
   // Step periods (half a stride) below this many seconds are classified as running.
-  double run_step_seconds = 0.42;
+  double run_step_seconds = 0.453;
   // A heel strike estimate joins a stride's fusion only within this fraction of a step
   // period of the cue median.
   double fusion_window = 0.3;
   // Two heel strikes closer than this fraction of a step period: the later is dropped.
   double min_step_fraction = 0.5;
+  // Two heel strikes of one foot closer than this fraction of a stride: the one with
+  // less cue support is dropped.
+  double min_same_side_fraction = 0.0;
   LagUnit lag_unit = LagUnit::kFrames;
   // calibration[gait][cue]; defaults: learned on the shared CMU clips (see docs).
   std::array<std::array<CueCalibration, kNumGaitCues>, 2> calibration;
@@ -135,13 +138,13 @@ struct GaitCalibrationSummary {
   // offsets[gait][cue]: reference event - cue frame for every cue extremum paired with
   // its nearest reference event of the matching side within half a step.
   std::array<std::array<std::vector<double>, kNumGaitCues>, 2> offsets;
-  double max_walk_step_seconds = 0.0;
-  double min_run_step_seconds = 0.0;
+  double min_walk_step_seconds = 0.0;
+  double max_run_step_seconds = 0.0;
   std::string BriefReport() const;
 };
 // Fits every cue's lag (median offset) and spread (1.4826 MAD, at least 0.5 frame or
 // its fraction) per gait, with the given lag unit, and the run/walk step threshold
-// (midpoint between the longest training run step and the shortest walk step).
+// (midpoint between the shortest training walk step and the longest run step).
 // options->calibration and run_step_seconds are overwritten; other fields kept.
 Status LearnGaitCalibration(const std::vector<GaitTrainingClip>& clips,
                             GaitEventOptions* options, GaitCalibrationSummary* summary);

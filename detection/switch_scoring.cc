@@ -35,13 +35,7 @@ SwitchScore ScoreSwitches(const std::vector<int>& detected_in,
                           const SwitchScoreOptions& options) {
   std::string error;
   CHECK(options.IsValid(&error)) << error;
-  std::vector<int> detected, reference;
-  for (int d : detected_in) {
-    if (d >= options.begin && d < options.end) detected.push_back(d);
-  }
-  for (int r : reference_in) {
-    if (r >= options.begin && r < options.end) reference.push_back(r);
-  }
+  std::vector<int> detected = detected_in, reference = reference_in;
   std::sort(detected.begin(), detected.end());
   std::sort(reference.begin(), reference.end());
   // Candidate pairs (distance, reference index, detection index).
@@ -71,12 +65,22 @@ SwitchScore ScoreSwitches(const std::vector<int>& detected_in,
             [](const std::pair<int, int>& a, const std::pair<int, int>& b) {
               return a.second < b.second;
             });
+  // Unmatched events outside [begin, end) are ignored; matched pairs always count.
+  const auto inside = [&](int frame) { return frame >= options.begin && frame < options.end; };
   const int tp = static_cast<int>(score.matches.size());
   score.true_positives = tp;
-  score.false_positives = static_cast<int>(detected.size()) - tp;
-  score.false_negatives = static_cast<int>(reference.size()) - tp;
-  score.precision = detected.empty() ? 1.0 : static_cast<double>(tp) / detected.size();
-  score.recall = reference.empty() ? 1.0 : static_cast<double>(tp) / reference.size();
+  for (size_t d = 0; d < detected.size(); ++d) {
+    if (!used_detection[d] && inside(detected[d])) ++score.false_positives;
+  }
+  for (size_t r = 0; r < reference.size(); ++r) {
+    if (!used_reference[r] && inside(reference[r])) ++score.false_negatives;
+  }
+  score.precision = tp + score.false_positives == 0
+                        ? 1.0
+                        : static_cast<double>(tp) / (tp + score.false_positives);
+  score.recall = tp + score.false_negatives == 0
+                     ? 1.0
+                     : static_cast<double>(tp) / (tp + score.false_negatives);
   const int denominator = 2 * tp + score.false_positives + score.false_negatives;
   score.f1 = denominator == 0 ? 1.0 : 2.0 * tp / denominator;
   if (tp > 0) {

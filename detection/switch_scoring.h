@@ -8,8 +8,9 @@
 //
 // (each is 1 when its denominator is 0: nothing detected and nothing to detect is a
 // perfect score), and the signed offset d - r of the matched pairs has a mean and a
-// standard deviation (population). Frames outside [begin, end) are ignored on both
-// sides, so a clip's edges, where the reference cannot exist, can be left out.
+// standard deviation (population). Matching uses every event; an unmatched detection
+// or reference outside [begin, end) is ignored, so a clip's edges, where the reference
+// cannot exist, do not count as misses or false alarms (a matched pair always counts).
 //
 //   slds::SwitchScoreOptions options;
 //   options.tolerance = 4;

@@ -114,6 +114,14 @@ int main(int argc, char** argv) {
   if (detection.used_gait_cues) {
     summary["gait"] = slds::GaitName(detection.gait.gait);
     summary["stride_frames"] = detection.gait.stride_frames;
+    nlohmann::json cues;
+    for (int side = 0; side < 2; ++side) {
+      for (int cue = 0; cue < slds::kNumGaitCues; ++cue) {
+        cues[side == 0 ? "left" : "right"][slds::GaitCueName(cue)] =
+            detection.gait.cue_frames[side][cue];
+      }
+    }
+    summary["cue_frames"] = cues;
   }
   if (!reference.empty()) {
     slds::SwitchScoreOptions score_options;

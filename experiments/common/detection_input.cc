@@ -2,6 +2,9 @@
 
 #include <algorithm>
 
+#include "mocap/contact_reference.h"
+#include "mocap/motion.h"
+#include "mocap/skeleton.h"
 #include "models/sequence_io.h"
 
 namespace slds {
@@ -25,7 +28,22 @@ Status ReadDetectionInput(const DetectionInputOptions& options, DetectionInput* 
     if (options.asf.empty()) {
       return Status::Error("--asf: an .amc input needs its skeleton (--asf=SUBJECT.asf)");
     }
-    return Status::Error(options.input + ": AMC input needs the mocap reader");
+    Skeleton skeleton;
+    Motion motion;
+    SLDS_RETURN_IF_ERROR(ReadAsfAmc(options.asf, options.input, &skeleton, &motion));
+    SLDS_RETURN_IF_ERROR(MotionToSequence(skeleton, motion, &result.sequence));
+    result.default_channels = {"lfemur.rx", "rfemur.rx", "ltibia.rx", "rtibia.rx"};
+    result.is_amc = true;
+    ContactReference reference;
+    SLDS_RETURN_IF_ERROR(ComputeContactReference(skeleton, motion, ContactReferenceOptions(),
+                                                 &reference)
+                             .WithContext(options.input));
+    result.heel_strikes[0] = reference.Frames(ContactKind::kHeelStrike, Side::kLeft);
+    result.heel_strikes[1] = reference.Frames(ContactKind::kHeelStrike, Side::kRight);
+    result.toe_offs[0] = reference.Frames(ContactKind::kToeOff, Side::kLeft);
+    result.toe_offs[1] = reference.Frames(ContactKind::kToeOff, Side::kRight);
+    result.reference_heel_strikes = reference.Frames(ContactKind::kHeelStrike);
+    result.reference_toe_offs = reference.Frames(ContactKind::kToeOff);
   } else {
     return Status::Error("--input: expected a .amc or .csv file, got '" + options.input + "'");
   }
