@@ -1,0 +1,148 @@
+#include "experiments/common/gait_data.h"
+
+#include <algorithm>
+#include <filesystem>
+
+#include <glog/logging.h>
+
+#include "models/file_util.h"
+
+namespace slds {
+
+const char* const kDetectionChannels[4] = {"lfemur.rx", "rfemur.rx", "ltibia.rx",
+                                           "rtibia.rx"};
+
+namespace {
+
+std::vector<std::string> SplitCommas(const std::string& text) {
+  std::vector<std::string> items;
+  size_t start = 0;
+  while (start <= text.size()) {
+    const size_t comma = text.find(',', start);
+    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos
+                                                                           : comma - start);
+    if (!item.empty()) items.push_back(item);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return items;
+}
+
+// SUBJECT.asf next to the trial, SUBJECT = stem before the first '_'.
+std::string SubjectAsf(const std::string& amc_path) {
+  const std::filesystem::path path(amc_path);
+  const std::string stem = path.stem().string();
+  const std::string subject = stem.substr(0, stem.find('_'));
+  return (path.parent_path() / (subject + ".asf")).string();
+}
+
+}  // namespace
+
+Status ResolveClipSpecs(const std::string& inputs, const std::string& asf,
+                        const std::string& data_dir, std::vector<ClipSpec>* specs) {
+  CHECK(specs != nullptr);
+  if (!inputs.empty() && !data_dir.empty()) {
+    return Status::Error("give clips by --inputs or by --data_dir, not both");
+  }
+  std::vector<std::string> amc_paths;
+  if (!data_dir.empty()) {
+    std::error_code error;
+    if (!std::filesystem::is_directory(data_dir, error)) {
+      return Status::Error(data_dir + ": not a directory (--data_dir)");
+    }
+    for (const auto& entry : std::filesystem::directory_iterator(data_dir, error)) {
+      if (entry.path().extension() == ".amc") amc_paths.push_back(entry.path().string());
+    }
+    std::sort(amc_paths.begin(), amc_paths.end());
+    if (amc_paths.empty()) return Status::Error(data_dir + ": no .amc files (--data_dir)");
+  } else {
+    amc_paths = SplitCommas(inputs);
+    if (amc_paths.empty()) return Status::Error("no clips given (--inputs or --data_dir)");
+  }
+  std::vector<ClipSpec> result;
+  for (const std::string& amc : amc_paths) {
+    ClipSpec spec;
+    spec.amc_path = amc;
+    spec.asf_path = asf.empty() ? SubjectAsf(amc) : asf;
+    spec.name = FileStem(amc);
+    if (!std::filesystem::exists(spec.amc_path)) {
+      return Status::Error(spec.amc_path + ": no such file");
+    }
+    if (!std::filesystem::exists(spec.asf_path)) {
+      return Status::Error(spec.asf_path + ": no such file (the skeleton of " + spec.name +
+                           "; name it with --asf)");
+    }
+    result.push_back(spec);
+  }
+  *specs = std::move(result);
+  return Status::Ok();
+}
+
+std::vector<ClipSpec> SelectShard(const std::vector<ClipSpec>& specs, int shard_index,
+                                  int num_shards) {
+  CHECK_GE(num_shards, 1);
+  CHECK(shard_index >= 0 && shard_index < num_shards);
+  std::vector<ClipSpec> shard;
+  for (size_t i = 0; i < specs.size(); ++i) {
+    if (static_cast<int>(i % num_shards) == shard_index) shard.push_back(specs[i]);
+  }
+  return shard;
+}
+
+Status LoadGaitClip(const ClipSpec& spec, GaitClip* clip) {
+  CHECK(clip != nullptr);
+  GaitClip result;
+  result.spec = spec;
+  SLDS_RETURN_IF_ERROR(ReadAsf(spec.asf_path, &result.skeleton));
+  SLDS_RETURN_IF_ERROR(ReadAmc(spec.amc_path, result.skeleton, &result.motion));
+  result.sample_rate_hz = result.motion.sample_rate_hz;
+  std::vector<int> rows;
+  for (int c = 0; c < result.motion.num_channels(); ++c) {
+    const std::string& name = result.motion.channel_names[c];
+    if (name.rfind("root.", 0) == 0) continue;
+    rows.push_back(c);
+    result.angle_names.push_back(name);
+  }
+  result.angles.resize(rows.size(), result.motion.num_frames());
+  for (size_t i = 0; i < rows.size(); ++i) result.angles.row(i) = result.motion.values.row(rows[i]);
+  for (const char* channel : kDetectionChannels) {
+    if (std::find(result.angle_names.begin(), result.angle_names.end(), channel) ==
+        result.angle_names.end()) {
+      return Status::Error(spec.amc_path + ": the skeleton has no channel " + channel +
+                           " (needed for contact detection)");
+    }
+  }
+  const Status reference = ComputeContactReference(result.skeleton, result.motion,
+                                                   ContactReferenceOptions(),
+                                                   &result.reference);
+  if (!reference.ok()) return reference.WithContext(spec.amc_path);
+  *clip = std::move(result);
+  return Status::Ok();
+}
+
+Status LoadGaitClips(const std::vector<ClipSpec>& specs, std::vector<GaitClip>* clips) {
+  CHECK(clips != nullptr);
+  std::vector<GaitClip> result(specs.size());
+  for (size_t i = 0; i < specs.size(); ++i) {
+    SLDS_RETURN_IF_ERROR(LoadGaitClip(specs[i], &result[i]));
+  }
+  *clips = std::move(result);
+  return Status::Ok();
+}
+
+Eigen::MatrixXd DetectionChannels(const GaitClip& clip) {
+  Eigen::MatrixXd channels(4, clip.num_frames());
+  for (int i = 0; i < 4; ++i) {
+    const auto it = std::find(clip.angle_names.begin(), clip.angle_names.end(),
+                              kDetectionChannels[i]);
+    CHECK(it != clip.angle_names.end());
+    channels.row(i) = clip.angles.row(it - clip.angle_names.begin());
+  }
+  return channels;
+}
+
+std::vector<int> ReferenceHeelStrikes(const GaitClip& clip) {
+  return clip.reference.Frames(ContactKind::kHeelStrike);
+}
+
+}  // namespace slds
