@@ -1,0 +1,94 @@
+#include "estimation/random_system.h"
+
+#include <cmath>
+
+#include <Eigen/QR>
+#include <glog/logging.h>
+
+namespace slds {
+
+AffineStateSpace RandomSeparatedSystem(int n, int m, const RandomSystemOptions& options,
+                                       std::mt19937_64* generator) {
+  CHECK(generator != nullptr);
+  CHECK_GE(n, 1);
+  CHECK_GE(m, 1);
+  std::uniform_real_distribution<double> modulus(options.min_modulus, options.max_modulus);
+  std::uniform_real_distribution<double> angle(0.15, 2.9);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const int blocks = (n + 1) / 2;
+  CHECK_LE((blocks - 1) * options.min_separation,
+           options.max_modulus - options.min_modulus)
+      << "cannot separate " << blocks << " moduli by " << options.min_separation;
+  std::vector<double> moduli;
+  for (int attempt = 0;; ++attempt) {
+    CHECK_LT(attempt, 100000) << "could not draw separated eigenvalue moduli";
+    moduli.clear();
+    for (int k = 0; k < blocks; ++k) moduli.push_back(modulus(*generator));
+    bool separated = true;
+    for (int a = 0; a < blocks && separated; ++a)
+      for (int c = a + 1; c < blocks; ++c)
+        if (std::abs(moduli[a] - moduli[c]) < options.min_separation) separated = false;
+    if (separated) break;
+  }
+  Eigen::MatrixXd block = Eigen::MatrixXd::Zero(n, n);
+  for (int k = 0, row = 0; k < blocks; ++k) {
+    const double r = moduli[k];
+    if (row + 1 < n) {
+      const double theta = angle(*generator);
+      block(row, row) = r * std::cos(theta);
+      block(row, row + 1) = r * std::sin(theta);
+      block(row + 1, row) = -r * std::sin(theta);
+      block(row + 1, row + 1) = r * std::cos(theta);
+      row += 2;
+    } else {
+      block(row, row) = (normal(*generator) > 0 ? 1.0 : -1.0) * r;
+      row += 1;
+    }
+  }
+  Eigen::MatrixXd random(n, n);
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < n; ++c) random(r, c) = normal(*generator);
+  const Eigen::MatrixXd Q = Eigen::HouseholderQR<Eigen::MatrixXd>(random).householderQ();
+  const int p = options.input_dim;
+  AffineStateSpace model(n, m, p);
+  model.A = Q * block * Q.transpose();
+  for (int r = 0; r < m; ++r)
+    for (int c = 0; c < n; ++c) model.C(r, c) = normal(*generator);
+  for (int r = 0; r < n; ++r) model.b(r) = normal(*generator);
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < m; ++c) model.K(r, c) = options.gain_scale * normal(*generator);
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < p; ++c) model.B(r, c) = normal(*generator);
+  for (int r = 0; r < m; ++r)
+    for (int c = 0; c < p; ++c) model.D(r, c) = normal(*generator);
+  while (model.PredictorSpectralRadius() >= 0.98) model.K *= 0.5;
+  model.R = options.noise_variance * Eigen::MatrixXd::Identity(m, m);
+  return model;
+}
+
+std::vector<Eigen::MatrixXd> SimulateSegments(const AffineStateSpace& model, int S, int T,
+                                              double x0_scale, bool innovations,
+                                              std::mt19937_64* generator,
+                                              std::vector<Eigen::VectorXd>* x0,
+                                              std::vector<Eigen::MatrixXd>* inputs) {
+  CHECK(generator != nullptr);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const int n = model.state_dim(), p = model.input_dim();
+  std::vector<Eigen::MatrixXd> segments(S);
+  if (x0 != nullptr) x0->resize(S);
+  if (inputs != nullptr) inputs->assign(S, Eigen::MatrixXd());
+  for (int s = 0; s < S; ++s) {
+    Eigen::VectorXd start(n);
+    for (int k = 0; k < n; ++k) start(k) = x0_scale * normal(*generator);
+    Eigen::MatrixXd u(p, T);
+    for (int r = 0; r < p; ++r)
+      for (int k = 0; k < T; ++k) u(r, k) = normal(*generator);
+    segments[s] = innovations ? SimulateWithInnovations(model, start, T, generator, u)
+                              : Simulate(model, start, T, u);
+    if (x0 != nullptr) (*x0)[s] = start;
+    if (inputs != nullptr) (*inputs)[s] = u;
+  }
+  return segments;
+}
+
+}  // namespace slds

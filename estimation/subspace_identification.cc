@@ -1,0 +1,519 @@
+#include "estimation/subspace_identification.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/QR>
+#include <Eigen/SVD>
+#include <glog/logging.h>
+
+namespace slds {
+namespace {
+
+double SpectralRadiusOf(const Eigen::MatrixXd& matrix) {
+  if (matrix.size() == 0) return 0.0;
+  Eigen::EigenSolver<Eigen::MatrixXd> solver(matrix, false);
+  return solver.eigenvalues().cwiseAbs().maxCoeff();
+}
+
+// Rows [begin, begin + count) of a row-index space, appended to indices.
+void AppendRange(int begin, int count, std::vector<int>* indices) {
+  for (int k = 0; k < count; ++k) indices->push_back(begin + k);
+}
+
+Eigen::MatrixXd Rows(const Eigen::MatrixXd& L, const std::vector<int>& indices) {
+  Eigen::MatrixXd rows(static_cast<Eigen::Index>(indices.size()), L.cols());
+  for (size_t k = 0; k < indices.size(); ++k) rows.row(k) = L.row(indices[k]);
+  return rows;
+}
+
+// Least-squares coefficients Theta of the rows LY on the rows LX (both in the
+// L-space, where inner products equal those of the Hankel rows): min |LY - Theta LX|.
+// Rank-revealing (complete orthogonal decomposition), minimum norm.
+Eigen::MatrixXd Regress(const Eigen::MatrixXd& LY, const Eigen::MatrixXd& LX,
+                        double tolerance) {
+  // The threshold must be set before compute(): the decomposition depends on the rank.
+  Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod;
+  cod.setThreshold(tolerance);
+  cod.compute(LX.transpose());
+  return cod.solve(LY.transpose()).transpose();
+}
+
+// Oblique projection of the rows Y along the rows U onto the rows W.
+Eigen::MatrixXd ObliqueProjection(const Eigen::MatrixXd& LY, const Eigen::MatrixXd& LW,
+                                  const Eigen::MatrixXd& LU, double tolerance) {
+  Eigen::MatrixXd LX(LW.rows() + LU.rows(), LW.cols());
+  LX << LW, LU;
+  const Eigen::MatrixXd theta = Regress(LY, LX, tolerance);
+  return theta.leftCols(LW.rows()) * LW;
+}
+
+// Removes from the rows of M their components in the row space of LU.
+Eigen::MatrixXd ProjectOutRows(const Eigen::MatrixXd& M, const Eigen::MatrixXd& LU) {
+  if (LU.rows() == 0) return M;
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(LU.transpose());
+  const Eigen::MatrixXd Q =
+      qr.householderQ() * Eigen::MatrixXd::Identity(LU.cols(), LU.rows());
+  return M - (M * Q) * Q.transpose();
+}
+
+Eigen::MatrixXd SolveLeastSquares(const Eigen::MatrixXd& M, const Eigen::MatrixXd& rhs) {
+  return M.colPivHouseholderQr().solve(rhs);
+}
+
+}  // namespace
+
+bool ParseSubspaceWeighting(const std::string& name, SubspaceWeighting* weighting) {
+  if (name == "n4sid") {
+    *weighting = SubspaceWeighting::kN4sid;
+  } else if (name == "moesp") {
+    *weighting = SubspaceWeighting::kMoesp;
+  } else if (name == "cva") {
+    *weighting = SubspaceWeighting::kCva;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+const char* SubspaceWeightingName(SubspaceWeighting weighting) {
+  switch (weighting) {
+    case SubspaceWeighting::kN4sid:
+      return "n4sid";
+    case SubspaceWeighting::kMoesp:
+      return "moesp";
+    case SubspaceWeighting::kCva:
+      return "cva";
+  }
+  return "unknown";
+}
+
+bool SubspaceOptions::IsValid(std::string* error) const {
+  CHECK(error != nullptr);
+  if (block_rows < 0 || block_rows == 1) {
+    *error = "block_rows must be 0 (automatic) or >= 2";
+    return false;
+  }
+  if (order < 0) {
+    *error = "order must be 0 (automatic) or >= 1";
+    return false;
+  }
+  if (max_order < 0) {
+    *error = "max_order must be 0 (automatic) or >= 1";
+    return false;
+  }
+  if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0)) {
+    *error = "rank_tolerance must be in (0, 1)";
+    return false;
+  }
+  return true;
+}
+
+std::string SubspaceSummary::BriefReport() const {
+  std::ostringstream os;
+  os << "Subspace identification: " << segments << " segments, " << frames << " frames, "
+     << hankel_columns << " Hankel columns, i = " << block_rows << ", order " << order
+     << ", spectral radius " << spectral_radius << " (predictor "
+     << predictor_spectral_radius << ")" << (stability_enforced ? ", stability enforced" : "")
+     << (kalman_gain_estimated ? ", K by Riccati" : ", K = 0") << ", b gauge "
+     << b_gauge_dimension << ", " << seconds * 1e3 << " ms; singular values";
+  for (size_t k = 0; k < singular_values.size() && k < 8; ++k) {
+    os << " " << singular_values[k];
+  }
+  if (singular_values.size() > 8) os << " ...";
+  return os.str();
+}
+
+int OrderFromSingularValues(const std::vector<double>& singular_values, int max_order,
+                            double tolerance) {
+  CHECK_GE(max_order, 1);
+  if (singular_values.empty() || !(singular_values[0] > 0.0)) return 0;
+  const double floor = tolerance * singular_values[0];
+  // Candidates n = 1..max_order, gap between s_n and s_{n+1} (s beyond the list or at
+  // the floor count as the floor).
+  int best = 1;
+  double best_gap = -1.0;
+  const int count = static_cast<int>(singular_values.size());
+  for (int n = 1; n <= std::min(max_order, count); ++n) {
+    const double here = std::max(singular_values[n - 1], floor);
+    const double next = n < count ? std::max(singular_values[n], floor) : floor;
+    if (singular_values[n - 1] <= floor) break;
+    const double gap = std::log(here / next);
+    if (gap > best_gap) {
+      best_gap = gap;
+      best = n;
+    }
+  }
+  return best;
+}
+
+Status EstimateOutputErrorTerms(const std::vector<Eigen::MatrixXd>& outputs,
+                                const std::vector<Eigen::MatrixXd>& inputs, bool affine,
+                                double rank_tolerance, AffineStateSpace* model,
+                                std::vector<Eigen::VectorXd>* initial_states,
+                                double* cost, int* b_gauge_dimension) {
+  CHECK(model != nullptr && initial_states != nullptr);
+  const int n = model->state_dim(), m = model->output_dim(), p = model->input_dim();
+  const int nb = affine ? n : 0;
+  const int q = nb + n * p + m * p;  // shared unknowns [b; vec B; vec D]
+  const int S = static_cast<int>(outputs.size());
+  const Eigen::MatrixXd& A = model->A;
+  const Eigen::MatrixXd& C = model->C;
+  std::vector<Eigen::MatrixXd> r11(S), r12(S);
+  std::vector<Eigen::VectorXd> r1y(S);
+  std::vector<Eigen::MatrixXd> reduced;
+  int reduced_rows = 0;
+  for (int s = 0; s < S; ++s) {
+    const Eigen::MatrixXd& y = outputs[s];
+    const int T = static_cast<int>(y.cols());
+    const Eigen::Index rows = static_cast<Eigen::Index>(m) * T;
+    Eigen::MatrixXd phi(rows, n + q + 1);
+    Eigen::MatrixXd Ak = Eigen::MatrixXd::Identity(n, n);
+    // Z: state sensitivity to [b, vec B], n x (nb + n p).
+    Eigen::MatrixXd Z = Eigen::MatrixXd::Zero(n, nb + n * p);
+    for (int k = 0; k < T; ++k) {
+      auto block = phi.middleRows(static_cast<Eigen::Index>(k) * m, m);
+      block.leftCols(n) = C * Ak;
+      if (nb + n * p > 0) block.middleCols(n, nb + n * p) = C * Z;
+      if (p > 0) {
+        for (int c = 0; c < p; ++c) {
+          block.middleCols(n + nb + n * p + c * m, m) =
+              inputs[s](c, k) * Eigen::MatrixXd::Identity(m, m);
+        }
+      }
+      block.col(n + q) = y.col(k);
+      Ak = A * Ak;
+      if (nb + n * p > 0) {
+        Eigen::MatrixXd next = A * Z;
+        if (affine) next.leftCols(n) += Eigen::MatrixXd::Identity(n, n);
+        for (int c = 0; c < p; ++c) {
+          next.middleCols(nb + c * n, n) += inputs[s](c, k) * Eigen::MatrixXd::Identity(n, n);
+        }
+        Z = std::move(next);
+      }
+    }
+    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> observability(phi.leftCols(n));
+    observability.setThreshold(1e-10);
+    if (observability.rank() < n) {
+      std::ostringstream message;
+      message << "segment " << s << ": its initial state is not observable from its " << T
+              << " frames (rank " << observability.rank() << " of " << n
+              << "); use longer segments or a lower order";
+      return Status::Error(message.str());
+    }
+    Eigen::HouseholderQR<Eigen::MatrixXd> qr(phi);
+    const Eigen::MatrixXd R = qr.matrixQR().triangularView<Eigen::Upper>();
+    r11[s] = R.topLeftCorner(n, n);
+    r12[s] = R.block(0, n, n, q);
+    r1y[s] = R.block(0, n + q, n, 1);
+    const Eigen::Index keep = std::min<Eigen::Index>(rows, n + q + 1) - n;
+    if (keep > 0 && q > 0) {
+      reduced.push_back(R.block(n, n, keep, q + 1));
+      reduced_rows += static_cast<int>(keep);
+    }
+  }
+  Eigen::VectorXd theta = Eigen::VectorXd::Zero(q);
+  int gauge = 0;
+  if (q > 0) {
+    Eigen::MatrixXd stacked(reduced_rows, q + 1);
+    int row = 0;
+    for (const Eigen::MatrixXd& block : reduced) {
+      stacked.middleRows(row, block.rows()) = block;
+      row += static_cast<int>(block.rows());
+    }
+    Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod;
+    cod.setThreshold(rank_tolerance);
+    cod.compute(stacked.leftCols(q));
+    theta = cod.solve(stacked.col(q));
+    gauge = q - static_cast<int>(cod.rank());
+    if (!theta.allFinite()) {
+      return Status::Error("output-error least squares for b, B, D is not finite");
+    }
+  }
+  if (affine) {
+    model->b = theta.head(n);
+  } else {
+    model->b.setZero();
+  }
+  for (int c = 0; c < p; ++c) {
+    model->B.col(c) = theta.segment(nb + c * n, n);
+    model->D.col(c) = theta.segment(nb + n * p + c * m, m);
+  }
+  initial_states->resize(S);
+  double total = 0.0;
+  for (int s = 0; s < S; ++s) {
+    (*initial_states)[s] =
+        r11[s].triangularView<Eigen::Upper>().solve(r1y[s] - r12[s] * theta);
+    const Eigen::MatrixXd yhat = Simulate(*model, (*initial_states)[s],
+                                          static_cast<int>(outputs[s].cols()),
+                                          p > 0 ? inputs[s] : Eigen::MatrixXd());
+    total += 0.5 * (outputs[s] - yhat).squaredNorm();
+  }
+  if (cost != nullptr) *cost = total;
+  if (b_gauge_dimension != nullptr) *b_gauge_dimension = gauge;
+  return Status::Ok();
+}
+
+Status IdentifySubspace(const std::vector<Eigen::MatrixXd>& outputs,
+                        const std::vector<Eigen::MatrixXd>& inputs,
+                        const SubspaceOptions& options, SubspaceResult* result) {
+  CHECK(result != nullptr);
+  const auto start_time = std::chrono::steady_clock::now();
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("subspace options: " + error);
+  if (outputs.empty()) return Status::Error("subspace identification: no segments");
+  const int S = static_cast<int>(outputs.size());
+  const int m = static_cast<int>(outputs[0].rows());
+  if (m < 1) return Status::Error("subspace identification: segment 0 has no output rows");
+  if (!inputs.empty() && static_cast<int>(inputs.size()) != S) {
+    std::ostringstream message;
+    message << "subspace identification: " << inputs.size() << " input records for " << S
+            << " output segments";
+    return Status::Error(message.str());
+  }
+  const int p = inputs.empty() ? 0 : static_cast<int>(inputs[0].rows());
+  int shortest = static_cast<int>(outputs[0].cols());
+  int frames = 0;
+  for (int s = 0; s < S; ++s) {
+    const Eigen::MatrixXd& y = outputs[s];
+    if (y.rows() != m) {
+      std::ostringstream message;
+      message << "segment " << s << " has " << y.rows() << " output rows, expected " << m;
+      return Status::Error(message.str());
+    }
+    if (p > 0 || !inputs.empty()) {
+      if (inputs[s].rows() != p || inputs[s].cols() != y.cols()) {
+        std::ostringstream message;
+        message << "segment " << s << ": input is " << inputs[s].rows() << " x "
+                << inputs[s].cols() << ", expected " << p << " x " << y.cols();
+        return Status::Error(message.str());
+      }
+    }
+    for (Eigen::Index k = 0; k < y.cols(); ++k) {
+      if (!y.col(k).allFinite() || (p > 0 && !inputs[s].col(k).allFinite())) {
+        std::ostringstream message;
+        message << "segment " << s << " frame " << k << ": non-finite sample";
+        return Status::Error(message.str());
+      }
+    }
+    shortest = std::min(shortest, static_cast<int>(y.cols()));
+    frames += static_cast<int>(y.cols());
+  }
+  int i = options.block_rows;
+  if (i == 0) {
+    const int target = std::max(1, options.order > 0 ? options.order
+                                     : options.max_order > 0 ? options.max_order : 10);
+    i = std::max(2, (target + 1 + m - 1) / m + 1);
+    i = std::max(2, std::min(i, shortest / 2));
+  }
+  for (int s = 0; s < S; ++s) {
+    if (outputs[s].cols() < 2 * i) {
+      std::ostringstream message;
+      message << "segment " << s << " has " << outputs[s].cols()
+              << " frames, fewer than 2 i = " << 2 * i << " (block rows i = " << i << ")";
+      return Status::Error(message.str());
+    }
+  }
+  if (options.order > i * m) {
+    std::ostringstream message;
+    message << "order " << options.order << " is above block rows times outputs (i m = "
+            << i << " x " << m << " = " << i * m << ")";
+    return Status::Error(message.str());
+  }
+  if (options.order > (i - 1) * m) {
+    std::ostringstream message;
+    message << "order " << options.order << " needs (i - 1) m >= order for shift "
+            << "invariance, but (i - 1) m = " << (i - 1) * m << "; raise block rows";
+    return Status::Error(message.str());
+  }
+  const int o = options.affine ? 1 : 0;
+  const int r = o + 2 * i * p + 2 * i * m;
+  int j = 0;
+  for (int s = 0; s < S; ++s) j += static_cast<int>(outputs[s].cols()) - 2 * i + 1;
+  if (j < r) {
+    std::ostringstream message;
+    message << "too little data: the Hankel matrices have " << j << " columns for " << r
+            << " rows (block rows " << i << "); add segments or reduce block rows";
+    return Status::Error(message.str());
+  }
+  // H' (j x r), one row per Hankel column: [1, U_f, U_p, Y_p, Y_f].
+  const int uf = o, up = o + i * p, yp = o + 2 * i * p, yf = o + 2 * i * p + i * m;
+  Eigen::MatrixXd Ht(j, r);
+  int column = 0;
+  for (int s = 0; s < S; ++s) {
+    const Eigen::MatrixXd& y = outputs[s];
+    const int js = static_cast<int>(y.cols()) - 2 * i + 1;
+    for (int c = 0; c < js; ++c, ++column) {
+      if (o) Ht(column, 0) = 1.0;
+      for (int k = 0; k < i; ++k) {
+        if (p > 0) {
+          Ht.row(column).segment(uf + k * p, p) = inputs[s].col(c + i + k).transpose();
+          Ht.row(column).segment(up + k * p, p) = inputs[s].col(c + k).transpose();
+        }
+        Ht.row(column).segment(yp + k * m, m) = y.col(c + k).transpose();
+        Ht.row(column).segment(yf + k * m, m) = y.col(c + i + k).transpose();
+      }
+    }
+  }
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(Ht);
+  Eigen::MatrixXd L =
+      qr.matrixQR().topRows(r).triangularView<Eigen::Upper>().toDenseMatrix().transpose();
+  if (o) L.col(0).setZero();  // orthogonal to the constant row: centred data
+  const double tol = options.rank_tolerance;
+
+  std::vector<int> wp, uf_rows, yf_rows, wp_plus, uf_minus, yf_minus, ui_rows, yi_rows;
+  AppendRange(up, i * p, &wp);
+  AppendRange(yp, i * m, &wp);
+  AppendRange(uf, i * p, &uf_rows);
+  AppendRange(yf, i * m, &yf_rows);
+  AppendRange(up, i * p, &wp_plus);
+  AppendRange(uf, p, &wp_plus);
+  AppendRange(yp, i * m, &wp_plus);
+  AppendRange(yf, m, &wp_plus);
+  AppendRange(uf + p, (i - 1) * p, &uf_minus);
+  AppendRange(yf + m, (i - 1) * m, &yf_minus);
+  AppendRange(uf, p, &ui_rows);
+  AppendRange(yf, m, &yi_rows);
+  const Eigen::MatrixXd LUf = Rows(L, uf_rows);
+  const Eigen::MatrixXd LYf = Rows(L, yf_rows);
+  const Eigen::MatrixXd Oi = ObliqueProjection(LYf, Rows(L, wp), LUf, tol);
+
+  // Weighted SVD.
+  Eigen::MatrixXd weighted;
+  Eigen::MatrixXd W1_inverse;  // empty = identity
+  if (options.weighting == SubspaceWeighting::kN4sid) {
+    weighted = Oi;
+  } else {
+    weighted = ProjectOutRows(Oi, LUf);
+    if (options.weighting == SubspaceWeighting::kCva) {
+      const Eigen::MatrixXd Yfp = ProjectOutRows(LYf, LUf);
+      Eigen::HouseholderQR<Eigen::MatrixXd> yqr(Yfp.transpose());
+      const Eigen::MatrixXd Ry = yqr.matrixQR()
+                                     .topRows(i * m)
+                                     .triangularView<Eigen::Upper>()
+                                     .toDenseMatrix();
+      const double largest = Ry.diagonal().cwiseAbs().maxCoeff();
+      if (!(Ry.diagonal().cwiseAbs().minCoeff() > 1e-8 * largest)) {
+        return Status::Error("CVA weighting: the future outputs are rank deficient "
+                             "(noise-free data?); use the N4SID or MOESP weighting");
+      }
+      // (Yfp Yfp')^(-1/2) up to an orthogonal factor: Ry^(-T).
+      weighted = Ry.transpose().triangularView<Eigen::Lower>().solve(weighted);
+      W1_inverse = Ry.transpose();
+    }
+  }
+  Eigen::BDCSVD<Eigen::MatrixXd> svd(weighted, Eigen::ComputeThinU);
+  const Eigen::VectorXd sv = svd.singularValues();
+  SubspaceSummary& summary = result->summary;
+  summary = SubspaceSummary();
+  summary.singular_values.assign(sv.data(), sv.data() + sv.size());
+  summary.block_rows = i;
+  summary.segments = S;
+  summary.frames = frames;
+  summary.hankel_columns = j;
+  if (!(sv.size() > 0 && sv(0) > 0.0)) {
+    return Status::Error("subspace identification: the projection is zero (constant "
+                         "data?)");
+  }
+  int n = options.order;
+  if (n == 0) {
+    int max_order = (i - 1) * m;
+    if (options.max_order > 0) max_order = std::min(max_order, options.max_order);
+    n = OrderFromSingularValues(summary.singular_values, max_order, tol);
+    if (n < 1) return Status::Error("subspace identification: no order found");
+  }
+  if (!(sv(n - 1) > tol * sv(0))) {
+    std::ostringstream message;
+    message << "data are rank deficient: singular value " << n << " is " << sv(n - 1)
+            << " (largest " << sv(0) << "), so order " << n
+            << " is not supported; lower the order or add data";
+    return Status::Error(message.str());
+  }
+  summary.order = n;
+  Eigen::MatrixXd Gamma =
+      svd.matrixU().leftCols(n) * sv.head(n).cwiseSqrt().asDiagonal();
+  if (W1_inverse.size() > 0) Gamma = W1_inverse * Gamma;
+
+  AffineStateSpace model(n, m, p);
+  model.C = Gamma.topRows(m);
+  const Eigen::MatrixXd Gamma_up = Gamma.topRows((i - 1) * m);
+  const Eigen::MatrixXd Gamma_down = Gamma.bottomRows((i - 1) * m);
+  model.A = SolveLeastSquares(Gamma_up, Gamma_down);
+  if (options.enforce_stability && SpectralRadiusOf(model.A) >= 1.0) {
+    Eigen::MatrixXd shifted = Eigen::MatrixXd::Zero(i * m, n);
+    shifted.topRows((i - 1) * m) = Gamma_down;
+    model.A = SolveLeastSquares(Gamma, shifted);
+    summary.stability_enforced = true;
+  }
+  if (!model.A.allFinite() || !model.C.allFinite()) {
+    return Status::Error("subspace identification: A or C is not finite (ill-conditioned "
+                         "data)");
+  }
+
+  double cost = 0.0;
+  int gauge = 0;
+  SLDS_RETURN_IF_ERROR(EstimateOutputErrorTerms(outputs, inputs, options.affine, tol,
+                                                &model, &result->initial_states, &cost,
+                                                &gauge));
+  summary.simulation_cost = cost;
+  summary.b_gauge_dimension = gauge;
+
+  if (options.estimate_kalman_gain) {
+    // States in the L-space, residuals, covariances.
+    const Eigen::MatrixXd Xi = SolveLeastSquares(Gamma, Oi);
+    const Eigen::MatrixXd Oi1 =
+        ObliqueProjection(Rows(L, yf_minus), Rows(L, wp_plus), Rows(L, uf_minus), tol);
+    const Eigen::MatrixXd Xi1 = SolveLeastSquares(Gamma.topRows((i - 1) * m), Oi1);
+    Eigen::MatrixXd w = Xi1 - model.A * Xi;
+    Eigen::MatrixXd v = Rows(L, yi_rows) - model.C * Xi;
+    if (p > 0) {
+      const Eigen::MatrixXd Ui = Rows(L, ui_rows);
+      w -= model.B * Ui;
+      v -= model.D * Ui;
+    }
+    const double scale = 1.0 / j;
+    const Eigen::MatrixXd Q = scale * w * w.transpose();
+    const Eigen::MatrixXd Sc = scale * w * v.transpose();
+    const Eigen::MatrixXd Rv = scale * v * v.transpose();
+    const Eigen::MatrixXd Yi = Rows(L, yi_rows);
+    const double output_scale = scale * Yi.squaredNorm() / m;
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> rv_eigen(0.5 * (Rv + Rv.transpose()),
+                                                            Eigen::EigenvaluesOnly);
+    if (!(rv_eigen.eigenvalues().minCoeff() > 1e-10 * output_scale)) {
+      std::ostringstream message;
+      message << "the residual output covariance is singular (smallest eigenvalue "
+              << rv_eigen.eigenvalues().minCoeff() << ", output variance " << output_scale
+              << "): noise-free or collinear outputs; set estimate_kalman_gain = false";
+      return Status::Error(message.str());
+    }
+    RiccatiSolution riccati;
+    const Status status = SolveKalmanRiccati(model.A, model.C, Q, Rv, Sc, &riccati);
+    if (!status.ok()) return status.WithContext("subspace identification");
+    model.K = riccati.K;
+    model.R = riccati.Re;
+    summary.kalman_gain_estimated = true;
+  } else {
+    model.K.setZero();
+    Eigen::MatrixXd covariance = Eigen::MatrixXd::Zero(m, m);
+    for (int s = 0; s < S; ++s) {
+      const Eigen::MatrixXd e =
+          outputs[s] - Simulate(model, result->initial_states[s],
+                                static_cast<int>(outputs[s].cols()),
+                                p > 0 ? inputs[s] : Eigen::MatrixXd());
+      covariance += e * e.transpose();
+    }
+    model.R = covariance / frames;
+    model.R = 0.5 * (model.R + model.R.transpose()).eval();
+  }
+  summary.spectral_radius = model.SpectralRadius();
+  summary.predictor_spectral_radius = model.PredictorSpectralRadius();
+  result->model = std::move(model);
+  summary.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+  return Status::Ok();
+}
+
+}  // namespace slds
