@@ -1,0 +1,121 @@
+// Prediction-error refinement (paper eq. 11) of one or more affine modes with Ceres.
+//
+// Every segment s runs mode l(s) from its own initial state x0_s; its residual is the
+// one-step Kalman predictor's innovation sequence
+//
+//   e_s[k]      = y_s[k] - C_l xhat[k] - D_l u_s[k]
+//   xhat[k+1]   = A_l xhat[k] + b_l + B_l u_s[k] + K_l e_s[k],   xhat[0] = x0_s
+//   cost        = 1/2 sum_s sum_k |e_s[k]|^2
+//
+// one residual block per segment (DynamicAutoDiffCostFunction, stride 8), parameter
+// blocks A, b, C, K (and B, D with inputs) per mode and x0 per segment. DENSE_SCHUR
+// eliminates the initial states first. Ablations hold K = 0 or C fixed.
+//
+// Gauge (DESIGN.md section 5): per mode the cost is flat along x -> T x (n^2
+// directions) and x -> x + c with C c = 0 (n - m, from the free constant term). With
+// GaugeHandling::kPrior one extra residual block per mode penalizes w U' (theta -
+// theta_0), U an orthonormal basis of those directions at the start theta_0 (those that
+// move only free blocks), w^2 = gauge_prior_weight * (residuals of that mode). The
+// prior does not change the data cost along the orbit; compare gauge-invariant
+// quantities (estimation/invariants.h) anyway.
+//
+// Stability guard: the same per-mode block returns false (Ceres rejects the step and
+// shrinks the trust region) when the spectral radius of A - K C reaches
+// max_predictor_spectral_radius; the start must already be below it.
+//
+//   std::vector<slds::PemSegment> segments = ...;   // y (m x T), mode
+//   std::vector<slds::AffineStateSpace> models = {subspace.model};
+//   std::vector<Eigen::VectorXd> x0 = subspace.initial_states;
+//   slds::PredictionErrorSummary summary;
+//   slds::Status status = slds::RefinePredictionError(segments, slds::PredictionErrorOptions(),
+//                                                     &models, &x0, &summary);
+//   std::cout << summary.BriefReport() << "\n";
+#ifndef SLDS_ESTIMATION_PREDICTION_ERROR_H_
+#define SLDS_ESTIMATION_PREDICTION_ERROR_H_
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <ceres/cost_function.h>
+
+#include "models/affine_state_space.h"
+#include "models/status.h"
+
+namespace slds {
+
+struct PemSegment {
+  Eigen::MatrixXd y;  // m x T
+  Eigen::MatrixXd u;  // p x T (empty when the models have no input)
+  int mode = 0;
+};
+
+enum class GaugeHandling { kPrior, kNone };
+
+struct PredictionErrorOptions {
+  int max_iterations = 50;
+  // About 1; Ceres's default 1e4 made the predictor diverge (DESIGN.md section 5).
+  double initial_trust_region_radius = 1.0;
+  double function_tolerance = 1e-10;
+  double gradient_tolerance = 1e-12;
+  double parameter_tolerance = 1e-10;
+  bool hold_K_zero = false;  // K = 0 and fixed: output-error (simulation) refinement
+  bool hold_C = false;       // C fixed at its start value
+  bool estimate_b = true;    // false: b fixed (at zero for mean-removed data)
+  GaugeHandling gauge = GaugeHandling::kPrior;
+  double gauge_prior_weight = 1e-6;
+  // Steps with rho(A - K C) >= this are rejected.
+  double max_predictor_spectral_radius = 1.0;
+  // Re-fit every x0 in closed form for the start models before solving.
+  bool refit_initial_states = true;
+  bool log_progress = false;  // LOG(INFO) one line per iteration
+  int num_threads = 1;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct PredictionErrorSummary {
+  double initial_cost = 0.0;   // data cost 1/2 sum |e|^2 at the start (after x0 refit)
+  double final_cost = 0.0;     // data cost at the end
+  double final_prior_cost = 0.0;  // gauge prior part of Ceres's final cost
+  int iterations = 0;
+  int successful_steps = 0;
+  int unsuccessful_steps = 0;  // includes steps rejected by the stability guard
+  double seconds = 0.0;
+  std::string termination;     // Ceres termination type and message
+  bool converged = false;      // Ceres reported CONVERGENCE
+  int residual_blocks = 0;
+  int parameters = 0;
+  int gauge_directions = 0;    // summed over modes (prior rows)
+  std::vector<double> cost_per_iteration;  // Ceres cost (data + prior) per iteration
+  std::string BriefReport() const;
+};
+
+// Refines models (one per mode) and initial_states (one per segment) in place; R of
+// each mode is set to the covariance of its final innovations. Fails (models untouched)
+// on: options invalid, no segments, a mode index out of range, shape mismatch,
+// non-finite data or parameters, a start with rho(A - K C) >= the guard, or Ceres
+// failing to evaluate the start.
+Status RefinePredictionError(const std::vector<PemSegment>& segments,
+                             const PredictionErrorOptions& options,
+                             std::vector<AffineStateSpace>* models,
+                             std::vector<Eigen::VectorXd>* initial_states,
+                             PredictionErrorSummary* summary);
+
+// The data cost 1/2 sum |e|^2 for the given models, each segment's x0 fitted in closed
+// form (estimation/initial_state.h); x0 (optional) receives them, costs (optional) the
+// per-segment costs.
+Status PredictionErrorCost(const std::vector<PemSegment>& segments,
+                           const std::vector<AffineStateSpace>& models, double* cost,
+                           std::vector<Eigen::VectorXd>* x0 = nullptr,
+                           std::vector<double>* costs = nullptr);
+
+// The residual block of one segment, for tests and custom problems: parameter blocks
+// in the order A (n x n), b (n), C (m x n), K (n x m), [B (n x p), D (m x p)], x0 (n),
+// matrices column-major (Eigen's layout); m T residuals. y and u must outlive it.
+ceres::CostFunction* CreateSegmentResidual(const Eigen::MatrixXd* y, const Eigen::MatrixXd* u,
+                                           int n);
+
+}  // namespace slds
+
+#endif  // SLDS_ESTIMATION_PREDICTION_ERROR_H_
