@@ -1,0 +1,233 @@
+// sysid: subspace identification (then optionally prediction-error refinement) of a
+// linear state-space model from a numeric matrix file, with validation fits.
+//
+//   build/bin/sysid --input=../shared/data/sysid/dryer.dat --u_cols=0 --y_cols=1 \
+//       --order=4 --block_rows=15 --estimation_rows=0:600 --validation_rows=600:1000 \
+//       --model_out=dryer.json --summary_json=dryer_summary.json
+//
+// Protocol (DESIGN.md section 5, SLICOT reference): the means of the estimation rows are
+// removed from both parts; the model has no constant term; the validation initial state
+// is fitted by least squares, for the simulation (K = 0) and the one-step predictor
+// separately. Fit = 100 (1 - |y - yhat| / |y - mean(y)|) per output, averaged. Row
+// ranges a:b are half-open (rows a..b-1, 0-based). --segment_length cuts the estimation
+// rows into independent segments identified together (each with its own x0).
+#include <chrono>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <gflags/gflags.h>
+#include <glog/logging.h>
+#include <nlohmann/json.hpp>
+
+#include "estimation/initial_state.h"
+#include "estimation/prediction_error.h"
+#include "estimation/subspace_identification.h"
+#include "experiments/common/program.h"
+#include "models/file_util.h"
+#include "models/model_io.h"
+#include "models/sequence_io.h"
+
+DEFINE_string(input, "", "Numeric matrix file (whitespace or commas), one sample per row.");
+DEFINE_string(u_cols, "", "0-based input columns, comma list (empty: no input).");
+DEFINE_string(y_cols, "", "0-based output columns, comma list (required).");
+DEFINE_int32(order, 0, "State dimension; 0 chooses it from the singular values.");
+DEFINE_int32(max_order, 0, "Upper bound of the automatic order (0: (i - 1) outputs).");
+DEFINE_int32(block_rows, 10, "Block rows i of the Hankel matrices, >= 2.");
+DEFINE_string(weighting, "n4sid", "n4sid, moesp or cva.");
+DEFINE_string(estimation_rows, "", "a:b, rows for estimation (default: all rows).");
+DEFINE_string(validation_rows, "", "c:d, rows for validation (default: the estimation rows).");
+DEFINE_int32(segment_length, 0, "Cut the estimation rows into independent segments of "
+             "this many rows (0: one record); a remainder shorter than 2 i is dropped.");
+DEFINE_bool(remove_means, true, "Remove the estimation means from inputs and outputs.");
+DEFINE_bool(enforce_stability, false, "Re-estimate A to be stable if it is not.");
+DEFINE_bool(pem, false, "Refine by prediction-error minimization (Ceres) after N4SID.");
+DEFINE_int32(pem_iterations, 100, "Maximum Ceres iterations with --pem, >= 1.");
+DEFINE_string(model_out, "", "JSON model (models/model_io.h): A, B, C, D, K, b, R as nested "
+              "row-major arrays.");
+DEFINE_string(summary_json, "", "Summary JSON (order, fit_simulation, fit_one_step, seconds).");
+
+namespace slds {
+namespace {
+
+struct RowRange {
+  int begin = 0, end = 0;
+};
+
+RowRange ParseRowsOrExit(const std::string& flag, const std::string& text, int rows) {
+  RowRange range{0, rows};
+  if (text.empty()) return range;
+  const size_t colon = text.find(':');
+  if (colon == std::string::npos) ExitWithFlagError(flag, "expected a:b, got '" + text + "'");
+  try {
+    size_t used = 0;
+    range.begin = std::stoi(text.substr(0, colon), &used);
+    if (used != colon) throw std::invalid_argument(text);
+    const std::string end = text.substr(colon + 1);
+    range.end = std::stoi(end, &used);
+    if (used != end.size()) throw std::invalid_argument(text);
+  } catch (const std::exception&) {
+    ExitWithFlagError(flag, "expected a:b with integers a < b, got '" + text + "'");
+  }
+  if (range.begin < 0 || range.end <= range.begin || range.end > rows) {
+    ExitWithFlagError(flag, "rows " + text + " are not a non-empty range inside the file's " +
+                                std::to_string(rows) + " rows");
+  }
+  return range;
+}
+
+Eigen::MatrixXd Columns(const Eigen::MatrixXd& table, const std::vector<int>& columns,
+                        const RowRange& rows) {
+  Eigen::MatrixXd out(columns.size(), rows.end - rows.begin);
+  for (size_t c = 0; c < columns.size(); ++c) {
+    out.row(c) = table.col(columns[c]).segment(rows.begin, rows.end - rows.begin).transpose();
+  }
+  return out;
+}
+
+nlohmann::json FitsJson(const Eigen::VectorXd& fits) {
+  return std::vector<double>(fits.data(), fits.data() + fits.size());
+}
+
+struct Fits {
+  Eigen::VectorXd simulation, one_step;
+};
+
+Fits ComputeFits(const AffineStateSpace& model, const Eigen::MatrixXd& y,
+                 const Eigen::MatrixXd& u) {
+  InitialStateResult simulation, one_step;
+  ExitIfError(EstimateInitialState(model, y, u, false, &simulation).WithContext("validation"));
+  ExitIfError(EstimateInitialState(model, y, u, true, &one_step).WithContext("validation"));
+  return {FitPercent(y, simulation.outputs), FitPercent(y, one_step.outputs)};
+}
+
+int Run() {
+  const auto start = std::chrono::steady_clock::now();
+  if (FLAGS_input.empty()) ExitWithFlagError("input", "required (a numeric matrix file)");
+  if (FLAGS_y_cols.empty()) ExitWithFlagError("y_cols", "required (0-based output columns)");
+  if (FLAGS_block_rows < 2) ExitWithFlagError("block_rows", "expected an integer >= 2");
+  if (FLAGS_order < 0) ExitWithFlagError("order", "expected an integer >= 0");
+  if (FLAGS_max_order < 0) ExitWithFlagError("max_order", "expected an integer >= 0");
+  if (FLAGS_segment_length < 0) ExitWithFlagError("segment_length", "expected an integer >= 0");
+  if (FLAGS_pem_iterations < 1) ExitWithFlagError("pem_iterations", "expected an integer >= 1");
+  SubspaceOptions options;
+  if (!ParseSubspaceWeighting(FLAGS_weighting, &options.weighting)) {
+    ExitWithFlagError("weighting", "expected n4sid, moesp or cva, got '" + FLAGS_weighting + "'");
+  }
+  const std::vector<int> y_cols = ParseIntListOrExit("y_cols", FLAGS_y_cols);
+  const std::vector<int> u_cols =
+      FLAGS_u_cols.empty() ? std::vector<int>() : ParseIntListOrExit("u_cols", FLAGS_u_cols);
+  Eigen::MatrixXd table;
+  ExitIfError(ReadNumericMatrix(FLAGS_input, &table));
+  for (const auto& [flag, list] : {std::make_pair("y_cols", &y_cols), std::make_pair("u_cols", &u_cols)}) {
+    for (int c : *list) {
+      if (c < 0 || c >= table.cols()) {
+        ExitWithFlagError(flag, "column " + std::to_string(c) + " is outside the file's " +
+                                    std::to_string(table.cols()) + " columns");
+      }
+    }
+  }
+  const RowRange estimation = ParseRowsOrExit("estimation_rows", FLAGS_estimation_rows,
+                                              static_cast<int>(table.rows()));
+  const RowRange validation =
+      FLAGS_validation_rows.empty()
+          ? estimation
+          : ParseRowsOrExit("validation_rows", FLAGS_validation_rows,
+                            static_cast<int>(table.rows()));
+  Eigen::MatrixXd y_est = Columns(table, y_cols, estimation);
+  Eigen::MatrixXd u_est = Columns(table, u_cols, estimation);
+  Eigen::MatrixXd y_val = Columns(table, y_cols, validation);
+  Eigen::MatrixXd u_val = Columns(table, u_cols, validation);
+  if (FLAGS_remove_means) {
+    const Eigen::VectorXd y_mean = y_est.rowwise().mean();
+    const Eigen::VectorXd u_mean = u_est.rowwise().mean();
+    y_est.colwise() -= y_mean;
+    y_val.colwise() -= y_mean;
+    if (!u_cols.empty()) {
+      u_est.colwise() -= u_mean;
+      u_val.colwise() -= u_mean;
+    }
+  }
+  std::vector<Eigen::MatrixXd> ys, us;
+  int dropped = 0;
+  const int T = static_cast<int>(y_est.cols());
+  const int length = FLAGS_segment_length > 0 ? FLAGS_segment_length : T;
+  for (int begin = 0; begin < T; begin += length) {
+    const int count = std::min(length, T - begin);
+    if (count < 2 * FLAGS_block_rows && begin > 0) {
+      dropped += count;
+      continue;
+    }
+    ys.push_back(y_est.middleCols(begin, count));
+    if (!u_cols.empty()) us.push_back(u_est.middleCols(begin, count));
+  }
+  options.order = FLAGS_order;
+  options.max_order = FLAGS_max_order;
+  options.block_rows = FLAGS_block_rows;
+  options.affine = false;
+  options.enforce_stability = FLAGS_enforce_stability;
+  SubspaceResult result;
+  ExitIfError(IdentifySubspace(ys, us, options, &result).WithContext(FLAGS_input));
+  LOG(INFO) << result.summary.BriefReport();
+  const Fits subspace_fits = ComputeFits(result.model, y_val, u_val);
+  AffineStateSpace model = result.model;
+  nlohmann::json summary;
+  summary["subspace_fit_simulation"] = subspace_fits.simulation.mean();
+  summary["subspace_fit_one_step"] = subspace_fits.one_step.mean();
+  Fits fits = subspace_fits;
+  if (FLAGS_pem) {
+    std::vector<PemSegment> segments;
+    for (size_t s = 0; s < ys.size(); ++s) {
+      segments.push_back({ys[s], u_cols.empty() ? Eigen::MatrixXd() : us[s], 0});
+    }
+    PredictionErrorOptions pem_options;
+    pem_options.estimate_b = false;
+    pem_options.max_iterations = FLAGS_pem_iterations;
+    pem_options.log_progress = true;
+    std::vector<AffineStateSpace> models = {model};
+    std::vector<Eigen::VectorXd> x0;
+    PredictionErrorSummary pem_summary;
+    ExitIfError(RefinePredictionError(segments, pem_options, &models, &x0, &pem_summary)
+                    .WithContext(FLAGS_input));
+    LOG(INFO) << pem_summary.BriefReport();
+    model = models[0];
+    fits = ComputeFits(model, y_val, u_val);
+    summary["pem_cost_initial"] = pem_summary.initial_cost;
+    summary["pem_cost_final"] = pem_summary.final_cost;
+    summary["pem_iterations"] = pem_summary.iterations;
+    summary["pem_termination"] = pem_summary.termination;
+  }
+  if (!FLAGS_model_out.empty()) {
+    // The shared model format: A, B, C, D, K (and b = 0, R) as nested row-major arrays.
+    ExitIfError(WriteAffineStateSpace(model, FLAGS_model_out));
+  }
+  summary["order"] = model.state_dim();
+  summary["block_rows"] = result.summary.block_rows;
+  summary["weighting"] = SubspaceWeightingName(options.weighting);
+  summary["singular_values"] = result.summary.singular_values;
+  summary["segments"] = static_cast<int>(ys.size());
+  summary["dropped_rows"] = dropped;
+  summary["fit_simulation"] = fits.simulation.mean();
+  summary["fit_one_step"] = fits.one_step.mean();
+  summary["fit_simulation_per_output"] = FitsJson(fits.simulation);
+  summary["fit_one_step_per_output"] = FitsJson(fits.one_step);
+  summary["spectral_radius"] = model.SpectralRadius();
+  summary["predictor_spectral_radius"] = model.PredictorSpectralRadius();
+  summary["pem"] = FLAGS_pem;
+  summary["seconds"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  WriteSummaryOrExit(FLAGS_summary_json, summary);
+  std::cout << "order " << model.state_dim() << ", validation fit: simulation "
+            << fits.simulation.mean() << " %, one step " << fits.one_step.mean() << " %\n";
+  return 0;
+}
+
+}  // namespace
+}  // namespace slds
+
+int main(int argc, char** argv) {
+  slds::ParseFlagsOrExit("Subspace identification (N4SID, then PEM with --pem) of a numeric "
+                         "matrix file; see the header of experiments/sysid.cc.",
+                         &argc, &argv);
+  return slds::Run();
+}
