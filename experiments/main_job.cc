@@ -1,40 +1,211 @@
-// main_job: the README's main experiment. For now the passive-walker demonstration:
-// simulates the walker, writes its leg angles (CSV), a figure with the switch instants
-// marked (PNG) and a summary into --output_dir, and prints where they are.
+// main_job: the README's main experiment, end to end, into --output_dir (results/).
 //
-//   build/bin/main_job --output_dir=results
+//   build/bin/main_job --output_dir=results                 # the shipped sample, data/cmu
+//   build/bin/main_job --data_dir=../shared/data/cmu        # any folder of CMU clips
+//
+// Stages (each prints its progress):
+//   1. walker    the passive walker demonstration (leg angles, switches).
+//   2. learn     per gait (walks / runs, split by mean root speed), the switching model,
+//                the single linear model and the VAR baseline from every clip of the gait
+//                -> results/models/<gait>.json.
+//   3. ablation  leave-one-clip-out evaluation of every variant (the default model is
+//                the held-out evaluation of the report), Figure 5 on the training clips;
+//                the job list is split into --threads shards run side by side and merged
+//                exactly, as a Slurm array or GNU parallel would.
+//   4. report    results/report.md with every figure and table.
+#include <chrono>
+#include <fstream>
 #include <iostream>
-#include <string>
+#include <sstream>
+#include <thread>
 
 #include <gflags/gflags.h>
 
+#include "experiments/common/ablation.h"
+#include "experiments/common/gait_data.h"
+#include "experiments/common/gait_pipeline.h"
 #include "experiments/common/program.h"
 #include "experiments/common/walker_figures.h"
+#include "models/file_util.h"
 
-DEFINE_string(output_dir, "results", "Folder for the figures, tables and summaries.");
+DEFINE_string(output_dir, "results", "Folder for the figures, tables, models and report.");
+DEFINE_string(data_dir, "data/cmu", "Folder of CMU clips (*.amc with SUBJECT.asf).");
 DEFINE_int32(walker_steps, 12, "Steps of the walker demonstration, >= 1.");
+DEFINE_string(variants, "", "Ablation variants (comma list; empty: all).");
+DEFINE_int32(threads, 2, "Ablation shards run in parallel (>= 1).");
+DEFINE_int32(state_dim, 12, "State dimension of the default model.");
+DEFINE_int32(max_iterations, 10, "Ceres iterations per continuous step.");
 DEFINE_string(summary_json, "", "Summary JSON of the whole job.");
+
+namespace {
+
+double Since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+std::string Fixed(double value, int digits = 2) {
+  std::ostringstream out;
+  out.setf(std::ios::fixed);
+  out.precision(digits);
+  out << value;
+  return out.str();
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   slds::ParseFlagsOrExit("Runs the main experiment and writes results/.", &argc, &argv);
   if (FLAGS_output_dir.empty()) slds::ExitWithFlagError("output_dir", "must not be empty");
-  slds::PassiveWalkerOptions options;
-  options.steps = FLAGS_walker_steps;
+  if (FLAGS_threads < 1) slds::ExitWithFlagError("threads", "expected an integer >= 1");
+  const auto job_start = std::chrono::steady_clock::now();
+  const std::string out = FLAGS_output_dir;
+  slds::ExitIfError(slds::MakeDirectories(out + "/models"));
+  nlohmann::json summary;
+  std::ostringstream report;
+  report << "# Results: switching linear dynamics of human gait\n\n"
+         << "Written by `build/bin/main_job --output_dir=" << out << " --data_dir=" << FLAGS_data_dir
+         << "`. Every number below was measured by this run.\n\n";
+
+  // 1. Walker.
+  std::cout << "== [1/4] walker: passive walker demonstration (" << FLAGS_walker_steps << " steps)"
+            << std::endl;
+  slds::PassiveWalkerOptions walker;
+  walker.steps = FLAGS_walker_steps;
   std::string error;
-  if (!options.IsValid(&error)) slds::ExitWithFlagError("walker_steps", error);
-  std::cout << "== passive walker demonstration (slope " << options.slope << ", "
-            << options.steps << " steps)" << std::endl;
+  if (!walker.IsValid(&error)) slds::ExitWithFlagError("walker_steps", error);
   slds::WalkerDemoResult demo;
-  slds::ExitIfError(slds::RunWalkerDemo(options, FLAGS_output_dir, &demo));
-  std::cout << demo.summary.BriefReport() << "\n"
-            << "walker leg angles: " << demo.csv_path << "\n"
-            << "walker figure:     " << demo.png_path << "\n"
-            << "walker summary:    " << demo.summary_path << std::endl;
-  slds::WriteSummaryOrExit(FLAGS_summary_json,
-                           {{"walker_csv", demo.csv_path},
-                            {"walker_png", demo.png_path},
-                            {"walker_summary", demo.summary_path},
-                            {"switches", demo.data.switches},
-                            {"frames", demo.summary.frames}});
+  slds::ExitIfError(slds::RunWalkerDemo(walker, out, &demo));
+  std::cout << "   " << demo.summary.BriefReport() << "\n   walker figure: " << demo.png_path << std::endl;
+  summary["walker"] = {{"switches", demo.data.switches}, {"frames", demo.summary.frames},
+                       {"png", demo.png_path}};
+  report << "## 1. The passive walker\n\nThe simplest walking model (Garcia et al. 1998) at slope "
+         << walker.slope << ", " << walker.steps << " steps: " << demo.data.switches.size()
+         << " heel strikes (switches), " << demo.summary.frames << " samples.\n\n![walker](walker_angles.png)\n\n";
+
+  // 2. Clips and models.
+  std::vector<slds::ClipSpec> specs;
+  slds::ExitIfError(slds::ResolveClipSpecs("", "", FLAGS_data_dir, &specs));
+  if (specs.empty()) slds::ExitWithFlagError("data_dir", "no .amc clips in " + FLAGS_data_dir);
+  std::vector<slds::GaitClip> clips;
+  std::cout << "== [2/4] learn: loading " << specs.size() << " clips from " << FLAGS_data_dir << std::endl;
+  slds::ExitIfError(slds::LoadGaitClips(specs, &clips));
+  slds::AblationOptions ablation;
+  ablation.base.state_dim = FLAGS_state_dim;
+  ablation.base.max_iterations = FLAGS_max_iterations;
+  ablation.variants = slds::ParseStringListOrExit("variants", FLAGS_variants);
+  if (!ablation.IsValid(&error)) slds::ExitWithFlagError("variants/state_dim", error);
+  std::map<std::string, std::vector<slds::GaitClip>> by_gait;
+  report << "## 2. Learning (every clip of each gait)\n\n"
+         << "| gait | clips | frames | switching cost (start -> final) | linear cost | Ceres iterations | seconds |\n"
+         << "|---|---|---|---|---|---|---|\n";
+  for (const slds::GaitClip& clip : clips) {
+    std::string gait;
+    double speed = 0.0;
+    slds::ExitIfError(slds::ClassifyGait(clip, ablation.run_speed_mps, &gait, &speed));
+    std::cout << "   " << clip.name() << ": " << clip.num_frames() << " frames, " << Fixed(speed)
+              << " m/s -> " << gait << std::endl;
+    by_gait[gait].push_back(clip);
+  }
+  for (const auto& [gait, members] : by_gait) {
+    std::cout << "   learning the " << gait << " model from " << members.size() << " clips" << std::endl;
+    slds::GaitModel model;
+    slds::GaitLearnSummary learned;
+    slds::ExitIfError(slds::LearnGaitModel(members, ablation.base, &model, &learned));
+    const std::string path = out + "/models/" + gait + ".json";
+    slds::ExitIfError(slds::WriteGaitModel(model, path));
+    int frames = 0;
+    for (const slds::GaitClip& clip : members) frames += clip.num_frames();
+    std::cout << "   " << learned.BriefReport() << "\n   model: " << path << std::endl;
+    summary["learn"][gait] = learned.ToJson();
+    summary["learn"][gait]["model"] = path;
+    summary["learn"][gait]["frames"] = frames;
+    report << "| " << gait << " | " << members.size() << " | " << frames << " | " << Fixed(learned.cost_initial, 0)
+           << " -> " << Fixed(learned.cost_final, 0) << " | " << Fixed(learned.linear_cost_initial, 0) << " -> "
+           << Fixed(learned.linear_cost_final, 0) << " | " << learned.ceres_iterations << " | "
+           << Fixed(learned.seconds) << " |\n";
+  }
+  report << "\nCosts are 1/2 sum of squared one-step innovations over all frames (PCA components, "
+            "degrees^2). Models: `models/<gait>.json` (slds_evaluate and slds_synthesize read them).\n\n";
+
+  // 3. Ablation (leave-one-clip-out), sharded over threads.
+  std::cout << "== [3/4] ablation: leave-one-clip-out, " << FLAGS_threads << " shards in parallel" << std::endl;
+  std::vector<nlohmann::json> shards(FLAGS_threads);
+  std::vector<slds::Status> statuses(FLAGS_threads);
+  std::vector<std::thread> workers;
+  for (int s = 0; s < FLAGS_threads; ++s) {
+    workers.emplace_back([&, s] {
+      statuses[s] = slds::RunAblationJobs(clips, ablation, s, FLAGS_threads, &shards[s]);
+    });
+  }
+  for (std::thread& worker : workers) worker.join();
+  for (const slds::Status& status : statuses) slds::ExitIfError(status);
+  nlohmann::json merged;
+  slds::ExitIfError(slds::WriteAblationReport(shards, ablation, out + "/ablation", &merged));
+  slds::PredictionErrors errors;
+  slds::ExitIfError(slds::PredictionErrors::FromJson(merged["errors"], &errors));
+
+  // Held-out evaluation of the default model, per gait, in the slds_evaluate format.
+  report << "## 3. Held-out prediction (leave-one-clip-out, default model)\n\n"
+         << "RMS joint-angle error in degrees over the 56 non-root angles, k frames ahead at 120 Hz; "
+            "each clip predicted by a model learned from the other clips of its gait. The switching "
+            "model learns of a contact " << ablation.base.switch_latency
+         << " frames after it and predicts the next ones from its segment-length statistics.\n\n";
+  for (const auto& [gait, members] : by_gait) {
+    const std::string prefix = "default|" + gait + "|";
+    slds::PredictionErrors mine = errors.Renamed([&](const std::string& p) {
+      return p.rfind(prefix, 0) == 0 && p.find('|', prefix.size()) == std::string::npos
+                 ? p.substr(prefix.size()) : std::string("~other");
+    });
+    summary["evaluation"][gait] = {{"horizons", slds::HorizonTable(mine, false)},
+                                   {"horizons_near_switches", slds::HorizonTable(mine, true)}};
+    report << "### " << gait << "s (" << members.size() << " clips)\n\n| predictor |";
+    const std::vector<int> horizons = ablation.evaluate.horizons;
+    for (int k : horizons) report << " k=" << k << " |";
+    report << " near contacts k=1 / 10 / 40 |\n|---|";
+    for (size_t h = 0; h <= horizons.size(); ++h) report << "---|";
+    report << "\n";
+    for (const char* p : {"switching", "linear", "var", "previous_stride", "zero_velocity", "pca_floor"}) {
+      report << "| " << p << " |";
+      for (int k : horizons) report << " " << Fixed(mine.Rms(p, k, false)) << " |";
+      report << " " << Fixed(mine.Rms(p, 1, true)) << " / " << Fixed(mine.Rms(p, 10, true)) << " / "
+             << Fixed(mine.Rms(p, 40, true)) << " |\n";
+    }
+    report << "\n![horizons](ablation/ablation_horizons_" << gait << ".png)\n\n";
+  }
+  report << "## 4. Training residuals (the paper's Figure 5)\n\n";
+  for (const auto& [gait, members] : by_gait) {
+    report << "![Figure 5 " << gait << "](ablation/figure5_" << gait << ".png)\n\n";
+  }
+  report << "The full ablation (refinement, mode start, reset maps, switch times, segmentation by the "
+            "paper's detector / the robust one / the hip rule / the kinematic reference, 2 vs 4 modes, "
+            "state dimension 4-16) with per-clip tables and the training-residual table is in "
+            "[ablation/ablation.md](ablation/ablation.md).\n\n";
+  std::ifstream ablation_md(out + "/ablation/ablation.md");
+  std::stringstream ablation_text;
+  ablation_text << ablation_md.rdbuf();
+  std::string text = ablation_text.str();
+  // Embed it with its figures' paths relative to the report.
+  for (size_t at = text.find("]("); at != std::string::npos; at = text.find("](", at + 2)) {
+    if (text.compare(at + 2, 4, "http") != 0) text.insert(at + 2, "ablation/");
+  }
+  report << "## 5. Ablation\n\n" << text.substr(text.find('\n') + 1) << "\n";
+
+  // 4. Report.
+  const double seconds = Since(job_start);
+  report << "---\nWhole job: " << Fixed(seconds, 1) << " s with " << FLAGS_threads << " threads.\n";
+  slds::ExitIfError(slds::WriteFileAtomically(out + "/report.md", report.str()));
+  summary["seconds"] = seconds;
+  summary["report"] = out + "/report.md";
+  summary["ablation"] = {{"learn_seconds", merged["learn_seconds"]}, {"failures", merged["failures"]},
+                         {"training", nlohmann::json::array()}};
+  for (const nlohmann::json& t : merged["training"]) {
+    summary["ablation"]["training"].push_back({{"gait", t["gait"]}, {"clip", t["clip"]},
+                                               {"switching_rms", t["switching_rms"]},
+                                               {"linear_rms", t["linear_rms"]},
+                                               {"switching_near_rms", t["switching_near_rms"]},
+                                               {"linear_near_rms", t["linear_near_rms"]}});
+  }
+  slds::WriteSummaryOrExit(FLAGS_summary_json.empty() ? out + "/summary.json" : FLAGS_summary_json, summary);
+  std::cout << "== [4/4] report: " << out << "/report.md (" << Fixed(seconds, 1) << " s)" << std::endl;
   return 0;
 }

@@ -1,4 +1,4 @@
-// End-to-end tests of build/bin/walker_simulate and build/bin/main_job.
+// End-to-end tests of build/bin/walker_simulate.
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
@@ -103,22 +103,6 @@ TEST(WalkerSimulateTest, FallingWalkerExitsWithCodeTwo) {
                                 &output),
             2);
   EXPECT_NE(output.find("the walker fell"), std::string::npos) << output;
-}
-
-TEST(MainJobTest, WritesTheWalkerDemonstration) {
-  const std::string dir = testing::TempPath("main_job_results");
-  std::string output;
-  ASSERT_EQ(testing::RunCommand(testing::ProgramPath("main_job") + " --output_dir=" + dir,
-                                &output),
-            0)
-      << output;
-  EXPECT_NE(output.find(dir + "/walker_angles.png"), std::string::npos) << output;
-  EXPECT_TRUE(std::ifstream(dir + "/walker_angles.png").good());
-  const nlohmann::json json = ReadJson(dir + "/walker_summary.json");
-  EXPECT_EQ(json["switches"].size(), 11u);
-  Sequence table;
-  ASSERT_TRUE(ReadSequenceCsv(dir + "/walker.csv", &table).ok());
-  EXPECT_EQ(table.num_frames(), json["frames"].get<int>());
 }
 
 }  // namespace

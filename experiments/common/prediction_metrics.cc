@@ -124,6 +124,19 @@ void PredictionErrors::Merge(const PredictionErrors& other) {
   }
 }
 
+PredictionErrors PredictionErrors::Renamed(
+    const std::function<std::string(const std::string&)>& rename) const {
+  PredictionErrors renamed;
+  for (const auto& [key, sums] : sums_) {
+    Sums& target = renamed.sums_[{rename(key.first), key.second}];
+    target.squared_error += sums.squared_error;
+    target.count += sums.count;
+    target.near_squared_error += sums.near_squared_error;
+    target.near_count += sums.near_count;
+  }
+  return renamed;
+}
+
 nlohmann::json PredictionErrors::ToJson() const {
   nlohmann::json entries = nlohmann::json::array();
   for (const auto& [key, sums] : sums_) {

@@ -13,6 +13,7 @@
 #ifndef SLDS_EXPERIMENTS_COMMON_PREDICTION_METRICS_H_
 #define SLDS_EXPERIMENTS_COMMON_PREDICTION_METRICS_H_
 
+#include <functional>
 #include <map>
 #include <string>
 #include <utility>
@@ -64,6 +65,9 @@ class PredictionErrors {
   double Rms(const std::string& predictor, int horizon, bool near_switches) const;
 
   void Merge(const PredictionErrors& other);
+  // The same sums with every predictor name mapped through rename (names that map to
+  // the same new name are summed).
+  PredictionErrors Renamed(const std::function<std::string(const std::string&)>& rename) const;
   nlohmann::json ToJson() const;
   static Status FromJson(const nlohmann::json& json, PredictionErrors* errors);
 

@@ -1,0 +1,82 @@
+// ablation_linear_vs_switching: what switching buys over one linear model (the paper's
+// Figure 5, and more), leave-one-clip-out within each gait.
+//
+//   build/bin/ablation_linear_vs_switching --data_dir=data/cmu --output_dir=results/ablation
+//   build/bin/ablation_linear_vs_switching --flagfile=experiments/flags/ablation_segmentation.flags
+//
+// Variants (--variants, comma list; empty: all): default, no_refine, refine_switch_times,
+// subspace_per_mode, paper, hip_extremum, reference, four_modes, n4, n8, n16 (experiments/common/ablation.h).
+// Writes OUTPUT_DIR/ablation.csv, ablation.md and PNG figures.
+//
+// Scale-out: --shard_index=j --num_shards=N runs every N-th job and writes only the
+// shard summary (--summary_json); then --report_from=s0.json,s1.json,... merges the
+// shards and writes the report, identical to a single run (sums of squares merge exactly).
+#include <iostream>
+
+#include <gflags/gflags.h>
+
+#include "experiments/common/ablation.h"
+#include "experiments/common/gait_data.h"
+#include "experiments/common/program.h"
+#include "models/model_io.h"
+
+DEFINE_string(data_dir, "data/cmu", "Folder of AMC clips (each with SUBJECT.asf).");
+DEFINE_string(inputs, "", "Instead of --data_dir: comma-separated AMC clips.");
+DEFINE_string(asf, "", "ASF of every --inputs clip (empty: SUBJECT.asf next to each).");
+DEFINE_string(variants, "", "Comma-separated variants (empty: all).");
+DEFINE_int32(state_dim, 12, "State dimension of the default model.");
+DEFINE_int32(pca_components, 8, "PCA components.");
+DEFINE_int32(max_iterations, 10, "Ceres iterations per continuous step.");
+DEFINE_string(horizons, "1,10,20,40,48,120", "Prediction horizons in frames.");
+DEFINE_double(run_speed_mps, 2.2, "Clips with a mean root speed above this are runs.");
+DEFINE_string(output_dir, "results/ablation", "Report folder.");
+DEFINE_int32(shard_index, 0, "This shard's index in [0, num_shards).");
+DEFINE_int32(num_shards, 1, "Number of shards of the job list.");
+DEFINE_string(report_from, "", "Comma-separated shard summaries: merge them and write the report.");
+DEFINE_string(summary_json, "", "Summary JSON (the shard summary when sharded).");
+
+int main(int argc, char** argv) {
+  slds::ParseFlagsOrExit("Ablation of linear vs switching gait models.", &argc, &argv);
+  slds::AblationOptions options;
+  options.base.state_dim = FLAGS_state_dim;
+  options.base.pca_components = FLAGS_pca_components;
+  options.base.max_iterations = FLAGS_max_iterations;
+  options.evaluate.horizons = slds::ParseIntListOrExit("horizons", FLAGS_horizons);
+  options.variants = slds::ParseStringListOrExit("variants", FLAGS_variants);
+  options.run_speed_mps = FLAGS_run_speed_mps;
+  std::string error;
+  if (!options.IsValid(&error)) slds::ExitWithFlagError("variants/state_dim/horizons", error);
+  if (FLAGS_num_shards < 1) slds::ExitWithFlagError("num_shards", "expected an integer >= 1");
+  if (FLAGS_shard_index < 0 || FLAGS_shard_index >= FLAGS_num_shards) {
+    slds::ExitWithFlagError("shard_index", "expected 0 <= shard_index < num_shards");
+  }
+  std::vector<nlohmann::json> shards;
+  if (!FLAGS_report_from.empty()) {
+    for (const std::string& path : slds::ParseStringListOrExit("report_from", FLAGS_report_from)) {
+      nlohmann::json shard;
+      slds::ExitIfError(slds::ReadJsonFile(path, &shard));
+      shards.push_back(shard);
+    }
+  } else {
+    std::vector<slds::ClipSpec> specs;
+    slds::ExitIfError(slds::ResolveClipSpecs(FLAGS_inputs, FLAGS_asf,
+                                             FLAGS_inputs.empty() ? FLAGS_data_dir : "", &specs));
+    if (specs.empty()) slds::ExitWithFlagError("data_dir", "no clips found");
+    std::vector<slds::GaitClip> clips;
+    slds::ExitIfError(slds::LoadGaitClips(specs, &clips));
+    nlohmann::json shard;
+    slds::ExitIfError(slds::RunAblationJobs(clips, options, FLAGS_shard_index, FLAGS_num_shards, &shard));
+    if (FLAGS_num_shards > 1) {
+      slds::WriteSummaryOrExit(FLAGS_summary_json, shard);
+      std::cout << "shard " << FLAGS_shard_index << "/" << FLAGS_num_shards << ": " << shard["jobs"]
+                << " jobs; merge with --report_from" << std::endl;
+      return 0;
+    }
+    shards.push_back(shard);
+  }
+  nlohmann::json merged;
+  slds::ExitIfError(slds::WriteAblationReport(shards, options, FLAGS_output_dir, &merged));
+  std::cout << "ablation report: " << FLAGS_output_dir << "/ablation.md" << std::endl;
+  slds::WriteSummaryOrExit(FLAGS_summary_json, merged);
+  return 0;
+}

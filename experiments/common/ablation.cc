@@ -1,0 +1,437 @@
+#include "experiments/common/ablation.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <glog/logging.h>
+
+#include "mocap/kinematics.h"
+#include "models/file_util.h"
+#include "models/gnuplot.h"
+
+namespace slds {
+namespace {
+
+constexpr const char* kFigure5 = "figure5";
+
+std::string Key(const std::string& variant, const std::string& gait, const std::string& predictor) {
+  return variant + "|" + gait + "|" + predictor;
+}
+
+std::vector<std::string> Split(const std::string& text, char separator) {
+  std::vector<std::string> parts;
+  std::string part;
+  std::istringstream in(text);
+  while (std::getline(in, part, separator)) parts.push_back(part);
+  return parts;
+}
+
+std::string Format(double value, int precision = 3) {
+  if (!std::isfinite(value)) return "-";
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.*f", precision, value);
+  return buffer;
+}
+
+struct Job {
+  std::string gait;
+  std::string variant;      // or kFigure5
+  int held_out = -1;        // clip index, -1 for figure5
+};
+
+}  // namespace
+
+std::vector<AblationVariant> StandardVariants(const GaitLearnOptions& base) {
+  std::vector<AblationVariant> variants;
+  auto add = [&](const std::string& name, const std::string& description, auto change) {
+    AblationVariant variant{name, description, base};
+    change(&variant.learn);
+    variants.push_back(variant);
+  };
+  add("default", "robust contacts, 2 modes, n = " + std::to_string(base.state_dim) + ", PEM",
+      [](GaitLearnOptions*) {});
+  add("no_refine", "subspace identification only (no PEM)", [](GaitLearnOptions* o) { o->refine = false; });
+  add("subspace_per_mode", "each mode identified from its own segments (the paper's start)",
+      [](GaitLearnOptions* o) { o->mode_start = ModeStart::kSubspacePerMode; });
+  add("no_reset_map", "no learned contact reset map (state carries over)",
+      [](GaitLearnOptions* o) { o->reset_maps = false; });
+  add("refine_switch_times", "PEM and switch times (+-3 frames)",
+      [](GaitLearnOptions* o) { o->refine_switch_times = true; });
+  add("paper", "contacts from the paper's detector", [](GaitLearnOptions* o) {
+    o->segmentation = SegmentationSource::kPaper;
+  });
+  add("hip_extremum", "contacts from the hip-extremum rule", [](GaitLearnOptions* o) {
+    o->segmentation = SegmentationSource::kHipExtremum;
+  });
+  add("reference", "contacts from the kinematic reference (perfect segmentation)",
+      [](GaitLearnOptions* o) { o->segmentation = SegmentationSource::kReference; });
+  add("four_modes", "4 modes: heel strikes and toe-offs", [](GaitLearnOptions* o) { o->num_modes = 4; });
+  for (int n : {4, 8, 16}) {
+    add("n" + std::to_string(n), "state dimension " + std::to_string(n),
+        [n](GaitLearnOptions* o) { o->state_dim = n; });
+  }
+  return variants;
+}
+
+bool AblationOptions::IsValid(std::string* error) const {
+  if (!base.IsValid(error) || !evaluate.IsValid(error)) return false;
+  const std::vector<AblationVariant> all = StandardVariants(base);
+  for (const std::string& name : variants) {
+    const bool known = std::any_of(all.begin(), all.end(),
+                                   [&](const AblationVariant& v) { return v.name == name; });
+    if (!known) {
+      if (error) *error = "unknown variant \"" + name + "\"";
+      return false;
+    }
+  }
+  if (!(run_speed_mps > 0.0)) {
+    if (error) *error = "run_speed_mps must be > 0";
+    return false;
+  }
+  return true;
+}
+
+Status ClassifyGait(const GaitClip& clip, double run_speed_mps, std::string* gait,
+                    double* speed_mps) {
+  JointPositions joints;
+  SLDS_RETURN_IF_ERROR(ComputeJointPositions(clip.skeleton, clip.motion, &joints));
+  const Eigen::Matrix3Xd& root = joints.positions[0];
+  const int T = static_cast<int>(root.cols());
+  double path = 0.0;
+  for (int t = 1; t < T; ++t) path += std::hypot(root(0, t) - root(0, t - 1), root(2, t) - root(2, t - 1));
+  const double speed = T > 1 ? path * clip.sample_rate_hz / (T - 1) : 0.0;
+  *gait = speed >= run_speed_mps ? "run" : "walk";
+  if (speed_mps) *speed_mps = speed;
+  return Status::Ok();
+}
+
+Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions& options,
+                       int shard_index, int num_shards, nlohmann::json* shard) {
+  CHECK(shard != nullptr);
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("AblationOptions: " + error);
+  if (num_shards < 1 || shard_index < 0 || shard_index >= num_shards) {
+    return Status::Error("need 0 <= shard_index < num_shards");
+  }
+  const auto start = std::chrono::steady_clock::now();
+  std::map<std::string, std::vector<int>> by_gait;
+  nlohmann::json clip_list = nlohmann::json::array();
+  for (size_t c = 0; c < clips.size(); ++c) {
+    std::string gait;
+    double speed = 0.0;
+    SLDS_RETURN_IF_ERROR(ClassifyGait(clips[c], options.run_speed_mps, &gait, &speed));
+    by_gait[gait].push_back(static_cast<int>(c));
+    clip_list.push_back({{"clip", clips[c].name()}, {"gait", gait}, {"speed_mps", speed},
+                         {"frames", clips[c].num_frames()}});
+  }
+  std::vector<AblationVariant> variants;
+  for (const AblationVariant& v : StandardVariants(options.base)) {
+    if (options.variants.empty() ||
+        std::find(options.variants.begin(), options.variants.end(), v.name) != options.variants.end()) {
+      variants.push_back(v);
+    }
+  }
+  std::vector<Job> jobs;
+  for (const auto& [gait, members] : by_gait) {
+    jobs.push_back({gait, kFigure5, -1});
+    if (members.size() < 2) continue;  // nothing to hold out
+    for (const AblationVariant& v : variants) {
+      for (int c : members) jobs.push_back({gait, v.name, c});
+    }
+  }
+  PredictionErrors errors;
+  nlohmann::json training = nlohmann::json::array();
+  nlohmann::json learn_seconds = nlohmann::json::array();
+  nlohmann::json failures = nlohmann::json::array();
+  int done = 0;
+  for (size_t j = 0; j < jobs.size(); ++j) {
+    if (static_cast<int>(j % num_shards) != shard_index) continue;
+    const Job& job = jobs[j];
+    const std::vector<int>& members = by_gait[job.gait];
+    std::vector<GaitClip> train;
+    for (int c : members) {
+      if (c != job.held_out) train.push_back(clips[c]);
+    }
+    GaitLearnOptions learn = options.base;
+    if (job.variant != kFigure5) {
+      learn = std::find_if(variants.begin(), variants.end(),
+                           [&](const AblationVariant& v) { return v.name == job.variant; })->learn;
+    }
+    if (options.progress) {
+      std::cout << "[ablation " << j + 1 << "/" << jobs.size() << "] " << job.gait << " "
+                << job.variant << (job.held_out >= 0 ? " held out " + clips[job.held_out].name() : "")
+                << ": learning from " << train.size() << " clips" << std::endl;
+    }
+    GaitModel model;
+    GaitLearnSummary learned;
+    const Status status = LearnGaitModel(train, learn, &model, &learned);
+    if (!status.ok()) {
+      // A variant that cannot learn from these clips (e.g. a mode without segments) is
+      // reported in the table as failed, with the reason; the sweep goes on.
+      failures.push_back({{"gait", job.gait}, {"variant", job.variant},
+                          {"held_out", job.held_out >= 0 ? clips[job.held_out].name() : ""},
+                          {"error", status.message()}});
+      if (options.progress) std::cout << "  failed: " << status.message() << std::endl;
+      continue;
+    }
+    learn_seconds.push_back({{"gait", job.gait}, {"variant", job.variant},
+                             {"frames", [&] { int f = 0; for (auto& c : train) f += c.num_frames(); return f; }()},
+                             {"seconds", learned.seconds}, {"cost_initial", learned.cost_initial},
+                             {"cost_final", learned.cost_final}});
+    if (job.variant == kFigure5) {
+      for (size_t k = 0; k < train.size(); ++k) {
+        TrainingResiduals residuals;
+        SLDS_RETURN_IF_ERROR(ComputeTrainingResiduals(model, train[k], learned.segmentations[k],
+                                                      options.evaluate.near_radius, &residuals));
+        const double channels = static_cast<double>(model.channels.size());
+        std::vector<double> s_norm, l_norm;
+        for (int t = 0; t < residuals.switching.cols(); ++t) {
+          s_norm.push_back(std::sqrt(residuals.switching.col(t).squaredNorm() / channels));
+          l_norm.push_back(std::sqrt(residuals.linear.col(t).squaredNorm() / channels));
+        }
+        training.push_back({{"gait", job.gait}, {"clip", train[k].name()},
+                            {"switching_rms", residuals.switching_rms},
+                            {"linear_rms", residuals.linear_rms},
+                            {"switching_near_rms", residuals.switching_near_rms},
+                            {"linear_near_rms", residuals.linear_near_rms},
+                            {"switches", residuals.switches},
+                            {"reference_heel_strikes", residuals.reference_heel_strikes},
+                            {"switching_residual", s_norm},
+                            {"linear_residual", l_norm}});
+      }
+    } else {
+      PredictionErrors clip_errors;
+      SLDS_RETURN_IF_ERROR(EvaluateGaitClip(model, clips[job.held_out], options.evaluate,
+                                            &clip_errors, nullptr));
+      // Rename predictor p to VARIANT|GAIT|p (and per clip for the default).
+      errors.Merge(clip_errors.Renamed([&](const std::string& p) { return Key(job.variant, job.gait, p); }));
+      if (job.variant == "default") {
+        errors.Merge(clip_errors.Renamed([&](const std::string& p) {
+          return Key(job.variant, job.gait, p) + "|" + clips[job.held_out].name();
+        }));
+      }
+    }
+    ++done;
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  *shard = {{"errors", errors.ToJson()}, {"training", training}, {"clips", clip_list},
+            {"learn_seconds", learn_seconds}, {"failures", failures},
+            {"jobs", done}, {"jobs_total", jobs.size()}, {"shard_index", shard_index},
+            {"num_shards", num_shards}, {"seconds", seconds}};
+  return Status::Ok();
+}
+
+Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
+                           const AblationOptions& options, const std::string& directory,
+                           nlohmann::json* merged_out) {
+  SLDS_RETURN_IF_ERROR(MakeDirectories(directory));
+  PredictionErrors errors;
+  nlohmann::json training = nlohmann::json::array();
+  nlohmann::json learn_seconds = nlohmann::json::array();
+  nlohmann::json failures = nlohmann::json::array();
+  nlohmann::json clips;
+  for (const nlohmann::json& shard : shards) {
+    if (!shard.is_object() || !shard.contains("errors")) {
+      return Status::Error("not an ablation shard summary (no \"errors\" field)");
+    }
+    PredictionErrors part;
+    SLDS_RETURN_IF_ERROR(PredictionErrors::FromJson(shard["errors"], &part));
+    errors.Merge(part);
+    for (const char* key : {"training", "learn_seconds", "failures"}) {
+      if (!shard.contains(key)) continue;
+      nlohmann::json& target = std::string(key) == "training" ? training
+                               : std::string(key) == "learn_seconds" ? learn_seconds : failures;
+      for (const nlohmann::json& item : shard[key]) target.push_back(item);
+    }
+    if (shard.contains("clips")) clips = shard["clips"];
+  }
+  // Variant order of StandardVariants; gaits and horizons as found.
+  std::vector<std::string> variant_order;
+  for (const AblationVariant& v : StandardVariants(options.base)) variant_order.push_back(v.name);
+  std::set<std::string> gaits;
+  std::map<std::string, std::set<std::string>> predictors_of;  // "variant|gait" -> predictors
+  for (const std::string& name : errors.Predictors()) {
+    const std::vector<std::string> parts = Split(name, '|');
+    if (parts.size() != 3) continue;
+    gaits.insert(parts[1]);
+    predictors_of[parts[0] + "|" + parts[1]].insert(parts[2]);
+  }
+  const std::vector<int> horizons = errors.Horizons();
+  const std::vector<std::string> plain = {"var", "previous_stride", "zero_velocity", "pca_floor"};
+
+  // CSV: every (variant, gait, predictor, horizon).
+  std::string csv = "variant,gait,predictor,horizon,rms_deg,rms_near_contacts_deg\n";
+  for (const std::string& name : errors.Predictors()) {
+    const std::vector<std::string> parts = Split(name, '|');
+    if (parts.size() != 3) continue;
+    for (int k : horizons) {
+      const double all = errors.Rms(name, k, false);
+      if (!std::isfinite(all)) continue;
+      csv += parts[0] + "," + parts[1] + "," + parts[2] + "," + std::to_string(k) + "," +
+             Format(all, 6) + "," + Format(errors.Rms(name, k, true), 6) + "\n";
+    }
+  }
+  SLDS_RETURN_IF_ERROR(WriteFileAtomically(directory + "/ablation.csv", csv));
+
+  std::ostringstream md;
+  md << "# Linear vs switching: ablation\n\n"
+     << "Leave-one-clip-out within each gait: every variant learns from the other clips of "
+        "the gait and predicts the held-out clip causally (filter to frame t, predict t + k; "
+        "contacts used " << options.base.switch_latency << " frames after they happen, the "
+        "next ones predicted from the segment-length statistics). RMS joint-angle error in "
+        "degrees over the 56 non-root angles; \"near\" = within +-" << options.evaluate.near_radius
+     << " frames of the reference heel strikes. Plain predictors beside them: VAR(" << options.base.var_order
+     << ") on the same PCA components, the previous-stride copy, zero velocity, and the PCA floor "
+        "(reconstruction error of the true components: no model of that size does better).\n\n";
+  for (const std::string& gait : gaits) {
+    md << "## " << gait << "\n\n| variant | model |";
+    for (int k : horizons) md << " k=" << k << " |";
+    md << " near k=1 | near k=10 |\n|---|---|";
+    for (size_t h = 0; h < horizons.size() + 2; ++h) md << "---|";
+    md << "\n";
+    auto row = [&](const std::string& variant, const std::string& label, const std::string& predictor) {
+      const std::string name = Key(variant, gait, predictor);
+      md << "| " << label << " | " << predictor << " |";
+      for (int k : horizons) md << " " << Format(errors.Rms(name, k, false)) << " |";
+      md << " " << Format(errors.Rms(name, 1, true)) << " | " << Format(errors.Rms(name, 10, true)) << " |\n";
+    };
+    for (const std::string& variant : variant_order) {
+      if (!predictors_of.count(variant + "|" + gait)) continue;
+      row(variant, variant, "switching");
+      row(variant, variant, "linear");
+    }
+    if (predictors_of.count("default|" + gait)) {
+      for (const std::string& p : plain) row("default", "(plain)", p);
+    }
+    md << "\n";
+    // Per held-out clip, default variant, one-step and 40-step.
+    md << "Per held-out clip (default variant), switching / linear:\n\n| clip | k=1 | k=10 | k=40 | near k=1 |\n|---|---|---|---|---|\n";
+    for (const nlohmann::json& clip : clips) {
+      if (clip["gait"] != gait) continue;
+      const std::string c = clip["clip"];
+      auto pair = [&](int k, bool near) {
+        return Format(errors.Rms(Key("default", gait, "switching") + "|" + c, k, near)) + " / " +
+               Format(errors.Rms(Key("default", gait, "linear") + "|" + c, k, near));
+      };
+      md << "| " << c << " | " << pair(1, false) << " | " << pair(10, false) << " | " << pair(40, false)
+         << " | " << pair(1, true) << " |\n";
+    }
+    md << "\n![horizons](ablation_horizons_" << gait << ".png)\n\n![variants](ablation_variants_" << gait
+       << ".png)\n\n";
+
+    // Figure: default variant, error vs horizon for every predictor.
+    std::ostringstream plot;
+    std::vector<std::string> shown = {"switching", "linear", "var", "previous_stride", "zero_velocity", "pca_floor"};
+    std::vector<Eigen::VectorXd> columns;
+    Eigen::VectorXd ks(horizons.size());
+    for (size_t h = 0; h < horizons.size(); ++h) ks(h) = horizons[h];
+    columns.push_back(ks);
+    for (const std::string& p : shown) {
+      Eigen::VectorXd v(horizons.size());
+      for (size_t h = 0; h < horizons.size(); ++h) v(h) = errors.Rms(Key("default", gait, p), horizons[h], false);
+      columns.push_back(v);
+    }
+    plot << GnuplotDataBlock("errors", columns)
+         << "set title " << GnuplotQuote("Held-out " + gait + "s: k-step prediction error (default variant)") << "\n"
+         << "set xlabel 'horizon k (frames at 120 Hz)'\nset ylabel 'RMS error (degrees, 56 angles)'\n"
+         << "set logscale x\nset key top left\nset grid\nplot ";
+    for (size_t p = 0; p < shown.size(); ++p) {
+      plot << (p ? ", " : "") << "$errors using 1:" << p + 2 << " with linespoints lw 2 title "
+           << GnuplotQuote(shown[p]);
+    }
+    plot << "\n";
+    SLDS_RETURN_IF_ERROR(RenderGnuplotPng(plot.str(), directory + "/ablation_horizons_" + gait + ".png"));
+
+    // Figure: variants at k = 10 and 40, switching vs linear.
+    std::ostringstream bars;
+    std::string block = "$v << EOD\n";
+    int index = 0;
+    std::string labels;
+    for (const std::string& variant : variant_order) {
+      if (!predictors_of.count(variant + "|" + gait)) continue;
+      char line[256];
+      std::snprintf(line, sizeof(line), "%d %s %.6g %.6g %.6g %.6g\n", index, variant.c_str(),
+                    errors.Rms(Key(variant, gait, "switching"), 10, false),
+                    errors.Rms(Key(variant, gait, "linear"), 10, false),
+                    errors.Rms(Key(variant, gait, "switching"), 40, false),
+                    errors.Rms(Key(variant, gait, "linear"), 40, false));
+      block += line;
+      ++index;
+    }
+    block += "EOD\n";
+    bars << block << "set title " << GnuplotQuote("Held-out " + gait + "s: variants at k = 10 and 40 frames") << "\n"
+         << "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.8 border -1\n"
+         << "set ylabel 'RMS error (degrees)'\nset xtics rotate by -30\nset key top left\nset grid ytics\n"
+         << "plot $v using 3:xtic(2) title 'switching k=10', '' using 4 title 'linear k=10', "
+            "'' using 5 title 'switching k=40', '' using 6 title 'linear k=40'\n";
+    SLDS_RETURN_IF_ERROR(RenderGnuplotPng(bars.str(), directory + "/ablation_variants_" + gait + ".png"));
+
+    // Figure 5: training residuals of the first clip of the gait.
+    md << "### Training residuals (the paper's Figure 5)\n\nThe default model learned from every " << gait
+       << " clip, one-step Kalman residuals on those same clips: the switching model starts every "
+          "segment from its least-squares initial state, the linear model the whole clip from one. "
+          "RMS degrees per angle (PCA part; the PCA floor is not included):\n\n"
+          "| clip | switching | linear | ratio | switching near | linear near | ratio near |\n|---|---|---|---|---|---|---|\n";
+    const nlohmann::json* first = nullptr;
+    for (const nlohmann::json& t : training) {
+      if (t["gait"] != gait) continue;
+      if (!first) first = &t;
+      const double s = t["switching_rms"], l = t["linear_rms"];
+      const double sn = t["switching_near_rms"].is_number() ? t["switching_near_rms"].get<double>() : NAN;
+      const double ln = t["linear_near_rms"].is_number() ? t["linear_near_rms"].get<double>() : NAN;
+      md << "| " << t["clip"].get<std::string>() << " | " << Format(s) << " | " << Format(l) << " | "
+         << Format(l / s, 2) << " | " << Format(sn) << " | " << Format(ln) << " | " << Format(ln / sn, 2) << " |\n";
+    }
+    if (first) {
+      const std::vector<double> s = (*first)["switching_residual"], l = (*first)["linear_residual"];
+      Eigen::VectorXd frame(s.size()), sv(s.size()), lv(s.size());
+      for (size_t t = 0; t < s.size(); ++t) {
+        frame(t) = t;
+        sv(t) = s[t];
+        lv(t) = l[t];
+      }
+      std::ostringstream fig;
+      fig << GnuplotDataBlock("r", {frame, sv, lv});
+      const std::vector<int> strikes = (*first)["reference_heel_strikes"];
+      for (int h : strikes) fig << "set arrow from " << h << ", graph 0 to " << h << ", graph 1 nohead lc rgb '#bbbbbb'\n";
+      fig << "set title " << GnuplotQuote("Figure 5 (" + gait + ", " + (*first)["clip"].get<std::string>() +
+                                          "): one-step residuals on training data") << "\n"
+          << "set xlabel 'frame (grey: reference heel strikes)'\nset ylabel 'residual (degrees per angle)'\nset grid\n"
+          << "plot $r using 1:2 with lines lw 2 lc rgb '#1f77b4' title 'switching', "
+             "$r using 1:3 with lines lw 2 dt 2 lc rgb '#d62728' title 'linear'\n";
+      SLDS_RETURN_IF_ERROR(RenderGnuplotPng(fig.str(), directory + "/figure5_" + gait + ".png"));
+      md << "\n![Figure 5](figure5_" << gait << ".png)\n\n";
+    }
+  }
+  if (!learn_seconds.empty()) {
+    md << "## Learning time\n\n| gait | variant | frames | seconds |\n|---|---|---|---|\n";
+    for (const nlohmann::json& l : learn_seconds) {
+      if (l["variant"] != "default" && l["variant"] != kFigure5) continue;
+      md << "| " << l["gait"].get<std::string>() << " | " << l["variant"].get<std::string>() << " | "
+         << l["frames"].get<int>() << " | " << Format(l["seconds"].get<double>(), 2) << " |\n";
+    }
+    md << "\n";
+  }
+  if (!failures.empty()) {
+    md << "## Variants that could not be learned\n\n";
+    for (const nlohmann::json& f : failures) {
+      md << "- " << f["gait"].get<std::string>() << " " << f["variant"].get<std::string>() << " (held out "
+         << f["held_out"].get<std::string>() << "): " << f["error"].get<std::string>() << "\n";
+    }
+    md << "\n";
+  }
+  SLDS_RETURN_IF_ERROR(WriteFileAtomically(directory + "/ablation.md", md.str()));
+  if (merged_out) {
+    *merged_out = {{"errors", errors.ToJson()}, {"training", training}, {"clips", clips},
+                   {"learn_seconds", learn_seconds}, {"failures", failures}};
+  }
+  return Status::Ok();
+}
+
+}  // namespace slds

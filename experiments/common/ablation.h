@@ -1,0 +1,73 @@
+// The ablation of linear vs switching models (the paper's Figure 5, and more).
+//
+// Clips are split by gait (walk or run: mean horizontal root speed below or above
+// run_speed_mps). For every gait and every variant (what is changed from the default
+// model: refinement, switch-time refinement, segmentation source, 2 or 4 modes, state
+// dimension), each clip in turn is held out: the variant learns from the other clips of
+// its gait and is scored on the held-out one (leave-one-clip-out). Scores are kept as
+// sums of squares in one PredictionErrors under the names "VARIANT|GAIT|PREDICTOR" (and
+// "default|GAIT|PREDICTOR|CLIP" per clip for the default), so shards of the job list
+// merge exactly (slds_merge, or AblationReport on the shard summaries).
+// Figure 5 (training residuals): the default variant learned from every clip of the
+// gait, one-step residuals on those same clips.
+//
+// Jobs: (gait, variant, held-out clip) and one (gait, "figure5") per gait; job j runs
+// on shard j mod num_shards.
+//
+//   slds::AblationOptions options;
+//   nlohmann::json shard;
+//   SLDS_RETURN_IF_ERROR(slds::RunAblationJobs(clips, options, 0, 1, &shard));
+//   SLDS_RETURN_IF_ERROR(slds::WriteAblationReport({shard}, options, "results/ablation"));
+#ifndef SLDS_EXPERIMENTS_COMMON_ABLATION_H_
+#define SLDS_EXPERIMENTS_COMMON_ABLATION_H_
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "experiments/common/gait_data.h"
+#include "experiments/common/gait_pipeline.h"
+#include "models/status.h"
+
+namespace slds {
+
+// A named change to the default learning options.
+struct AblationVariant {
+  std::string name;
+  std::string description;
+  GaitLearnOptions learn;
+};
+
+// default, no_refine, subspace_per_mode, refine_switch_times, paper, hip_extremum, reference, four_modes,
+// n4, n8, n16 - each from base (the default model's options).
+std::vector<AblationVariant> StandardVariants(const GaitLearnOptions& base);
+
+struct AblationOptions {
+  GaitLearnOptions base;                // the default model
+  GaitEvaluateOptions evaluate;
+  std::vector<std::string> variants;    // names from StandardVariants; empty: all
+  double run_speed_mps = 2.2;           // walk/run split
+  bool progress = true;                 // one line per job on stdout
+  bool IsValid(std::string* error) const;
+};
+
+// "walk" or "run" from the clip's mean horizontal root speed.
+Status ClassifyGait(const GaitClip& clip, double run_speed_mps, std::string* gait,
+                    double* speed_mps);
+
+// Runs this shard's jobs; *shard receives {"errors": ..., "training": [...],
+// "clips": [...], "jobs": n, "seconds": s, "learn_seconds": [...]}.
+Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions& options,
+                       int shard_index, int num_shards, nlohmann::json* shard);
+
+// Merges shard summaries and writes DIR/ablation.csv, DIR/ablation.md and the figures
+// (DIR/ablation_horizons_<gait>.png, DIR/ablation_variants_<gait>.png,
+// DIR/figure5_<gait>.png). *merged (optional) receives the merged summary.
+Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
+                           const AblationOptions& options, const std::string& directory,
+                           nlohmann::json* merged);
+
+}  // namespace slds
+
+#endif  // SLDS_EXPERIMENTS_COMMON_ABLATION_H_

@@ -1,0 +1,824 @@
+#include "experiments/common/gait_pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include <Eigen/SVD>
+#include <glog/logging.h>
+
+#include "detection/switch_detector.h"
+#include "estimation/autoregressive.h"
+#include "estimation/initial_state.h"
+#include "estimation/pca.h"
+#include "estimation/prediction_error.h"
+#include "estimation/subspace_identification.h"
+#include "estimation/switching_refinement.h"
+#include "models/file_util.h"
+#include "models/sequence.h"
+#include "models/switching_predictor.h"
+
+namespace slds {
+namespace {
+
+// Contacts closer than this are one contact (67 ms at 120 Hz); also the shortest
+// segment the identification uses (>= 2 i + 2 for i <= 3).
+constexpr int kMinSegmentFrames = 8;
+
+std::string EventLabel(const GaitEvent& event) {
+  if (event.kind == EventKind::kSwitch) return "switch";
+  return std::string(EventKindName(event.kind)) + ":" + EventSideName(event.side);
+}
+
+int AutomaticBlockRows(int q, int n) {
+  int i = 2;
+  while ((i - 1) * q < n + 1) ++i;
+  return i;
+}
+
+double Seconds(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// A run of consecutive segments of one clip, usable in the joint problem.
+struct Run {
+  int clip = 0;
+  int begin = 0;              // first frame
+  int end = 0;                // one past the last frame
+  int first_segment = 0;      // index into the clip's segments
+  int segments = 0;
+};
+
+// Maximal runs of segments that are long enough and whose modes follow the cyclic
+// order (a missed contact breaks the order; such segments are left out).
+std::vector<Run> CyclicRuns(const std::vector<ClipSegmentation>& segmentations,
+                            const std::vector<int>& frames, int num_modes, int min_length) {
+  std::vector<Run> runs;
+  for (size_t c = 0; c < segmentations.size(); ++c) {
+    const ClipSegmentation& seg = segmentations[c];
+    const int count = static_cast<int>(seg.segment_modes.size());
+    Run run;
+    bool open = false;
+    for (int s = 0; s < count; ++s) {
+      const int begin = s == 0 ? 0 : seg.switches[s - 1];
+      const int end = s + 1 < count ? seg.switches[s] : frames[c];
+      const bool usable = end - begin >= min_length && seg.segment_modes[s] >= 0;
+      const bool continues = open && usable &&
+                             (seg.segment_modes[s - 1] + 1) % num_modes == seg.segment_modes[s];
+      if (continues) {
+        run.end = end;
+        ++run.segments;
+        continue;
+      }
+      if (open) runs.push_back(run);
+      open = usable;
+      if (usable) run = {static_cast<int>(c), begin, end, s, 1};
+    }
+    if (open) runs.push_back(run);
+  }
+  return runs;
+}
+
+// Ridge regression z = G x + g over pairs (columns), ridge weight by leave-one-out
+// (including the fully shrunk map). With identity_prior (x and z in the same
+// coordinates) G = I + D and D is shrunk toward 0, else G itself. Returns the chosen
+// weight (infinity for the fully shrunk map).
+double FitResetMap(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Z_in, bool identity_prior,
+                   Eigen::MatrixXd* G, Eigen::VectorXd* g) {
+  const int N = static_cast<int>(X.cols());
+  const Eigen::MatrixXd Z = identity_prior ? Eigen::MatrixXd(Z_in - X) : Z_in;
+  const Eigen::VectorXd mean_x = X.rowwise().mean();
+  const Eigen::VectorXd mean_z = Z.rowwise().mean();
+  const Eigen::MatrixXd Xc = X.colwise() - mean_x;  // n x N
+  const Eigen::MatrixXd Zc = Z.colwise() - mean_z;  // n' x N
+  // Leave-one-out error of the mean alone: r_i / (1 - 1/N).
+  const double mean_factor = static_cast<double>(N) / (N - 1);
+  double best_error = Zc.squaredNorm() * mean_factor * mean_factor;
+  double best_lambda = std::numeric_limits<double>::infinity();
+  G->setZero(Z.rows(), X.rows());
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(Xc.transpose(), Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const Eigen::VectorXd& s = svd.singularValues();
+  if (s.size() > 0 && s(0) > 0.0) {
+    const Eigen::MatrixXd& U = svd.matrixU();  // N x r
+    const Eigen::MatrixXd UtZ = U.transpose() * Zc.transpose();  // r x n'
+    for (int e = -6; e <= 2; ++e) {
+      const double lambda = s(0) * s(0) * std::pow(10.0, e);
+      const Eigen::VectorXd shrink = s.array().square() / (s.array().square() + lambda);
+      // Fitted values Zc_hat' = U diag(shrink) U' Zc'; hat diagonal + 1/N for the mean.
+      const Eigen::MatrixXd fitted = U * shrink.asDiagonal() * UtZ;  // N x n'
+      double error = 0.0;
+      for (int k = 0; k < N; ++k) {
+        const double h = U.row(k).array().square().matrix().dot(shrink) + 1.0 / N;
+        if (h >= 1.0 - 1e-9) {
+          error = std::numeric_limits<double>::infinity();
+          break;
+        }
+        error += (Zc.col(k) - fitted.row(k).transpose()).squaredNorm() / ((1.0 - h) * (1.0 - h));
+      }
+      if (error < best_error) {
+        best_error = error;
+        best_lambda = lambda;
+        const Eigen::VectorXd gain = s.array() / (s.array().square() + lambda);
+        *G = (svd.matrixV() * gain.asDiagonal() * UtZ).transpose();
+      }
+    }
+  }
+  *g = mean_z - *G * mean_x;
+  if (identity_prior) *G += Eigen::MatrixXd::Identity(G->rows(), G->cols());
+  return best_lambda;
+}
+
+// The one-step predictor state one step past the end of y, from x0.
+Eigen::VectorXd FilterToEnd(const AffineStateSpace& model, const Eigen::MatrixXd& y,
+                            const Eigen::VectorXd& x0) {
+  Eigen::VectorXd x = x0;
+  for (int k = 0; k < y.cols(); ++k) {
+    const Eigen::VectorXd e = y.col(k) - model.C * x;
+    x = model.A * x + model.b + model.K * e;
+  }
+  return x;
+}
+
+std::vector<PemSegment> ClipSegmentsForPem(const std::vector<Eigen::MatrixXd>& y) {
+  std::vector<PemSegment> segments;
+  for (const Eigen::MatrixXd& clip : y) segments.push_back({clip, Eigen::MatrixXd(), 0});
+  return segments;
+}
+
+}  // namespace
+
+bool ParseSegmentationSource(const std::string& name, SegmentationSource* source) {
+  if (name == "robust") *source = SegmentationSource::kRobust;
+  else if (name == "paper") *source = SegmentationSource::kPaper;
+  else if (name == "hip_extremum") *source = SegmentationSource::kHipExtremum;
+  else if (name == "reference") *source = SegmentationSource::kReference;
+  else return false;
+  return true;
+}
+
+bool ParseModeStart(const std::string& name, ModeStart* start) {
+  if (name == "from_linear") *start = ModeStart::kFromLinear;
+  else if (name == "subspace_per_mode") *start = ModeStart::kSubspacePerMode;
+  else return false;
+  return true;
+}
+
+const char* ModeStartName(ModeStart start) {
+  return start == ModeStart::kFromLinear ? "from_linear" : "subspace_per_mode";
+}
+
+const char* SegmentationSourceName(SegmentationSource source) {
+  switch (source) {
+    case SegmentationSource::kRobust: return "robust";
+    case SegmentationSource::kPaper: return "paper";
+    case SegmentationSource::kHipExtremum: return "hip_extremum";
+    case SegmentationSource::kReference: return "reference";
+  }
+  return "robust";
+}
+
+Status DetectClipEvents(const GaitClip& clip, SegmentationSource source,
+                        std::vector<GaitEvent>* events) {
+  CHECK(events != nullptr);
+  events->clear();
+  if (source == SegmentationSource::kReference) {
+    for (const ContactEvent& contact : clip.reference.events) {
+      GaitEvent event;
+      event.frame = contact.frame;
+      event.kind = contact.kind == ContactKind::kHeelStrike ? EventKind::kHeelStrike
+                                                            : EventKind::kToeOff;
+      event.side = contact.side == Side::kLeft ? EventSide::kLeft : EventSide::kRight;
+      events->push_back(event);
+    }
+    return Status::Ok();
+  }
+  Sequence legs;
+  legs.samples = DetectionChannels(clip);
+  legs.channel_names.assign(std::begin(kDetectionChannels), std::end(kDetectionChannels));
+  legs.sample_rate_hz = clip.sample_rate_hz;
+  SwitchDetectorOptions options;
+  if (source == SegmentationSource::kPaper) {
+    options.method = DetectionMethod::kPaper;
+    options.residual.block_rows = 3;
+    options.residual.rank = 2 * legs.num_channels();  // the paper's best rank-2m M_hat
+  } else if (source == SegmentationSource::kHipExtremum) {
+    options.method = DetectionMethod::kHipExtremum;
+  }
+  SwitchDetection detection;
+  SLDS_RETURN_IF_ERROR(DetectSwitches(legs, options, &detection).WithContext(clip.spec.amc_path));
+  if (detection.used_gait_cues || source == SegmentationSource::kHipExtremum) {
+    *events = detection.events;
+    if (events->empty()) {
+      for (int s : detection.switches) events->push_back({s, EventKind::kHeelStrike, EventSide::kUnknown});
+    }
+  } else {
+    for (int s : detection.switches) events->push_back({s, EventKind::kSwitch, EventSide::kUnknown});
+  }
+  return Status::Ok();
+}
+
+Status ChooseModeEvents(SegmentationSource source, int num_modes,
+                        const std::vector<std::vector<GaitEvent>>& clip_events,
+                        std::vector<std::string>* mode_events) {
+  CHECK(mode_events != nullptr);
+  bool labelled = false;
+  for (const auto& events : clip_events) {
+    for (const GaitEvent& e : events) labelled |= e.kind == EventKind::kHeelStrike && e.side != EventSide::kUnknown;
+  }
+  if (!labelled) {
+    if (num_modes != 2) {
+      return Status::Error(std::string("segmentation ") + SegmentationSourceName(source) +
+                           " gives unlabelled contacts; " + std::to_string(num_modes) +
+                           " modes need labelled heel strikes and toe-offs (use robust or reference)");
+    }
+    *mode_events = {"switch", "switch"};
+    return Status::Ok();
+  }
+  if (num_modes == 2) {
+    *mode_events = {"heel_strike:left", "heel_strike:right"};
+    return Status::Ok();
+  }
+  if (num_modes != 4) return Status::Error("modes must be 2 or 4, got " + std::to_string(num_modes));
+  // Which toe-off follows a left heel strike: the right one in a walk (double support
+  // ends), the left one in a run (stance ends, flight begins).
+  int right_follows = 0, left_follows = 0;
+  for (const auto& events : clip_events) {
+    for (size_t k = 0; k + 1 < events.size(); ++k) {
+      if (EventLabel(events[k]) != "heel_strike:left") continue;
+      const std::string next = EventLabel(events[k + 1]);
+      right_follows += next == "toe_off:right";
+      left_follows += next == "toe_off:left";
+    }
+  }
+  if (right_follows + left_follows == 0) {
+    return Status::Error("4 modes need toe-offs after the heel strikes; the segmentation found none");
+  }
+  if (right_follows >= left_follows) {
+    *mode_events = {"heel_strike:left", "toe_off:right", "heel_strike:right", "toe_off:left"};
+  } else {
+    *mode_events = {"heel_strike:left", "toe_off:left", "heel_strike:right", "toe_off:right"};
+  }
+  return Status::Ok();
+}
+
+Status SegmentFromEvents(const std::vector<GaitEvent>& events,
+                         const std::vector<std::string>& mode_events, int frames,
+                         int min_segment_length, ClipSegmentation* segmentation) {
+  CHECK(segmentation != nullptr);
+  const int L = static_cast<int>(mode_events.size());
+  if (L < 1) return Status::Error("no mode events");
+  ClipSegmentation result;
+  result.events = events;
+  const bool cyclic = mode_events[0] == "switch";
+  std::vector<std::pair<int, int>> starts;  // (frame, mode)
+  int counter = 0;
+  for (const GaitEvent& event : events) {
+    if (event.frame <= 0 || event.frame >= frames) continue;
+    int mode = -1;
+    if (cyclic) {
+      mode = counter % L;
+    } else {
+      const auto it = std::find(mode_events.begin(), mode_events.end(), EventLabel(event));
+      if (it == mode_events.end()) continue;
+      mode = static_cast<int>(it - mode_events.begin());
+    }
+    const int previous = starts.empty() ? 0 : starts.back().first;
+    if (!starts.empty() && event.frame - previous < min_segment_length) continue;
+    starts.push_back({event.frame, mode});
+    ++counter;
+  }
+  if (starts.empty()) {
+    result.segment_modes = {0};
+  } else {
+    result.segment_modes.push_back((starts[0].second + L - 1) % L);
+    for (const auto& start : starts) {
+      result.switches.push_back(start.first);
+      result.segment_modes.push_back(start.second);
+    }
+  }
+  *segmentation = std::move(result);
+  return Status::Ok();
+}
+
+bool GaitLearnOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& message) {
+    if (error) *error = message;
+    return false;
+  };
+  if (num_modes != 2 && num_modes != 4) return fail("modes must be 2 or 4");
+  if (pca_components < 1) return fail("pca_components must be >= 1");
+  if (state_dim < 1) return fail("state_dim must be >= 1");
+  if (block_rows < 0 || block_rows == 1) return fail("block_rows must be 0 (automatic) or >= 2");
+  if (block_rows > 0 && (block_rows - 1) * pca_components < state_dim) {
+    return fail("block_rows " + std::to_string(block_rows) + " too small for state_dim " +
+                std::to_string(state_dim) + ": need (block_rows - 1) * pca_components >= state_dim");
+  }
+  if (switch_window < 1) return fail("switch_window must be >= 1");
+  if (max_iterations < 1) return fail("max_iterations must be >= 1");
+  if (var_order < 1) return fail("var_order must be >= 1");
+  if (switch_latency < 0) return fail("switch_latency must be >= 0");
+  return true;
+}
+
+std::string GaitLearnSummary::BriefReport() const {
+  std::ostringstream out;
+  out << clips.size() << " clips, " << segments_used << "/" << segments_total
+      << " segments in the joint problem, PCA keeps " << 100.0 * pca_explained_variance
+      << " % of the variance, i = " << block_rows << "; switching cost " << cost_initial
+      << " -> " << cost_final << " (" << ceres_iterations << " Ceres iterations, "
+      << switches_moved << " switches moved), linear cost " << linear_cost_initial << " -> "
+      << linear_cost_final << "; " << seconds << " s";
+  return out.str();
+}
+
+nlohmann::json GaitLearnSummary::ToJson() const {
+  nlohmann::json switches = nlohmann::json::object();
+  nlohmann::json events = nlohmann::json::object();
+  for (size_t c = 0; c < clips.size(); ++c) {
+    switches[clips[c]] = segmentations[c].switches;
+    nlohmann::json list = nlohmann::json::array();
+    for (const GaitEvent& e : segmentations[c].events) {
+      list.push_back({{"frame", e.frame}, {"kind", EventKindName(e.kind)}, {"side", EventSideName(e.side)}});
+    }
+    events[clips[c]] = list;
+  }
+  return {{"switches", switches},
+          {"events", events},
+          {"cost_initial", cost_initial},
+          {"cost_final", cost_final},
+          {"linear_cost_initial", linear_cost_initial},
+          {"linear_cost_final", linear_cost_final},
+          {"ceres_iterations", ceres_iterations},
+          {"switches_moved", switches_moved},
+          {"segments_used", segments_used},
+          {"segments_total", segments_total},
+          {"block_rows", block_rows},
+          {"pca_explained_variance", pca_explained_variance},
+          {"reset_ridge", reset_ridge},
+          {"seconds", seconds}};
+}
+
+Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions& options,
+                      GaitModel* model, GaitLearnSummary* summary) {
+  CHECK(model != nullptr);
+  CHECK(summary != nullptr);
+  const auto start = std::chrono::steady_clock::now();
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("GaitLearnOptions: " + error);
+  if (clips.empty()) return Status::Error("no clips to learn from");
+  for (const GaitClip& clip : clips) {
+    if (clip.angle_names != clips[0].angle_names) {
+      return Status::Error(clip.spec.amc_path + ": channels differ from " + clips[0].spec.amc_path +
+                           " (every clip must use the same skeleton channels)");
+    }
+  }
+  const int L = options.num_modes;
+  const int q = options.pca_components;
+  const int n = options.state_dim;
+  if (q > static_cast<int>(clips[0].angle_names.size())) {
+    return Status::Error("pca_components " + std::to_string(q) + " exceeds the " +
+                         std::to_string(clips[0].angle_names.size()) + " angle channels");
+  }
+  const int i = options.block_rows > 0 ? options.block_rows : AutomaticBlockRows(q, n);
+  const int min_length = std::max(kMinSegmentFrames, 2 * i + 2);
+
+  GaitLearnSummary result;
+  result.block_rows = i;
+  // 1. Contacts.
+  std::vector<std::vector<GaitEvent>> clip_events(clips.size());
+  for (size_t c = 0; c < clips.size(); ++c) {
+    SLDS_RETURN_IF_ERROR(DetectClipEvents(clips[c], options.segmentation, &clip_events[c]));
+    result.clips.push_back(clips[c].name());
+  }
+  std::vector<std::string> mode_events;
+  SLDS_RETURN_IF_ERROR(ChooseModeEvents(options.segmentation, L, clip_events, &mode_events));
+  std::vector<int> frames;
+  result.segmentations.resize(clips.size());
+  for (size_t c = 0; c < clips.size(); ++c) {
+    frames.push_back(clips[c].num_frames());
+    SLDS_RETURN_IF_ERROR(SegmentFromEvents(clip_events[c], mode_events, frames[c],
+                                           kMinSegmentFrames, &result.segmentations[c]));
+    result.segments_total += static_cast<int>(result.segmentations[c].segment_modes.size());
+  }
+
+  // 2. PCA.
+  std::vector<Eigen::MatrixXd> angles;
+  for (const GaitClip& clip : clips) angles.push_back(clip.angles);
+  PcaOptions pca_options;
+  pca_options.components = q;
+  Pca pca;
+  SLDS_RETURN_IF_ERROR(FitPca(angles, pca_options, &pca));
+  result.pca_explained_variance = pca.explained_variance_ratio.sum();
+  std::vector<Eigen::MatrixXd> y;
+  for (const Eigen::MatrixXd& a : angles) y.push_back(pca.Project(a));
+
+  // The runs of cyclic segments the switching model learns from.
+  const std::vector<Run> runs = CyclicRuns(result.segmentations, frames, L, min_length);
+  std::vector<SwitchedRecord> records;
+  for (const Run& run : runs) {
+    SwitchedRecord record;
+    record.y = y[run.clip].middleCols(run.begin, run.end - run.begin);
+    const ClipSegmentation& seg = result.segmentations[run.clip];
+    for (int s = 1; s < run.segments; ++s) {
+      record.switches.push_back(seg.switches[run.first_segment + s - 1] - run.begin);
+    }
+    record.first_mode = seg.segment_modes[run.first_segment];
+    records.push_back(std::move(record));
+    result.segments_used += run.segments;
+  }
+  std::vector<int> segments_per_mode(L, 0);
+  for (const Run& run : runs) {
+    for (int s = 0; s < run.segments; ++s) {
+      ++segments_per_mode[result.segmentations[run.clip].segment_modes[run.first_segment + s]];
+    }
+  }
+  for (int l = 0; l < L; ++l) {
+    if (segments_per_mode[l] == 0) {
+      return Status::Error("mode " + std::to_string(l) + " (" + mode_events[l] +
+                           ") has no segment of at least " + std::to_string(min_length) +
+                           " frames in the clips");
+    }
+  }
+  SubspaceOptions subspace;
+  subspace.block_rows = i;
+  subspace.order = n;
+  // Gait modes have poles near the unit circle; an estimate just outside it would make
+  // long open-loop predictions (and the initial-state fits over whole clips) explode.
+  subspace.enforce_stability = true;
+
+  // 3. The single linear model on whole clips.
+  SubspaceResult linear;
+  SLDS_RETURN_IF_ERROR(IdentifySubspace(y, {}, subspace, &linear).WithContext("linear model"));
+  std::vector<AffineStateSpace> linear_models = {linear.model};
+  std::vector<Eigen::VectorXd> linear_x0 = linear.initial_states;
+  const std::vector<PemSegment> clip_segments = ClipSegmentsForPem(y);
+  if (options.refine) {
+    PredictionErrorOptions pem;
+    pem.max_iterations = options.max_iterations;
+    pem.log_progress = options.log_progress;
+    PredictionErrorSummary refined;
+    SLDS_RETURN_IF_ERROR(RefinePredictionError(clip_segments, pem, &linear_models, &linear_x0, &refined)
+                             .WithContext("linear model, refinement"));
+    result.linear_cost_initial = refined.initial_cost;
+    result.linear_cost_final = refined.final_cost;
+    result.ceres_iterations += refined.iterations;
+  } else {
+    SLDS_RETURN_IF_ERROR(PredictionErrorCost(clip_segments, linear_models, &result.linear_cost_initial,
+                                             &linear_x0));
+    result.linear_cost_final = result.linear_cost_initial;
+  }
+
+  // 4. The switching model: start, then the joint problem.
+  const bool shared_coordinates = options.mode_start == ModeStart::kFromLinear;
+  SwitchingSystem system;
+  if (shared_coordinates) {
+    system.modes.assign(L, SwitchingMode());
+    for (SwitchingMode& mode : system.modes) mode.model = linear_models[0];
+  } else {
+    SLDS_RETURN_IF_ERROR(InitializeSwitchingSystem(records, L, subspace, &system)
+                             .WithContext("switching model, subspace step"));
+  }
+  std::vector<PemSegment> record_segments;
+  for (const SwitchedRecord& record : records) {
+    int begin = 0;
+    for (size_t s = 0; s <= record.switches.size(); ++s) {
+      const int end = s < record.switches.size() ? record.switches[s] : static_cast<int>(record.y.cols());
+      record_segments.push_back({record.y.middleCols(begin, end - begin), Eigen::MatrixXd(),
+                                 (record.first_mode + static_cast<int>(s)) % L});
+      begin = end;
+    }
+  }
+  if (options.refine) {
+    SwitchingRefinementOptions refinement;
+    refinement.pem.max_iterations = options.max_iterations;
+    refinement.pem.log_progress = options.log_progress;
+    refinement.pem.hold_C = shared_coordinates;
+    refinement.refine_switch_times = options.refine_switch_times;
+    refinement.switch_window = options.switch_window;
+    refinement.min_segment_length = min_length;
+    SwitchingRefinementSummary refined;
+    SLDS_RETURN_IF_ERROR(RefineSwitchingSystem(records, refinement, &system, &refined)
+                             .WithContext("switching model, joint refinement"));
+    result.cost_initial = refined.initial_cost;
+    result.cost_final = refined.final_cost;
+    result.ceres_iterations += refined.ceres_iterations;
+    result.switches_moved = refined.switches_moved;
+    for (size_t r = 0; r < runs.size(); ++r) {
+      records[r].switches = refined.switches[r];
+      ClipSegmentation& seg = result.segmentations[runs[r].clip];
+      for (int s = 1; s < runs[r].segments; ++s) {
+        seg.switches[runs[r].first_segment + s - 1] = refined.switches[r][s - 1] + runs[r].begin;
+      }
+    }
+  } else {
+    std::vector<AffineStateSpace> models;
+    for (const SwitchingMode& mode : system.modes) models.push_back(mode.model);
+    std::vector<Eigen::VectorXd> x0;
+    SLDS_RETURN_IF_ERROR(PredictionErrorCost(record_segments, models, &result.cost_initial, &x0));
+    result.cost_final = result.cost_initial;
+    // Banks and segment lengths (interior segments of the runs where a mode has them).
+    std::vector<std::vector<double>> interior(L), all_lengths(L);
+    for (SwitchingMode& mode : system.modes) mode.initial_states.clear();
+    size_t k = 0;
+    for (const SwitchedRecord& record : records) {
+      for (size_t s = 0; s <= record.switches.size(); ++s, ++k) {
+        const int mode = record_segments[k].mode;
+        const double length = static_cast<double>(record_segments[k].y.cols());
+        system.modes[mode].initial_states.push_back(x0[k]);
+        all_lengths[mode].push_back(length);
+        if (s > 0 && s < record.switches.size()) interior[mode].push_back(length);
+      }
+    }
+    for (int l = 0; l < L; ++l) {
+      const std::vector<double>& lengths = interior[l].empty() ? all_lengths[l] : interior[l];
+      double mean = 0, var = 0;
+      for (double v : lengths) mean += v / lengths.size();
+      for (double v : lengths) var += (v - mean) * (v - mean) / std::max<size_t>(1, lengths.size() - 1);
+      system.modes[l].length_mean = mean;
+      system.modes[l].length_stddev = lengths.size() > 1 ? std::sqrt(var) : 0.0;
+    }
+  }
+
+  // 5. Contact reset maps from consecutive segments of the runs.
+  result.reset_ridge.assign(L, std::numeric_limits<double>::infinity());
+  if (options.reset_maps) {
+    std::vector<std::vector<Eigen::VectorXd>> ends(L), starts(L);
+    for (const SwitchedRecord& record : records) {
+      int begin = 0;
+      Eigen::VectorXd previous_end;
+      int previous_mode = -1;
+      for (size_t s = 0; s <= record.switches.size(); ++s) {
+        const int end = s < record.switches.size() ? record.switches[s] : static_cast<int>(record.y.cols());
+        const int mode = (record.first_mode + static_cast<int>(s)) % L;
+        const Eigen::MatrixXd segment = record.y.middleCols(begin, end - begin);
+        InitialStateResult fit;
+        SLDS_RETURN_IF_ERROR(EstimateInitialState(system.modes[mode].model, segment,
+                                                  Eigen::MatrixXd(), true, &fit));
+        if (previous_mode >= 0) {
+          ends[previous_mode].push_back(previous_end);
+          starts[previous_mode].push_back(fit.x0);
+        }
+        previous_end = FilterToEnd(system.modes[mode].model, segment, fit.x0);
+        previous_mode = mode;
+        begin = end;
+      }
+    }
+    for (int l = 0; l < L; ++l) {
+      const int pairs = static_cast<int>(ends[l].size());
+      if (pairs < 3) continue;  // too few contacts to fit or validate a map
+      Eigen::MatrixXd X(ends[l][0].size(), pairs), Z(starts[l][0].size(), pairs);
+      for (int k = 0; k < pairs; ++k) {
+        X.col(k) = ends[l][k];
+        Z.col(k) = starts[l][k];
+      }
+      Eigen::MatrixXd G;
+      Eigen::VectorXd g;
+      result.reset_ridge[l] = FitResetMap(X, Z, shared_coordinates, &G, &g);
+      system.modes[l].reset_matrix = G;
+      system.modes[l].reset_offset = g;
+    }
+  }
+
+  if (!options.reset_maps && shared_coordinates) {
+    // One state space: without a learned map the state simply carries over.
+    for (SwitchingMode& mode : system.modes) {
+      mode.reset_matrix = Eigen::MatrixXd::Identity(n, n);
+      mode.reset_offset = Eigen::VectorXd::Zero(n);
+    }
+  }
+
+  // 6. The VAR baseline and root motion.
+  Eigen::VectorXd mean_x0 = Eigen::VectorXd::Zero(n);
+  for (const Eigen::VectorXd& x0 : linear_x0) mean_x0 += x0 / static_cast<double>(linear_x0.size());
+
+  AutoregressiveOptions var_options;
+  var_options.order = options.var_order;
+  AffineStateSpace var;
+  AutoregressiveSummary var_summary;
+  SLDS_RETURN_IF_ERROR(FitAutoregressive(y, var_options, &var, &var_summary).WithContext("VAR baseline"));
+
+  GaitModel learned;
+  learned.channels = clips[0].angle_names;
+  learned.pca_mean = pca.mean;
+  learned.pca_basis = pca.basis;
+  learned.switching = std::move(system);
+  learned.linear = linear_models[0];
+  learned.linear_x0 = mean_x0;
+  learned.var = var;
+  learned.var_order = options.var_order;
+  learned.segmentation = SegmentationSourceName(options.segmentation);
+  learned.mode_events = mode_events;
+  learned.switch_latency = options.switch_latency;
+  learned.sample_rate_hz = clips[0].sample_rate_hz;
+  for (const GaitClip& clip : clips) {
+    learned.training_amc.push_back(clip.spec.amc_path);
+    learned.training_asf.push_back(clip.spec.asf_path);
+  }
+  // Root motion of the first clip (clips may walk in different directions, so an
+  // average velocity could cancel): least-squares line of the position, mean angles.
+  const Motion& motion = clips[0].motion;
+  const char* const position_names[3] = {"root.tx", "root.ty", "root.tz"};
+  const char* const orientation_names[3] = {"root.rx", "root.ry", "root.rz"};
+  const int T0 = motion.num_frames();
+  const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(T0, 0.0, T0 - 1.0);
+  for (int k = 0; k < 3; ++k) {
+    const auto p = std::find(motion.channel_names.begin(), motion.channel_names.end(), position_names[k]);
+    if (p != motion.channel_names.end() && T0 >= 2) {
+      const Eigen::VectorXd v = motion.values.row(p - motion.channel_names.begin()).transpose();
+      const double t_mean = t.mean();
+      const double slope = (t.array() - t_mean).matrix().dot((v.array() - v.mean()).matrix()) /
+                           (t.array() - t_mean).matrix().squaredNorm();
+      learned.root_velocity(k) = slope;
+      learned.root_mean_position(k) = v.mean() - slope * t_mean;
+    }
+    const auto o = std::find(motion.channel_names.begin(), motion.channel_names.end(), orientation_names[k]);
+    if (o != motion.channel_names.end()) {
+      learned.root_mean_orientation(k) = motion.values.row(o - motion.channel_names.begin()).mean();
+    }
+  }
+  if (!learned.IsValid(&error)) return Status::Error("learned model invalid: " + error);
+  result.seconds = Seconds(start);
+  *model = std::move(learned);
+  *summary = std::move(result);
+  return Status::Ok();
+}
+
+Status SegmentWithModel(const GaitModel& model, const GaitClip& clip,
+                        ClipSegmentation* segmentation) {
+  SegmentationSource source;
+  if (!ParseSegmentationSource(model.segmentation, &source)) {
+    return Status::Error("model segmentation \"" + model.segmentation + "\" unknown");
+  }
+  std::vector<GaitEvent> events;
+  SLDS_RETURN_IF_ERROR(DetectClipEvents(clip, source, &events));
+  return SegmentFromEvents(events, model.mode_events, clip.num_frames(), kMinSegmentFrames,
+                           segmentation);
+}
+
+Status ComputeTrainingResiduals(const GaitModel& model, const GaitClip& clip,
+                                const ClipSegmentation& segmentation, int near_radius,
+                                TrainingResiduals* residuals) {
+  CHECK(residuals != nullptr);
+  if (clip.angle_names != model.channels) {
+    return Status::Error(clip.spec.amc_path + ": channels differ from the model's");
+  }
+  const Eigen::MatrixXd y = model.Project(clip.angles);
+  const int T = static_cast<int>(y.cols());
+  TrainingResiduals result;
+  result.switching.resize(y.rows(), T);
+  const int count = static_cast<int>(segmentation.segment_modes.size());
+  for (int s = 0; s < count; ++s) {
+    const int begin = s == 0 ? 0 : segmentation.switches[s - 1];
+    const int end = s + 1 < count ? segmentation.switches[s] : T;
+    const int mode = segmentation.segment_modes[s];
+    if (mode < 0 || mode >= model.switching.num_modes()) {
+      return Status::Error("segment " + std::to_string(s) + " has mode " + std::to_string(mode));
+    }
+    InitialStateResult fit;
+    SLDS_RETURN_IF_ERROR(EstimateInitialState(model.switching.modes[mode].model,
+                                              y.middleCols(begin, end - begin), Eigen::MatrixXd(),
+                                              true, &fit)
+                             .WithContext(clip.name() + " segment " + std::to_string(s)));
+    result.switching.middleCols(begin, end - begin) = fit.residuals;
+  }
+  InitialStateResult linear;
+  SLDS_RETURN_IF_ERROR(EstimateInitialState(model.linear, y, Eigen::MatrixXd(), true, &linear)
+                           .WithContext(clip.name() + " linear model"));
+  result.linear = linear.residuals;
+  result.switches = segmentation.switches;
+  result.reference_heel_strikes = ReferenceHeelStrikes(clip);
+  const std::vector<bool> near = NearSwitchMask(T, result.reference_heel_strikes, near_radius);
+  // RMS in degrees per joint angle: the basis is orthonormal, so |U e| = |e|.
+  const double channels = static_cast<double>(model.channels.size());
+  double s_all = 0, l_all = 0, s_near = 0, l_near = 0, n_near = 0;
+  for (int k = 0; k < T; ++k) {
+    const double se = result.switching.col(k).squaredNorm();
+    const double le = result.linear.col(k).squaredNorm();
+    s_all += se;
+    l_all += le;
+    if (near[k]) {
+      s_near += se;
+      l_near += le;
+      ++n_near;
+    }
+  }
+  result.switching_rms = std::sqrt(s_all / (channels * T));
+  result.linear_rms = std::sqrt(l_all / (channels * T));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  result.switching_near_rms = n_near > 0 ? std::sqrt(s_near / (channels * n_near)) : nan;
+  result.linear_near_rms = n_near > 0 ? std::sqrt(l_near / (channels * n_near)) : nan;
+  *residuals = std::move(result);
+  return Status::Ok();
+}
+
+bool GaitEvaluateOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& message) {
+    if (error) *error = message;
+    return false;
+  };
+  if (horizons.empty()) return fail("horizons must not be empty");
+  for (int k : horizons) {
+    if (k < 1) return fail("horizons must be >= 1, got " + std::to_string(k));
+  }
+  if (near_radius < 0) return fail("near_radius must be >= 0");
+  if (first_frame < 0) return fail("first_frame must be >= 0");
+  if (!(min_stride_seconds > 0.0) || !(max_stride_seconds > min_stride_seconds)) {
+    return fail("need 0 < min_stride_seconds < max_stride_seconds");
+  }
+  return true;
+}
+
+Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
+                        const GaitEvaluateOptions& options, PredictionErrors* errors,
+                        ClipPredictions* predictions) {
+  CHECK(errors != nullptr);
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("GaitEvaluateOptions: " + error);
+  if (clip.angle_names != model.channels) {
+    return Status::Error(clip.spec.amc_path + ": channels differ from the model's (" +
+                         std::to_string(clip.angle_names.size()) + " vs " +
+                         std::to_string(model.channels.size()) + ")");
+  }
+  const Eigen::MatrixXd& angles = clip.angles;
+  const int T = clip.num_frames();
+  const Eigen::MatrixXd y = model.Project(angles);
+  ClipSegmentation segmentation;
+  SLDS_RETURN_IF_ERROR(SegmentWithModel(model, clip, &segmentation));
+  const std::vector<int>& horizons = options.horizons;
+  ClipPredictions all;
+
+  auto reconstruct = [&](const std::vector<Eigen::MatrixXd>& components) {
+    std::vector<Eigen::MatrixXd> out;
+    for (const Eigen::MatrixXd& p : components) out.push_back(model.Reconstruct(p));
+    return out;
+  };
+  SwitchingPredictorOptions switching_options;
+  switching_options.switch_latency = model.switch_latency;
+  std::vector<Eigen::MatrixXd> switching;
+  SLDS_RETURN_IF_ERROR(PredictAheadSwitching(model.switching, y, segmentation.switches,
+                                             segmentation.segment_modes, horizons,
+                                             switching_options, &switching)
+                           .WithContext(clip.name()));
+  all["switching"] = reconstruct(switching);
+  all["linear"] = reconstruct(PredictAheadLinear(model.linear, y, model.linear_x0, horizons));
+  all["var"] = reconstruct(PredictAheadLinear(
+      model.var, y, AutoregressiveInitialState(model.var, y, model.var_order), horizons));
+  all["zero_velocity"] = ZeroVelocityPredictions(angles, horizons);
+  const int min_period = static_cast<int>(std::lround(options.min_stride_seconds * clip.sample_rate_hz));
+  const int max_period = static_cast<int>(std::lround(options.max_stride_seconds * clip.sample_rate_hz));
+  all["previous_stride"] = PreviousStridePredictions(angles, y, horizons, min_period, max_period);
+  const Eigen::MatrixXd floor = model.Reconstruct(y);
+  std::vector<Eigen::MatrixXd> floor_predictions;
+  for (int k : horizons) {
+    Eigen::MatrixXd p = Eigen::MatrixXd::Constant(angles.rows(), T, std::numeric_limits<double>::quiet_NaN());
+    if (k < T) p.leftCols(T - k) = floor.rightCols(T - k);
+    floor_predictions.push_back(p);
+  }
+  all["pca_floor"] = floor_predictions;
+
+  const std::vector<bool> near = NearSwitchMask(T, ReferenceHeelStrikes(clip), options.near_radius);
+  for (const auto& [name, list] : all) {
+    for (size_t h = 0; h < horizons.size(); ++h) {
+      errors->Add(name, horizons[h], list[h], angles, options.first_frame, near);
+    }
+  }
+  if (predictions != nullptr) *predictions = std::move(all);
+  return Status::Ok();
+}
+
+Status WritePredictionCsvs(const GaitClip& clip, const ClipPredictions& predictions,
+                           const std::vector<int>& horizons,
+                           const std::vector<std::string>& predictors,
+                           const std::string& directory) {
+  SLDS_RETURN_IF_ERROR(MakeDirectories(directory));
+  for (const std::string& predictor : predictors) {
+    const auto it = predictions.find(predictor);
+    if (it == predictions.end()) return Status::Error("no predictions of " + predictor);
+    for (size_t h = 0; h < horizons.size(); ++h) {
+      const Eigen::MatrixXd& p = it->second[h];
+      std::string text = "start";
+      for (const std::string& name : clip.angle_names) text += "," + name;
+      text += "\n";
+      char buffer[32];
+      for (int t = 0; t < p.cols(); ++t) {
+        if (!p.col(t).allFinite()) continue;
+        text += std::to_string(t);
+        for (int c = 0; c < p.rows(); ++c) {
+          std::snprintf(buffer, sizeof(buffer), ",%.9g", p(c, t));
+          text += buffer;
+        }
+        text += "\n";
+      }
+      const std::string path = directory + "/" + clip.name() + "_h" + std::to_string(horizons[h]) +
+                               "_" + predictor + ".csv";
+      SLDS_RETURN_IF_ERROR(WriteFileAtomically(path, text));
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace slds

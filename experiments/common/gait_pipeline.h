@@ -1,0 +1,188 @@
+// The gait pipeline of slds_learn, slds_evaluate and the ablation: segment clips at
+// their contacts, learn the switching model (and the linear and VAR models it is
+// compared with), and score k-step-ahead predictions on clips.
+//
+// Learning (paper section 3; DESIGN.md section 1), for clips c with angles a_c (56 x T_c):
+//   1. segment: contacts from the detector (robust by default; the paper's residual
+//      peaks, the hip rule, or the kinematic reference for ablations). Each labelled
+//      event starts a segment of one mode: 2 modes -> left / right heel strike;
+//      4 modes -> heel strike L, the toe-off that follows it, heel strike R, the other
+//      toe-off (double and single support in a walk, stance and flight in a run).
+//   2. PCA of all frames to q components: y_c = U' (a_c - mean).
+//   3. the single linear model (same n): subspace identification on whole clips, then
+//      prediction-error refinement.
+//   4. the switching model's start, one of
+//        kFromLinear (default): every mode starts as the refined linear model, and the
+//            joint refinement holds the output matrix C shared by all modes. The modes
+//            then live in one state space (y = C x in each), so the state carries over
+//            a contact, as the joint angles do, and only the dynamics (A, b, K) switch;
+//        kSubspacePerMode (the paper): subspace identification of each mode from all of
+//            its segments at once (Hankel columns never across a contact), each mode in
+//            its own coordinates;
+//      then one joint Ceres problem over every mode and segment (optionally the switch
+//      times too) on runs of segments whose modes follow the cyclic order.
+//   5. per mode: bank of segment initial states, segment-length mean and spread, and
+//      a contact reset map x0_next = G x_end + g fitted by ridge regression with the
+//      ridge weight chosen by leave-one-out. The ridge shrinks toward the identity map
+//      plus a mean jump when the modes share coordinates (kFromLinear), toward the
+//      bank mean (G = 0) when they do not.
+//   6. a VAR(p) with a constant on the same components, and the root motion for
+//      synthesis.
+//
+// Evaluation (DESIGN.md section 4) on a clip: the model's own segmentation method finds
+// the contacts, the causal predictors (models/switching_predictor.h) use a contact only
+// switch_latency frames after it, and errors are RMS degrees over the 56 angles at each
+// horizon, overall and within +-near_radius frames of the reference heel strikes.
+//
+//   std::vector<slds::GaitClip> clips = ...;            // experiments/common/gait_data.h
+//   slds::GaitModel model;
+//   slds::GaitLearnSummary summary;
+//   SLDS_RETURN_IF_ERROR(slds::LearnGaitModel(clips, slds::GaitLearnOptions(), &model, &summary));
+//   slds::PredictionErrors errors;
+//   SLDS_RETURN_IF_ERROR(slds::EvaluateGaitClip(model, held_out, slds::GaitEvaluateOptions(),
+//                                               &errors, nullptr));
+#ifndef SLDS_EXPERIMENTS_COMMON_GAIT_PIPELINE_H_
+#define SLDS_EXPERIMENTS_COMMON_GAIT_PIPELINE_H_
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "detection/gait_events.h"
+#include "experiments/common/gait_data.h"
+#include "experiments/common/gait_model.h"
+#include "experiments/common/prediction_metrics.h"
+#include "models/status.h"
+
+namespace slds {
+
+enum class SegmentationSource { kRobust, kPaper, kHipExtremum, kReference };
+// "robust", "paper", "hip_extremum", "reference"; false if unknown.
+bool ParseSegmentationSource(const std::string& name, SegmentationSource* source);
+const char* SegmentationSourceName(SegmentationSource source);
+
+// Contacts of one clip as segments: switches[s] is the first frame of segment s + 1,
+// segment_modes has switches.size() + 1 entries (segment 0 runs from frame 0).
+struct ClipSegmentation {
+  std::vector<int> switches;
+  std::vector<int> segment_modes;
+  std::vector<GaitEvent> events;  // every event the segmentation source labelled
+};
+
+// The event labels ("heel_strike:left", ...) that start each mode. For 4 modes the
+// toe-off that follows a left heel strike most often in the clips' events is mode 1.
+// "switch" entries (unlabelled contacts, the paper's detector) mean cyclic order.
+Status ChooseModeEvents(SegmentationSource source, int num_modes,
+                        const std::vector<std::vector<GaitEvent>>& clip_events,
+                        std::vector<std::string>* mode_events);
+
+// The labelled events of a clip from the given source (detectors see only the four
+// leg angles; kReference reads the kinematic contact reference).
+Status DetectClipEvents(const GaitClip& clip, SegmentationSource source,
+                        std::vector<GaitEvent>* events);
+
+// Events -> segments. Events closer than min_segment_length frames to the previous
+// switch are dropped (one contact, one switch).
+Status SegmentFromEvents(const std::vector<GaitEvent>& events,
+                         const std::vector<std::string>& mode_events, int frames,
+                         int min_segment_length, ClipSegmentation* segmentation);
+
+enum class ModeStart { kFromLinear, kSubspacePerMode };
+// "from_linear", "subspace_per_mode"; false if unknown.
+bool ParseModeStart(const std::string& name, ModeStart* start);
+const char* ModeStartName(ModeStart start);
+
+struct GaitLearnOptions {
+  SegmentationSource segmentation = SegmentationSource::kRobust;
+  ModeStart mode_start = ModeStart::kFromLinear;
+  int num_modes = 2;          // 2 (left/right stance) or 4 (with toe-offs)
+  int pca_components = 8;     // q
+  int state_dim = 12;         // n, for the switching modes and the linear model
+  int block_rows = 0;         // i; 0: the smallest i with (i - 1) q >= n + 1
+  bool refine = true;         // joint Ceres refinement (prediction error)
+  bool refine_switch_times = false;
+  int switch_window = 3;      // +-w frames per switch when refining switch times
+  int max_iterations = 10;    // Ceres iterations per continuous step
+  int var_order = 2;          // VAR(p) baseline
+  // Learn contact reset maps. Without: the state carries over a contact unchanged
+  // (kFromLinear) or restarts from the next mode's bank mean (kSubspacePerMode).
+  bool reset_maps = true;
+  int switch_latency = 10;    // stored in the model for causal evaluation
+  bool log_progress = false;  // one line per Ceres iteration
+  bool IsValid(std::string* error) const;
+};
+
+struct GaitLearnSummary {
+  std::vector<std::string> clips;
+  std::vector<ClipSegmentation> segmentations;  // per clip (after switch refinement)
+  double pca_explained_variance = 0.0;          // fraction kept by q components
+  int block_rows = 0;
+  int segments_used = 0;                        // segments in the joint problem
+  int segments_total = 0;
+  double cost_initial = 0.0;                    // joint one-step cost, subspace start
+  double cost_final = 0.0;                      // after refinement
+  double linear_cost_initial = 0.0;
+  double linear_cost_final = 0.0;
+  int ceres_iterations = 0;
+  int switches_moved = 0;
+  double seconds = 0.0;                         // wall time of the whole learning
+  std::vector<double> reset_ridge;              // chosen ridge weight per mode
+  std::string BriefReport() const;
+  nlohmann::json ToJson() const;
+};
+
+Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions& options,
+                      GaitModel* model, GaitLearnSummary* summary);
+
+// Segments a clip with the model's own segmentation method and mode events.
+Status SegmentWithModel(const GaitModel& model, const GaitClip& clip,
+                        ClipSegmentation* segmentation);
+
+// One-step residuals on training data (the paper's Figure 5): every segment of the
+// switching model from its own least-squares initial state, the linear model over the
+// whole clip from its own; Kalman predictors, residuals in PCA coordinates (q x T).
+struct TrainingResiduals {
+  Eigen::MatrixXd switching;  // q x T
+  Eigen::MatrixXd linear;     // q x T
+  std::vector<int> switches;
+  std::vector<int> reference_heel_strikes;
+  double switching_rms = 0.0;        // RMS over the clip (per component)
+  double linear_rms = 0.0;
+  double switching_near_rms = 0.0;   // within +-near_radius frames of the switches
+  double linear_near_rms = 0.0;
+};
+Status ComputeTrainingResiduals(const GaitModel& model, const GaitClip& clip,
+                                const ClipSegmentation& segmentation, int near_radius,
+                                TrainingResiduals* residuals);
+
+struct GaitEvaluateOptions {
+  std::vector<int> horizons = {1, 10, 20, 40, 48, 120};
+  int near_radius = 5;            // frames around reference heel strikes
+  int first_frame = 10;           // predictions from this start frame on are scored
+  double min_stride_seconds = 0.5;  // previous-stride period search
+  double max_stride_seconds = 1.6;
+  bool IsValid(std::string* error) const;
+};
+
+// Predictions of one clip in joint-angle degrees, per predictor name ("switching",
+// "linear", "var", "zero_velocity", "previous_stride", "pca_floor"), one 56 x T matrix
+// per horizon (column t predicts frame t + k; NaN where not predicted).
+using ClipPredictions = std::map<std::string, std::vector<Eigen::MatrixXd>>;
+
+// Adds the clip's errors to *errors; predictions (optional) receives them.
+Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
+                        const GaitEvaluateOptions& options, PredictionErrors* errors,
+                        ClipPredictions* predictions);
+
+// DIR/CLIP_h<k>_<predictor>.csv for the given predictors (DESIGN.md section 3).
+Status WritePredictionCsvs(const GaitClip& clip, const ClipPredictions& predictions,
+                           const std::vector<int>& horizons,
+                           const std::vector<std::string>& predictors,
+                           const std::string& directory);
+
+}  // namespace slds
+
+#endif  // SLDS_EXPERIMENTS_COMMON_GAIT_PIPELINE_H_

@@ -1,0 +1,88 @@
+// slds_evaluate: k-step-ahead prediction errors of a gait model on clips.
+//
+//   build/bin/slds_evaluate --model=walk.json --inputs=data/cmu/35_04.amc \
+//       --asf=data/cmu/35.asf --horizons=1,10,20,40,48,120 --summary_json=eval.json
+//
+// For each clip: the model's segmentation finds the contacts, the causal predictors
+// filter up to frame t and predict t + k (DESIGN.md section 4); errors are RMS degrees
+// over the 56 non-root angles for the switching model, the linear model, the VAR
+// baseline, zero velocity, the previous-stride copy and the PCA floor, overall and
+// within +-near_radius frames of the reference heel strikes. --predictions_out=DIR
+// writes DIR/CLIP_h<k>_<switching|linear>.csv. Sharding: --shard_index/--num_shards
+// select clips i with i mod num_shards = shard_index; slds_merge combines the shard
+// summaries ("errors" holds exact sums of squares).
+#include <iostream>
+
+#include <gflags/gflags.h>
+
+#include "experiments/common/gait_data.h"
+#include "experiments/common/gait_pipeline.h"
+#include "experiments/common/program.h"
+
+DEFINE_string(model, "", "Gait model JSON from slds_learn (required).");
+DEFINE_string(inputs, "", "Comma-separated AMC clips to evaluate on.");
+DEFINE_string(asf, "", "ASF skeleton of every clip (empty: SUBJECT.asf next to each clip).");
+DEFINE_string(data_dir, "", "Instead of --inputs: every .amc in this folder.");
+DEFINE_string(horizons, "1,10,20,40,48,120", "Prediction horizons in frames.");
+DEFINE_int32(near_radius, 5, "Frames around reference heel strikes scored separately.");
+DEFINE_int32(first_frame, 10, "First start frame scored (filter warm-up).");
+DEFINE_string(predictions_out, "", "Folder for CLIP_h<k>_<switching|linear>.csv (optional).");
+DEFINE_int32(shard_index, 0, "This shard's index in [0, num_shards).");
+DEFINE_int32(num_shards, 1, "Number of shards the clip list is split into.");
+DEFINE_string(summary_json, "", "Summary JSON.");
+
+int main(int argc, char** argv) {
+  slds::ParseFlagsOrExit("Scores k-step-ahead predictions of a gait model.", &argc, &argv);
+  if (FLAGS_model.empty()) slds::ExitWithFlagError("model", "required");
+  if (FLAGS_num_shards < 1) slds::ExitWithFlagError("num_shards", "expected an integer >= 1");
+  if (FLAGS_shard_index < 0 || FLAGS_shard_index >= FLAGS_num_shards) {
+    slds::ExitWithFlagError("shard_index", "expected 0 <= shard_index < num_shards");
+  }
+  slds::GaitEvaluateOptions options;
+  options.horizons = slds::ParseIntListOrExit("horizons", FLAGS_horizons);
+  options.near_radius = FLAGS_near_radius;
+  options.first_frame = FLAGS_first_frame;
+  std::string error;
+  if (!options.IsValid(&error)) slds::ExitWithFlagError("horizons/near_radius/first_frame", error);
+  slds::GaitModel model;
+  slds::ExitIfError(slds::ReadGaitModel(FLAGS_model, &model));
+  std::vector<slds::ClipSpec> specs;
+  slds::ExitIfError(slds::ResolveClipSpecs(FLAGS_inputs, FLAGS_asf, FLAGS_data_dir, &specs));
+  if (specs.empty()) slds::ExitWithFlagError("inputs", "no clips given");
+  specs = slds::SelectShard(specs, FLAGS_shard_index, FLAGS_num_shards);
+
+  slds::PredictionErrors total;
+  nlohmann::json clips = nlohmann::json::array();
+  for (const slds::ClipSpec& spec : specs) {
+    slds::GaitClip clip;
+    slds::ExitIfError(slds::LoadGaitClip(spec, &clip));
+    slds::PredictionErrors errors;
+    slds::ClipPredictions predictions;
+    slds::ExitIfError(slds::EvaluateGaitClip(model, clip, options, &errors,
+                                             FLAGS_predictions_out.empty() ? nullptr : &predictions));
+    if (!FLAGS_predictions_out.empty()) {
+      slds::ExitIfError(slds::WritePredictionCsvs(clip, predictions, options.horizons,
+                                                  {"switching", "linear"}, FLAGS_predictions_out));
+    }
+    std::cout << "== " << clip.name() << ": " << clip.num_frames() << " frames; RMS degrees";
+    for (int k : options.horizons) {
+      std::cout << "  k=" << k << " switching " << errors.Rms("switching", k, false) << " linear "
+                << errors.Rms("linear", k, false);
+    }
+    std::cout << std::endl;
+    clips.push_back({{"clip", clip.name()},
+                     {"frames", clip.num_frames()},
+                     {"horizons", slds::HorizonTable(errors, false)},
+                     {"horizons_near_switches", slds::HorizonTable(errors, true)}});
+    total.Merge(errors);
+  }
+  slds::WriteSummaryOrExit(FLAGS_summary_json,
+                           {{"model", FLAGS_model},
+                            {"horizons", slds::HorizonTable(total, false)},
+                            {"horizons_near_switches", slds::HorizonTable(total, true)},
+                            {"clips", clips},
+                            {"errors", total.ToJson()},
+                            {"shard_index", FLAGS_shard_index},
+                            {"num_shards", FLAGS_num_shards}});
+  return 0;
+}

@@ -1,0 +1,87 @@
+// slds_learn: clips -> a gait model (switching, linear and VAR) in one JSON file.
+//
+//   build/bin/slds_learn --inputs=data/cmu/35_01.amc,data/cmu/35_02.amc --asf=data/cmu/35.asf \
+//       --model_out=walk.json --summary_json=learn.json
+//
+// Detects the contacts (--segmentation, robust by default), segments, PCA
+// (--pca_components), subspace identification per mode (--state_dim), joint Ceres
+// refinement (--refine, --refine_switch_times) and, for comparison, one linear model of
+// the same state dimension on the same data. See experiments/common/gait_pipeline.h.
+// Summary: switches (per input), cost_initial, cost_final, seconds, and more.
+#include <iostream>
+
+#include <gflags/gflags.h>
+
+#include "experiments/common/gait_data.h"
+#include "experiments/common/gait_pipeline.h"
+#include "experiments/common/program.h"
+
+DEFINE_string(inputs, "", "Comma-separated AMC clips to learn from.");
+DEFINE_string(asf, "", "ASF skeleton of every clip (empty: SUBJECT.asf next to each clip).");
+DEFINE_string(data_dir, "", "Instead of --inputs: every .amc in this folder.");
+DEFINE_int32(modes, 2, "Modes: 2 (left/right stance) or 4 (double and single support).");
+DEFINE_int32(pca_components, 8, "PCA components the models see.");
+DEFINE_int32(state_dim, 12, "State dimension n of each mode and of the linear model.");
+DEFINE_int32(block_rows, 0, "Hankel block rows i (0: smallest i with (i-1) q >= n+1).");
+DEFINE_string(segmentation, "robust", "Contacts from: robust, paper, hip_extremum, reference.");
+DEFINE_string(mode_start, "from_linear",
+              "Switching start: from_linear (modes share the linear model's state space) or "
+              "subspace_per_mode (the paper: each mode identified from its segments).");
+DEFINE_bool(refine, true, "Joint prediction-error refinement with Ceres.");
+DEFINE_bool(refine_switch_times, false, "Also refine the switch times (+-switch_window).");
+DEFINE_int32(switch_window, 3, "Frames each switch may move per discrete pass.");
+DEFINE_int32(max_iterations, 10, "Ceres iterations per continuous step.");
+DEFINE_bool(reset_maps, true, "Learn contact reset maps (else the bank mean at a contact).");
+DEFINE_int32(switch_latency, 10, "Frames after a contact before a predictor may use it.");
+DEFINE_bool(log_progress, false, "Log every Ceres iteration.");
+DEFINE_string(model_out, "", "Where to write the model JSON (required).");
+DEFINE_string(summary_json, "", "Summary JSON.");
+
+int main(int argc, char** argv) {
+  slds::ParseFlagsOrExit("Learns a switching gait model from motion capture clips.", &argc, &argv);
+  if (FLAGS_model_out.empty()) slds::ExitWithFlagError("model_out", "required");
+  slds::GaitLearnOptions options;
+  if (!slds::ParseSegmentationSource(FLAGS_segmentation, &options.segmentation)) {
+    slds::ExitWithFlagError("segmentation", "expected robust, paper, hip_extremum or reference, got \"" +
+                                                FLAGS_segmentation + "\"");
+  }
+  if (!slds::ParseModeStart(FLAGS_mode_start, &options.mode_start)) {
+    slds::ExitWithFlagError("mode_start", "expected from_linear or subspace_per_mode, got \"" +
+                                              FLAGS_mode_start + "\"");
+  }
+  options.num_modes = FLAGS_modes;
+  options.pca_components = FLAGS_pca_components;
+  options.state_dim = FLAGS_state_dim;
+  options.block_rows = FLAGS_block_rows;
+  options.refine = FLAGS_refine;
+  options.refine_switch_times = FLAGS_refine_switch_times;
+  options.switch_window = FLAGS_switch_window;
+  options.max_iterations = FLAGS_max_iterations;
+  options.reset_maps = FLAGS_reset_maps;
+  options.switch_latency = FLAGS_switch_latency;
+  options.log_progress = FLAGS_log_progress;
+  std::string error;
+  if (!options.IsValid(&error)) slds::ExitWithFlagError("modes/pca_components/state_dim/block_rows", error);
+
+  std::vector<slds::ClipSpec> specs;
+  slds::ExitIfError(slds::ResolveClipSpecs(FLAGS_inputs, FLAGS_asf, FLAGS_data_dir, &specs));
+  if (specs.empty()) slds::ExitWithFlagError("inputs", "no clips given");
+  std::vector<slds::GaitClip> clips;
+  slds::ExitIfError(slds::LoadGaitClips(specs, &clips));
+  std::cout << "== learning from " << clips.size() << " clips" << std::endl;
+  slds::GaitModel model;
+  slds::GaitLearnSummary summary;
+  slds::ExitIfError(slds::LearnGaitModel(clips, options, &model, &summary));
+  slds::ExitIfError(slds::WriteGaitModel(model, FLAGS_model_out));
+  std::cout << summary.BriefReport() << "\nmodel: " << FLAGS_model_out << std::endl;
+  nlohmann::json json = summary.ToJson();
+  json["model"] = FLAGS_model_out;
+  json["modes"] = options.num_modes;
+  json["pca_components"] = options.pca_components;
+  json["state_dim"] = options.state_dim;
+  json["segmentation"] = FLAGS_segmentation;
+  json["mode_start"] = FLAGS_mode_start;
+  json["mode_events"] = model.mode_events;
+  slds::WriteSummaryOrExit(FLAGS_summary_json, json);
+  return 0;
+}

@@ -1,0 +1,173 @@
+// Gait pipeline: segmentation from labelled events, learning on the shipped sample
+// (data/cmu, subject 35), evaluation invariants, prediction files.
+#include "experiments/common/gait_pipeline.h"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "testing/test_util.h"
+
+namespace slds {
+namespace {
+
+GaitEvent Event(int frame, EventKind kind, EventSide side) { return {frame, kind, side}; }
+
+TEST(SegmentFromEvents, TwoModesFromHeelStrikes) {
+  const std::vector<GaitEvent> events = {
+      Event(30, EventKind::kHeelStrike, EventSide::kRight),
+      Event(40, EventKind::kToeOff, EventSide::kLeft),
+      Event(95, EventKind::kHeelStrike, EventSide::kLeft),
+      Event(99, EventKind::kHeelStrike, EventSide::kRight),  // closer than 8 frames: dropped
+      Event(160, EventKind::kHeelStrike, EventSide::kRight)};
+  ClipSegmentation segmentation;
+  ASSERT_TRUE(SegmentFromEvents(events, {"heel_strike:left", "heel_strike:right"}, 200, 8,
+                                &segmentation).ok());
+  EXPECT_EQ(segmentation.switches, (std::vector<int>{30, 95, 160}));
+  // Segment 0 precedes a right strike: left stance (mode 0).
+  EXPECT_EQ(segmentation.segment_modes, (std::vector<int>{0, 1, 0, 1}));
+}
+
+TEST(SegmentFromEvents, UnlabelledSwitchesAlternate) {
+  ClipSegmentation segmentation;
+  ASSERT_TRUE(SegmentFromEvents({Event(20, EventKind::kSwitch, EventSide::kUnknown),
+                                 Event(50, EventKind::kSwitch, EventSide::kUnknown),
+                                 Event(80, EventKind::kSwitch, EventSide::kUnknown)},
+                                {"switch", "switch"}, 100, 8, &segmentation).ok());
+  EXPECT_EQ(segmentation.switches, (std::vector<int>{20, 50, 80}));
+  EXPECT_EQ(segmentation.segment_modes, (std::vector<int>{1, 0, 1, 0}));
+}
+
+TEST(ChooseModeEvents, FourModeOrderFollowsTheGait) {
+  // Walk: left heel strike, then right toe-off (double support ends).
+  std::vector<std::string> walk, run;
+  ASSERT_TRUE(ChooseModeEvents(SegmentationSource::kReference, 4,
+                               {{Event(10, EventKind::kHeelStrike, EventSide::kLeft),
+                                 Event(22, EventKind::kToeOff, EventSide::kRight),
+                                 Event(70, EventKind::kHeelStrike, EventSide::kRight),
+                                 Event(82, EventKind::kToeOff, EventSide::kLeft)}},
+                               &walk).ok());
+  EXPECT_EQ(walk, (std::vector<std::string>{"heel_strike:left", "toe_off:right",
+                                            "heel_strike:right", "toe_off:left"}));
+  // Run: left heel strike, then left toe-off (flight).
+  ASSERT_TRUE(ChooseModeEvents(SegmentationSource::kReference, 4,
+                               {{Event(10, EventKind::kHeelStrike, EventSide::kLeft),
+                                 Event(40, EventKind::kToeOff, EventSide::kLeft),
+                                 Event(52, EventKind::kHeelStrike, EventSide::kRight),
+                                 Event(80, EventKind::kToeOff, EventSide::kRight)}},
+                               &run).ok());
+  EXPECT_EQ(run, (std::vector<std::string>{"heel_strike:left", "toe_off:left",
+                                           "heel_strike:right", "toe_off:right"}));
+  std::vector<std::string> unlabelled;
+  const Status status = ChooseModeEvents(SegmentationSource::kPaper, 4,
+                                         {{Event(10, EventKind::kSwitch, EventSide::kUnknown)}},
+                                         &unlabelled);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("labelled"), std::string::npos) << status.message();
+}
+
+TEST(GaitLearnOptions, RejectsBadValues) {
+  GaitLearnOptions options;
+  std::string error;
+  options.num_modes = 3;
+  EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_NE(error.find("modes"), std::string::npos);
+  options = GaitLearnOptions();
+  options.block_rows = 2;  // (2 - 1) * 8 < 12
+  EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_NE(error.find("block_rows"), std::string::npos);
+}
+
+class GaitPipelineOnSample : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string dir = testing::RepoCmuDir();
+    SLDS_SKIP_IF_EMPTY(dir, "data/cmu");
+    std::vector<ClipSpec> specs;
+    ASSERT_TRUE(ResolveClipSpecs(dir + "/35_01.amc," + dir + "/35_02.amc", dir + "/35.asf", "",
+                                 &specs).ok());
+    ASSERT_TRUE(LoadGaitClips(specs, &clips_).ok());
+  }
+  std::vector<GaitClip> clips_;
+};
+
+TEST_F(GaitPipelineOnSample, LearnsEvaluatesAndNeverBeatsThePcaFloor) {
+  GaitLearnOptions options;
+  options.segmentation = SegmentationSource::kReference;
+  options.state_dim = 8;
+  options.max_iterations = 5;
+  GaitModel model;
+  GaitLearnSummary summary;
+  const std::vector<GaitClip> train = {clips_[0]};
+  ASSERT_TRUE(LearnGaitModel(train, options, &model, &summary).ok());
+  std::string error;
+  EXPECT_TRUE(model.IsValid(&error)) << error;
+  // Refinement only accepts decreases.
+  EXPECT_LE(summary.cost_final, summary.cost_initial * (1 + 1e-12));
+  EXPECT_LE(summary.linear_cost_final, summary.linear_cost_initial * (1 + 1e-12));
+  // Reference segmentation: the switches are the reference heel strikes.
+  std::vector<int> strikes = ReferenceHeelStrikes(clips_[0]);
+  EXPECT_EQ(summary.segmentations[0].switches, strikes);
+
+  GaitEvaluateOptions evaluate;
+  PredictionErrors errors;
+  ClipPredictions predictions;
+  ASSERT_TRUE(EvaluateGaitClip(model, clips_[1], evaluate, &errors, &predictions).ok());
+  // Every prediction of an 8-component model lies in the PCA subspace, so frame by
+  // frame its error is at least the reconstruction error (orthogonal projection).
+  for (int k : evaluate.horizons) {
+    const double floor = errors.Rms("pca_floor", k, false);
+    ASSERT_TRUE(std::isfinite(floor));
+    for (const char* p : {"switching", "linear", "var"}) {
+      EXPECT_GE(errors.Rms(p, k, false), floor * (1 - 1e-12)) << p << " k=" << k;
+    }
+    EXPECT_TRUE(std::isfinite(errors.Rms("zero_velocity", k, true)));
+  }
+  // The prediction files reproduce the errors.
+  const std::string dir = testing::TempPath("gait_pipeline_predictions");
+  ASSERT_TRUE(WritePredictionCsvs(clips_[1], predictions, evaluate.horizons, {"switching"}, dir).ok());
+  std::ifstream in(dir + "/35_02_h10_switching.csv");
+  ASSERT_TRUE(in.good());
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line.rfind("start,", 0), 0u);
+  double sum = 0, count = 0;
+  while (std::getline(in, line)) {
+    std::istringstream row(line);
+    std::string cell;
+    std::getline(row, cell, ',');
+    const int t = std::stoi(cell);
+    int c = 0;
+    while (std::getline(row, cell, ',')) {
+      if (t >= evaluate.first_frame) {
+        const double e = std::stod(cell) - clips_[1].angles(c, t + 10);
+        sum += e * e;
+        ++count;
+      }
+      ++c;
+    }
+    EXPECT_EQ(c, 56);
+  }
+  EXPECT_NEAR(std::sqrt(sum / count), errors.Rms("switching", 10, false), 1e-6);
+}
+
+TEST_F(GaitPipelineOnSample, TrainingResidualsCoverEveryFrame) {
+  GaitLearnOptions options;
+  options.segmentation = SegmentationSource::kReference;
+  options.state_dim = 8;
+  options.refine = false;
+  GaitModel model;
+  GaitLearnSummary summary;
+  ASSERT_TRUE(LearnGaitModel(clips_, options, &model, &summary).ok());
+  TrainingResiduals residuals;
+  ASSERT_TRUE(ComputeTrainingResiduals(model, clips_[0], summary.segmentations[0], 5, &residuals).ok());
+  EXPECT_EQ(residuals.switching.cols(), clips_[0].num_frames());
+  EXPECT_TRUE(residuals.switching.allFinite());
+  EXPECT_TRUE(residuals.linear.allFinite());
+  EXPECT_GT(residuals.linear_rms, 0.0);
+}
+
+}  // namespace
+}  // namespace slds

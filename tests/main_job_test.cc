@@ -1,0 +1,46 @@
+// build/bin/main_job end to end on the shipped sample, small settings.
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "models/model_io.h"
+#include "testing/test_util.h"
+
+namespace slds {
+namespace {
+
+TEST(MainJobTest, WritesTheReportWithEveryStage) {
+  const std::string data = testing::RepoCmuDir();
+  SLDS_SKIP_IF_EMPTY(data, "data/cmu");
+  const std::string dir = testing::TempPath("main_job_results");
+  std::string output;
+  ASSERT_EQ(testing::RunCommand(testing::ProgramPath("main_job") + " --output_dir=" + dir +
+                                    " --data_dir=" + data +
+                                    " --variants=default --state_dim=4 --max_iterations=2 --threads=2",
+                                &output),
+            0)
+      << output;
+  EXPECT_NE(output.find(dir + "/walker_angles.png"), std::string::npos) << output;
+  for (const char* file : {"/walker_angles.png", "/models/walk.json", "/models/run.json", "/report.md",
+                           "/ablation/ablation.md", "/ablation/figure5_walk.png",
+                           "/ablation/ablation_horizons_run.png"}) {
+    EXPECT_TRUE(std::ifstream(dir + file).good()) << file;
+  }
+  nlohmann::json summary;
+  ASSERT_TRUE(ReadJsonFile(dir + "/summary.json", &summary).ok());
+  EXPECT_EQ(summary["walker"]["switches"].size(), 11u);
+  // The sample has 4 walks and 3 runs of subject 35; each held out once.
+  ASSERT_TRUE(summary["evaluation"].contains("walk"));
+  ASSERT_TRUE(summary["evaluation"].contains("run"));
+  EXPECT_EQ(summary["evaluation"]["walk"]["horizons"].size(), 6u);
+  EXPECT_EQ(summary["ablation"]["training"].size(), 7u);
+  std::ifstream report(dir + "/report.md");
+  std::stringstream text;
+  text << report.rdbuf();
+  EXPECT_NE(text.str().find("ablation/figure5_walk.png"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace slds
