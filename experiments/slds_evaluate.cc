@@ -26,6 +26,9 @@ DEFINE_string(data_dir, "", "Instead of --inputs: every .amc in this folder.");
 DEFINE_string(horizons, "1,10,20,40,48,120", "Prediction horizons in frames.");
 DEFINE_int32(near_radius, 5, "Frames around reference heel strikes scored separately.");
 DEFINE_int32(first_frame, 10, "First start frame scored (filter warm-up).");
+DEFINE_bool(predict_switches, true,
+            "Switching predictor assumes a contact at the mean segment length (false: only "
+            "detected contacts).");
 DEFINE_string(predictions_out, "", "Folder for CLIP_h<k>_<switching|linear>.csv (optional).");
 DEFINE_int32(shard_index, 0, "This shard's index in [0, num_shards).");
 DEFINE_int32(num_shards, 1, "Number of shards the clip list is split into.");
@@ -42,6 +45,7 @@ int main(int argc, char** argv) {
   options.horizons = slds::ParseIntListOrExit("horizons", FLAGS_horizons);
   options.near_radius = FLAGS_near_radius;
   options.first_frame = FLAGS_first_frame;
+  options.predict_switches = FLAGS_predict_switches;
   std::string error;
   if (!options.IsValid(&error)) slds::ExitWithFlagError("horizons/near_radius/first_frame", error);
   slds::GaitModel model;

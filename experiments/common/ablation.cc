@@ -348,28 +348,30 @@ Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
     plot << "\n";
     SLDS_RETURN_IF_ERROR(RenderGnuplotPng(plot.str(), directory + "/ablation_horizons_" + gait + ".png"));
 
-    // Figure: variants at k = 10 and 40, switching vs linear.
+    // Figure: variants at two horizons (10 and 40 frames when scored), switching vs linear.
+    const int k_short = std::count(horizons.begin(), horizons.end(), 10) ? 10 : horizons.front();
+    const int k_long = std::count(horizons.begin(), horizons.end(), 40) ? 40 : horizons.back();
     std::ostringstream bars;
     std::string block = "$v << EOD\n";
     int index = 0;
-    std::string labels;
     for (const std::string& variant : variant_order) {
       if (!predictors_of.count(variant + "|" + gait)) continue;
       char line[256];
       std::snprintf(line, sizeof(line), "%d %s %.6g %.6g %.6g %.6g\n", index, variant.c_str(),
-                    errors.Rms(Key(variant, gait, "switching"), 10, false),
-                    errors.Rms(Key(variant, gait, "linear"), 10, false),
-                    errors.Rms(Key(variant, gait, "switching"), 40, false),
-                    errors.Rms(Key(variant, gait, "linear"), 40, false));
+                    errors.Rms(Key(variant, gait, "switching"), k_short, false),
+                    errors.Rms(Key(variant, gait, "linear"), k_short, false),
+                    errors.Rms(Key(variant, gait, "switching"), k_long, false),
+                    errors.Rms(Key(variant, gait, "linear"), k_long, false));
       block += line;
       ++index;
     }
     block += "EOD\n";
-    bars << block << "set title " << GnuplotQuote("Held-out " + gait + "s: variants at k = 10 and 40 frames") << "\n"
+    const std::string ks_label = "k=" + std::to_string(k_short), kl_label = "k=" + std::to_string(k_long);
+    bars << block << "set title " << GnuplotQuote("Held-out " + gait + "s: variants at " + ks_label + " and " + kl_label) << "\n"
          << "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.8 border -1\n"
          << "set ylabel 'RMS error (degrees)'\nset xtics rotate by -30\nset key top left\nset grid ytics\n"
-         << "plot $v using 3:xtic(2) title 'switching k=10', '' using 4 title 'linear k=10', "
-            "'' using 5 title 'switching k=40', '' using 6 title 'linear k=40'\n";
+         << "plot $v using 3:xtic(2) title 'switching " << ks_label << "', '' using 4 title 'linear " << ks_label
+         << "', '' using 5 title 'switching " << kl_label << "', '' using 6 title 'linear " << kl_label << "'\n";
     SLDS_RETURN_IF_ERROR(RenderGnuplotPng(bars.str(), directory + "/ablation_variants_" + gait + ".png"));
 
     // Figure 5: training residuals of the first clip of the gait.

@@ -758,6 +758,7 @@ Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
   };
   SwitchingPredictorOptions switching_options;
   switching_options.switch_latency = model.switch_latency;
+  switching_options.predict_switches = options.predict_switches;
   std::vector<Eigen::MatrixXd> switching;
   SLDS_RETURN_IF_ERROR(PredictAheadSwitching(model.switching, y, segmentation.switches,
                                              segmentation.segment_modes, horizons,

@@ -164,6 +164,9 @@ struct GaitEvaluateOptions {
   int first_frame = 10;           // predictions from this start frame on are scored
   double min_stride_seconds = 0.5;  // previous-stride period search
   double max_stride_seconds = 1.6;
+  // The switching predictor assumes a contact where a segment reaches its mean length
+  // (false: it stays in the current mode until a detected contact is known).
+  bool predict_switches = true;
   bool IsValid(std::string* error) const;
 };
 
