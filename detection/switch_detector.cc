@@ -25,73 +25,145 @@ std::vector<int> MergeClusters(const std::vector<int>& peaks, const Eigen::Vecto
   return merged;
 }
 
+// Robust threshold of the columns not excluded.
+double CleanThreshold(const Eigen::VectorXd& norms, const std::vector<bool>& excluded, double k,
+                      double relative_floor, double* floor_level) {
+  std::vector<double> clean;
+  for (int c = 0; c < norms.size(); ++c) {
+    if (excluded.empty() || !excluded[c]) clean.push_back(norms(c));
+  }
+  const double median = Median(clean);
+  std::vector<double> deviations;
+  for (double v : clean) deviations.push_back(std::abs(v - median));
+  *floor_level = median + k * Median(deviations);
+  return std::max(*floor_level, relative_floor * norms.maxCoeff());
+}
+
+// One switch per step of a periodic record: the chain of candidates (local maxima of
+// the impulse energy g) with consecutive spacings in [1 - slack, 1 + slack] periods
+// that maximizes sum (g - level). Returns the chosen candidates.
+std::vector<int> CadenceChain(const Eigen::VectorXd& g, const std::vector<int>& candidates,
+                              double period, double slack, double level) {
+  const int n = static_cast<int>(candidates.size());
+  std::vector<double> score(n);
+  std::vector<int> previous(n, -1);
+  int best = -1;
+  for (int a = 0; a < n; ++a) {
+    score[a] = g(candidates[a]) - level;
+    for (int b = a - 1; b >= 0; --b) {
+      const double spacing = candidates[a] - candidates[b];
+      if (spacing > (1.0 + slack) * period) break;
+      if (spacing < (1.0 - slack) * period) continue;
+      if (score[b] + g(candidates[a]) - level > score[a]) {
+        score[a] = score[b] + g(candidates[a]) - level;
+        previous[a] = b;
+      }
+    }
+    if (best < 0 || score[a] > score[best]) best = a;
+  }
+  std::vector<int> chain;
+  for (int a = best; a >= 0; a = previous[a]) chain.push_back(candidates[a]);
+  std::reverse(chain.begin(), chain.end());
+  return chain;
+}
+
 Status RobustResidualSwitches(const Eigen::MatrixXd& y, const SwitchDetectorOptions& options,
                               SwitchDetection* detection) {
   const int i = options.residual.block_rows;
   const int min_separation = options.min_separation > 0 ? options.min_separation : 2 * i;
-  const ProjectionResidual& first = detection->residual;
-  const double threshold =
-      options.automatic_threshold
-          ? RobustThreshold(first.signal, options.robust_mad_k, options.robust_relative_floor)
-          : options.threshold;
-  PeakOptions peak_options;
-  peak_options.window = std::max(options.window, 2 * i + 1) | 1;
-  peak_options.threshold = threshold;
-  std::vector<int> peaks =
-      MergeClusters(FindWindowPeaks(first.signal, peak_options), first.signal, min_separation);
-  detection->threshold = threshold;
-  if (peaks.empty()) {
-    detection->switches.clear();
-    return Status::Ok();
+  const int j = static_cast<int>(detection->residual.column_norms.size());
+  // Iterative robust refit: columns above the robust threshold, widened by the 2i - 1
+  // columns an impulse spans, are left out of the fit of M_hat, which is re-fitted
+  // and the residual recomputed; the switches then stand out of a clean floor.
+  ProjectionResidual current = detection->residual;
+  std::vector<bool> excluded;
+  for (int iteration = 0; iteration < options.refit_iterations; ++iteration) {
+    double floor_level = 0.0;
+    const double threshold = CleanThreshold(current.column_norms, excluded, options.robust_mad_k,
+                                            options.robust_relative_floor, &floor_level);
+    // Never below a fraction of the largest column: on data that one model cannot
+    // explain exactly, a rounding-level floor would otherwise exclude everything.
+    const double exclusion_level =
+        std::max(threshold, options.exclusion_relative_level * current.column_norms.maxCoeff());
+    std::vector<bool> mask(j, false);
+    for (int c = 0; c < j; ++c) {
+      if (current.column_norms(c) <= exclusion_level) continue;
+      // A column above the level straddles a switch in (c, c + 2i - 1]; every column
+      // straddling such a switch lies in [c - 2i + 2, c + 2i - 2].
+      for (int u = std::max(0, c - 2 * i + 2); u <= std::min(j - 1, c + 2 * i - 2); ++u) {
+        mask[u] = true;
+      }
+    }
+    if (mask == excluded) break;
+    if (std::count(mask.begin(), mask.end(), true) > options.max_excluded_fraction * j) break;
+    ProjectionResidualOptions refit_options = options.residual;
+    refit_options.excluded_columns = mask;
+    ProjectionResidual refit;
+    if (!ComputeProjectionResidual(y, refit_options, &refit).ok()) break;  // too few left
+    current = std::move(refit);
+    excluded = std::move(mask);
   }
-  // Robust refit without the columns of each impulse (columns s - 2i .. s + 2i for a
-  // switch at sample s, i.e. Hankel columns touching it).
-  const int j = static_cast<int>(first.column_norms.size());
-  ProjectionResidualOptions refit_options = options.residual;
-  refit_options.excluded_columns.assign(j, false);
-  for (int s : peaks) {
-    for (int c = s - 3 * i; c <= s + i; ++c) {
-      if (c >= 0 && c < j) refit_options.excluded_columns[c] = true;
+  double floor_level = 0.0;
+  double threshold = CleanThreshold(current.column_norms, excluded, options.robust_mad_k,
+                                    options.robust_relative_floor, &floor_level);
+  if (!options.automatic_threshold) threshold = options.threshold;
+  detection->threshold = threshold;
+  const Eigen::VectorXd& signal = current.signal;
+  const double peak_max = current.column_norms.maxCoeff();
+  const bool exact = floor_level <= options.exact_floor_ratio * peak_max;
+
+  std::vector<int> peaks;
+  // Cadence (noisy periodic data): the impulse energy summed over its 2i - 1 columns,
+  // one switch per period.
+  if (!exact && options.use_cadence) {
+    Eigen::VectorXd energy = signal.array().square();
+    const Eigen::VectorXd g = MovingAverage(energy, 2 * i - 1);
+    const int T = static_cast<int>(signal.size());
+    const double period = EstimatePeriod(g, 4 * i, T / 2);
+    if (period > 0.0) {
+      const Eigen::VectorXd centered = g.array() - g.mean();
+      const double lag_value =
+          centered.head(T - static_cast<int>(period))
+              .dot(centered.tail(T - static_cast<int>(period))) /
+          std::max(1e-300, centered.squaredNorm());
+      if (lag_value >= options.min_periodicity) {
+        std::vector<int> candidates = WindowMaxima(g, i);
+        const double level = Median(std::vector<double>(g.data(), g.data() + g.size()));
+        for (int c : CadenceChain(g, candidates, period, options.cadence_slack, level)) {
+          // Localize on the residual itself near the energy maximum.
+          int best = c;
+          for (int u = std::max(0, c - i); u <= std::min(T - 1, c + i); ++u) {
+            if (signal(u) > signal(best)) best = u;
+          }
+          peaks.push_back(best);
+        }
+      }
     }
   }
-  ProjectionResidual refit;
-  Status status = ComputeProjectionResidual(y, refit_options, &refit);
-  if (!status.ok()) {
-    // Too few clean columns to refit (switches everywhere): keep the first pass.
-    detection->switches = peaks;
-    return Status::Ok();
+  if (peaks.empty()) {
+    PeakOptions peak_options;
+    peak_options.window = std::max(options.window, 2 * i + 1) | 1;
+    peak_options.threshold = threshold;
+    peaks = MergeClusters(FindWindowPeaks(signal, peak_options), signal, min_separation);
   }
-  std::vector<double> clean;
-  for (int c = 0; c < j; ++c) {
-    if (!refit_options.excluded_columns[c]) clean.push_back(refit.column_norms(c));
-  }
-  const double floor = Median(clean);
-  std::vector<double> deviations;
-  for (double v : clean) deviations.push_back(std::abs(v - floor));
-  const double floor_level = floor + options.robust_mad_k * Median(deviations);
-  const double noise_level =
-      std::max(floor_level, options.robust_relative_floor * refit.column_norms.maxCoeff());
   std::vector<int> switches;
   for (int s : peaks) {
-    // The refit peak near the first-pass peak.
-    int best = s;
-    for (int u = std::max(i, s - i); u <= std::min(static_cast<int>(refit.signal.size()) - 1,
-                                                   s + i);
-         ++u) {
-      if (refit.signal(u) > refit.signal(best)) best = u;
-    }
-    const double peak = refit.signal(best);
-    if (!(peak > noise_level)) continue;  // the refit explains it: not a switch
-    int located = best;
-    if (floor_level <= options.exact_floor_ratio * peak) {
+    int located = s;
+    if (exact) {
       // Exact data: the impulse occupies columns tau - 2i + 1 .. tau - 1; its onset
-      // (first column above the floor, with a margin of 1e-3 of the peak) is exact.
-      const double level = std::max(floor_level, 1e-3 * options.exact_floor_ratio * peak);
-      const int peak_column = best - i;
+      // (first column above the floor) is exact even when the largest column is not
+      // tau - i.
+      // Onset level: a quarter of the way from the floor to the peak in log scale,
+      // which separates the rounding-level tails of an exact refit (1e-8 of the peak,
+      // a few times the floor) from the first impulse column (one future sample past
+      // the switch, 1e-2 to 1e-5 of the peak).
+      const double base = std::max(floor_level, 1e-3 * options.exact_floor_ratio * signal(s));
+      const double level = std::pow(base, 0.75) * std::pow(signal(s), 0.25);
+      const int peak_column = s - i;
       const int search_begin = std::max(0, peak_column - 2 * i);
       int onset = -1;
-      for (int c = search_begin; c <= peak_column; ++c) {
-        if (refit.column_norms(c) > level) {
+      for (int c = search_begin; c <= peak_column && c < j; ++c) {
+        if (current.column_norms(c) > level) {
           onset = c;
           break;
         }
@@ -99,13 +171,36 @@ Status RobustResidualSwitches(const Eigen::MatrixXd& y, const SwitchDetectorOpti
       // An impulse already present in the first column cannot be told from the
       // unexcited start of the record (its onset is not observed): not reported.
       if (onset == 0) continue;
-      if (onset > search_begin) located = onset + 2 * i - 1;
+      // The last impulse column is tau - 1: the fallback when the onset is not
+      // separated from what precedes it (an ill-conditioned fit leaves tails above
+      // the level on one side).
+      const int search_end = std::min(j - 1, peak_column + 2 * i);
+      int last = -1;
+      for (int c = search_end; c >= peak_column; --c) {
+        if (current.column_norms(c) > level) {
+          last = c;
+          break;
+        }
+      }
+      if (onset > search_begin) {
+        located = onset + 2 * i - 1;
+      } else if (last >= 0 && last < search_end) {
+        located = last + 1;
+      }
     }
     switches.push_back(located);
   }
+  // A switch at s leaves an impulse on samples s - i + 1 .. s + i - 1 of the signal,
+  // which exists on samples i .. T - i: a switch is reported only when its whole
+  // impulse and one sample past it are inside the record (2i <= s <= T - 2i); nearer the
+  // ends the record's own start or end cannot be told from a switch.
+  const int T = static_cast<int>(signal.size());
+  switches.erase(std::remove_if(switches.begin(), switches.end(),
+                                [&](int s) { return s < 2 * i || s > T - 2 * i; }),
+                 switches.end());
   std::sort(switches.begin(), switches.end());
   switches.erase(std::unique(switches.begin(), switches.end()), switches.end());
-  detection->residual = std::move(refit);
+  detection->residual = std::move(current);
   detection->switches = switches;
   return Status::Ok();
 }

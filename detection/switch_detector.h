@@ -16,15 +16,28 @@
 //                  capture the residual's peaks are 5-15 frames off the heel strike and
 //                  also mark toe-offs (DESIGN.md section 5), so here the residual is
 //                  reported, not used for timing.
-//                * Any other data: the residual with an automatic threshold (median +
-//                  robust_mad_k MAD, never below a relative floor), clusters of peaks
-//                  within min_separation merged to their largest, then a robust refit:
-//                  M_hat is re-fitted without the columns around the detected switches
-//                  and E_hat recomputed, which makes it (for exact data) vanish away from
-//                  switches. Each switch is then placed at its impulse onset (the first
-//                  column above the refit noise floor, + 2i - 1, which is exact for exact
-//                  data even when the largest column is not at tau - i) when the floor is
-//                  at rounding level, else at the refit peak (sample = column + i).
+//                * Any other data (the residual path):
+//                  1. Iterative robust refit (refit_iterations): columns of |E_hat| above
+//                     the robust threshold (median + robust_mad_k MAD of the columns not
+//                     yet excluded) and above exclusion_relative_level of the largest are
+//                     taken as switch impulses; every column straddling such a switch
+//                     ([c - 2i + 2, c + 2i - 2]) is left out of the fit of M_hat, M_hat is
+//                     re-fitted and E_hat recomputed, until the set is stable (or would
+//                     exceed max_excluded_fraction). For exact data E_hat then vanishes
+//                     away from switches.
+//                  2. Exact data (refit floor <= exact_floor_ratio * peak): window peaks
+//                     above the threshold, clusters within min_separation merged, and each
+//                     switch placed at its impulse onset + 2i - 1 (or its last column + 1)
+//                     at a level a quarter of the way from the floor to the peak in log
+//                     scale: exact even when the largest column is not tau - i.
+//                  3. Noisy data (use_cadence): if the impulse energy (|E_hat|^2 summed
+//                     over 2i - 1 columns) is periodic (autocorrelation at its period >=
+//                     min_periodicity), one switch per period: the chain of energy maxima
+//                     with spacings within +-cadence_slack periods that maximizes the
+//                     summed energy above its median (dynamic programming), each placed at
+//                     the residual's maximum within +-i. Otherwise as in 2, at the peak.
+//                  Switches nearer the ends than 2i samples are not reported (their
+//                  impulse is not complete in the record).
 //
 //  kHipExtremum  baseline: each hip's femur.rx maxima (5-frame moving average, one per
 //                stride) shifted by one learned lag per gait -> the other foot's heel
@@ -77,6 +90,18 @@ struct SwitchDetectorOptions {
   // A refit noise floor below this fraction of the peak counts as exact data (onset
   // localization); above it the peak is used.
   double exact_floor_ratio = 1e-6;
+  // Iterations of the robust refit (columns above the threshold left out of M_hat).
+  int refit_iterations = 3;
+  // A column is left out when above the robust threshold and above this fraction of
+  // the largest column; a refit leaving out more than max_excluded_fraction of the
+  // columns is not done.
+  double exclusion_relative_level = 0.05;
+  double max_excluded_fraction = 0.85;
+  // Noisy, periodic records (autocorrelation of the impulse energy at the period at
+  // least min_periodicity): one switch per period, spacings within +-cadence_slack.
+  bool use_cadence = true;
+  double min_periodicity = 0.3;
+  double cadence_slack = 0.4;
   // Gait cues (robust and hip_extremum on gait data).
   GaitEventOptions gait;
   // Robust only: use the gait path when the gait channels are present.
