@@ -129,8 +129,29 @@ Status RobustResidualSwitches(const Eigen::MatrixXd& y, const SwitchDetectorOpti
       if (lag_value >= options.min_periodicity) {
         std::vector<int> candidates = WindowMaxima(g, i);
         const double level = Median(std::vector<double>(g.data(), g.data() + g.size()));
-        for (int c : CadenceChain(g, candidates, period, options.cadence_slack, level)) {
-          // Localize on the residual itself near the energy maximum.
+        std::vector<int> chain =
+            CadenceChain(g, candidates, period, options.cadence_slack, level);
+        // The chain's ends have a neighbour on one side only, so a transient at the
+        // record's start or end joins it cheaply: an end whose energy is below
+        // chain_end_fraction of the chain's median energy is dropped.
+        if (chain.size() >= 3) {
+          std::vector<double> energies;
+          for (int c : chain) energies.push_back(g(c));
+          const double typical = Median(energies);
+          while (chain.size() >= 3 && g(chain.front()) < options.chain_end_fraction * typical) {
+            chain.erase(chain.begin());
+          }
+          while (chain.size() >= 3 && g(chain.back()) < options.chain_end_fraction * typical) {
+            chain.pop_back();
+          }
+        }
+        for (int c : chain) {
+          if (options.cadence_localization == CadenceLocalization::kEnergy) {
+            // The impulse of a switch at tau covers samples tau - i + 1 .. tau + i - 1,
+            // so the centred (2i - 1)-sample energy is a matched filter peaking at tau.
+            peaks.push_back(c);
+            continue;
+          }
           int best = c;
           for (int u = std::max(0, c - i); u <= std::min(T - 1, c + i); ++u) {
             if (signal(u) > signal(best)) best = u;

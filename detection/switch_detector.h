@@ -68,6 +68,8 @@ const char* DetectionMethodName(DetectionMethod method);
 // "robust", "paper", "hip_extremum"; false for anything else.
 bool ParseDetectionMethod(const std::string& name, DetectionMethod* method);
 
+enum class CadenceLocalization { kEnergy, kResidualPeak };
+
 struct SwitchDetectorOptions {
   DetectionMethod method = DetectionMethod::kRobust;
   // Channels the residual is computed on; empty = every channel of the sequence.
@@ -102,6 +104,12 @@ struct SwitchDetectorOptions {
   bool use_cadence = true;
   double min_periodicity = 0.3;
   double cadence_slack = 0.4;
+  // A first or last switch of the chain with less impulse energy than this fraction
+  // of the chain's median is dropped (record-edge transients).
+  double chain_end_fraction = 0.5;
+  // Where a chained switch is placed: at the energy maximum (the matched filter of the
+  // impulse) or at the residual's largest sample within +-i of it.
+  CadenceLocalization cadence_localization = CadenceLocalization::kEnergy;
   // Gait cues (robust and hip_extremum on gait data).
   GaitEventOptions gait;
   // Robust only: use the gait path when the gait channels are present.
