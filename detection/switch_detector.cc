@@ -119,7 +119,10 @@ Status RobustResidualSwitches(const Eigen::MatrixXd& y, const SwitchDetectorOpti
     Eigen::VectorXd energy = signal.array().square();
     const Eigen::VectorXd g = MovingAverage(energy, 2 * i - 1);
     const int T = static_cast<int>(signal.size());
-    const double period = EstimatePeriod(g, 4 * i, T / 2);
+    // The autocorrelation costs O(window * max lag): read the period from the first
+    // cadence_window samples (a few dozen steps) so the whole detector stays O(T).
+    const int window = std::min(T, options.cadence_window);
+    const double period = EstimatePeriod(g.head(window), 4 * i, window / 2);
     if (period > 0.0) {
       const Eigen::VectorXd centered = g.array() - g.mean();
       const double lag_value =
@@ -276,6 +279,10 @@ bool SwitchDetectorOptions::IsValid(std::string* error) const {
   }
   if (!(paper_mad_k >= 0.0) || !(robust_mad_k >= 0.0)) {
     *error = "MAD multipliers must be >= 0";
+    return false;
+  }
+  if (cadence_window < 16) {
+    *error = "cadence_window must be >= 16 samples";
     return false;
   }
   if (min_separation < 0) {

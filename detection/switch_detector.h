@@ -107,6 +107,9 @@ struct SwitchDetectorOptions {
   // A first or last switch of the chain with less impulse energy than this fraction
   // of the chain's median is dropped (record-edge transients).
   double chain_end_fraction = 0.5;
+  // The period is read from the autocorrelation of the first cadence_window samples
+  // (lags 4i .. cadence_window / 2), which bounds its cost; >= 16.
+  int cadence_window = 4096;
   // Where a chained switch is placed: at the energy maximum (the matched filter of the
   // impulse) or at the residual's largest sample within +-i of it.
   CadenceLocalization cadence_localization = CadenceLocalization::kEnergy;
