@@ -152,7 +152,13 @@ Status RobustResidualSwitches(const Eigen::MatrixXd& y, const SwitchDetectorOpti
           if (options.cadence_localization == CadenceLocalization::kEnergy) {
             // The impulse of a switch at tau covers samples tau - i + 1 .. tau + i - 1,
             // so the centred (2i - 1)-sample energy is a matched filter peaking at tau.
-            peaks.push_back(c);
+            // Sub-sample: the energy-weighted centroid of the impulse samples.
+            double weight = 0.0, moment = 0.0;
+            for (int u = std::max(0, c - i + 1); u <= std::min(T - 1, c + i - 1); ++u) {
+              weight += energy(u);
+              moment += energy(u) * u;
+            }
+            peaks.push_back(weight > 0.0 ? static_cast<int>(std::lround(moment / weight)) : c);
             continue;
           }
           int best = c;
