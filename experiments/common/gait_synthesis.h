@@ -1,0 +1,99 @@
+// Gait synthesis from a GaitModel (paper section 4) and its realism.
+//
+// Switching model: models/switching_system.h Synthesize (seeded) runs the modes in
+// their cyclic order, each segment from an initial state drawn from the mode's bank,
+// for a length drawn from N(mu_l, sigma_l). Linear model: the deterministic simulation
+// of model.linear from model.linear_x0 for the same number of frames (what a single
+// linear model generates). Either output y (q x T PCA components) becomes a motion on
+// the training skeleton:
+//
+//   angles[t]   = pca_mean + pca_basis y[t]             (the model's channels, degrees)
+//   root.t*[t]  = root_mean_position + root_velocity (t - (T - 1) / 2)
+//   root.r*[t]  = root_mean_orientation
+//
+// (the path is centred on the mean position, so it covers the training clip's ground
+// and the clip's floor applies). Skeleton channels that the model does not have (other
+// than the root) are held at 0 and counted.
+//
+// Realism (mocap/realism.h): foot skating while in contact (m/s) and ground
+// penetration (m) of both syntheses and of the first training clip, on the training
+// clip's fitted floor (so a synthesized motion cannot lower its own floor); without a
+// readable training clip each motion's floor is fitted to itself.
+//
+// Training files (training_asf[0], training_amc[0]) are found as given, or else
+// relative to the folder of the model file (model_dir).
+//
+//   slds::GaitModel model;
+//   SLDS_RETURN_IF_ERROR(slds::ReadGaitModel("walk_model.json", &model));
+//   slds::GaitSynthesisOptions options;
+//   options.frames = 600;
+//   slds::GaitSynthesisResult result;
+//   SLDS_RETURN_IF_ERROR(slds::SynthesizeGait(model, ".", options, &result));
+//   SLDS_RETURN_IF_ERROR(slds::WriteAmc("synth.amc", result.skeleton, result.motion));
+#ifndef SLDS_EXPERIMENTS_COMMON_GAIT_SYNTHESIS_H_
+#define SLDS_EXPERIMENTS_COMMON_GAIT_SYNTHESIS_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "experiments/common/gait_model.h"
+#include "mocap/motion.h"
+#include "mocap/realism.h"
+#include "mocap/skeleton.h"
+#include "models/status.h"
+
+namespace slds {
+
+struct GaitSynthesisOptions {
+  int frames = 600;              // >= 2
+  uint64_t seed = 1;             // same seed, same motion
+  int first_mode = 0;
+  bool add_innovations = false;  // the paper's synthesis is deterministic per segment
+  bool compare_training = true;  // realism of the first training clip (when readable)
+  bool compare_linear = true;    // synthesize and score the linear model too
+  RealismOptions realism;        // fit_floor is managed as described above
+
+  bool IsValid(std::string* error) const;
+};
+
+struct GaitSynthesisResult {
+  Skeleton skeleton;                 // training_asf[0]
+  Motion motion;                     // the switching model's synthesis
+  Eigen::MatrixXd components;        // q x T, its PCA components
+  std::vector<int> switches;         // first frame of every new segment
+  std::vector<int> modes;            // mode of every segment
+  Motion linear_motion;              // when compare_linear
+  int missing_channels = 0;          // skeleton channels held at 0
+  RealismSummary realism;
+  RealismSummary linear_realism;
+  RealismSummary training_realism;
+  bool has_linear = false;
+  bool has_training = false;
+  std::string training_amc;          // the clip compared (resolved path)
+  std::string floor_source;          // "training" or "fitted"
+
+  // "600 frames, 9 switches; skating 0.10 m/s (training 0.08, linear 0.4), ..."
+  std::string BriefReport() const;
+};
+
+// A motion on the skeleton from PCA components (q x T) as described above.
+Status ComponentsToMotion(const GaitModel& model, const Skeleton& skeleton,
+                          const Eigen::MatrixXd& components, Motion* motion,
+                          int* missing_channels);
+
+Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
+                      const GaitSynthesisOptions& options, GaitSynthesisResult* result);
+
+// The summary object: frames, switches, modes, seed, realism {switching, linear,
+// training} (each skating_mean_mps, skating_p95_mps, penetration_mean_m,
+// penetration_max_m, contact_frames, frames), ratios to the training clip, floor.
+nlohmann::json GaitSynthesisJson(const GaitSynthesisOptions& options,
+                                 const GaitSynthesisResult& result);
+
+}  // namespace slds
+
+#endif  // SLDS_EXPERIMENTS_COMMON_GAIT_SYNTHESIS_H_

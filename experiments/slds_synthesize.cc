@@ -1,0 +1,98 @@
+// slds_synthesize: new motion from a gait model (paper section 4): the switching
+// model's seeded synthesis as AMC and BVH, a filmstrip PNG, and the realism metrics
+// (foot skating, ground penetration) beside the training clip's and the linear
+// model's (DESIGN.md section 3). Library: experiments/common/gait_synthesis.h.
+//
+//   build/bin/slds_synthesize --model=walk_model.json --frames=600 --seed=3 \
+//       --amc_out=synth.amc --bvh_out=synth.bvh --filmstrip_png=synth.png \
+//       --summary_json=synth.json
+#include <iostream>
+#include <string>
+
+#include <gflags/gflags.h>
+
+#include "experiments/common/gait_model.h"
+#include "experiments/common/gait_synthesis.h"
+#include "experiments/common/program.h"
+#include "mocap/bvh.h"
+#include "mocap/figures.h"
+#include "mocap/motion.h"
+
+DEFINE_string(model, "", "Gait model JSON (slds_learn --model_out).");
+DEFINE_int32(frames, 600, "Frames to synthesize, >= 2.");
+DEFINE_uint64(seed, 1, "Seed of the synthesis (same seed, same motion).");
+DEFINE_int32(first_mode, 0, "Mode of the first segment.");
+DEFINE_bool(add_innovations, false,
+            "Draw innovations e ~ N(0, R) in every step (default: the paper's "
+            "deterministic segments from drawn initial states).");
+DEFINE_bool(compare_linear, true, "Also synthesize and score the single linear model.");
+DEFINE_string(amc_out, "", "Synthesized motion as AMC (on the training skeleton).");
+DEFINE_string(bvh_out, "", "Synthesized motion as BVH (metres).");
+DEFINE_string(linear_amc_out, "", "The linear model's motion as AMC (optional).");
+DEFINE_string(filmstrip_png, "", "Stick-figure filmstrip of the synthesized motion.");
+DEFINE_int32(filmstrip_frames, 10, "Frames drawn in the filmstrip, >= 1.");
+DEFINE_string(summary_json, "", "Summary JSON (frames, switches, realism, ...).");
+
+namespace slds {
+namespace {
+
+std::string DirectoryOf(const std::string& path) {
+  const size_t slash = path.rfind('/');
+  return slash == std::string::npos ? "." : path.substr(0, slash);
+}
+
+int Run() {
+  if (FLAGS_model.empty()) ExitWithFlagError("model", "a gait model JSON is required");
+  if (FLAGS_filmstrip_frames < 1) {
+    ExitWithFlagError("filmstrip_frames", "expected an integer >= 1");
+  }
+  GaitSynthesisOptions options;
+  options.frames = FLAGS_frames;
+  options.seed = FLAGS_seed;
+  options.first_mode = FLAGS_first_mode;
+  options.add_innovations = FLAGS_add_innovations;
+  options.compare_linear = FLAGS_compare_linear;
+  std::string error;
+  if (!options.IsValid(&error)) {
+    ExitWithFlagError(error.substr(0, error.find(' ')), error);
+  }
+  GaitModel model;
+  ExitIfError(ReadGaitModel(FLAGS_model, &model));
+
+  GaitSynthesisResult result;
+  const Status status = SynthesizeGait(model, DirectoryOf(FLAGS_model), options, &result);
+  if (!status.ok()) ExitWithInputError(FLAGS_model + ": " + status.message());
+
+  if (!FLAGS_amc_out.empty()) {
+    ExitIfError(WriteAmc(FLAGS_amc_out, result.skeleton, result.motion));
+  }
+  if (!FLAGS_linear_amc_out.empty() && result.has_linear) {
+    ExitIfError(WriteAmc(FLAGS_linear_amc_out, result.skeleton, result.linear_motion));
+  }
+  if (!FLAGS_bvh_out.empty()) {
+    ExitIfError(WriteBvh(FLAGS_bvh_out, result.skeleton, result.motion));
+  }
+  if (!FLAGS_filmstrip_png.empty()) {
+    FilmstripOptions filmstrip;
+    filmstrip.num_frames = std::min(FLAGS_filmstrip_frames, result.motion.num_frames());
+    filmstrip.title = "Synthesized by the switching model: " +
+                      std::to_string(result.motion.num_frames()) + " frames, seed " +
+                      std::to_string(FLAGS_seed);
+    ExitIfError(RenderFilmstrip(result.skeleton, result.motion, filmstrip,
+                                FLAGS_filmstrip_png));
+  }
+  nlohmann::json summary = GaitSynthesisJson(options, result);
+  summary["model"] = FLAGS_model;
+  WriteSummaryOrExit(FLAGS_summary_json, summary);
+  std::cout << result.BriefReport() << "\n";
+  return 0;
+}
+
+}  // namespace
+}  // namespace slds
+
+int main(int argc, char** argv) {
+  slds::ParseFlagsOrExit("Synthesizes gait from a switching model (AMC, BVH, filmstrip).",
+                         &argc, &argv);
+  return slds::Run();
+}

@@ -1,0 +1,224 @@
+// Tests of experiments/common/gait_synthesis and build/bin/slds_synthesize on a gait
+// model built by hand over the shipped skeleton data/cmu/35.asf (PCA of 35_01, two
+// oscillating modes), so they need no learned model.
+#include "experiments/common/gait_synthesis.h"
+
+#include <cmath>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "estimation/pca.h"
+#include "mocap/bvh.h"
+#include "mocap/motion.h"
+#include "models/file_util.h"
+#include "tests/testing/test_util.h"
+
+namespace slds {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+nlohmann::json ReadJson(const std::string& path) {
+  std::string text;
+  EXPECT_TRUE(ReadFileToString(path, &text).ok()) << path;
+  return nlohmann::json::parse(text);
+}
+
+std::string ReadText(const std::string& path) {
+  std::string text;
+  EXPECT_TRUE(ReadFileToString(path, &text).ok()) << path;
+  return text;
+}
+
+// A 2-state oscillator of period `period` frames (slightly damped), mapped to the
+// components by C.
+AffineStateSpace Oscillator(double period, const Eigen::MatrixXd& C) {
+  AffineStateSpace model(2, static_cast<int>(C.rows()));
+  const double w = 2 * kPi / period;
+  model.A << std::cos(w), -std::sin(w), std::sin(w), std::cos(w);
+  model.A *= 0.999;
+  model.C = C;
+  return model;
+}
+
+class SldsSynthesizeTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string dir = testing::RepoCmuDir();
+    asf_ = dir + "/35.asf";
+    amc_ = dir + "/35_01.amc";
+    if (!std::ifstream(asf_).good() || !std::ifstream(amc_).good()) {
+      GTEST_SKIP() << "data/cmu/35.asf or 35_01.amc missing from the repository";
+    }
+    Skeleton skeleton;
+    Motion motion;
+    ASSERT_TRUE(ReadAsfAmc(asf_, amc_, &skeleton, &motion).ok());
+    std::vector<int> rows;
+    for (int c = 0; c < motion.num_channels(); ++c) {
+      if (motion.channel_names[c].rfind("root.", 0) == 0) continue;
+      model_.channels.push_back(motion.channel_names[c]);
+      rows.push_back(c);
+    }
+    ASSERT_EQ(model_.channels.size(), 56u);
+    Eigen::MatrixXd angles(rows.size(), motion.num_frames());
+    for (size_t k = 0; k < rows.size(); ++k) angles.row(k) = motion.values.row(rows[k]);
+    PcaOptions pca_options;
+    pca_options.components = 3;
+    Pca pca;
+    ASSERT_TRUE(FitPca({angles}, pca_options, &pca).ok());
+    model_.pca_mean = pca.mean;
+    model_.pca_basis = pca.basis;
+    // Components swing by about their standard deviation.
+    Eigen::MatrixXd C = Eigen::MatrixXd::Zero(3, 2);
+    for (int k = 0; k < 3; ++k) {
+      const double sd = std::sqrt(pca.explained_variance[k]);
+      C(k, 0) = sd * std::cos(k);
+      C(k, 1) = sd * std::sin(k);
+    }
+    model_.switching.modes.resize(2);
+    for (int l = 0; l < 2; ++l) {
+      SwitchingMode& mode = model_.switching.modes[l];
+      mode.model = Oscillator(135.0, l == 0 ? C : Eigen::MatrixXd(-C));
+      mode.initial_states = {Eigen::Vector2d(1, 0), Eigen::Vector2d(0.9, 0.3)};
+      mode.length_mean = 67.5;
+      mode.length_stddev = 3.0;
+    }
+    model_.linear = Oscillator(135.0, C);
+    model_.linear_x0 = Eigen::Vector2d(1, 0);
+    std::mt19937_64 generator(3);
+    model_.var = testing::RandomStableSystem(6, 3, &generator);
+    model_.var_order = 2;
+    model_.mode_events = {"heel_strike:left", "heel_strike:right"};
+    model_.training_amc = {amc_};
+    model_.training_asf = {asf_};
+    model_.root_velocity = Eigen::Vector3d(0.1, 0.0, 0.05);
+    model_.root_mean_position = Eigen::Vector3d(1.0, 17.0, -2.0);
+    model_.root_mean_orientation = Eigen::Vector3d(-5.0, 30.0, 2.0);
+    model_path_ = testing::TempPath("slds_synthesize_model.json");
+    ASSERT_TRUE(WriteGaitModel(model_, model_path_).ok());
+  }
+
+  // Runs the program with the given seed, writing files with the given stem.
+  int RunProgram(const std::string& stem, int seed, int frames, std::string* output) {
+    return testing::RunCommand(
+        testing::ProgramPath("slds_synthesize") + " --model=" + model_path_ +
+            " --frames=" + std::to_string(frames) + " --seed=" + std::to_string(seed) +
+            " --amc_out=" + testing::TempPath(stem + ".amc") +
+            " --bvh_out=" + testing::TempPath(stem + ".bvh") +
+            " --filmstrip_png=" + testing::TempPath(stem + ".png") +
+            " --summary_json=" + testing::TempPath(stem + ".json"),
+        output);
+  }
+
+  std::string asf_, amc_, model_path_;
+  GaitModel model_;
+};
+
+TEST_F(SldsSynthesizeTest, MotionIsThePcaReconstructionOnTheRootPath) {
+  GaitSynthesisOptions options;
+  options.frames = 201;
+  options.seed = 5;
+  GaitSynthesisResult result;
+  const Status status = SynthesizeGait(model_, "", options, &result);
+  ASSERT_TRUE(status.ok()) << status.message();
+  ASSERT_EQ(result.motion.num_frames(), 201);
+  EXPECT_EQ(result.missing_channels, 0);
+  EXPECT_TRUE(result.motion.Validate(result.skeleton).ok());
+  const Eigen::MatrixXd angles = model_.Reconstruct(result.components);
+  for (size_t k = 0; k < model_.channels.size(); ++k) {
+    int row = -1;
+    for (int c = 0; c < result.motion.num_channels(); ++c) {
+      if (result.motion.channel_names[c] == model_.channels[k]) row = c;
+    }
+    ASSERT_GE(row, 0) << model_.channels[k];
+    EXPECT_LT((result.motion.values.row(row) - angles.row(k)).cwiseAbs().maxCoeff(), 1e-12);
+  }
+  // Root: centred constant-velocity path, constant orientation.
+  const char* const kRoot[6] = {"root.tx", "root.ty", "root.tz", "root.rx", "root.ry", "root.rz"};
+  for (int a = 0; a < 6; ++a) {
+    int row = -1;
+    for (int c = 0; c < result.motion.num_channels(); ++c) {
+      if (result.motion.channel_names[c] == kRoot[a]) row = c;
+    }
+    ASSERT_GE(row, 0);
+    if (a < 3) {
+      EXPECT_NEAR(result.motion.values(row, 100), model_.root_mean_position[a], 1e-12);
+      EXPECT_NEAR(result.motion.values(row, 200) - result.motion.values(row, 0),
+                  200 * model_.root_velocity[a], 1e-9);
+    } else {
+      EXPECT_NEAR(result.motion.values(row, 37), model_.root_mean_orientation[a - 3], 1e-12);
+    }
+  }
+  // Segments of about 67.5 frames: two or three switches in 201 frames.
+  EXPECT_GE(result.switches.size(), 2u);
+  EXPECT_LE(result.switches.size(), 3u);
+  ASSERT_TRUE(result.has_training);
+  ASSERT_TRUE(result.has_linear);
+  EXPECT_EQ(result.floor_source, "training");
+  EXPECT_EQ(result.realism.floor, result.training_realism.floor);
+  EXPECT_GT(result.training_realism.contact_frames, 0);
+}
+
+TEST_F(SldsSynthesizeTest, ProgramWritesReadableFilesAndIsSeeded) {
+  std::string output;
+  ASSERT_EQ(RunProgram("synth_a", 7, 240, &output), 0) << output;
+  Skeleton skeleton;
+  ASSERT_TRUE(ReadAsf(asf_, &skeleton).ok());
+  Motion motion;
+  const Status status = ReadAmc(testing::TempPath("synth_a.amc"), skeleton, &motion);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_EQ(motion.num_frames(), 240);
+  BvhMotion bvh;
+  ASSERT_TRUE(ReadBvh(testing::TempPath("synth_a.bvh"), &bvh).ok());
+  EXPECT_EQ(bvh.num_frames(), 240);
+  std::ifstream png(testing::TempPath("synth_a.png"), std::ios::binary | std::ios::ate);
+  EXPECT_GT(static_cast<long>(png.tellg()), 0);
+  const nlohmann::json json = ReadJson(testing::TempPath("synth_a.json"));
+  EXPECT_EQ(json["frames"].get<int>(), 240);
+  ASSERT_TRUE(json.contains("switches"));
+  for (const char* which : {"switching", "linear", "training"}) {
+    ASSERT_TRUE(json["realism"].contains(which)) << which;
+    EXPECT_TRUE(json["realism"][which].contains("skating_mean_mps"));
+    EXPECT_TRUE(json["realism"][which].contains("penetration_mean_m"));
+  }
+  EXPECT_TRUE(json["ratios_to_training"].contains("switching_skating"));
+
+  // Same seed, same bytes; another seed, another motion.
+  ASSERT_EQ(RunProgram("synth_b", 7, 240, &output), 0) << output;
+  EXPECT_EQ(ReadText(testing::TempPath("synth_a.amc")), ReadText(testing::TempPath("synth_b.amc")));
+  EXPECT_EQ(ReadText(testing::TempPath("synth_a.json")),
+            ReadText(testing::TempPath("synth_b.json")));
+  ASSERT_EQ(RunProgram("synth_c", 8, 240, &output), 0) << output;
+  EXPECT_NE(ReadText(testing::TempPath("synth_a.amc")), ReadText(testing::TempPath("synth_c.amc")));
+}
+
+TEST_F(SldsSynthesizeTest, BadModelFileIsOneLineAndExitTwo) {
+  const std::string bad = testing::TempPath("slds_synthesize_bad_model.json");
+  ASSERT_TRUE(WriteFileAtomically(bad, "{\"format\": \"slds.gait_model\", \"channels\": 3}\n").ok());
+  const std::string amc = testing::TempPath("synth_bad.amc");
+  std::remove(amc.c_str());
+  std::string output;
+  EXPECT_EQ(testing::RunCommand(testing::ProgramPath("slds_synthesize") + " --model=" + bad +
+                                    " --amc_out=" + amc,
+                                &output),
+            2);
+  EXPECT_NE(output.find(bad), std::string::npos) << output;
+  EXPECT_EQ(std::count(output.begin(), output.end(), '\n'), 1) << output;
+  EXPECT_FALSE(std::ifstream(amc).good());
+  EXPECT_EQ(testing::RunCommand(testing::ProgramPath("slds_synthesize") +
+                                    " --model=/nonexistent/model.json",
+                                &output),
+            2);
+  EXPECT_EQ(testing::RunCommand(testing::ProgramPath("slds_synthesize") + " --model=" +
+                                    model_path_ + " --frames=1",
+                                &output),
+            2);
+  EXPECT_NE(output.find("--frames"), std::string::npos) << output;
+}
+
+}  // namespace
+}  // namespace slds
