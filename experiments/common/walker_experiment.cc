@@ -284,7 +284,7 @@ Status PlotFigure2(const ProjectionResidual& residual, const std::vector<int>& s
   script << "set grid\nset key top right\n" << SwitchArrows(positions)
          << "set title " << GnuplotQuote("Switch detection residual |E_hat(:, t)|, i = " +
                                          std::to_string(block_rows) +
-                                         ": peaks i samples before each switch (dashed)")
+                                         "; dashed: true switches tau (exact switching data peak at t = tau - i)")
          << "\nset xlabel 'column t of E_hat (= sample index of the first row of Y_p)'\n"
          << "set ylabel 'residual norm (rad)'\nset xrange [0:" << columns << "]\n"
          << "plot $r using 1:2 with impulses linewidth 2 linecolor rgb 'black' title "
