@@ -31,6 +31,11 @@ DEFINE_string(bvh_out, "", "Synthesized motion as BVH (metres).");
 DEFINE_string(linear_amc_out, "", "The linear model's motion as AMC (optional).");
 DEFINE_string(filmstrip_png, "", "Stick-figure filmstrip of the synthesized motion.");
 DEFINE_int32(filmstrip_frames, 10, "Frames drawn in the filmstrip, >= 1.");
+DEFINE_int32(filmstrip_step, 12,
+             "Frames between drawn frames, from frame 0 (12 at 120 Hz: ten frames span about "
+             "one stride; a step near the segment length would draw one phase only), >= 1.");
+DEFINE_string(linear_filmstrip_png, "", "Filmstrip of the linear model's motion (optional).");
+DEFINE_string(training_filmstrip_png, "", "Filmstrip of the first training clip (optional).");
 DEFINE_string(summary_json, "", "Summary JSON (frames, switches, realism, ...).");
 
 namespace slds {
@@ -46,6 +51,7 @@ int Run() {
   if (FLAGS_filmstrip_frames < 1) {
     ExitWithFlagError("filmstrip_frames", "expected an integer >= 1");
   }
+  if (FLAGS_filmstrip_step < 1) ExitWithFlagError("filmstrip_step", "expected an integer >= 1");
   GaitSynthesisOptions options;
   options.frames = FLAGS_frames;
   options.seed = FLAGS_seed;
@@ -72,14 +78,27 @@ int Run() {
   if (!FLAGS_bvh_out.empty()) {
     ExitIfError(WriteBvh(FLAGS_bvh_out, result.skeleton, result.motion));
   }
-  if (!FLAGS_filmstrip_png.empty()) {
-    FilmstripOptions filmstrip;
-    filmstrip.num_frames = std::min(FLAGS_filmstrip_frames, result.motion.num_frames());
-    filmstrip.title = "Synthesized by the switching model: " +
-                      std::to_string(result.motion.num_frames()) + " frames, seed " +
-                      std::to_string(FLAGS_seed);
-    ExitIfError(RenderFilmstrip(result.skeleton, result.motion, filmstrip,
-                                FLAGS_filmstrip_png));
+  const auto filmstrip = [&result](const Motion& motion, const std::string& title,
+                                   const std::string& png) {
+    if (png.empty()) return;
+    FilmstripOptions options;
+    for (int k = 0; k < FLAGS_filmstrip_frames; ++k) {
+      const int frame = k * FLAGS_filmstrip_step;
+      if (frame < motion.num_frames()) options.frames.push_back(frame);
+    }
+    options.title = title + " (every " + std::to_string(FLAGS_filmstrip_step) + " frames)";
+    ExitIfError(RenderFilmstrip(result.skeleton, motion, options, png));
+  };
+  filmstrip(result.motion,
+            "Switching model synthesis, seed " + std::to_string(FLAGS_seed),
+            FLAGS_filmstrip_png);
+  if (result.has_linear) {
+    filmstrip(result.linear_motion, "Linear model synthesis", FLAGS_linear_filmstrip_png);
+  }
+  if (!FLAGS_training_filmstrip_png.empty() && result.has_training) {
+    Motion training;
+    ExitIfError(ReadAmc(result.training_amc, result.skeleton, &training));
+    filmstrip(training, "Training clip " + result.training_amc, FLAGS_training_filmstrip_png);
   }
   nlohmann::json summary = GaitSynthesisJson(options, result);
   summary["model"] = FLAGS_model;

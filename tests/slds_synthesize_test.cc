@@ -137,7 +137,7 @@ TEST_F(SldsSynthesizeTest, MotionIsThePcaReconstructionOnTheRootPath) {
     ASSERT_GE(row, 0) << model_.channels[k];
     EXPECT_LT((result.motion.values.row(row) - angles.row(k)).cwiseAbs().maxCoeff(), 1e-12);
   }
-  // Root: centred constant-velocity path, constant orientation.
+  // Root: the constant-velocity line from the frame-0 intercept, constant orientation.
   const char* const kRoot[6] = {"root.tx", "root.ty", "root.tz", "root.rx", "root.ry", "root.rz"};
   for (int a = 0; a < 6; ++a) {
     int row = -1;
@@ -146,7 +146,7 @@ TEST_F(SldsSynthesizeTest, MotionIsThePcaReconstructionOnTheRootPath) {
     }
     ASSERT_GE(row, 0);
     if (a < 3) {
-      EXPECT_NEAR(result.motion.values(row, 100), model_.root_mean_position[a], 1e-12);
+      EXPECT_NEAR(result.motion.values(row, 0), model_.root_mean_position[a], 1e-12);
       EXPECT_NEAR(result.motion.values(row, 200) - result.motion.values(row, 0),
                   200 * model_.root_velocity[a], 1e-9);
     } else {

@@ -91,7 +91,6 @@ Status ComponentsToMotion(const GaitModel& model, const Skeleton& skeleton,
   result.values = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(result.channel_names.size()), T);
   result.sample_rate_hz = model.sample_rate_hz;
   int missing = 0;
-  const double middle = 0.5 * (T - 1);
   for (size_t c = 0; c < result.channel_names.size(); ++c) {
     const std::string& name = result.channel_names[c];
     if (name.rfind("root.", 0) == 0) {
@@ -103,7 +102,7 @@ Status ComponentsToMotion(const GaitModel& model, const Skeleton& skeleton,
       for (int t = 0; t < T; ++t) {
         result.values(c, t) =
             dof[0] == 't'
-                ? model.root_mean_position[axis] + model.root_velocity[axis] * (t - middle)
+                ? model.root_mean_position[axis] + model.root_velocity[axis] * t
                 : model.root_mean_orientation[axis];
       }
       continue;

@@ -8,11 +8,12 @@
 // the training skeleton:
 //
 //   angles[t]   = pca_mean + pca_basis y[t]             (the model's channels, degrees)
-//   root.t*[t]  = root_mean_position + root_velocity (t - (T - 1) / 2)
+//   root.t*[t]  = root_mean_position + root_velocity t     (t = 0, 1, ... frames)
 //   root.r*[t]  = root_mean_orientation
 //
-// (the path is centred on the mean position, so it covers the training clip's ground
-// and the clip's floor applies). Skeleton channels that the model does not have (other
+// (slds_learn stores the least-squares line of the first training clip's root path,
+// intercept at frame 0, so the synthesized path covers that clip's ground and its floor
+// applies). Skeleton channels that the model does not have (other
 // than the root) are held at 0 and counted.
 //
 // Realism (mocap/realism.h): foot skating while in contact (m/s) and ground
