@@ -26,6 +26,9 @@ DEFINE_bool(add_innovations, false,
             "Draw innovations e ~ N(0, R) in every step (default: the paper's "
             "deterministic segments from drawn initial states).");
 DEFINE_bool(compare_linear, true, "Also synthesize and score the single linear model.");
+DEFINE_bool(regress_root, true,
+            "Root path, height and orientation from a least-squares map of the pose learned "
+            "on the first training clip (false: the model's straight constant-speed line).");
 DEFINE_string(amc_out, "", "Synthesized motion as AMC (on the training skeleton).");
 DEFINE_string(bvh_out, "", "Synthesized motion as BVH (metres).");
 DEFINE_string(linear_amc_out, "", "The linear model's motion as AMC (optional).");
@@ -58,6 +61,7 @@ int Run() {
   options.first_mode = FLAGS_first_mode;
   options.add_innovations = FLAGS_add_innovations;
   options.compare_linear = FLAGS_compare_linear;
+  options.regress_root = FLAGS_regress_root;
   std::string error;
   if (!options.IsValid(&error)) {
     ExitWithFlagError(error.substr(0, error.find(' ')), error);

@@ -122,6 +122,7 @@ TEST_F(SldsSynthesizeTest, MotionIsThePcaReconstructionOnTheRootPath) {
   GaitSynthesisOptions options;
   options.frames = 201;
   options.seed = 5;
+  options.regress_root = false;
   GaitSynthesisResult result;
   const Status status = SynthesizeGait(model_, "", options, &result);
   ASSERT_TRUE(status.ok()) << status.message();
@@ -161,6 +162,45 @@ TEST_F(SldsSynthesizeTest, MotionIsThePcaReconstructionOnTheRootPath) {
   EXPECT_EQ(result.floor_source, "training");
   EXPECT_EQ(result.realism.floor, result.training_realism.floor);
   EXPECT_GT(result.training_realism.contact_frames, 0);
+}
+
+// The root map is a least-squares fit with an intercept on the training clip, so on
+// that clip's own components it is at least as close to the true root height and
+// orientation as their means are (equality only if the pose explains nothing).
+TEST_F(SldsSynthesizeTest, RootMapFitsTheTrainingRootBetterThanItsMean) {
+  Skeleton skeleton;
+  Motion training;
+  ASSERT_TRUE(ReadAsfAmc(asf_, amc_, &skeleton, &training).ok());
+  RootMap map;
+  ASSERT_TRUE(FitRootMap(model_, training, &map).ok());
+  ASSERT_EQ(map.W.rows(), 6);
+  ASSERT_EQ(map.W.cols(), model_.components() + 1);
+  Eigen::MatrixXd angles(model_.channels.size(), training.num_frames());
+  for (size_t k = 0; k < model_.channels.size(); ++k) {
+    for (int c = 0; c < training.num_channels(); ++c) {
+      if (training.channel_names[c] == model_.channels[k]) angles.row(k) = training.values.row(c);
+    }
+  }
+  Motion rebuilt;
+  ASSERT_TRUE(ComponentsToMotion(model_, skeleton, model_.Project(angles), &map, &rebuilt,
+                                 nullptr)
+                  .ok());
+  const int T = training.num_frames();
+  for (const char* channel : {"root.ty", "root.rx", "root.ry", "root.rz"}) {
+    int row = -1;
+    for (int c = 0; c < training.num_channels(); ++c) {
+      if (training.channel_names[c] == channel) row = c;
+    }
+    ASSERT_GE(row, 0);
+    // The fit used frames 0 .. T - 2 (the steps need t + 1).
+    const Eigen::VectorXd truth = training.values.row(row).head(T - 1).transpose();
+    const Eigen::VectorXd fitted = rebuilt.values.row(row).head(T - 1).transpose();
+    const double fit_error = (fitted - truth).norm();
+    const double mean_error = (truth.array() - truth.mean()).matrix().norm();
+    EXPECT_LE(fit_error, mean_error * (1 + 1e-12)) << channel;
+  }
+  // Horizontal path: starts at the model's frame-0 position.
+  EXPECT_NEAR(rebuilt.values(0, 0), model_.root_mean_position[0], 1e-12);
 }
 
 TEST_F(SldsSynthesizeTest, ProgramWritesReadableFilesAndIsSeeded) {

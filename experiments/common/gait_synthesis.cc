@@ -4,6 +4,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include <Eigen/QR>
 #include <glog/logging.h>
 
 #include "models/switching_system.h"
@@ -72,13 +73,59 @@ std::string GaitSynthesisResult::BriefReport() const {
     text << "; linear model: " << Short(linear_realism.skating_mean_mps) << " m/s, "
          << Short(linear_realism.penetration_mean_m) << " m";
   }
-  text << "; floor " << floor_source;
+  text << "; floor " << floor_source << ", root " << root_source;
   return text.str();
 }
 
+static int ChannelRow(const std::vector<std::string>& names, const std::string& name) {
+  for (size_t k = 0; k < names.size(); ++k) {
+    if (names[k] == name) return static_cast<int>(k);
+  }
+  return -1;
+}
+
+static const char* const kRootChannels[6] = {"root.tx", "root.ty", "root.tz",
+                                      "root.rx", "root.ry", "root.rz"};
+
+Status FitRootMap(const GaitModel& model, const Motion& training, RootMap* map) {
+  CHECK(map != nullptr);
+  const int T = training.num_frames();
+  const int q = model.components();
+  if (T < q + 3) {
+    return Status::Error("root map: the training clip has " + std::to_string(T) +
+                         " frames, fewer than components + 3");
+  }
+  Eigen::MatrixXd angles(model.channels.size(), T);
+  for (size_t k = 0; k < model.channels.size(); ++k) {
+    const int row = ChannelRow(training.channel_names, model.channels[k]);
+    if (row < 0) return Status::Error("root map: training clip has no channel " + model.channels[k]);
+    angles.row(k) = training.values.row(row);
+  }
+  Eigen::MatrixXd root(6, T);
+  for (int a = 0; a < 6; ++a) {
+    const int row = ChannelRow(training.channel_names, kRootChannels[a]);
+    if (row < 0) return Status::Error(std::string("root map: training clip has no ") + kRootChannels[a]);
+    root.row(a) = training.values.row(row);
+  }
+  // Regressors [y[t]; 1] and targets for t = 0 .. T - 2 (the step needs t + 1).
+  Eigen::MatrixXd X(T - 1, q + 1);
+  X.leftCols(q) = model.Project(angles).leftCols(T - 1).transpose();
+  X.col(q).setOnes();
+  Eigen::MatrixXd targets(T - 1, 6);
+  for (int t = 0; t + 1 < T; ++t) {
+    for (int a = 0; a < 6; ++a) targets(t, a) = root(a, t);
+    targets(t, 0) = root(0, t + 1) - root(0, t);
+    targets(t, 2) = root(2, t + 1) - root(2, t);
+  }
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(X);
+  if (qr.rank() < q + 1) return Status::Error("root map: the training components are rank deficient");
+  map->W = qr.solve(targets).transpose();
+  return Status::Ok();
+}
+
 Status ComponentsToMotion(const GaitModel& model, const Skeleton& skeleton,
-                          const Eigen::MatrixXd& components, Motion* motion,
-                          int* missing_channels) {
+                          const Eigen::MatrixXd& components, const RootMap* root_map,
+                          Motion* motion, int* missing_channels) {
   CHECK(motion != nullptr);
   if (components.rows() != model.components()) {
     return Status::Error("components have " + std::to_string(components.rows()) +
@@ -91,6 +138,25 @@ Status ComponentsToMotion(const GaitModel& model, const Skeleton& skeleton,
   result.values = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(result.channel_names.size()), T);
   result.sample_rate_hz = model.sample_rate_hz;
   int missing = 0;
+  // Root channels (x, y, z translation; x, y, z rotation) per frame.
+  Eigen::MatrixXd root(6, T);
+  for (int t = 0; t < T; ++t) {
+    root.col(t) << model.root_mean_position + model.root_velocity * t,
+        model.root_mean_orientation;
+  }
+  if (root_map != nullptr) {
+    CHECK_EQ(root_map->W.cols(), components.rows() + 1);
+    Eigen::MatrixXd X(components.rows() + 1, T);
+    X.topRows(components.rows()) = components;
+    X.bottomRows(1).setOnes();
+    const Eigen::MatrixXd r = root_map->W * X;
+    root.row(1) = r.row(1);
+    root.bottomRows(3) = r.bottomRows(3);
+    for (int t = 1; t < T; ++t) {
+      root(0, t) = root(0, t - 1) + r(0, t - 1);
+      root(2, t) = root(2, t - 1) + r(2, t - 1);
+    }
+  }
   for (size_t c = 0; c < result.channel_names.size(); ++c) {
     const std::string& name = result.channel_names[c];
     if (name.rfind("root.", 0) == 0) {
@@ -99,12 +165,7 @@ Status ComponentsToMotion(const GaitModel& model, const Skeleton& skeleton,
         return Status::Error("unexpected root channel " + name);
       }
       const int axis = dof[1] - 'x';
-      for (int t = 0; t < T; ++t) {
-        result.values(c, t) =
-            dof[0] == 't'
-                ? model.root_mean_position[axis] + model.root_velocity[axis] * t
-                : model.root_mean_orientation[axis];
-      }
+      result.values.row(c) = root.row((dof[0] == 't' ? 0 : 3) + axis);
       continue;
     }
     int row = -1;
@@ -150,17 +211,29 @@ Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
   out.components = trajectory.outputs;
   out.switches = trajectory.Switches();
   out.modes = trajectory.modes;
-  SLDS_RETURN_IF_ERROR(ComponentsToMotion(model, out.skeleton, out.components, &out.motion,
-                                          &out.missing_channels));
+  Motion training;
+  bool has_training_motion = false;
+  if ((options.compare_training || options.regress_root) && !model.training_amc.empty()) {
+    out.training_amc = ResolveTrainingPath(model.training_amc[0], model_dir);
+    SLDS_RETURN_IF_ERROR(ReadAmc(out.training_amc, out.skeleton, &training));
+    training.sample_rate_hz = model.sample_rate_hz;
+    has_training_motion = true;
+  }
+  RootMap root_map;
+  const RootMap* root = nullptr;
+  out.root_source = "line";
+  if (options.regress_root && has_training_motion) {
+    SLDS_RETURN_IF_ERROR(FitRootMap(model, training, &root_map));
+    root = &root_map;
+    out.root_source = "regressed";
+  }
+  SLDS_RETURN_IF_ERROR(ComponentsToMotion(model, out.skeleton, out.components, root,
+                                          &out.motion, &out.missing_channels));
 
   RealismOptions realism = options.realism;
   realism.fit_floor = true;
   out.floor_source = "fitted";
-  if (options.compare_training && !model.training_amc.empty()) {
-    out.training_amc = ResolveTrainingPath(model.training_amc[0], model_dir);
-    Motion training;
-    SLDS_RETURN_IF_ERROR(ReadAmc(out.training_amc, out.skeleton, &training));
-    training.sample_rate_hz = model.sample_rate_hz;
+  if (options.compare_training && has_training_motion) {
     SLDS_RETURN_IF_ERROR(ComputeRealism(out.skeleton, training, realism, &out.training_realism));
     out.has_training = true;
     realism.fit_floor = false;
@@ -176,7 +249,7 @@ Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
     }
     const Eigen::MatrixXd linear = Simulate(model.linear, model.linear_x0, options.frames);
     SLDS_RETURN_IF_ERROR(
-        ComponentsToMotion(model, out.skeleton, linear, &out.linear_motion, nullptr));
+        ComponentsToMotion(model, out.skeleton, linear, root, &out.linear_motion, nullptr));
     SLDS_RETURN_IF_ERROR(
         ComputeRealism(out.skeleton, out.linear_motion, realism, &out.linear_realism));
     out.has_linear = true;
@@ -195,6 +268,7 @@ nlohmann::json GaitSynthesisJson(const GaitSynthesisOptions& options,
                          {"add_innovations", options.add_innovations},
                          {"missing_channels", result.missing_channels},
                          {"floor_source", result.floor_source},
+                         {"root_source", result.root_source},
                          {"skating_mean_mps", result.realism.skating_mean_mps},
                          {"penetration_mean_m", result.realism.penetration_mean_m},
                          {"penetration_max_m", result.realism.penetration_max_m}};

@@ -13,7 +13,15 @@
 //
 // (slds_learn stores the least-squares line of the first training clip's root path,
 // intercept at frame 0, so the synthesized path covers that clip's ground and its floor
-// applies). Skeleton channels that the model does not have (other
+// applies). That line drops the pelvis's bob and its speed changes within a step, which
+// alone gives the training clip's own angles about 4 times its foot skating, so by
+// default (regress_root) the root follows the pose instead: on the first training clip
+// the per-frame root r[t] = (dx[t], ty[t], dz[t], rx[t], ry[t], rz[t]), dx and dz the
+// horizontal steps p[t+1] - p[t], is fitted by least squares (QR) as W [y[t]; 1] of the
+// clip's own PCA components y; synthesis applies W to its components, sums the steps
+// from root_mean_position (x, z) and takes height and angles as they come. A linear map
+// of the pose, learned once: no foot locking, no look at the synthesized feet. Skeleton
+// channels that the model does not have (other
 // than the root) are held at 0 and counted.
 //
 // Realism (mocap/realism.h): foot skating while in contact (m/s) and ground
@@ -56,6 +64,7 @@ struct GaitSynthesisOptions {
   bool add_innovations = false;  // the paper's synthesis is deterministic per segment
   bool compare_training = true;  // realism of the first training clip (when readable)
   bool compare_linear = true;    // synthesize and score the linear model too
+  bool regress_root = true;      // root from the pose (above); false: the straight line
   RealismOptions realism;        // fit_floor is managed as described above
 
   bool IsValid(std::string* error) const;
@@ -76,15 +85,23 @@ struct GaitSynthesisResult {
   bool has_training = false;
   std::string training_amc;          // the clip compared (resolved path)
   std::string floor_source;          // "training" or "fitted"
+  std::string root_source;           // "regressed" or "line"
 
   // "600 frames, 9 switches; skating 0.10 m/s (training 0.08, linear 0.4), ..."
   std::string BriefReport() const;
 };
 
-// A motion on the skeleton from PCA components (q x T) as described above.
+// The root map W (6 x (q + 1)) of regress_root, fitted on a training motion.
+struct RootMap {
+  Eigen::MatrixXd W;
+};
+Status FitRootMap(const GaitModel& model, const Motion& training, RootMap* map);
+
+// A motion on the skeleton from PCA components (q x T) as described above; root_map
+// null: the straight line.
 Status ComponentsToMotion(const GaitModel& model, const Skeleton& skeleton,
-                          const Eigen::MatrixXd& components, Motion* motion,
-                          int* missing_channels);
+                          const Eigen::MatrixXd& components, const RootMap* root_map,
+                          Motion* motion, int* missing_channels);
 
 Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
                       const GaitSynthesisOptions& options, GaitSynthesisResult* result);

@@ -105,9 +105,10 @@ SubspaceOptions MakeSubspaceOptions(const WalkerExperimentOptions& options,
   return subspace;
 }
 
-// Identification with a Kalman gain first; exact data (the linearized walker without
-// noise) leave state residuals at rounding level, the Riccati equation on them is
-// singular, and then K = 0 (the exact predictor) is used. *kalman_gain says which.
+// Identification with a Kalman gain first; on noise-free data (exactly for the
+// linearized walker) the state residuals are at or near rounding level, the Riccati
+// equation on them has no stabilizing solution, and then K = 0 (the exact predictor
+// for exact data) is used. *kalman_gain says which.
 Status IdentifyLinear(const WalkerExperimentOptions& options, const Eigen::MatrixXd& y,
                       AffineStateSpace* model, bool* kalman_gain, bool* refined) {
   SubspaceResult result;
@@ -510,7 +511,17 @@ std::string WalkerExperimentMarkdown(const WalkerExperimentOptions& options,
   row("switching", s.switching);
   md << "\nThe switching model's one-step residual is " << Fixed(s.one_step_ratio, 3)
      << " times smaller than the linear model's, its simulation residual "
-     << Fixed(s.simulation_ratio, 3) << " times smaller.\n\n"
+     << Fixed(s.simulation_ratio, 3) << " times smaller.";
+  for (const auto& [name, r] : {std::make_pair("linear", s.linear),
+                                std::make_pair("switching", s.switching)}) {
+    if (!r.kalman_gain) {
+      md << " The " << name
+         << " model got no Kalman gain from its noise-free residuals (the Riccati "
+            "equation had no stabilizing solution), so it has K = 0 and its one-step "
+            "prediction is its simulation.";
+    }
+  }
+  md << "\n\n"
      << "![Figure 2](walker_figure2.png)\n\n"
      << "Detection residual |E_hat(:, t)| with i = " << s.detection_block_rows
      << " block rows: the largest column near each switch lies at offsets [";
