@@ -4,7 +4,8 @@
 //   build/bin/main_job --data_dir=../shared/data/cmu        # any folder of CMU clips
 //
 // Stages (each prints its progress):
-//   1. walker    the passive walker demonstration (leg angles, switches).
+//   1. walker    the passive walker: leg angles and switches, and the paper's Figures 1-2
+//                (linear vs switching model residuals, detection residual).
 //   2. learn     per gait (walks / runs, split by mean root speed), the switching model,
 //                the single linear model and the VAR baseline from every clip of the gait
 //                -> results/models/<gait>.json.
@@ -12,7 +13,10 @@
 //                the held-out evaluation of the report), Figure 5 on the training clips;
 //                the job list is split into --threads shards run side by side and merged
 //                exactly, as a Slurm array or GNU parallel would.
-//   4. report    results/report.md with every figure and table.
+//   4. synthesis new walking and running from each model: AMC, BVH, filmstrips, realism
+//                (foot skating, ground penetration) beside the training clip and the
+//                linear model.
+//   5. report    results/report.md with every figure and table.
 #include <chrono>
 #include <fstream>
 #include <iostream>
@@ -25,7 +29,11 @@
 #include "experiments/common/gait_data.h"
 #include "experiments/common/gait_pipeline.h"
 #include "experiments/common/program.h"
+#include "experiments/common/gait_synthesis.h"
+#include "experiments/common/walker_experiment.h"
 #include "experiments/common/walker_figures.h"
+#include "mocap/bvh.h"
+#include "mocap/figures.h"
 #include "models/file_util.h"
 
 DEFINE_string(output_dir, "results", "Folder for the figures, tables, models and report.");
@@ -35,6 +43,8 @@ DEFINE_string(variants, "", "Ablation variants (comma list; empty: all).");
 DEFINE_int32(threads, 2, "Ablation shards run in parallel (>= 1).");
 DEFINE_int32(state_dim, 12, "State dimension of the default model.");
 DEFINE_int32(max_iterations, 10, "Ceres iterations per continuous step.");
+DEFINE_int32(synthesis_frames, 600, "Frames of each synthesized motion.");
+DEFINE_int32(random_seed, 1, "Seed of the synthesis.");
 DEFINE_string(summary_json, "", "Summary JSON of the whole job.");
 
 namespace {
@@ -67,7 +77,7 @@ int main(int argc, char** argv) {
          << "`. Every number below was measured by this run.\n\n";
 
   // 1. Walker.
-  std::cout << "== [1/4] walker: passive walker demonstration (" << FLAGS_walker_steps << " steps)"
+  std::cout << "== [1/5] walker: passive walker demonstration (" << FLAGS_walker_steps << " steps)"
             << std::endl;
   slds::PassiveWalkerOptions walker;
   walker.steps = FLAGS_walker_steps;
@@ -81,13 +91,27 @@ int main(int argc, char** argv) {
   report << "## 1. The passive walker\n\nThe simplest walking model (Garcia et al. 1998) at slope "
          << walker.slope << ", " << walker.steps << " steps: " << demo.data.switches.size()
          << " heel strikes (switches), " << demo.summary.frames << " samples.\n\n![walker](walker_angles.png)\n\n";
+  slds::WalkerExperimentOptions walker_experiment;
+  walker_experiment.walker = walker;
+  slds::WalkerExperimentSummary walker_summary;
+  nlohmann::json walker_json;
+  slds::ExitIfError(slds::RunWalkerExperiment(walker_experiment, out + "/walker", &walker_summary, &walker_json));
+  std::cout << "   " << walker_summary.BriefReport() << std::endl;
+  summary["walker_experiment"] = walker_json;
+  {
+    std::string fragment = slds::WalkerExperimentMarkdown(walker_experiment, walker_summary);
+    for (size_t at = fragment.find("]("); at != std::string::npos; at = fragment.find("](", at + 2)) {
+      fragment.insert(at + 2, "walker/");
+    }
+    report << fragment << "\n\n";
+  }
 
   // 2. Clips and models.
   std::vector<slds::ClipSpec> specs;
   slds::ExitIfError(slds::ResolveClipSpecs("", "", FLAGS_data_dir, &specs));
   if (specs.empty()) slds::ExitWithFlagError("data_dir", "no .amc clips in " + FLAGS_data_dir);
   std::vector<slds::GaitClip> clips;
-  std::cout << "== [2/4] learn: loading " << specs.size() << " clips from " << FLAGS_data_dir << std::endl;
+  std::cout << "== [2/5] learn: loading " << specs.size() << " clips from " << FLAGS_data_dir << std::endl;
   slds::ExitIfError(slds::LoadGaitClips(specs, &clips));
   slds::AblationOptions ablation;
   ablation.base.state_dim = FLAGS_state_dim;
@@ -128,7 +152,7 @@ int main(int argc, char** argv) {
             "degrees^2). Models: `models/<gait>.json` (slds_evaluate and slds_synthesize read them).\n\n";
 
   // 3. Ablation (leave-one-clip-out), sharded over threads.
-  std::cout << "== [3/4] ablation: leave-one-clip-out, " << FLAGS_threads << " shards in parallel" << std::endl;
+  std::cout << "== [3/5] ablation: leave-one-clip-out, " << FLAGS_threads << " shards in parallel" << std::endl;
   std::vector<nlohmann::json> shards(FLAGS_threads);
   std::vector<slds::Status> statuses(FLAGS_threads);
   std::vector<std::thread> workers;
@@ -190,7 +214,59 @@ int main(int argc, char** argv) {
   }
   report << "## 5. Ablation\n\n" << text.substr(text.find('\n') + 1) << "\n";
 
-  // 4. Report.
+  // 4. Synthesis from each gait's model.
+  std::cout << "== [4/5] synthesis: " << FLAGS_synthesis_frames << " frames per model" << std::endl;
+  report << "## 6. Synthesis\n\nEach model generates " << FLAGS_synthesis_frames
+         << " frames (seed " << FLAGS_random_seed << "): the modes in their cyclic order, each segment from an "
+            "initial state drawn from the mode's bank, for a length drawn from the mode's statistics "
+            "(paper section 4); the linear model simulated from its start state for comparison. Realism on "
+            "the training clip's floor: foot skating (horizontal foot speed while in contact, m/s) and "
+            "ground penetration (m). Files: `synthesis/<gait>.amc`, `.bvh` (opens in Blender).\n\n"
+         << "| gait | motion | skating mean (m/s) | penetration mean (m) | skating / training | penetration / training |\n"
+         << "|---|---|---|---|---|---|\n";
+  slds::ExitIfError(slds::MakeDirectories(out + "/synthesis"));
+  for (const auto& [gait, members] : by_gait) {
+    slds::GaitModel model;
+    const std::string model_path = out + "/models/" + gait + ".json";
+    slds::ExitIfError(slds::ReadGaitModel(model_path, &model));
+    slds::GaitSynthesisOptions synthesis;
+    synthesis.frames = FLAGS_synthesis_frames;
+    synthesis.seed = static_cast<uint64_t>(FLAGS_random_seed);
+    slds::GaitSynthesisResult result;
+    slds::ExitIfError(slds::SynthesizeGait(model, out + "/models", synthesis, &result));
+    const std::string base = out + "/synthesis/" + gait;
+    slds::ExitIfError(slds::WriteAmc(base + ".amc", result.skeleton, result.motion));
+    slds::ExitIfError(slds::WriteBvh(base + ".bvh", result.skeleton, result.motion));
+    auto filmstrip = [&](const slds::Motion& motion, const std::string& title, const std::string& png) {
+      slds::FilmstripOptions options;
+      const int step = static_cast<int>(std::lround(model.sample_rate_hz / 10.0));
+      for (int k = 0; k < 10 && k * step < motion.num_frames(); ++k) options.frames.push_back(k * step);
+      options.title = title + " (every " + std::to_string(step) + " frames)";
+      slds::ExitIfError(slds::RenderFilmstrip(result.skeleton, motion, options, png));
+    };
+    filmstrip(result.motion, "Switching model: synthesized " + gait, base + "_switching_filmstrip.png");
+    if (result.has_linear) filmstrip(result.linear_motion, "Linear model: synthesized " + gait, base + "_linear_filmstrip.png");
+    nlohmann::json json = slds::GaitSynthesisJson(synthesis, result);
+    summary["synthesis"][gait] = json;
+    std::cout << "   " << gait << ": " << result.BriefReport() << std::endl;
+    auto row = [&](const std::string& label, const slds::RealismSummary& r, bool ratio) {
+      const slds::RealismSummary& t = result.training_realism;
+      report << "| " << gait << " | " << label << " | " << Fixed(r.skating_mean_mps, 3) << " | "
+             << Fixed(r.penetration_mean_m, 4) << " | "
+             << (ratio && result.has_training ? Fixed(r.skating_mean_mps / t.skating_mean_mps) : "-") << " | "
+             << (ratio && result.has_training ? Fixed(r.penetration_mean_m / t.penetration_mean_m) : "-") << " |\n";
+    };
+    if (result.has_training) row("training clip " + slds::FileStem(result.training_amc), result.training_realism, false);
+    row("switching model", result.realism, true);
+    if (result.has_linear) row("linear model", result.linear_realism, true);
+  }
+  report << "\n";
+  for (const auto& [gait, members] : by_gait) {
+    report << "![" << gait << " switching](synthesis/" << gait << "_switching_filmstrip.png)\n\n";
+    report << "![" << gait << " linear](synthesis/" << gait << "_linear_filmstrip.png)\n\n";
+  }
+
+  // 5. Report.
   const double seconds = Since(job_start);
   report << "---\nWhole job: " << Fixed(seconds, 1) << " s with " << FLAGS_threads << " threads.\n";
   slds::ExitIfError(slds::WriteFileAtomically(out + "/report.md", report.str()));
@@ -206,6 +282,6 @@ int main(int argc, char** argv) {
                                                {"linear_near_rms", t["linear_near_rms"]}});
   }
   slds::WriteSummaryOrExit(FLAGS_summary_json.empty() ? out + "/summary.json" : FLAGS_summary_json, summary);
-  std::cout << "== [4/4] report: " << out << "/report.md (" << Fixed(seconds, 1) << " s)" << std::endl;
+  std::cout << "== [5/5] report: " << out << "/report.md (" << Fixed(seconds, 1) << " s)" << std::endl;
   return 0;
 }

@@ -25,7 +25,9 @@ TEST(MainJobTest, WritesTheReportWithEveryStage) {
   EXPECT_NE(output.find(dir + "/walker_angles.png"), std::string::npos) << output;
   for (const char* file : {"/walker_angles.png", "/models/walk.json", "/models/run.json", "/report.md",
                            "/ablation/ablation.md", "/ablation/figure5_walk.png",
-                           "/ablation/ablation_horizons_run.png"}) {
+                           "/ablation/ablation_horizons_run.png", "/walker/walker_figure1.png",
+                           "/walker/walker_figure2.png", "/synthesis/walk.amc", "/synthesis/run.bvh",
+                           "/synthesis/walk_switching_filmstrip.png"}) {
     EXPECT_TRUE(std::ifstream(dir + file).good()) << file;
   }
   nlohmann::json summary;
@@ -36,6 +38,8 @@ TEST(MainJobTest, WritesTheReportWithEveryStage) {
   ASSERT_TRUE(summary["evaluation"].contains("run"));
   EXPECT_EQ(summary["evaluation"]["walk"]["horizons"].size(), 6u);
   EXPECT_EQ(summary["ablation"]["training"].size(), 7u);
+  EXPECT_EQ(summary["synthesis"]["walk"]["frames"].get<int>(), 600);
+  EXPECT_TRUE(summary["synthesis"]["walk"].contains("switches"));
   std::ifstream report(dir + "/report.md");
   std::stringstream text;
   text << report.rdbuf();
