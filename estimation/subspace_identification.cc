@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <sstream>
 
 #include <Eigen/Eigenvalues>
@@ -63,6 +64,47 @@ Eigen::MatrixXd ProjectOutRows(const Eigen::MatrixXd& M, const Eigen::MatrixXd& 
 Eigen::MatrixXd SolveLeastSquares(const Eigen::MatrixXd& M, const Eigen::MatrixXd& rhs) {
   return M.colPivHouseholderQr().solve(rhs);
 }
+
+// The output-error regressor of one segment: rows k m .. k m + m - 1 hold
+// [C A^k, C Z_k (b, vec B), u_k (x) I (vec D), y_k], Z_k the state sensitivity to
+// [b, vec B]; the y column only with with_outputs.
+Eigen::MatrixXd Regressor(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C, int nb,
+                          const Eigen::MatrixXd& y, const Eigen::MatrixXd& u,
+                          bool with_outputs) {
+  const int n = static_cast<int>(A.rows()), m = static_cast<int>(C.rows());
+  const int p = static_cast<int>(u.rows());
+  const int T = static_cast<int>(y.cols());
+  const int q = nb + n * p + m * p;
+  const bool affine = nb > 0;
+  Eigen::MatrixXd phi(static_cast<Eigen::Index>(m) * T, n + q + (with_outputs ? 1 : 0));
+  Eigen::MatrixXd Ak = Eigen::MatrixXd::Identity(n, n);
+  Eigen::MatrixXd Z = Eigen::MatrixXd::Zero(n, nb + n * p);
+  for (int k = 0; k < T; ++k) {
+    auto block = phi.middleRows(static_cast<Eigen::Index>(k) * m, m);
+    block.leftCols(n) = C * Ak;
+    if (nb + n * p > 0) block.middleCols(n, nb + n * p) = C * Z;
+    for (int c = 0; c < p; ++c) {
+      block.middleCols(n + nb + n * p + c * m, m) = u(c, k) * Eigen::MatrixXd::Identity(m, m);
+    }
+    if (with_outputs) block.col(n + q) = y.col(k);
+    Ak = A * Ak;
+    if (nb + n * p > 0) {
+      Eigen::MatrixXd next = A * Z;
+      if (affine) next.leftCols(n) += Eigen::MatrixXd::Identity(n, n);
+      for (int c = 0; c < p; ++c) {
+        next.middleCols(nb + c * n, n) += u(c, k) * Eigen::MatrixXd::Identity(n, n);
+      }
+      Z = std::move(next);
+    }
+  }
+  return phi;
+}
+
+struct RegressorFactor {
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr;
+  Eigen::MatrixXd R;  // (n + q) x (n + q), upper triangular
+  int observable_rank = 0;
+};
 
 }  // namespace
 
@@ -166,43 +208,58 @@ Status EstimateOutputErrorTerms(const std::vector<Eigen::MatrixXd>& outputs,
   std::vector<Eigen::VectorXd> r1y(S);
   std::vector<Eigen::MatrixXd> reduced;
   int reduced_rows = 0;
+  // Without exogenous inputs the regressor [C A^k, C Z_k] of a segment depends only on
+  // its length T, so its QR is computed once per distinct length and each segment only
+  // applies the reflectors to its outputs (same factors as the QR of [O G y]).
+  std::map<int, RegressorFactor> factors;
   for (int s = 0; s < S; ++s) {
     const Eigen::MatrixXd& y = outputs[s];
     const int T = static_cast<int>(y.cols());
     const Eigen::Index rows = static_cast<Eigen::Index>(m) * T;
-    Eigen::MatrixXd phi(rows, n + q + 1);
-    Eigen::MatrixXd Ak = Eigen::MatrixXd::Identity(n, n);
-    // Z: state sensitivity to [b, vec B], n x (nb + n p).
-    Eigen::MatrixXd Z = Eigen::MatrixXd::Zero(n, nb + n * p);
-    for (int k = 0; k < T; ++k) {
-      auto block = phi.middleRows(static_cast<Eigen::Index>(k) * m, m);
-      block.leftCols(n) = C * Ak;
-      if (nb + n * p > 0) block.middleCols(n, nb + n * p) = C * Z;
-      if (p > 0) {
-        for (int c = 0; c < p; ++c) {
-          block.middleCols(n + nb + n * p + c * m, m) =
-              inputs[s](c, k) * Eigen::MatrixXd::Identity(m, m);
-        }
-      }
-      block.col(n + q) = y.col(k);
-      Ak = A * Ak;
-      if (nb + n * p > 0) {
-        Eigen::MatrixXd next = A * Z;
-        if (affine) next.leftCols(n) += Eigen::MatrixXd::Identity(n, n);
-        for (int c = 0; c < p; ++c) {
-          next.middleCols(nb + c * n, n) += inputs[s](c, k) * Eigen::MatrixXd::Identity(n, n);
-        }
-        Z = std::move(next);
-      }
+    const bool shared = p == 0 && rows >= n + q + 1;
+    Eigen::MatrixXd phi;
+    if (shared && factors.count(T) == 0) {
+      phi = Regressor(A, C, nb, y, Eigen::MatrixXd(), /*with_outputs=*/false);
+      RegressorFactor& factor = factors[T];
+      factor.qr.compute(phi);
+      factor.R = factor.qr.matrixQR().topRows(n + q).triangularView<Eigen::Upper>();
+      Eigen::ColPivHouseholderQR<Eigen::MatrixXd> observability(phi.leftCols(n));
+      observability.setThreshold(1e-10);
+      factor.observable_rank = static_cast<int>(observability.rank());
+    } else if (!shared) {
+      phi = Regressor(A, C, nb, y, p > 0 ? inputs[s] : Eigen::MatrixXd(), true);
     }
-    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> observability(phi.leftCols(n));
-    observability.setThreshold(1e-10);
-    if (observability.rank() < n) {
+    int observable_rank = 0;
+    if (shared) {
+      observable_rank = factors[T].observable_rank;
+    } else {
+      Eigen::ColPivHouseholderQR<Eigen::MatrixXd> observability(phi.leftCols(n));
+      observability.setThreshold(1e-10);
+      observable_rank = static_cast<int>(observability.rank());
+    }
+    if (observable_rank < n) {
       std::ostringstream message;
       message << "segment " << s << ": its initial state is not observable from its " << T
-              << " frames (rank " << observability.rank() << " of " << n
+              << " frames (rank " << observable_rank << " of " << n
               << "); use longer segments or a lower order";
       return Status::Error(message.str());
+    }
+    if (shared) {
+      const RegressorFactor& factor = factors[T];
+      const Eigen::Map<const Eigen::VectorXd> y_vector(y.data(), rows);
+      const Eigen::VectorXd v = factor.qr.householderQ().adjoint() * y_vector;
+      r11[s] = factor.R.topLeftCorner(n, n);
+      r12[s] = factor.R.block(0, n, n, q);
+      r1y[s] = v.head(n);
+      if (q > 0) {
+        Eigen::MatrixXd block = Eigen::MatrixXd::Zero(q + 1, q + 1);
+        block.topLeftCorner(q, q) = factor.R.bottomRightCorner(q, q);
+        block.col(q).head(q) = v.segment(n, q);
+        block(q, q) = v.tail(rows - n - q).norm();
+        reduced.push_back(std::move(block));
+        reduced_rows += q + 1;
+      }
+      continue;
     }
     Eigen::HouseholderQR<Eigen::MatrixXd> qr(phi);
     const Eigen::MatrixXd R = qr.matrixQR().triangularView<Eigen::Upper>();
@@ -339,28 +396,47 @@ Status IdentifySubspace(const std::vector<Eigen::MatrixXd>& outputs,
             << " rows (block rows " << i << "); add segments or reduce block rows";
     return Status::Error(message.str());
   }
-  // H' (j x r), one row per Hankel column: [1, U_f, U_p, Y_p, Y_f].
+  // H' (j x r), one row per Hankel column: [1, U_f, U_p, Y_p, Y_f]. Its R factor is
+  // accumulated chunk by chunk (QR of [R; next rows of H'], as in a tall-skinny QR),
+  // so the j x r matrix is never formed: the work stays in cache and the cost is
+  // linear in the number of frames. Any R with R'R = H H' serves: every projection
+  // below uses only inner products of the rows of L = R'.
   const int uf = o, up = o + i * p, yp = o + 2 * i * p, yf = o + 2 * i * p + i * m;
-  Eigen::MatrixXd Ht(j, r);
-  int column = 0;
+  const int chunk = std::max(8 * r, 256);
+  Eigen::MatrixXd work = Eigen::MatrixXd::Zero(r + chunk, r);
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(r + chunk, r);
+  int filled = 0;  // rows of H' in work below the current R
+  auto compress = [&]() {
+    qr.compute(work.topRows(r + filled));
+    work.topRows(r) = qr.matrixQR().topRows(r).triangularView<Eigen::Upper>();
+    filled = 0;
+  };
   for (int s = 0; s < S; ++s) {
     const Eigen::MatrixXd& y = outputs[s];
     const int js = static_cast<int>(y.cols()) - 2 * i + 1;
-    for (int c = 0; c < js; ++c, ++column) {
-      if (o) Ht(column, 0) = 1.0;
+    for (int c0 = 0; c0 < js;) {
+      const int count = std::min(js - c0, chunk - filled);
+      auto rows = work.middleRows(r + filled, count);
+      // Column by column of H' (contiguous in memory): row k m + a of the future
+      // block of column c is y(a, c + i + k), of the past block y(a, c + k).
+      if (o) rows.col(0).setOnes();
       for (int k = 0; k < i; ++k) {
-        if (p > 0) {
-          Ht.row(column).segment(uf + k * p, p) = inputs[s].col(c + i + k).transpose();
-          Ht.row(column).segment(up + k * p, p) = inputs[s].col(c + k).transpose();
+        for (int a = 0; a < p; ++a) {
+          rows.col(uf + k * p + a) = inputs[s].row(a).segment(c0 + i + k, count).transpose();
+          rows.col(up + k * p + a) = inputs[s].row(a).segment(c0 + k, count).transpose();
         }
-        Ht.row(column).segment(yp + k * m, m) = y.col(c + k).transpose();
-        Ht.row(column).segment(yf + k * m, m) = y.col(c + i + k).transpose();
+        for (int a = 0; a < m; ++a) {
+          rows.col(yp + k * m + a) = y.row(a).segment(c0 + k, count).transpose();
+          rows.col(yf + k * m + a) = y.row(a).segment(c0 + i + k, count).transpose();
+        }
       }
+      filled += count;
+      c0 += count;
+      if (filled == chunk) compress();
     }
   }
-  Eigen::HouseholderQR<Eigen::MatrixXd> qr(Ht);
-  Eigen::MatrixXd L =
-      qr.matrixQR().topRows(r).triangularView<Eigen::Upper>().toDenseMatrix().transpose();
+  if (filled > 0) compress();
+  Eigen::MatrixXd L = work.topRows(r).transpose();
   if (o) L.col(0).setZero();  // orthogonal to the constant row: centred data
   const double tol = options.rank_tolerance;
 
