@@ -239,6 +239,32 @@ TEST(SubspaceIdentificationTest, RejectsRankDeficientDataForTheRequestedOrder) {
   EXPECT_NE(status.message().find("rank deficient"), std::string::npos) << status;
 }
 
+TEST(SubspaceIdentificationTest, RejectsNonFiniteInputs) {
+  std::vector<Eigen::MatrixXd> y = SmallData(3, 30, true);
+  std::vector<Eigen::MatrixXd> u(3, Eigen::MatrixXd::Ones(1, 30));
+  u[2](0, 4) = std::numeric_limits<double>::infinity();
+  SubspaceResult result;
+  const Status status = IdentifySubspace(y, u, SubspaceOptions(), &result);
+  ASSERT_FALSE(status.ok());
+  EXPECT_EQ(status.message(), "segment 2 frame 4: non-finite sample");
+}
+
+// CVA weights by the inverse square root of the future-output covariance, which is
+// singular for noise-free data: a status, not a division by zero.
+TEST(SubspaceIdentificationTest, CvaRejectsASingularOutputCovariance) {
+  SubspaceOptions options;
+  options.order = 2;
+  options.block_rows = 3;
+  options.weighting = SubspaceWeighting::kCva;
+  options.estimate_kalman_gain = false;
+  SubspaceResult result;
+  const Status status = IdentifySubspace(SmallData(5, 30, false), {}, options, &result);
+  ASSERT_FALSE(status.ok());
+  EXPECT_EQ(status.message(),
+            "CVA weighting: the future outputs are rank deficient (noise-free data?); use the "
+            "N4SID or MOESP weighting");
+}
+
 // ---- DaISy dryer (DESIGN.md section 5 protocol).
 
 struct DryerData {

@@ -116,5 +116,37 @@ TEST(SwitchingRefinementTest, RejectsBadRecords) {
   EXPECT_EQ(status.message(), "switching initialization: num_modes must be >= 1");
 }
 
+// Bad input of the issue: segments shorter than 2 i, an order above i m and an unstable
+// start predictor give a status naming the problem, never an abort.
+TEST(SwitchingRefinementTest, RejectsShortSegmentsHighOrderAndUnstableStart) {
+  TwoModeData data = MakeTwoModeData(2, 1, 1, 4, 5);
+  SubspaceOptions options = StartOptions(2);
+  options.block_rows = 30;  // 2 i = 60 frames > every segment (35-45)
+  SwitchingSystem system;
+  Status status = InitializeSwitchingSystem(data.records, 2, options, &system);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("switching initialization: mode 0 has no segment of at "
+                                  "least 2 i = 60 frames"),
+            std::string::npos)
+      << status;
+  options = StartOptions(2);
+  options.order = 4;  // i m = 3
+  status = InitializeSwitchingSystem(data.records, 2, options, &system);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("order 4 is above block rows times outputs (i m = 3 x 1 = 3)"),
+            std::string::npos)
+      << status;
+  ASSERT_TRUE(InitializeSwitchingSystem(data.records, 2, StartOptions(2), &system).ok());
+  system.modes[1].model.A = 1.1 * Eigen::Matrix2d::Identity();
+  system.modes[1].model.K.setZero();
+  SwitchingRefinementSummary summary;
+  status = RefineSwitchingSystem(data.records, SwitchingRefinementOptions(), &system, &summary);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("mode 1: the initial predictor is unstable (spectral radius "
+                                  "of A - K C = 1.1 >= 1)"),
+            std::string::npos)
+      << status;
+}
+
 }  // namespace
 }  // namespace slds
