@@ -239,9 +239,19 @@ Status EstimateOutputErrorTerms(const std::vector<Eigen::MatrixXd>& outputs,
     }
     if (observable_rank < n) {
       std::ostringstream message;
-      message << "segment " << s << ": its initial state is not observable from its " << T
-              << " frames (rank " << observable_rank << " of " << n
-              << "); use longer segments or a lower order";
+      const double radius = SpectralRadiusOf(A);
+      if (radius > 1.0) {
+        // C A^k grows like radius^k: over a long segment the regressor's columns differ
+        // by radius^T in scale, so x0 is numerically undetermined.
+        message << "segment " << s << ": A is unstable (spectral radius " << radius
+                << "), so its initial state is numerically undetermined over its " << T
+                << " frames (rank " << observable_rank << " of " << n
+                << "); use enforce_stability, shorter segments or a lower order";
+      } else {
+        message << "segment " << s << ": its initial state is not observable from its " << T
+                << " frames (rank " << observable_rank << " of " << n
+                << "); use longer segments or a lower order";
+      }
       return Status::Error(message.str());
     }
     if (shared) {

@@ -302,6 +302,10 @@ void RunNoise(std::mt19937_64* generator, const std::vector<int>& counts,
         point.pem_gain.push_back(AlignedGainError(truth, models[0]));
         point.pem_markov_k.push_back(markov_error(models[0]));
         point.ratio_to_truth.push_back(summary.final_cost / truth_cost);
+        // Least-squares theory: fitting d identifiable parameters to N residuals lowers
+        // the cost below the truth's by the factor 1 - d / N on average; here d = 2 n m
+        // (A, C, K up to similarity) + m (b up to its gauge); x0 are fitted for both.
+        const double expected = 1.0 - (2.0 * n * m + m) / (static_cast<double>(m) * FLAGS_noise_frames * S);
         point.ratio_to_start.push_back(summary.final_cost / summary.initial_cost);
         if (summary.final_cost > summary.initial_cost) ++above_start;
         run["refined"] = {{"eigenvalue_error", point.pem_eig.back()},
@@ -311,6 +315,7 @@ void RunNoise(std::mt19937_64* generator, const std::vector<int>& counts,
                           {"cost_final", summary.final_cost},
                           {"cost_truth", truth_cost},
                           {"final_over_truth", point.ratio_to_truth.back()},
+                          {"expected_final_over_truth", expected},
                           {"iterations", summary.iterations},
                           {"termination", summary.termination}};
       }
@@ -358,8 +363,12 @@ void RunNoise(std::mt19937_64* generator, const std::vector<int>& counts,
   (*refinement_json)["final_over_truth"] = Stats(all_ratios);
   (*refinement_json)["max_final_over_truth"] = all_ratios.empty() ? 0.0 : worst_ratio;
   (*refinement_json)["min_final_over_truth"] = all_ratios.empty() ? 0.0 : best_ratio;
-  (*refinement_json)["within_2_percent"] =
+  // The target, read both ways: never more than 2 % above the truth's cost, and
+  // within 2 % of it on either side (ending below it is over-fitting, see expected).
+  (*refinement_json)["not_above_truth_by_2_percent"] =
       !all_ratios.empty() && worst_ratio <= 1.02 && above_start == 0;
+  (*refinement_json)["within_2_percent"] =
+      !all_ratios.empty() && worst_ratio <= 1.02 && best_ratio >= 0.98 && above_start == 0;
   (*refinement_json)["ceres_seconds"] = seconds_pem;
 }
 
@@ -631,8 +640,8 @@ nlohmann::json RunDaisy(const std::string& dir, const std::set<std::string>& wan
   // 3. The other sets: 60 % estimation (estimation means removed), 40 % validation.
   nlohmann::json sets = nlohmann::json::array();
   *csv = "data,order,block_rows,weighting,fit_simulation,fit_one_step,spectral_radius,"
-         "pem_fit_simulation,pem_fit_one_step,ref_fit_simulation,ref_fit_one_step,"
-         "ref_spectral_radius\n";
+         "pem_fit_simulation,pem_fit_one_step,other_weighting,other_fit_simulation,"
+         "other_fit_one_step,ref_fit_simulation,ref_fit_one_step,ref_spectral_radius\n";
   for (const DaisySet& set : DaisySets()) {
     if (!wanted.empty() && !wanted.count(set.name)) continue;
     const std::string path = dir + "/" + set.name + ".dat";
@@ -654,13 +663,37 @@ nlohmann::json RunDaisy(const std::string& dir, const std::set<std::string>& wan
                           {"ref_fit_simulation", set.ref_simulation},
                           {"ref_fit_one_step", set.ref_one_step},
                           {"ref_spectral_radius", set.ref_radius}};
+    // The other weighting too: octave-control's method names do not map one to one to
+    // ours (its n4sid may take A, C by MOESP), so both are reported.
+    const SubspaceWeighting other = set.weighting == SubspaceWeighting::kN4sid
+                                        ? SubspaceWeighting::kMoesp
+                                        : SubspaceWeighting::kN4sid;
+    SubspaceResult other_result;
+    double other_sim = std::numeric_limits<double>::quiet_NaN(), other_one = other_sim;
+    const Status other_status = Identify({data.y_est}, {data.u_est}, set.order, set.block_rows,
+                                         other, &other_result);
+    if (other_status.ok() && Fits(other_result.model, data, &other_sim, &other_one).ok()) {
+      row["other_weighting"] = SubspaceWeightingName(other);
+      row["other_fit_simulation"] = other_sim;
+      row["other_fit_one_step"] = other_one;
+    } else {
+      row["other_weighting"] = SubspaceWeightingName(other);
+      row["other_error"] = other_status.ok() ? "validation fit failed" : other_status.message();
+    }
     SubspaceResult result;
     const Status status = Identify({data.y_est}, {data.u_est}, set.order, set.block_rows,
                                    set.weighting, &result);
     if (!status.ok()) {
       row["error"] = status.message();
       sets.push_back(row);
-      std::cout << set.name << ": " << status.message() << "\n";
+      std::ostringstream line;
+      line << set.name << "," << set.order << "," << set.block_rows << ","
+           << SubspaceWeightingName(set.weighting) << ",nan,nan,nan,nan,nan,"
+           << SubspaceWeightingName(other) << "," << other_sim << "," << other_one << ","
+           << set.ref_simulation << "," << set.ref_one_step << "," << set.ref_radius << "\n";
+      *csv += line.str();
+      std::cout << set.name << " n " << set.order << ": " << status.message() << "; "
+                << SubspaceWeightingName(other) << " " << other_sim << " / " << other_one << "\n";
       continue;
     }
     double sim = 0, one = 0;
@@ -690,13 +723,15 @@ nlohmann::json RunDaisy(const std::string& dir, const std::set<std::string>& wan
     line << set.name << "," << set.order << "," << set.block_rows << ","
          << SubspaceWeightingName(set.weighting) << "," << sim << "," << one << ","
          << result.model.SpectralRadius() << "," << pem_sim << "," << pem_one << ","
+         << SubspaceWeightingName(other) << "," << other_sim << "," << other_one << ","
          << set.ref_simulation << "," << set.ref_one_step << "," << set.ref_radius << "\n";
     *csv += line.str();
     std::cout << set.name << " n " << set.order << " " << SubspaceWeightingName(set.weighting)
               << ": fits " << sim << " / " << one << " % (reference " << set.ref_simulation
               << " / " << set.ref_one_step << "), PEM " << pem_sim << " / " << pem_one
               << ", rho(A) " << result.model.SpectralRadius() << " (" << set.ref_radius
-              << ")\n";
+              << "); " << SubspaceWeightingName(other) << " " << other_sim << " / " << other_one
+              << "\n";
     sets.push_back(row);
   }
   out["sets"] = sets;
