@@ -1,5 +1,6 @@
 #include "mocap/motion.h"
 
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -20,6 +21,10 @@ Status Motion::Validate(const Skeleton& skeleton) const {
                          " rows for " + std::to_string(channel_names.size()) + " channels");
   }
   if (!values.allFinite()) return Status::Error("motion: values must be finite");
+  if (static_cast<long long>(first_frame_number) + num_frames() - 1 > INT_MAX) {
+    return Status::Error("motion: frame numbers from first_frame_number " +
+                         std::to_string(first_frame_number) + " overflow an int");
+  }
   if (!(sample_rate_hz > 0.0) || !std::isfinite(sample_rate_hz)) {
     return Status::Error("motion: sample_rate_hz must be positive");
   }
@@ -87,9 +92,11 @@ Status ParseAmc(const std::string& contents, const std::string& path,
                              std::to_string(number) + " (first at line " +
                              std::to_string(seen->second) + ")");
       }
-      if (frame_count > 0 && number != previous_frame + 1) {
+      // In 64 bits: the frame after INT_MAX must not overflow.
+      const long long expected_number = static_cast<long long>(previous_frame) + 1;
+      if (frame_count > 0 && number != expected_number) {
         return Status::Error(AtLine(path, line.number) + "expected frame number " +
-                             std::to_string(previous_frame + 1) + ", found " +
+                             std::to_string(expected_number) + ", found " +
                              std::to_string(number));
       }
       if (frame_count == 0) first_frame = number;
@@ -132,12 +139,20 @@ Status ParseAmc(const std::string& contents, const std::string& path,
                              std::to_string(i + 1) + ": expected a finite number, found " +
                              QuoteToken(tokens[i + 1]));
       }
-      if (radians && IsRotation(bone.dofs[i])) value *= 180.0 / M_PI;
+      if (radians && IsRotation(bone.dofs[i])) {
+        value *= 180.0 / M_PI;
+        if (!std::isfinite(value)) {  // Above about 3e306 rad the degrees overflow.
+          return Status::Error(AtLine(path, line.number) + "bone '" + bone.name + "' value " +
+                               std::to_string(i + 1) + ": " + QuoteToken(tokens[i + 1]) +
+                               " radians overflows in degrees (expected an angle)");
+        }
+      }
       column[offsets[b] + i] = value;
     }
   }
   if (!any_content) {
-    return Status::Error(path + ": empty file (expected an AMC motion: header and frames)");
+    return Status::Error(AtLine(path, lines.empty() ? 1 : lines.back().number) +
+                         "empty file (expected an AMC motion: header and frames)");
   }
   if (frame_count == 0) {
     return Status::Error(AtLine(path, lines.back().number) +

@@ -40,7 +40,8 @@ struct Motion {
 
   int num_channels() const { return static_cast<int>(values.rows()); }
   int num_frames() const { return static_cast<int>(values.cols()); }
-  // Checks that the channels are the skeleton's, in its order, and values finite.
+  // Checks that the channels are the skeleton's, in its order, values finite, the sample
+  // rate positive and the frame numbers (first_frame_number onwards) within an int.
   Status Validate(const Skeleton& skeleton) const;
 };
 

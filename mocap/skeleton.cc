@@ -178,6 +178,7 @@ class AsfParser {
   Bone bone_;
   bool bone_has_direction_ = false, bone_has_length_ = false, bone_has_axis_ = false;
   Eigen::Vector3d bone_axis_raw_ = Eigen::Vector3d::Zero();
+  int bone_dof_line_ = 0;       // Line of the bone's "dof" line, 0 before it.
   size_t limits_expected_ = 0;  // Remaining "(min max)" pairs after a limits line.
   std::map<std::string, int> bone_lines_;   // name -> line of its "name" field.
   std::map<int, int> parent_lines_;         // bone index -> hierarchy line naming it.
@@ -279,6 +280,7 @@ Status AsfParser::ParseBoneLine(const TextLine& line, const std::vector<std::str
     bone_begin_line_ = line.number;
     bone_ = Bone();
     bone_has_direction_ = bone_has_length_ = bone_has_axis_ = false;
+    bone_dof_line_ = 0;
     limits_expected_ = 0;
     return Status::Ok();
   }
@@ -346,7 +348,13 @@ Status AsfParser::ParseBoneLine(const TextLine& line, const std::vector<std::str
     bone_axis_raw_ = Eigen::Vector3d(v[0], v[1], v[2]);
     bone_has_axis_ = true;
   } else if (key == "dof") {
-    bone_.dofs.clear();
+    // A second dof line would silently change the meaning of the limits read after the
+    // first (found by the fuzz contract check).
+    if (bone_dof_line_ > 0) {
+      return Error(line.number, "dof: given twice for bone '" + bone_.name + "' (first at line " +
+                                    std::to_string(bone_dof_line_) + ")");
+    }
+    bone_dof_line_ = line.number;
     for (size_t i = 1; i < tokens.size(); ++i) {
       Dof dof;
       if (!ParseDof(tokens[i], &dof)) {
@@ -500,7 +508,8 @@ Status AsfParser::Finish(int last_line) {
   root.axis = Eigen::Vector3d(AngleToRadians(root_orientation_[0]),
                               AngleToRadians(root_orientation_[1]),
                               AngleToRadians(root_orientation_[2]));
-  return skeleton_.Validate().WithContext(path_);
+  // The checks above make this pass; should one slip, the message still names a line.
+  return skeleton_.Validate().WithContext(AtLine(path_, last_line) + "at end of file");
 }
 
 Status AsfParser::Parse(Skeleton* skeleton) {
@@ -576,8 +585,8 @@ Status AsfParser::Parse(Skeleton* skeleton) {
     }
   }
   if (!any_content) {
-    return Status::Error(path_ + ": empty file (expected an ASF skeleton with :root, "
-                                 ":bonedata and :hierarchy)");
+    return Error(last_line, "empty file (expected an ASF skeleton with :root, :bonedata "
+                            "and :hierarchy)");
   }
   SLDS_RETURN_IF_ERROR(Finish(last_line));
   *skeleton = std::move(skeleton_);

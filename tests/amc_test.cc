@@ -152,7 +152,10 @@ TEST(AmcTest, MotionToSequenceAndBack) {
 }
 
 TEST(AmcTest, EmptyFileIsAnError) {
-  EXPECT_EQ(ParseError(""), "bad.amc: empty file (expected an AMC motion: header and frames)");
+  EXPECT_EQ(ParseError(""),
+            "bad.amc line 1: empty file (expected an AMC motion: header and frames)");
+  EXPECT_EQ(ParseError("# comment\r\n\r\n"),
+            "bad.amc line 2: empty file (expected an AMC motion: header and frames)");
   EXPECT_EQ(ParseError(":FULLY-SPECIFIED\n:DEGREES\n"),
             "bad.amc line 2: no frames (expected a frame number after the header)");
 }
@@ -212,6 +215,24 @@ TEST(AmcTest, DuplicateFrameNumberIsAnError) {
             "bad.amc line 8: duplicate frame number 1 (first at line 4)");
   EXPECT_EQ(ParseError(Replace(kAmc, "2\n", "5\n")),
             "bad.amc line 8: expected frame number 2, found 5");
+}
+
+TEST(AmcTest, FrameNumberAfterIntMaxIsAnErrorNotAnOverflow) {
+  const std::string text = Replace(Replace(kAmc, "1\n", "2147483647\n"), "2\n", "-2147483648\n");
+  EXPECT_EQ(ParseError(text), "bad.amc line 8: expected frame number 2147483648, found "
+                              "-2147483648");
+  // A single frame numbered INT_MAX is fine and is written back with its number.
+  Motion motion;
+  const std::string one = std::string(kAmc).substr(0, std::string(kAmc).find("2\n"));
+  ASSERT_TRUE(ParseAmc(Replace(one, "1\n", "2147483647\n"), "max.amc", TestSkeleton(), &motion)
+                  .ok());
+  EXPECT_EQ(motion.first_frame_number, 2147483647);
+}
+
+TEST(AmcTest, RadiansThatOverflowInDegreesAreAnError) {
+  const std::string text = Replace(Replace(kAmc, ":DEGREES", ":RADIANS"), "shin 41", "shin 1e307");
+  EXPECT_EQ(ParseError(text), "bad.amc line 9: bone 'shin' value 1: '1e307' radians overflows "
+                              "in degrees (expected an angle)");
 }
 
 TEST(AmcTest, HeaderErrors) {

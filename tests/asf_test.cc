@@ -159,9 +159,15 @@ TEST(AsfTest, SharedCrlfFileEqualsItsLfVersion) {
 }
 
 TEST(AsfTest, EmptyFileIsAnError) {
-  EXPECT_EQ(ParseError(""), "bad.asf: empty file (expected an ASF skeleton with :root, "
+  EXPECT_EQ(ParseError(""), "bad.asf line 1: empty file (expected an ASF skeleton with :root, "
                             ":bonedata and :hierarchy)");
-  EXPECT_NE(ParseError("# only a comment\n\n").find("empty file"), std::string::npos);
+  // Comments and blank lines only: the message names the last line.
+  EXPECT_EQ(ParseError("# only a comment\n\n"),
+            "bad.asf line 2: empty file (expected an ASF skeleton with :root, :bonedata and "
+            ":hierarchy)");
+  EXPECT_EQ(ParseError("\r\n\r\n   \t\r\n"),
+            "bad.asf line 3: empty file (expected an ASF skeleton with :root, :bonedata and "
+            ":hierarchy)");
 }
 
 TEST(AsfTest, MissingFileIsAnError) {
@@ -229,6 +235,10 @@ TEST(AsfTest, MalformedStructureIsAnError) {
   const std::string no_end = std::string(kTwoBoneAsf).substr(0, std::string(kTwoBoneAsf).size() - 6);
   EXPECT_EQ(ParseError(no_end), "bad.asf line 37: expected a ':hierarchy' section closed by "
                                 "'end' (at end of file)");
+  // A second dof line after the limits (would leave 2 limits for 1 dof).
+  EXPECT_EQ(ParseError(Replace(kTwoBoneAsf, "           (-inf inf)\n",
+                               "           (-inf inf)\n    dof rx\n")),
+            "bad.asf line 25: dof: given twice for bone 'thigh' (first at line 22)");
   EXPECT_EQ(ParseError(Replace(kTwoBoneAsf, "    length 5\n", "")),
             "bad.asf line 32: bone 'shin' has no length");
 }

@@ -1,0 +1,41 @@
+# libFuzzer targets for the ASF and AMC readers (docs/mocap.md, "Fuzzing").
+#
+# Needs clang: configure a separate build tree with
+#   cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+#     -DSLDS_BUILD_FUZZERS=ON -DSLDS_BUILD_TESTS=OFF -DSLDS_BUILD_EXPERIMENTS=OFF \
+#     -DSLDS_BUILD_BENCHMARKS=OFF
+#   cmake --build build-fuzz -j1 --target asf_fuzzer amc_fuzzer
+# The fuzzers compile only the mocap sources the readers need (no Ceres-linked code), all
+# with -fsanitize=fuzzer,address,undefined; undefined behaviour aborts (no recovery) so
+# that every sanitizer report counts as a finding.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "SLDS_BUILD_FUZZERS needs clang (libFuzzer); configure with "
+                      "-DCMAKE_CXX_COMPILER=clang++ (found ${CMAKE_CXX_COMPILER_ID})")
+endif()
+
+set(SLDS_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
+                    -fno-omit-frame-pointer -g)
+
+# The readers and what they call, compiled with sanitizer coverage.
+add_library(slds_mocap_fuzz_core STATIC
+  ${PROJECT_SOURCE_DIR}/mocap/text_lines.cc
+  ${PROJECT_SOURCE_DIR}/mocap/skeleton.cc
+  ${PROJECT_SOURCE_DIR}/mocap/motion.cc
+  ${PROJECT_SOURCE_DIR}/mocap/kinematics.cc
+  ${PROJECT_SOURCE_DIR}/models/file_util.cc
+  ${PROJECT_SOURCE_DIR}/models/sequence.cc)
+target_include_directories(slds_mocap_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(slds_mocap_fuzz_core PUBLIC Eigen3::Eigen glog::glog)
+# fuzzer-no-link: coverage instrumentation without a second main().
+target_compile_options(slds_mocap_fuzz_core PRIVATE -fsanitize=fuzzer-no-link,address,undefined
+                       -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+
+foreach(name asf_fuzzer amc_fuzzer)
+  add_executable(${name} ${name}.cc)
+  target_link_libraries(${name} PRIVATE slds_mocap_fuzz_core)
+  target_compile_options(${name} PRIVATE ${SLDS_FUZZ_FLAGS})
+  target_link_options(${name} PRIVATE ${SLDS_FUZZ_FLAGS})
+  # The AMC fuzzer reads its skeleton (the shipped CMU subject 35) at start-up.
+  target_compile_definitions(${name} PRIVATE
+    SLDS_FUZZ_SKELETON="${PROJECT_SOURCE_DIR}/data/cmu/35.asf")
+endforeach()
