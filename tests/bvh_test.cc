@@ -1,4 +1,5 @@
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <random>
 
@@ -102,6 +103,24 @@ TEST(BvhTest, SharedWalkRoundTripsWithin1e6Metres) {
   Motion motion;
   ASSERT_TRUE(ReadAsfAmc(dir + "/35.asf", dir + "/35_01.amc", &skeleton, &motion).ok());
   ExpectBvhMatchesAmc(skeleton, motion, "35_01");
+}
+
+TEST(BvhTest, EverySharedClipRoundTripsWithin1e6Metres) {
+  const std::string dir = testing::SharedCmuDir();
+  SLDS_SKIP_IF_EMPTY(dir, "shared CMU data");
+  int clips = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    const std::string clip = entry.path().stem().string();
+    if (entry.path().extension() != ".amc") continue;
+    Skeleton skeleton;
+    Motion motion;
+    ASSERT_TRUE(ReadAsfAmc(dir + "/" + clip.substr(0, 2) + ".asf", entry.path().string(),
+                           &skeleton, &motion)
+                    .ok());
+    ExpectBvhMatchesAmc(skeleton, motion, clip);
+    ++clips;
+  }
+  EXPECT_EQ(clips, 19);  // SOURCES.md: 19 trials.
 }
 
 std::string BvhError(const std::string& text) {
