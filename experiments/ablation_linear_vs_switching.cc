@@ -4,8 +4,9 @@
 //   build/bin/ablation_linear_vs_switching --data_dir=data/cmu --output_dir=results/ablation
 //   build/bin/ablation_linear_vs_switching --flagfile=experiments/flags/ablation_segmentation.flags
 //
-// Variants (--variants, comma list; empty: all): default, no_refine, refine_switch_times,
-// subspace_per_mode, paper, hip_extremum, reference, four_modes, n4, n8, n16 (experiments/common/ablation.h).
+// Variants (--variants, comma list; empty: all): default, no_refine, switching_iters10,
+// subspace_per_mode, no_reset_map, refine_switch_times, paper, hip_extremum, reference,
+// four_modes, n4, n8, n16 (experiments/common/ablation.h).
 // Writes OUTPUT_DIR/ablation.csv, ablation.md and PNG figures.
 //
 // Scale-out: --shard_index=j --num_shards=N runs every N-th job and writes only the

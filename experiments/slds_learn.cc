@@ -31,6 +31,9 @@ DEFINE_bool(refine, true, "Joint prediction-error refinement with Ceres.");
 DEFINE_bool(refine_switch_times, false, "Also refine the switch times (+-switch_window).");
 DEFINE_int32(switch_window, 3, "Frames each switch may move per discrete pass.");
 DEFINE_int32(max_iterations, 10, "Ceres iterations per continuous step.");
+DEFINE_int32(switching_max_iterations, 1,
+             "Ceres iterations of the joint switching refinement (0: --max_iterations); "
+             "early stopping from the linear model, see gait_pipeline.h.");
 DEFINE_bool(reset_maps, true, "Learn contact reset maps (else the bank mean at a contact).");
 DEFINE_int32(switch_latency, 10, "Frames after a contact before a predictor may use it.");
 DEFINE_bool(log_progress, false, "Log every Ceres iteration.");
@@ -57,6 +60,7 @@ int main(int argc, char** argv) {
   options.refine_switch_times = FLAGS_refine_switch_times;
   options.switch_window = FLAGS_switch_window;
   options.max_iterations = FLAGS_max_iterations;
+  options.switching_max_iterations = FLAGS_switching_max_iterations;
   options.reset_maps = FLAGS_reset_maps;
   options.switch_latency = FLAGS_switch_latency;
   options.log_progress = FLAGS_log_progress;

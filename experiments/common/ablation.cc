@@ -57,8 +57,13 @@ std::vector<AblationVariant> StandardVariants(const GaitLearnOptions& base) {
   add("default", "robust contacts, 2 modes, n = " + std::to_string(base.state_dim) + ", PEM",
       [](GaitLearnOptions*) {});
   add("no_refine", "subspace identification only (no PEM)", [](GaitLearnOptions* o) { o->refine = false; });
+  add("switching_iters10", "joint refinement run for 10 Ceres iterations (default 1)",
+      [](GaitLearnOptions* o) { o->switching_max_iterations = 10; });
   add("subspace_per_mode", "each mode identified from its own segments (the paper's start)",
-      [](GaitLearnOptions* o) { o->mode_start = ModeStart::kSubspacePerMode; });
+      [](GaitLearnOptions* o) {
+        o->mode_start = ModeStart::kSubspacePerMode;
+        o->switching_max_iterations = 0;  // its start is not the linear model: refine fully
+      });
   add("no_reset_map", "no learned contact reset map (state carries over)",
       [](GaitLearnOptions* o) { o->reset_maps = false; });
   add("refine_switch_times", "PEM and switch times (+-3 frames)",
@@ -211,7 +216,7 @@ Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions
                                             &clip_errors, nullptr));
       // Rename predictor p to VARIANT|GAIT|p (and per clip for the default).
       errors.Merge(clip_errors.Renamed([&](const std::string& p) { return Key(job.variant, job.gait, p); }));
-      if (job.variant == "default") {
+      {
         errors.Merge(clip_errors.Renamed([&](const std::string& p) {
           return Key(job.variant, job.gait, p) + "|" + clips[job.held_out].name();
         }));
@@ -301,23 +306,27 @@ Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
       for (int k : horizons) md << " " << Format(errors.Rms(name, k, false)) << " |";
       md << " " << Format(errors.Rms(name, 1, true)) << " | " << Format(errors.Rms(name, 10, true)) << " |\n";
     };
+    // The plain predictors and the figures come from the default variant, or the first
+    // variant run when the default was not.
+    std::string lead;
     for (const std::string& variant : variant_order) {
       if (!predictors_of.count(variant + "|" + gait)) continue;
+      if (lead.empty() || variant == "default") lead = variant;
       row(variant, variant, "switching");
       row(variant, variant, "linear");
     }
-    if (predictors_of.count("default|" + gait)) {
-      for (const std::string& p : plain) row("default", "(plain)", p);
+    if (!lead.empty()) {
+      for (const std::string& p : plain) row(lead, "(plain)", p);
     }
     md << "\n";
     // Per held-out clip, default variant, one-step and 40-step.
-    md << "Per held-out clip (default variant), switching / linear:\n\n| clip | k=1 | k=10 | k=40 | near k=1 |\n|---|---|---|---|---|\n";
+    md << "Per held-out clip (" << lead << " variant), switching / linear:\n\n| clip | k=1 | k=10 | k=40 | near k=1 |\n|---|---|---|---|---|\n";
     for (const nlohmann::json& clip : clips) {
       if (clip["gait"] != gait) continue;
       const std::string c = clip["clip"];
       auto pair = [&](int k, bool near) {
-        return Format(errors.Rms(Key("default", gait, "switching") + "|" + c, k, near)) + " / " +
-               Format(errors.Rms(Key("default", gait, "linear") + "|" + c, k, near));
+        return Format(errors.Rms(Key(lead, gait, "switching") + "|" + c, k, near)) + " / " +
+               Format(errors.Rms(Key(lead, gait, "linear") + "|" + c, k, near));
       };
       md << "| " << c << " | " << pair(1, false) << " | " << pair(10, false) << " | " << pair(40, false)
          << " | " << pair(1, true) << " |\n";
@@ -334,11 +343,11 @@ Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
     columns.push_back(ks);
     for (const std::string& p : shown) {
       Eigen::VectorXd v(horizons.size());
-      for (size_t h = 0; h < horizons.size(); ++h) v(h) = errors.Rms(Key("default", gait, p), horizons[h], false);
+      for (size_t h = 0; h < horizons.size(); ++h) v(h) = errors.Rms(Key(lead, gait, p), horizons[h], false);
       columns.push_back(v);
     }
     plot << GnuplotDataBlock("errors", columns)
-         << "set title " << GnuplotQuote("Held-out " + gait + "s: k-step prediction error (default variant)") << "\n"
+         << "set title " << GnuplotQuote("Held-out " + gait + "s: k-step prediction error (" + lead + " variant)") << "\n"
          << "set xlabel 'horizon k (frames at 120 Hz)'\nset ylabel 'RMS error (degrees, 56 angles)'\n"
          << "set logscale x\nset key top left\nset grid\nplot ";
     for (size_t p = 0; p < shown.size(); ++p) {

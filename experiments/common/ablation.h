@@ -6,7 +6,7 @@
 // dimension), each clip in turn is held out: the variant learns from the other clips of
 // its gait and is scored on the held-out one (leave-one-clip-out). Scores are kept as
 // sums of squares in one PredictionErrors under the names "VARIANT|GAIT|PREDICTOR" (and
-// "default|GAIT|PREDICTOR|CLIP" per clip for the default), so shards of the job list
+// "VARIANT|GAIT|PREDICTOR|CLIP" per held-out clip), so shards of the job list
 // merge exactly (slds_merge, or AblationReport on the shard summaries).
 // Figure 5 (training residuals): the default variant learned from every clip of the
 // gait, one-step residuals on those same clips.
@@ -39,7 +39,7 @@ struct AblationVariant {
   GaitLearnOptions learn;
 };
 
-// default, no_refine, subspace_per_mode, refine_switch_times, paper, hip_extremum, reference, four_modes,
+// default, no_refine, switching_iters10, subspace_per_mode, refine_switch_times, paper, hip_extremum, reference, four_modes,
 // n4, n8, n16 - each from base (the default model's options).
 std::vector<AblationVariant> StandardVariants(const GaitLearnOptions& base);
 

@@ -319,6 +319,7 @@ bool GaitLearnOptions::IsValid(std::string* error) const {
   }
   if (switch_window < 1) return fail("switch_window must be >= 1");
   if (max_iterations < 1) return fail("max_iterations must be >= 1");
+  if (switching_max_iterations < 0) return fail("switching_max_iterations must be >= 0");
   if (var_order < 1) return fail("var_order must be >= 1");
   if (switch_latency < 0) return fail("switch_latency must be >= 0");
   return true;
@@ -494,7 +495,8 @@ Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions
   }
   if (options.refine) {
     SwitchingRefinementOptions refinement;
-    refinement.pem.max_iterations = options.max_iterations;
+    refinement.pem.max_iterations =
+        options.switching_max_iterations > 0 ? options.switching_max_iterations : options.max_iterations;
     refinement.pem.log_progress = options.log_progress;
     refinement.pem.hold_C = shared_coordinates;
     refinement.refine_switch_times = options.refine_switch_times;
@@ -569,7 +571,15 @@ Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions
     }
     for (int l = 0; l < L; ++l) {
       const int pairs = static_cast<int>(ends[l].size());
-      if (pairs < 3) continue;  // too few contacts to fit or validate a map
+      if (pairs < 3) {
+        // Too few contacts to fit or validate a map: in one state space the state
+        // carries over; otherwise the predictor restarts from the bank mean.
+        if (shared_coordinates) {
+          system.modes[l].reset_matrix = Eigen::MatrixXd::Identity(n, n);
+          system.modes[l].reset_offset = Eigen::VectorXd::Zero(n);
+        }
+        continue;
+      }
       Eigen::MatrixXd X(ends[l][0].size(), pairs), Z(starts[l][0].size(), pairs);
       for (int k = 0; k < pairs; ++k) {
         X.col(k) = ends[l][k];

@@ -105,7 +105,14 @@ struct GaitLearnOptions {
   bool refine = true;         // joint Ceres refinement (prediction error)
   bool refine_switch_times = false;
   int switch_window = 3;      // +-w frames per switch when refining switch times
-  int max_iterations = 10;    // Ceres iterations per continuous step
+  int max_iterations = 10;    // Ceres iterations of the linear model's refinement
+  // Ceres iterations of the joint switching refinement (0: max_iterations). From the
+  // kFromLinear start this is early stopping, the only regularization of the modes:
+  // more iterations lower the training cost but raise the held-out k-step errors.
+  // Leave-one-clip-out on two subjects' walks (RMS degrees at k = 10 / 40 / 120):
+  //   subject 35:  1 iteration 2.54 / 2.99 / 3.35,  3: 2.56 / 3.10 / 3.67,  10: 2.62 / 3.62 / 4.56
+  //   subject 07:  1 iteration 4.77 / 7.16 / 9.05,  3: 4.99 / 7.89 / 11.13, 10: 5.66 / 9.43 / 11.57
+  int switching_max_iterations = 1;
   int var_order = 2;          // VAR(p) baseline
   // Learn contact reset maps. Without: the state carries over a contact unchanged
   // (kFromLinear) or restarts from the next mode's bank mean (kSubspacePerMode).
