@@ -13,12 +13,6 @@
 namespace slds {
 namespace {
 
-nlohmann::json ReadJson(const std::string& path) {
-  nlohmann::json json;
-  EXPECT_TRUE(ReadJsonFile(path, &json).ok()) << path;
-  return json;
-}
-
 class GaitPrograms : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -39,7 +33,7 @@ TEST_F(GaitPrograms, LearnThenEvaluateWithShardsMergedExactly) {
                                 &output),
             0)
       << output;
-  const nlohmann::json learned = ReadJson(learn_json);
+  const nlohmann::json learned = testing::ReadJsonOrFail(learn_json);
   for (const char* key : {"switches", "cost_initial", "cost_final", "seconds"}) {
     EXPECT_TRUE(learned.contains(key)) << key;
   }
@@ -53,7 +47,7 @@ TEST_F(GaitPrograms, LearnThenEvaluateWithShardsMergedExactly) {
   const std::string predictions = testing::TempPath("programs_predictions");
   ASSERT_EQ(testing::RunCommand(evaluate + " --predictions_out=" + predictions + " --summary_json=" + single,
                                 &output), 0) << output;
-  const nlohmann::json all = ReadJson(single);
+  const nlohmann::json all = testing::ReadJsonOrFail(single);
   ASSERT_TRUE(all["horizons"].is_array());
   ASSERT_EQ(all["horizons"].size(), 6u);
   for (const nlohmann::json& row : all["horizons"]) {
@@ -73,7 +67,7 @@ TEST_F(GaitPrograms, LearnThenEvaluateWithShardsMergedExactly) {
   ASSERT_EQ(testing::RunCommand(testing::ProgramPath("slds_merge") + " --inputs=" + shards[0] + "," +
                                     shards[1] + " --summary_json=" + merged_path, &output), 0)
       << output;
-  const nlohmann::json merged = ReadJson(merged_path);
+  const nlohmann::json merged = testing::ReadJsonOrFail(merged_path);
   for (const char* list : {"horizons", "horizons_near_switches"}) {
     ASSERT_EQ(merged[list].size(), all[list].size());
     for (size_t h = 0; h < all[list].size(); ++h) {
@@ -125,8 +119,8 @@ TEST_F(GaitPrograms, AblationShardsGiveTheSingleRunReport) {
                                     testing::TempPath("ablation_merged") + " --summary_json=" + merged, &output), 0)
       << output;
   PredictionErrors a, b;
-  ASSERT_TRUE(PredictionErrors::FromJson(ReadJson(single)["errors"], &a).ok());
-  ASSERT_TRUE(PredictionErrors::FromJson(ReadJson(merged)["errors"], &b).ok());
+  ASSERT_TRUE(PredictionErrors::FromJson(testing::ReadJsonOrFail(single)["errors"], &a).ok());
+  ASSERT_TRUE(PredictionErrors::FromJson(testing::ReadJsonOrFail(merged)["errors"], &b).ok());
   ASSERT_EQ(a.Predictors(), b.Predictors());
   ASSERT_FALSE(a.Predictors().empty());
   for (const std::string& p : a.Predictors()) {

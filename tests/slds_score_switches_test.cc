@@ -9,11 +9,6 @@
 namespace slds {
 namespace {
 
-nlohmann::json ReadJson(const std::string& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
-
 TEST(SldsScoreSwitchesTest, CommaListsGiveTheLibraryScore) {
   // Detected 10, 52, 90 against reference 11, 50 at +-2: 10-11 (offset -1) and
   // 52-50 (offset +2) match, 90 is a false alarm: P = 2/3, R = 1, F1 = 0.8.
@@ -25,7 +20,7 @@ TEST(SldsScoreSwitchesTest, CommaListsGiveTheLibraryScore) {
                                 &output),
             0)
       << output;
-  const nlohmann::json s = ReadJson(json);
+  const nlohmann::json s = testing::ReadJsonOrFail(json);
   EXPECT_EQ(s["true_positives"], 2);
   EXPECT_EQ(s["false_positives"], 1);
   EXPECT_EQ(s["false_negatives"], 0);
@@ -39,7 +34,7 @@ TEST(SldsScoreSwitchesTest, CommaListsGiveTheLibraryScore) {
                                     " --summary_json=" + json,
                                 &output),
             0);
-  EXPECT_NEAR(ReadJson(json)["f1"].get<double>(), 0.4, 1e-12);
+  EXPECT_NEAR(testing::ReadJsonOrFail(json)["f1"].get<double>(), 0.4, 1e-12);
 }
 
 TEST(SldsScoreSwitchesTest, ReadsSwitchesFromJsonSummaries) {
@@ -55,7 +50,7 @@ TEST(SldsScoreSwitchesTest, ReadsSwitchesFromJsonSummaries) {
                                 &output),
             0)
       << output;
-  const nlohmann::json s = ReadJson(json);
+  const nlohmann::json s = testing::ReadJsonOrFail(json);
   EXPECT_EQ(s["true_positives"], 3);
   EXPECT_EQ(s["false_negatives"], 1);
   EXPECT_NEAR(s["recall"].get<double>(), 0.75, 1e-12);

@@ -22,12 +22,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-nlohmann::json ReadJson(const std::string& path) {
-  std::string text;
-  EXPECT_TRUE(ReadFileToString(path, &text).ok()) << path;
-  return nlohmann::json::parse(text);
-}
-
 std::string ReadText(const std::string& path) {
   std::string text;
   EXPECT_TRUE(ReadFileToString(path, &text).ok()) << path;
@@ -217,7 +211,7 @@ TEST_F(SldsSynthesizeTest, ProgramWritesReadableFilesAndIsSeeded) {
   EXPECT_EQ(bvh.num_frames(), 240);
   std::ifstream png(testing::TempPath("synth_a.png"), std::ios::binary | std::ios::ate);
   EXPECT_GT(static_cast<long>(png.tellg()), 0);
-  const nlohmann::json json = ReadJson(testing::TempPath("synth_a.json"));
+  const nlohmann::json json = testing::ReadJsonOrFail(testing::TempPath("synth_a.json"));
   EXPECT_EQ(json["frames"].get<int>(), 240);
   ASSERT_TRUE(json.contains("switches"));
   for (const char* which : {"switching", "linear", "training"}) {

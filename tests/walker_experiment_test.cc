@@ -14,12 +14,6 @@
 namespace slds {
 namespace {
 
-nlohmann::json ReadJson(const std::string& path) {
-  std::string text;
-  EXPECT_TRUE(ReadFileToString(path, &text).ok()) << path;
-  return nlohmann::json::parse(text);
-}
-
 bool FileIsNonEmpty(const std::string& path) {
   std::ifstream file(path, std::ios::binary | std::ios::ate);
   return file.good() && file.tellg() > 0;
@@ -48,7 +42,7 @@ TEST(WalkerExperimentTest, LinearizedWalkerIsExactlySwitching) {
   EXPECT_EQ(summary.peaks_at_minus_i, static_cast<int>(summary.switches.size()));
   EXPECT_TRUE(FileIsNonEmpty(summary.figure1_png));
   EXPECT_TRUE(FileIsNonEmpty(summary.figure2_png));
-  EXPECT_EQ(ReadJson(summary.summary_json), json);
+  EXPECT_EQ(testing::ReadJsonOrFail(summary.summary_json), json);
   std::string markdown;
   ASSERT_TRUE(ReadFileToString(summary.markdown_path, &markdown).ok());
   EXPECT_NE(markdown.find("walker_figure1.png"), std::string::npos);
@@ -65,7 +59,7 @@ TEST(WalkerExperimentTest, ProgramOnTheNonlinearWalkerWritesTheContractKeys) {
                                 &output),
             0)
       << output;
-  const nlohmann::json json = ReadJson(summary_path);
+  const nlohmann::json json = testing::ReadJsonOrFail(summary_path);
   for (const char* key : {"frames", "switches", "linear", "switching", "one_step_ratio",
                           "simulation_ratio", "detection", "figures", "markdown"}) {
     EXPECT_TRUE(json.contains(key)) << key;

@@ -15,12 +15,6 @@
 namespace slds {
 namespace {
 
-nlohmann::json ReadJson(const std::string& path) {
-  std::string text;
-  EXPECT_TRUE(ReadFileToString(path, &text).ok()) << path;
-  return nlohmann::json::parse(text);
-}
-
 TEST(WalkerSimulateTest, TwelveStepsWriteElevenSwitchesAndOneRowPerSample) {
   const std::string summary = testing::TempPath("walker_simulate_s.json");
   const std::string csv = testing::TempPath("walker_simulate_w.csv");
@@ -31,7 +25,7 @@ TEST(WalkerSimulateTest, TwelveStepsWriteElevenSwitchesAndOneRowPerSample) {
                                 &output),
             0)
       << output;
-  const nlohmann::json json = ReadJson(summary);
+  const nlohmann::json json = testing::ReadJsonOrFail(summary);
   ASSERT_EQ(json["switches"].size(), 11u);
   Sequence table;
   ASSERT_TRUE(ReadSequenceCsv(csv, &table).ok());
@@ -57,7 +51,7 @@ TEST(WalkerSimulateTest, LinearizedNoisyRunWithStates) {
                                 &output),
             0)
       << output;
-  const nlohmann::json json = ReadJson(summary);
+  const nlohmann::json json = testing::ReadJsonOrFail(summary);
   EXPECT_TRUE(json["linearized"].get<bool>());
   EXPECT_EQ(json["switches"].size(), 4u);
   EXPECT_DOUBLE_EQ(json["snr_db"].get<double>(), 30.0);

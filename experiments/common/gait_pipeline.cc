@@ -143,6 +143,24 @@ Eigen::VectorXd FilterToEnd(const AffineStateSpace& model, const Eigen::MatrixXd
   return x;
 }
 
+// The segments of each record, in order, with their cyclic modes.
+std::vector<std::vector<PemSegment>> RecordSegments(const std::vector<SwitchedRecord>& records,
+                                                    int num_modes) {
+  std::vector<std::vector<PemSegment>> all;
+  for (const SwitchedRecord& record : records) {
+    std::vector<PemSegment> segments;
+    int begin = 0;
+    for (size_t s = 0; s <= record.switches.size(); ++s) {
+      const int end = s < record.switches.size() ? record.switches[s] : static_cast<int>(record.y.cols());
+      segments.push_back({record.y.middleCols(begin, end - begin), Eigen::MatrixXd(),
+                          (record.first_mode + static_cast<int>(s)) % num_modes});
+      begin = end;
+    }
+    all.push_back(std::move(segments));
+  }
+  return all;
+}
+
 std::vector<PemSegment> ClipSegmentsForPem(const std::vector<Eigen::MatrixXd>& y) {
   std::vector<PemSegment> segments;
   for (const Eigen::MatrixXd& clip : y) segments.push_back({clip, Eigen::MatrixXd(), 0});
@@ -484,14 +502,8 @@ Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions
                              .WithContext("switching model, subspace step"));
   }
   std::vector<PemSegment> record_segments;
-  for (const SwitchedRecord& record : records) {
-    int begin = 0;
-    for (size_t s = 0; s <= record.switches.size(); ++s) {
-      const int end = s < record.switches.size() ? record.switches[s] : static_cast<int>(record.y.cols());
-      record_segments.push_back({record.y.middleCols(begin, end - begin), Eigen::MatrixXd(),
-                                 (record.first_mode + static_cast<int>(s)) % L});
-      begin = end;
-    }
+  for (std::vector<PemSegment>& segments : RecordSegments(records, L)) {
+    for (PemSegment& segment : segments) record_segments.push_back(std::move(segment));
   }
   if (options.refine) {
     SwitchingRefinementOptions refinement;
@@ -549,24 +561,20 @@ Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions
   result.reset_ridge.assign(L, std::numeric_limits<double>::infinity());
   if (options.reset_maps) {
     std::vector<std::vector<Eigen::VectorXd>> ends(L), starts(L);
-    for (const SwitchedRecord& record : records) {
-      int begin = 0;
+    // The records' switches as refined (switch-time refinement may have moved them).
+    for (const std::vector<PemSegment>& segments : RecordSegments(records, L)) {
       Eigen::VectorXd previous_end;
       int previous_mode = -1;
-      for (size_t s = 0; s <= record.switches.size(); ++s) {
-        const int end = s < record.switches.size() ? record.switches[s] : static_cast<int>(record.y.cols());
-        const int mode = (record.first_mode + static_cast<int>(s)) % L;
-        const Eigen::MatrixXd segment = record.y.middleCols(begin, end - begin);
+      for (const PemSegment& segment : segments) {
+        const AffineStateSpace& model = system.modes[segment.mode].model;
         InitialStateResult fit;
-        SLDS_RETURN_IF_ERROR(EstimateInitialState(system.modes[mode].model, segment,
-                                                  Eigen::MatrixXd(), true, &fit));
+        SLDS_RETURN_IF_ERROR(EstimateInitialState(model, segment.y, Eigen::MatrixXd(), true, &fit));
         if (previous_mode >= 0) {
           ends[previous_mode].push_back(previous_end);
           starts[previous_mode].push_back(fit.x0);
         }
-        previous_end = FilterToEnd(system.modes[mode].model, segment, fit.x0);
-        previous_mode = mode;
-        begin = end;
+        previous_end = FilterToEnd(model, segment.y, fit.x0);
+        previous_mode = segment.mode;
       }
     }
     for (int l = 0; l < L; ++l) {

@@ -8,6 +8,9 @@
 #include <filesystem>
 
 #include <Eigen/QR>
+#include <gtest/gtest.h>
+
+#include "models/model_io.h"
 
 namespace slds {
 namespace testing {
@@ -18,6 +21,13 @@ std::string ExistingDirOrEmpty(const std::string& path) {
 }
 
 }  // namespace
+
+nlohmann::json ReadJsonOrFail(const std::string& path) {
+  nlohmann::json json = nlohmann::json::object();
+  const Status status = ReadJsonFile(path, &json);
+  EXPECT_TRUE(status.ok()) << path << ": " << status.message();
+  return json;
+}
 
 std::string SharedCmuDir() {
   return ExistingDirOrEmpty(std::string(SLDS_SOURCE_DIR) + "/../shared/data/cmu");

@@ -5,6 +5,8 @@
 #include <random>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "models/affine_state_space.h"
 
 namespace slds {
@@ -25,6 +27,10 @@ std::string ProgramPath(const std::string& name);
 
 // Runs a shell command, returns its exit code; stdout+stderr go to *output if given.
 int RunCommand(const std::string& command, std::string* output = nullptr);
+
+// A JSON file (a program's summary); a read or parse failure is a test failure naming
+// the path, and gives an empty object.
+nlohmann::json ReadJsonOrFail(const std::string& path);
 
 // A random stable system: eigenvalues of A with moduli drawn uniformly in
 // [min_modulus, max_modulus] (complex pairs where n allows), random C, b, K, R = I*r.
