@@ -25,18 +25,28 @@ find_package(glog REQUIRED)
 find_package(gflags REQUIRED)
 find_package(nlohmann_json 3.2 REQUIRED)
 
-# The library: every .cc below the four library folders. Tests, programs and benchmarks
+# The library folders, in the order of the arrows (each may include only those before it).
+set(SLDS_LIBRARY_FOLDERS models mocap detection estimation gait)
+# The library: every .cc below the library folders. Tests, programs and benchmarks
 # live elsewhere, so a glob is safe here and keeps folders independent.
-file(GLOB SLDS_SOURCES CONFIGURE_DEPENDS
-  ${PROJECT_SOURCE_DIR}/models/*.cc
-  ${PROJECT_SOURCE_DIR}/mocap/*.cc
-  ${PROJECT_SOURCE_DIR}/detection/*.cc
-  ${PROJECT_SOURCE_DIR}/estimation/*.cc)
+set(SLDS_SOURCE_GLOBS "")
+foreach(dir ${SLDS_LIBRARY_FOLDERS})
+  list(APPEND SLDS_SOURCE_GLOBS ${PROJECT_SOURCE_DIR}/${dir}/*.cc)
+endforeach()
+file(GLOB SLDS_SOURCES CONFIGURE_DEPENDS ${SLDS_SOURCE_GLOBS})
 add_library(slds ${SLDS_SOURCES})
 add_library(slds::slds ALIAS slds)
+# Headers are included as "slds/<folder>/<name>.h", in the build tree as once installed:
+# build/include/slds is a link to the source tree, so only library folders are reachable
+# by that prefix and nothing outside them is on the library's include path.
+set(SLDS_BUILD_INCLUDE_DIR ${CMAKE_BINARY_DIR}/include)
+file(MAKE_DIRECTORY ${SLDS_BUILD_INCLUDE_DIR})
+if(NOT EXISTS ${SLDS_BUILD_INCLUDE_DIR}/slds)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR} ${SLDS_BUILD_INCLUDE_DIR}/slds SYMBOLIC)
+endif()
 target_include_directories(slds PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
-  $<INSTALL_INTERFACE:include/slds>)
+  $<BUILD_INTERFACE:${SLDS_BUILD_INCLUDE_DIR}>
+  $<INSTALL_INTERFACE:include>)
 target_link_libraries(slds PUBLIC Eigen3::Eigen Ceres::ceres glog::glog
                       nlohmann_json::nlohmann_json)
 target_compile_options(slds PRIVATE -Wall -Wextra)
@@ -63,8 +73,10 @@ include(CMakePackageConfigHelpers)
 install(TARGETS slds EXPORT sldsTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-foreach(dir models mocap detection estimation)
-  install(DIRECTORY ${dir}/ DESTINATION include/slds/${dir} FILES_MATCHING PATTERN "*.h")
+# Public headers only: fuzzing helpers (mocap/fuzz) are not part of the library's API.
+foreach(dir ${SLDS_LIBRARY_FOLDERS})
+  install(DIRECTORY ${dir}/ DESTINATION include/slds/${dir} FILES_MATCHING PATTERN "*.h"
+          PATTERN "fuzz" EXCLUDE)
 endforeach()
 install(EXPORT sldsTargets NAMESPACE slds:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/slds)
 configure_package_config_file(cmake/sldsConfig.cmake.in

@@ -17,9 +17,9 @@
 #include <benchmark/benchmark.h>
 #include <Eigen/Core>
 
-#include "detection/projection_residual.h"
-#include "detection/switch_detector.h"
-#include "models/sequence.h"
+#include "slds/detection/projection_residual.h"
+#include "slds/detection/switch_detector.h"
+#include "slds/models/sequence.h"
 
 namespace {
 

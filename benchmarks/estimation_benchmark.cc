@@ -15,9 +15,9 @@
 #include <benchmark/benchmark.h>
 #include <glog/logging.h>
 
-#include "estimation/prediction_error.h"
-#include "estimation/random_system.h"
-#include "estimation/subspace_identification.h"
+#include "slds/estimation/prediction_error.h"
+#include "slds/estimation/random_system.h"
+#include "slds/estimation/subspace_identification.h"
 
 namespace slds {
 namespace {

@@ -1,6 +1,6 @@
-#include "detection/detection_figure.h"
+#include "slds/detection/detection_figure.h"
 
-#include "models/gnuplot.h"
+#include "slds/models/gnuplot.h"
 
 namespace slds {
 

@@ -18,8 +18,8 @@
 
 #include <Eigen/Core>
 
-#include "models/sequence.h"
-#include "models/status.h"
+#include "slds/models/sequence.h"
+#include "slds/models/status.h"
 
 namespace slds {
 

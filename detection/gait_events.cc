@@ -1,4 +1,4 @@
-#include "detection/gait_events.h"
+#include "slds/detection/gait_events.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 
 #include <glog/logging.h>
 
-#include "detection/peaks.h"
+#include "slds/detection/peaks.h"
 
 namespace slds {
 namespace {

@@ -1,4 +1,4 @@
-#include "detection/peaks.h"
+#include "slds/detection/peaks.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "detection/projection_residual.h"
+#include "slds/detection/projection_residual.h"
 
 #include <algorithm>
 #include <cmath>

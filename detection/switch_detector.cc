@@ -1,4 +1,4 @@
-#include "detection/switch_detector.h"
+#include "slds/detection/switch_detector.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 
 #include <glog/logging.h>
 
-#include "detection/peaks.h"
+#include "slds/detection/peaks.h"
 
 namespace slds {
 namespace {

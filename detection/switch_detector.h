@@ -56,10 +56,10 @@
 #include <string>
 #include <vector>
 
-#include "detection/gait_events.h"
-#include "detection/projection_residual.h"
-#include "models/sequence.h"
-#include "models/status.h"
+#include "slds/detection/gait_events.h"
+#include "slds/detection/projection_residual.h"
+#include "slds/models/sequence.h"
+#include "slds/models/status.h"
 
 namespace slds {
 

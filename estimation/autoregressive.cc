@@ -1,4 +1,4 @@
-#include "estimation/autoregressive.h"
+#include "slds/estimation/autoregressive.h"
 
 #include <cmath>
 #include <sstream>

@@ -1,4 +1,4 @@
-#include "estimation/initial_state.h"
+#include "slds/estimation/initial_state.h"
 
 #include <cmath>
 #include <limits>

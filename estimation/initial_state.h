@@ -25,8 +25,8 @@
 
 #include <Eigen/Core>
 
-#include "models/affine_state_space.h"
-#include "models/status.h"
+#include "slds/models/affine_state_space.h"
+#include "slds/models/status.h"
 
 namespace slds {
 

@@ -1,4 +1,4 @@
-#include "estimation/invariants.h"
+#include "slds/estimation/invariants.h"
 
 #include <algorithm>
 #include <complex>

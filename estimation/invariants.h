@@ -14,7 +14,7 @@
 
 #include <Eigen/Core>
 
-#include "models/affine_state_space.h"
+#include "slds/models/affine_state_space.h"
 
 namespace slds {
 

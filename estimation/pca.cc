@@ -1,4 +1,4 @@
-#include "estimation/pca.h"
+#include "slds/estimation/pca.h"
 
 #include <algorithm>
 #include <sstream>

@@ -1,4 +1,4 @@
-#include "estimation/prediction_error.h"
+#include "slds/estimation/prediction_error.h"
 
 #include <chrono>
 #include <cmath>
@@ -11,7 +11,7 @@
 #include <ceres/ceres.h>
 #include <glog/logging.h>
 
-#include "estimation/initial_state.h"
+#include "slds/estimation/initial_state.h"
 
 namespace slds {
 namespace {

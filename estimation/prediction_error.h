@@ -39,8 +39,8 @@
 #include <Eigen/Core>
 #include <ceres/cost_function.h>
 
-#include "models/affine_state_space.h"
-#include "models/status.h"
+#include "slds/models/affine_state_space.h"
+#include "slds/models/status.h"
 
 namespace slds {
 

@@ -1,4 +1,4 @@
-#include "estimation/random_system.h"
+#include "slds/estimation/random_system.h"
 
 #include <cmath>
 

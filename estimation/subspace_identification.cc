@@ -1,4 +1,4 @@
-#include "estimation/subspace_identification.h"
+#include "slds/estimation/subspace_identification.h"
 
 #include <algorithm>
 #include <chrono>

@@ -1,4 +1,4 @@
-#include "estimation/switching_refinement.h"
+#include "slds/estimation/switching_refinement.h"
 
 #include <algorithm>
 #include <chrono>
@@ -7,7 +7,7 @@
 
 #include <glog/logging.h>
 
-#include "estimation/initial_state.h"
+#include "slds/estimation/initial_state.h"
 
 namespace slds {
 namespace {

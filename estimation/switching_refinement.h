@@ -35,10 +35,10 @@
 
 #include <Eigen/Core>
 
-#include "estimation/prediction_error.h"
-#include "estimation/subspace_identification.h"
-#include "models/status.h"
-#include "models/switching_system.h"
+#include "slds/estimation/prediction_error.h"
+#include "slds/estimation/subspace_identification.h"
+#include "slds/models/status.h"
+#include "slds/models/switching_system.h"
 
 namespace slds {
 

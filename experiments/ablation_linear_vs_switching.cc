@@ -17,9 +17,9 @@
 #include <gflags/gflags.h>
 
 #include "experiments/common/ablation.h"
-#include "experiments/common/gait_data.h"
+#include "slds/gait/gait_data.h"
 #include "experiments/common/program.h"
-#include "models/model_io.h"
+#include "slds/models/model_io.h"
 
 DEFINE_string(data_dir, "data/cmu", "Folder of AMC clips (each with SUBJECT.asf).");
 DEFINE_string(inputs, "", "Instead of --data_dir: comma-separated AMC clips.");

@@ -19,13 +19,13 @@
 
 #include <gflags/gflags.h>
 
-#include "detection/detection_figure.h"
-#include "detection/gait_events.h"
-#include "detection/switch_detector.h"
-#include "detection/switch_scoring.h"
-#include "experiments/common/detection_input.h"
+#include "slds/detection/detection_figure.h"
+#include "slds/detection/gait_events.h"
+#include "slds/detection/switch_detector.h"
+#include "slds/detection/switch_scoring.h"
+#include "slds/gait/detection_input.h"
 #include "experiments/common/program.h"
-#include "models/file_util.h"
+#include "slds/models/file_util.h"
 
 DEFINE_string(cmu_dir, "../shared/data/cmu", "Folder with the shared CMU clips.");
 DEFINE_string(output_dir, "build/detection_evaluation", "Tables, figures, JSON.");

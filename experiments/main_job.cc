@@ -26,15 +26,15 @@
 #include <gflags/gflags.h>
 
 #include "experiments/common/ablation.h"
-#include "experiments/common/gait_data.h"
-#include "experiments/common/gait_pipeline.h"
+#include "slds/gait/gait_data.h"
+#include "slds/gait/gait_pipeline.h"
 #include "experiments/common/program.h"
-#include "experiments/common/gait_synthesis.h"
+#include "slds/gait/gait_synthesis.h"
 #include "experiments/common/walker_experiment.h"
 #include "experiments/common/walker_figures.h"
-#include "mocap/bvh.h"
-#include "mocap/figures.h"
-#include "models/file_util.h"
+#include "slds/mocap/bvh.h"
+#include "slds/mocap/figures.h"
+#include "slds/models/file_util.h"
 
 DEFINE_string(output_dir, "results", "Folder for the figures, tables, models and report.");
 DEFINE_string(data_dir, "data/cmu", "Folder of CMU clips (*.amc with SUBJECT.asf).");

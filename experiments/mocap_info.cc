@@ -14,12 +14,12 @@
 #include <nlohmann/json.hpp>
 
 #include "experiments/common/program.h"
-#include "mocap/bvh.h"
-#include "mocap/contact_reference.h"
-#include "mocap/figures.h"
-#include "mocap/kinematics.h"
-#include "mocap/motion.h"
-#include "mocap/realism.h"
+#include "slds/mocap/bvh.h"
+#include "slds/mocap/contact_reference.h"
+#include "slds/mocap/figures.h"
+#include "slds/mocap/kinematics.h"
+#include "slds/mocap/motion.h"
+#include "slds/mocap/realism.h"
 
 DEFINE_string(asf, "", "ASF skeleton (required)");
 DEFINE_string(amc, "", "AMC motion of that skeleton (required)");

@@ -16,13 +16,13 @@
 
 #include <gflags/gflags.h>
 
-#include "detection/detection_figure.h"
-#include "detection/switch_detector.h"
-#include "detection/switch_scoring.h"
-#include "experiments/common/detection_input.h"
+#include "slds/detection/detection_figure.h"
+#include "slds/detection/switch_detector.h"
+#include "slds/detection/switch_scoring.h"
+#include "slds/gait/detection_input.h"
 #include "experiments/common/program.h"
-#include "models/file_util.h"
-#include "models/sequence_io.h"
+#include "slds/models/file_util.h"
+#include "slds/models/sequence_io.h"
 
 DEFINE_string(input, "", "Motion: .amc (needs --asf) or .csv with a header row.");
 DEFINE_string(asf, "", "Skeleton for an .amc input.");

@@ -15,8 +15,8 @@
 
 #include <gflags/gflags.h>
 
-#include "experiments/common/gait_data.h"
-#include "experiments/common/gait_pipeline.h"
+#include "slds/gait/gait_data.h"
+#include "slds/gait/gait_pipeline.h"
 #include "experiments/common/program.h"
 
 DEFINE_string(model, "", "Gait model JSON from slds_learn (required).");

@@ -12,8 +12,8 @@
 
 #include <gflags/gflags.h>
 
-#include "experiments/common/gait_data.h"
-#include "experiments/common/gait_pipeline.h"
+#include "slds/gait/gait_data.h"
+#include "slds/gait/gait_pipeline.h"
 #include "experiments/common/program.h"
 
 DEFINE_string(inputs, "", "Comma-separated AMC clips to learn from.");

@@ -10,9 +10,9 @@
 
 #include <gflags/gflags.h>
 
-#include "experiments/common/prediction_metrics.h"
+#include "slds/gait/prediction_metrics.h"
 #include "experiments/common/program.h"
-#include "models/model_io.h"
+#include "slds/models/model_io.h"
 
 DEFINE_string(inputs, "", "Comma-separated per-shard summary JSON files.");
 DEFINE_string(summary_json, "", "Where to write the merged summary.");

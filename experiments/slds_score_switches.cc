@@ -20,9 +20,9 @@
 
 #include <gflags/gflags.h>
 
-#include "detection/switch_scoring.h"
+#include "slds/detection/switch_scoring.h"
 #include "experiments/common/program.h"
-#include "models/file_util.h"
+#include "slds/models/file_util.h"
 
 DEFINE_string(detected, "", "Detected switches: comma list of frames, or a JSON summary.");
 DEFINE_string(reference, "", "Reference switches: comma list of frames, or a JSON summary.");

@@ -11,12 +11,12 @@
 
 #include <gflags/gflags.h>
 
-#include "experiments/common/gait_model.h"
-#include "experiments/common/gait_synthesis.h"
+#include "slds/gait/gait_model.h"
+#include "slds/gait/gait_synthesis.h"
 #include "experiments/common/program.h"
-#include "mocap/bvh.h"
-#include "mocap/figures.h"
-#include "mocap/motion.h"
+#include "slds/mocap/bvh.h"
+#include "slds/mocap/figures.h"
+#include "slds/mocap/motion.h"
 
 DEFINE_string(model, "", "Gait model JSON (slds_learn --model_out).");
 DEFINE_int32(frames, 600, "Frames to synthesize, >= 2.");

@@ -20,13 +20,13 @@
 #include <glog/logging.h>
 #include <nlohmann/json.hpp>
 
-#include "estimation/initial_state.h"
-#include "estimation/prediction_error.h"
-#include "estimation/subspace_identification.h"
+#include "slds/estimation/initial_state.h"
+#include "slds/estimation/prediction_error.h"
+#include "slds/estimation/subspace_identification.h"
 #include "experiments/common/program.h"
-#include "models/file_util.h"
-#include "models/model_io.h"
-#include "models/sequence_io.h"
+#include "slds/models/file_util.h"
+#include "slds/models/model_io.h"
+#include "slds/models/sequence_io.h"
 
 DEFINE_string(input, "", "Numeric matrix file (whitespace or commas), one sample per row.");
 DEFINE_string(u_cols, "", "0-based input columns, comma list (empty: no input).");

@@ -41,16 +41,16 @@
 #include <glog/logging.h>
 #include <nlohmann/json.hpp>
 
-#include "estimation/initial_state.h"
-#include "estimation/invariants.h"
-#include "estimation/prediction_error.h"
-#include "estimation/random_system.h"
-#include "estimation/subspace_identification.h"
-#include "estimation/switching_refinement.h"
+#include "slds/estimation/initial_state.h"
+#include "slds/estimation/invariants.h"
+#include "slds/estimation/prediction_error.h"
+#include "slds/estimation/random_system.h"
+#include "slds/estimation/subspace_identification.h"
+#include "slds/estimation/switching_refinement.h"
 #include "experiments/common/program.h"
-#include "models/file_util.h"
-#include "models/gnuplot.h"
-#include "models/sequence_io.h"
+#include "slds/models/file_util.h"
+#include "slds/models/gnuplot.h"
+#include "slds/models/sequence_io.h"
 
 DEFINE_string(sections, "noise_free,noise,refinement,daisy,switching",
               "Comma list of sections to run (see the header of experiments/sysid_accuracy.cc).");

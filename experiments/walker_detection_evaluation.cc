@@ -25,14 +25,14 @@
 
 #include <gflags/gflags.h>
 
-#include "detection/peaks.h"
-#include "detection/projection_residual.h"
-#include "detection/switch_detector.h"
-#include "detection/switch_scoring.h"
+#include "slds/detection/peaks.h"
+#include "slds/detection/projection_residual.h"
+#include "slds/detection/switch_detector.h"
+#include "slds/detection/switch_scoring.h"
 #include "experiments/common/program.h"
-#include "models/file_util.h"
-#include "models/gnuplot.h"
-#include "models/passive_walker.h"
+#include "slds/models/file_util.h"
+#include "slds/models/gnuplot.h"
+#include "slds/models/passive_walker.h"
 
 DEFINE_string(output_dir, "build/walker_detection", "Table, figure and JSON go here.");
 DEFINE_string(slopes, "0.008,0.009,0.010,0.011,0.012", "Slopes of the no-noise runs.");

@@ -12,8 +12,8 @@
 
 #include "experiments/common/program.h"
 #include "experiments/common/walker_figures.h"
-#include "models/passive_walker.h"
-#include "models/sequence_io.h"
+#include "slds/models/passive_walker.h"
+#include "slds/models/sequence_io.h"
 
 DEFINE_double(slope, 0.009, "Slope gamma in radians, in [0.001, 0.015].");
 DEFINE_int32(steps, 12, "Number of stance phases (steps - 1 switches), >= 1.");

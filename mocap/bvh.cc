@@ -1,11 +1,11 @@
-#include "mocap/bvh.h"
+#include "slds/mocap/bvh.h"
 
 #include <cmath>
 #include <cstdio>
 
-#include "mocap/kinematics.h"
-#include "mocap/text_lines.h"
-#include "models/file_util.h"
+#include "slds/mocap/kinematics.h"
+#include "slds/mocap/text_lines.h"
+#include "slds/models/file_util.h"
 
 namespace slds {
 namespace {

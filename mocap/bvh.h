@@ -29,9 +29,9 @@
 
 #include <Eigen/Core>
 
-#include "mocap/motion.h"
-#include "mocap/skeleton.h"
-#include "models/status.h"
+#include "slds/mocap/motion.h"
+#include "slds/mocap/skeleton.h"
+#include "slds/models/status.h"
 
 namespace slds {
 

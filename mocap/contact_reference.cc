@@ -1,4 +1,4 @@
-#include "mocap/contact_reference.h"
+#include "slds/mocap/contact_reference.h"
 
 #include <algorithm>
 #include <cmath>

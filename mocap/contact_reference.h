@@ -35,10 +35,10 @@
 
 #include <Eigen/Core>
 
-#include "mocap/kinematics.h"
-#include "mocap/motion.h"
-#include "mocap/skeleton.h"
-#include "models/status.h"
+#include "slds/mocap/kinematics.h"
+#include "slds/mocap/motion.h"
+#include "slds/mocap/skeleton.h"
+#include "slds/models/status.h"
 
 namespace slds {
 

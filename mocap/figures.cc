@@ -1,11 +1,11 @@
-#include "mocap/figures.h"
+#include "slds/mocap/figures.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
-#include "mocap/kinematics.h"
-#include "models/gnuplot.h"
+#include "slds/mocap/kinematics.h"
+#include "slds/models/gnuplot.h"
 
 namespace slds {
 namespace {

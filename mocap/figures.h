@@ -20,11 +20,11 @@
 #include <string>
 #include <vector>
 
-#include "mocap/contact_reference.h"
-#include "mocap/motion.h"
-#include "mocap/skeleton.h"
-#include "models/sequence.h"
-#include "models/status.h"
+#include "slds/mocap/contact_reference.h"
+#include "slds/mocap/motion.h"
+#include "slds/mocap/skeleton.h"
+#include "slds/models/sequence.h"
+#include "slds/models/status.h"
 
 namespace slds {
 

@@ -1,4 +1,4 @@
-#include "mocap/kinematics.h"
+#include "slds/mocap/kinematics.h"
 
 #include <cmath>
 

@@ -1,12 +1,12 @@
-#include "mocap/motion.h"
+#include "slds/mocap/motion.h"
 
 #include <climits>
 #include <cmath>
 #include <cstdio>
 #include <map>
 
-#include "mocap/text_lines.h"
-#include "models/file_util.h"
+#include "slds/mocap/text_lines.h"
+#include "slds/models/file_util.h"
 
 namespace slds {
 

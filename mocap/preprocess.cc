@@ -1,4 +1,4 @@
-#include "mocap/preprocess.h"
+#include "slds/mocap/preprocess.h"
 
 #include <cmath>
 #include <set>

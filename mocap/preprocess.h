@@ -29,9 +29,9 @@
 
 #include <Eigen/Core>
 
-#include "mocap/skeleton.h"
-#include "models/sequence.h"
-#include "models/status.h"
+#include "slds/mocap/skeleton.h"
+#include "slds/models/sequence.h"
+#include "slds/models/status.h"
 
 namespace slds {
 

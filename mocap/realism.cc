@@ -1,4 +1,4 @@
-#include "mocap/realism.h"
+#include "slds/mocap/realism.h"
 
 #include <algorithm>
 #include <cmath>

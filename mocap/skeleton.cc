@@ -1,12 +1,12 @@
-#include "mocap/skeleton.h"
+#include "slds/mocap/skeleton.h"
 
 #include <cctype>
 #include <cmath>
 #include <map>
 #include <set>
 
-#include "mocap/text_lines.h"
-#include "models/file_util.h"
+#include "slds/mocap/text_lines.h"
+#include "slds/models/file_util.h"
 
 namespace slds {
 namespace {

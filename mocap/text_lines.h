@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "models/status.h"
+#include "slds/models/status.h"
 
 namespace slds {
 

@@ -1,4 +1,4 @@
-#include "models/affine_state_space.h"
+#include "slds/models/affine_state_space.h"
 
 #include <cmath>
 #include <sstream>
@@ -8,7 +8,7 @@
 #include <Eigen/LU>
 #include <glog/logging.h>
 
-#include "models/random.h"
+#include "slds/models/random.h"
 
 namespace slds {
 namespace {

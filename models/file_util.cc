@@ -1,4 +1,4 @@
-#include "models/file_util.h"
+#include "slds/models/file_util.h"
 
 #include <unistd.h>
 

@@ -11,7 +11,7 @@
 
 #include <string>
 
-#include "models/status.h"
+#include "slds/models/status.h"
 
 namespace slds {
 

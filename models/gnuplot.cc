@@ -1,4 +1,4 @@
-#include "models/gnuplot.h"
+#include "slds/models/gnuplot.h"
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -8,7 +8,7 @@
 
 #include <glog/logging.h>
 
-#include "models/file_util.h"
+#include "slds/models/file_util.h"
 
 namespace slds {
 

@@ -17,7 +17,7 @@
 
 #include <Eigen/Core>
 
-#include "models/status.h"
+#include "slds/models/status.h"
 
 namespace slds {
 

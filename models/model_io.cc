@@ -1,10 +1,10 @@
-#include "models/model_io.h"
+#include "slds/models/model_io.h"
 
 #include <cmath>
 
 #include <glog/logging.h>
 
-#include "models/file_util.h"
+#include "slds/models/file_util.h"
 
 namespace slds {
 namespace {

@@ -28,9 +28,9 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
-#include "models/affine_state_space.h"
-#include "models/status.h"
-#include "models/switching_system.h"
+#include "slds/models/affine_state_space.h"
+#include "slds/models/status.h"
+#include "slds/models/switching_system.h"
 
 namespace slds {
 

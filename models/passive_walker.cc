@@ -1,4 +1,4 @@
-#include "models/passive_walker.h"
+#include "slds/models/passive_walker.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,8 +10,8 @@
 #include <glog/logging.h>
 #include <unsupported/Eigen/MatrixFunctions>
 
-#include "models/dormand_prince.h"
-#include "models/random.h"
+#include "slds/models/dormand_prince.h"
+#include "slds/models/random.h"
 
 namespace slds {
 namespace {

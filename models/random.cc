@@ -1,4 +1,4 @@
-#include "models/random.h"
+#include "slds/models/random.h"
 
 #include <cmath>
 

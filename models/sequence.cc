@@ -1,4 +1,4 @@
-#include "models/sequence.h"
+#include "slds/models/sequence.h"
 
 #include <cmath>
 #include <set>

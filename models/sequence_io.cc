@@ -1,4 +1,4 @@
-#include "models/sequence_io.h"
+#include "slds/models/sequence_io.h"
 
 #include <cmath>
 #include <cstdio>
@@ -7,7 +7,7 @@
 
 #include <glog/logging.h>
 
-#include "models/file_util.h"
+#include "slds/models/file_util.h"
 
 namespace slds {
 namespace {

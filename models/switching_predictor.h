@@ -33,8 +33,8 @@
 
 #include <Eigen/Core>
 
-#include "models/status.h"
-#include "models/switching_system.h"
+#include "slds/models/status.h"
+#include "slds/models/switching_system.h"
 
 namespace slds {
 

@@ -1,4 +1,4 @@
-#include "models/switching_system.h"
+#include "slds/models/switching_system.h"
 
 #include <cmath>
 #include <random>
@@ -6,7 +6,7 @@
 
 #include <glog/logging.h>
 
-#include "models/random.h"
+#include "slds/models/random.h"
 
 namespace slds {
 

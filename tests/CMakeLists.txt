@@ -3,6 +3,7 @@ include(GoogleTest)
 file(GLOB SLDS_TEST_UTIL CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/testing/*.cc)
 add_library(slds_testing STATIC ${SLDS_TEST_UTIL})
 target_link_libraries(slds_testing PUBLIC slds GTest::gtest nlohmann_json::nlohmann_json)
+target_include_directories(slds_testing PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(slds_testing PUBLIC
   SLDS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SLDS_BINARY_DIR="${CMAKE_BINARY_DIR}")

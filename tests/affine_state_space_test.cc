@@ -1,4 +1,4 @@
-#include "models/affine_state_space.h"
+#include "slds/models/affine_state_space.h"
 
 #include <random>
 

@@ -1,10 +1,10 @@
-#include "estimation/autoregressive.h"
+#include "slds/estimation/autoregressive.h"
 
 #include <random>
 
 #include <gtest/gtest.h>
 
-#include "models/random.h"
+#include "slds/models/random.h"
 
 namespace slds {
 namespace {

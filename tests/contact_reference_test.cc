@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "mocap/contact_reference.h"
+#include "slds/mocap/contact_reference.h"
 #include "tests/testing/test_util.h"
 
 namespace slds {

@@ -1,4 +1,4 @@
-#include "models/dormand_prince.h"
+#include "slds/models/dormand_prince.h"
 
 #include <cmath>
 

@@ -1,10 +1,10 @@
-#include "models/file_util.h"
+#include "slds/models/file_util.h"
 
 #include <filesystem>
 
 #include <gtest/gtest.h>
 
-#include "models/gnuplot.h"
+#include "slds/models/gnuplot.h"
 #include "tests/testing/test_util.h"
 
 namespace slds {

@@ -1,4 +1,4 @@
-#include "experiments/common/gait_data.h"
+#include "slds/gait/gait_data.h"
 
 #include <gtest/gtest.h>
 

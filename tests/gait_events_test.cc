@@ -1,12 +1,12 @@
-#include "detection/gait_events.h"
+#include "slds/detection/gait_events.h"
 
 #include <cmath>
 
 #include <gtest/gtest.h>
 
-#include "detection/switch_detector.h"
-#include "detection/switch_scoring.h"
-#include "experiments/common/detection_input.h"
+#include "slds/detection/switch_detector.h"
+#include "slds/detection/switch_scoring.h"
+#include "slds/gait/detection_input.h"
 #include "tests/testing/test_util.h"
 
 namespace slds {

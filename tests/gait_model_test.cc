@@ -1,12 +1,12 @@
-#include "experiments/common/gait_model.h"
+#include "slds/gait/gait_model.h"
 
 #include <functional>
 #include <random>
 
 #include <gtest/gtest.h>
 
-#include "models/file_util.h"
-#include "models/model_io.h"
+#include "slds/models/file_util.h"
+#include "slds/models/model_io.h"
 #include "tests/testing/test_util.h"
 
 namespace slds {

@@ -1,6 +1,6 @@
 // Gait pipeline: segmentation from labelled events, learning on the shipped sample
 // (data/cmu, subject 35), evaluation invariants, prediction files.
-#include "experiments/common/gait_pipeline.h"
+#include "slds/gait/gait_pipeline.h"
 
 #include <cmath>
 #include <fstream>
@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "testing/test_util.h"
+#include "tests/testing/test_util.h"
 
 namespace slds {
 namespace {

@@ -6,9 +6,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "experiments/common/prediction_metrics.h"
-#include "models/model_io.h"
-#include "testing/test_util.h"
+#include "slds/gait/prediction_metrics.h"
+#include "slds/models/model_io.h"
+#include "tests/testing/test_util.h"
 
 namespace slds {
 namespace {

@@ -1,4 +1,4 @@
-#include "estimation/initial_state.h"
+#include "slds/estimation/initial_state.h"
 
 #include <cmath>
 #include <limits>
@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "estimation/random_system.h"
+#include "slds/estimation/random_system.h"
 
 namespace slds {
 namespace {

@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "mocap/kinematics.h"
+#include "slds/mocap/kinematics.h"
 #include "tests/testing/test_util.h"
 
 namespace slds {

@@ -5,8 +5,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "models/model_io.h"
-#include "testing/test_util.h"
+#include "slds/models/model_io.h"
+#include "tests/testing/test_util.h"
 
 namespace slds {
 namespace {

@@ -3,8 +3,8 @@
 
 #include <gtest/gtest.h>
 
-#include "mocap/motion.h"
-#include "mocap/preprocess.h"
+#include "slds/mocap/motion.h"
+#include "slds/mocap/preprocess.h"
 #include "tests/testing/test_util.h"
 
 namespace slds {

@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "mocap/realism.h"
+#include "slds/mocap/realism.h"
 #include "tests/testing/test_util.h"
 
 namespace slds {

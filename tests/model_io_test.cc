@@ -1,10 +1,10 @@
-#include "models/model_io.h"
+#include "slds/models/model_io.h"
 
 #include <random>
 
 #include <gtest/gtest.h>
 
-#include "models/file_util.h"
+#include "slds/models/file_util.h"
 #include "tests/testing/test_util.h"
 
 namespace slds {

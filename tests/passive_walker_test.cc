@@ -1,4 +1,4 @@
-#include "models/passive_walker.h"
+#include "slds/models/passive_walker.h"
 
 #include <cmath>
 #include <limits>
@@ -9,8 +9,8 @@
 #include <gtest/gtest.h>
 #include <unsupported/Eigen/MatrixFunctions>
 
-#include "models/dormand_prince.h"
-#include "models/switching_system.h"
+#include "slds/models/dormand_prince.h"
+#include "slds/models/switching_system.h"
 
 namespace slds {
 namespace {

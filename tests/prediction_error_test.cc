@@ -1,4 +1,4 @@
-#include "estimation/prediction_error.h"
+#include "slds/estimation/prediction_error.h"
 
 #include <memory>
 #include <random>
@@ -6,9 +6,9 @@
 
 #include <gtest/gtest.h>
 
-#include "estimation/invariants.h"
-#include "estimation/random_system.h"
-#include "estimation/subspace_identification.h"
+#include "slds/estimation/invariants.h"
+#include "slds/estimation/random_system.h"
+#include "slds/estimation/subspace_identification.h"
 
 namespace slds {
 namespace {

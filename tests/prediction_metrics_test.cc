@@ -1,4 +1,4 @@
-#include "experiments/common/prediction_metrics.h"
+#include "slds/gait/prediction_metrics.h"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "detection/projection_residual.h"
+#include "slds/detection/projection_residual.h"
 
 #include <random>
 #include <vector>
@@ -7,9 +7,9 @@
 #include <Eigen/SVD>
 #include <gtest/gtest.h>
 
-#include "detection/peaks.h"
-#include "detection/switch_detector.h"
-#include "models/affine_state_space.h"
+#include "slds/detection/peaks.h"
+#include "slds/detection/switch_detector.h"
+#include "slds/models/affine_state_space.h"
 #include "tests/testing/test_util.h"
 
 namespace slds {

@@ -1,8 +1,8 @@
-#include "models/sequence_io.h"
+#include "slds/models/sequence_io.h"
 
 #include <gtest/gtest.h>
 
-#include "models/file_util.h"
+#include "slds/models/file_util.h"
 #include "tests/testing/test_util.h"
 
 namespace slds {

@@ -1,4 +1,4 @@
-#include "models/sequence.h"
+#include "slds/models/sequence.h"
 
 #include <gtest/gtest.h>
 

@@ -4,8 +4,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "models/sequence.h"
-#include "models/sequence_io.h"
+#include "slds/models/sequence.h"
+#include "slds/models/sequence_io.h"
 #include "tests/testing/test_util.h"
 
 namespace slds {

@@ -1,7 +1,7 @@
 // Tests of experiments/common/gait_synthesis and build/bin/slds_synthesize on a gait
 // model built by hand over the shipped skeleton data/cmu/35.asf (PCA of 35_01, two
 // oscillating modes), so they need no learned model.
-#include "experiments/common/gait_synthesis.h"
+#include "slds/gait/gait_synthesis.h"
 
 #include <cmath>
 #include <fstream>
@@ -11,10 +11,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "estimation/pca.h"
-#include "mocap/bvh.h"
-#include "mocap/motion.h"
-#include "models/file_util.h"
+#include "slds/estimation/pca.h"
+#include "slds/mocap/bvh.h"
+#include "slds/mocap/motion.h"
+#include "slds/models/file_util.h"
 #include "tests/testing/test_util.h"
 
 namespace slds {

@@ -1,4 +1,4 @@
-#include "estimation/subspace_identification.h"
+#include "slds/estimation/subspace_identification.h"
 
 #include <random>
 #include <string>
@@ -7,10 +7,10 @@
 
 #include <gtest/gtest.h>
 
-#include "estimation/initial_state.h"
-#include "estimation/invariants.h"
-#include "estimation/random_system.h"
-#include "models/sequence_io.h"
+#include "slds/estimation/initial_state.h"
+#include "slds/estimation/invariants.h"
+#include "slds/estimation/random_system.h"
+#include "slds/models/sequence_io.h"
 #include "tests/testing/test_util.h"
 
 namespace slds {

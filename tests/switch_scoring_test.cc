@@ -1,4 +1,4 @@
-#include "detection/switch_scoring.h"
+#include "slds/detection/switch_scoring.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "models/switching_predictor.h"
+#include "slds/models/switching_predictor.h"
 
 #include <cmath>
 #include <random>

@@ -1,12 +1,12 @@
-#include "estimation/switching_refinement.h"
+#include "slds/estimation/switching_refinement.h"
 
 #include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
 
-#include "estimation/invariants.h"
-#include "estimation/random_system.h"
+#include "slds/estimation/invariants.h"
+#include "slds/estimation/random_system.h"
 
 namespace slds {
 namespace {

@@ -1,4 +1,4 @@
-#include "models/switching_system.h"
+#include "slds/models/switching_system.h"
 
 #include <cmath>
 #include <random>

@@ -7,9 +7,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "models/file_util.h"
-#include "models/passive_walker.h"
-#include "models/sequence_io.h"
+#include "slds/models/file_util.h"
+#include "slds/models/passive_walker.h"
+#include "slds/models/sequence_io.h"
 #include "tests/testing/test_util.h"
 
 namespace slds {

@@ -11,9 +11,9 @@
 
 #include <glog/logging.h>
 
-#include "mocap/kinematics.h"
-#include "models/file_util.h"
-#include "models/gnuplot.h"
+#include "slds/mocap/kinematics.h"
+#include "slds/models/file_util.h"
+#include "slds/models/gnuplot.h"
 
 namespace slds {
 namespace {

@@ -26,9 +26,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "experiments/common/gait_data.h"
-#include "experiments/common/gait_pipeline.h"
-#include "models/status.h"
+#include "slds/gait/gait_data.h"
+#include "slds/gait/gait_pipeline.h"
+#include "slds/models/status.h"
 
 namespace slds {
 

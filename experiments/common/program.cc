@@ -8,7 +8,7 @@
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
-#include "models/file_util.h"
+#include "slds/models/file_util.h"
 
 namespace slds {
 namespace {

@@ -18,7 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "models/status.h"
+#include "slds/models/status.h"
 
 namespace slds {
 

@@ -8,14 +8,14 @@
 
 #include <glog/logging.h>
 
-#include "detection/projection_residual.h"
-#include "detection/switch_detector.h"
-#include "estimation/initial_state.h"
-#include "estimation/prediction_error.h"
-#include "estimation/subspace_identification.h"
-#include "estimation/switching_refinement.h"
-#include "models/file_util.h"
-#include "models/gnuplot.h"
+#include "slds/detection/projection_residual.h"
+#include "slds/detection/switch_detector.h"
+#include "slds/estimation/initial_state.h"
+#include "slds/estimation/prediction_error.h"
+#include "slds/estimation/subspace_identification.h"
+#include "slds/estimation/switching_refinement.h"
+#include "slds/models/file_util.h"
+#include "slds/models/gnuplot.h"
 
 namespace slds {
 namespace {

@@ -45,9 +45,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "detection/switch_scoring.h"
-#include "models/passive_walker.h"
-#include "models/status.h"
+#include "slds/detection/switch_scoring.h"
+#include "slds/models/passive_walker.h"
+#include "slds/models/status.h"
 
 namespace slds {
 

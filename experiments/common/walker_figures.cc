@@ -6,9 +6,9 @@
 
 #include <glog/logging.h>
 
-#include "models/file_util.h"
-#include "models/gnuplot.h"
-#include "models/sequence_io.h"
+#include "slds/models/file_util.h"
+#include "slds/models/gnuplot.h"
+#include "slds/models/sequence_io.h"
 
 namespace slds {
 

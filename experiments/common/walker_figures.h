@@ -13,9 +13,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "models/passive_walker.h"
-#include "models/sequence.h"
-#include "models/status.h"
+#include "slds/models/passive_walker.h"
+#include "slds/models/sequence.h"
+#include "slds/models/status.h"
 
 namespace slds {
 

@@ -24,7 +24,7 @@ add_library(slds_mocap_fuzz_core STATIC
   ${PROJECT_SOURCE_DIR}/mocap/kinematics.cc
   ${PROJECT_SOURCE_DIR}/models/file_util.cc
   ${PROJECT_SOURCE_DIR}/models/sequence.cc)
-target_include_directories(slds_mocap_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(slds_mocap_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR} ${SLDS_BUILD_INCLUDE_DIR})
 target_link_libraries(slds_mocap_fuzz_core PUBLIC Eigen3::Eigen glog::glog)
 # fuzzer-no-link: coverage instrumentation without a second main().
 target_compile_options(slds_mocap_fuzz_core PRIVATE -fsanitize=fuzzer-no-link,address,undefined

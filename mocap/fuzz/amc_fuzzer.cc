@@ -12,7 +12,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "mocap/fuzz/reader_contracts.h"
+#include "slds/mocap/fuzz/reader_contracts.h"
 
 namespace {
 

@@ -9,7 +9,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "mocap/fuzz/reader_contracts.h"
+#include "slds/mocap/fuzz/reader_contracts.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string contents(reinterpret_cast<const char*>(data), size);

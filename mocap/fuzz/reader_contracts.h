@@ -17,9 +17,9 @@
 
 #include <string>
 
-#include "mocap/kinematics.h"
-#include "mocap/motion.h"
-#include "mocap/skeleton.h"
+#include "slds/mocap/kinematics.h"
+#include "slds/mocap/motion.h"
+#include "slds/mocap/skeleton.h"
 
 namespace slds {
 namespace fuzz {

@@ -1,7 +1,7 @@
 // A program outside the project that links the installed slds package.
 #include <iostream>
 
-#include "models/affine_state_space.h"
+#include "slds/models/affine_state_space.h"
 
 int main() {
   slds::AffineStateSpace model(2, 1);

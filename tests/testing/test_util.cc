@@ -10,7 +10,7 @@
 #include <Eigen/QR>
 #include <gtest/gtest.h>
 
-#include "models/model_io.h"
+#include "slds/models/model_io.h"
 
 namespace slds {
 namespace testing {

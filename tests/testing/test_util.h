@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "models/affine_state_space.h"
+#include "slds/models/affine_state_space.h"
 
 namespace slds {
 namespace testing {

@@ -41,8 +41,8 @@
 //   slds::PredictionErrors errors;
 //   SLDS_RETURN_IF_ERROR(slds::EvaluateGaitClip(model, held_out, slds::GaitEvaluateOptions(),
 //                                               &errors, nullptr));
-#ifndef SLDS_EXPERIMENTS_COMMON_GAIT_PIPELINE_H_
-#define SLDS_EXPERIMENTS_COMMON_GAIT_PIPELINE_H_
+#ifndef SLDS_GAIT_GAIT_PIPELINE_H_
+#define SLDS_GAIT_GAIT_PIPELINE_H_
 
 #include <map>
 #include <string>
@@ -51,11 +51,11 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
-#include "detection/gait_events.h"
-#include "experiments/common/gait_data.h"
-#include "experiments/common/gait_model.h"
-#include "experiments/common/prediction_metrics.h"
-#include "models/status.h"
+#include "slds/detection/gait_events.h"
+#include "slds/gait/gait_data.h"
+#include "slds/gait/gait_model.h"
+#include "slds/gait/prediction_metrics.h"
+#include "slds/models/status.h"
 
 namespace slds {
 
@@ -195,4 +195,4 @@ Status WritePredictionCsvs(const GaitClip& clip, const ClipPredictions& predicti
 
 }  // namespace slds
 
-#endif  // SLDS_EXPERIMENTS_COMMON_GAIT_PIPELINE_H_
+#endif  // SLDS_GAIT_GAIT_PIPELINE_H_

@@ -1,11 +1,11 @@
-#include "experiments/common/detection_input.h"
+#include "slds/gait/detection_input.h"
 
 #include <algorithm>
 
-#include "mocap/contact_reference.h"
-#include "mocap/motion.h"
-#include "mocap/skeleton.h"
-#include "models/sequence_io.h"
+#include "slds/mocap/contact_reference.h"
+#include "slds/mocap/motion.h"
+#include "slds/mocap/skeleton.h"
+#include "slds/models/sequence_io.h"
 
 namespace slds {
 namespace {

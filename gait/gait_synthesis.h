@@ -39,8 +39,8 @@
 //   slds::GaitSynthesisResult result;
 //   SLDS_RETURN_IF_ERROR(slds::SynthesizeGait(model, ".", options, &result));
 //   SLDS_RETURN_IF_ERROR(slds::WriteAmc("synth.amc", result.skeleton, result.motion));
-#ifndef SLDS_EXPERIMENTS_COMMON_GAIT_SYNTHESIS_H_
-#define SLDS_EXPERIMENTS_COMMON_GAIT_SYNTHESIS_H_
+#ifndef SLDS_GAIT_GAIT_SYNTHESIS_H_
+#define SLDS_GAIT_GAIT_SYNTHESIS_H_
 
 #include <cstdint>
 #include <string>
@@ -49,11 +49,11 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
-#include "experiments/common/gait_model.h"
-#include "mocap/motion.h"
-#include "mocap/realism.h"
-#include "mocap/skeleton.h"
-#include "models/status.h"
+#include "slds/gait/gait_model.h"
+#include "slds/mocap/motion.h"
+#include "slds/mocap/realism.h"
+#include "slds/mocap/skeleton.h"
+#include "slds/models/status.h"
 
 namespace slds {
 
@@ -114,4 +114,4 @@ nlohmann::json GaitSynthesisJson(const GaitSynthesisOptions& options,
 
 }  // namespace slds
 
-#endif  // SLDS_EXPERIMENTS_COMMON_GAIT_SYNTHESIS_H_
+#endif  // SLDS_GAIT_GAIT_SYNTHESIS_H_

@@ -1,10 +1,10 @@
-#include "experiments/common/gait_model.h"
+#include "slds/gait/gait_model.h"
 
 #include <glog/logging.h>
 #include <nlohmann/json.hpp>
 
-#include "models/file_util.h"
-#include "models/model_io.h"
+#include "slds/models/file_util.h"
+#include "slds/models/model_io.h"
 
 namespace slds {
 namespace {

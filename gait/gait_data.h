@@ -17,18 +17,18 @@
 //   slds::GaitClip clip;
 //   SLDS_RETURN_IF_ERROR(slds::LoadGaitClip(specs[0], &clip));
 //   Eigen::MatrixXd legs = slds::DetectionChannels(clip);  // 4 x T
-#ifndef SLDS_EXPERIMENTS_COMMON_GAIT_DATA_H_
-#define SLDS_EXPERIMENTS_COMMON_GAIT_DATA_H_
+#ifndef SLDS_GAIT_GAIT_DATA_H_
+#define SLDS_GAIT_GAIT_DATA_H_
 
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
-#include "mocap/contact_reference.h"
-#include "mocap/motion.h"
-#include "mocap/skeleton.h"
-#include "models/status.h"
+#include "slds/mocap/contact_reference.h"
+#include "slds/mocap/motion.h"
+#include "slds/mocap/skeleton.h"
+#include "slds/models/status.h"
 
 namespace slds {
 
@@ -71,4 +71,4 @@ std::vector<int> ReferenceHeelStrikes(const GaitClip& clip);
 
 }  // namespace slds
 
-#endif  // SLDS_EXPERIMENTS_COMMON_GAIT_DATA_H_
+#endif  // SLDS_GAIT_GAIT_DATA_H_

@@ -1,4 +1,4 @@
-#include "experiments/common/gait_synthesis.h"
+#include "slds/gait/gait_synthesis.h"
 
 #include <fstream>
 #include <iomanip>
@@ -7,7 +7,7 @@
 #include <Eigen/QR>
 #include <glog/logging.h>
 
-#include "models/switching_system.h"
+#include "slds/models/switching_system.h"
 
 namespace slds {
 namespace {

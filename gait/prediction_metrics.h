@@ -10,8 +10,8 @@
 //   slds::PredictionErrors errors;
 //   errors.Add("zero_velocity", 10, zero[1], angles, first_frame, near_switch_mask);
 //   double rms = errors.Rms("zero_velocity", 10, /*near_switches=*/false);
-#ifndef SLDS_EXPERIMENTS_COMMON_PREDICTION_METRICS_H_
-#define SLDS_EXPERIMENTS_COMMON_PREDICTION_METRICS_H_
+#ifndef SLDS_GAIT_PREDICTION_METRICS_H_
+#define SLDS_GAIT_PREDICTION_METRICS_H_
 
 #include <functional>
 #include <map>
@@ -22,7 +22,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
-#include "models/status.h"
+#include "slds/models/status.h"
 
 namespace slds {
 
@@ -85,4 +85,4 @@ nlohmann::json HorizonTable(const PredictionErrors& errors, bool near_switches);
 
 }  // namespace slds
 
-#endif  // SLDS_EXPERIMENTS_COMMON_PREDICTION_METRICS_H_
+#endif  // SLDS_GAIT_PREDICTION_METRICS_H_

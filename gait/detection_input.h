@@ -10,15 +10,15 @@
 //   options.asf = "35.asf";
 //   slds::DetectionInput input;
 //   slds::Status status = slds::ReadDetectionInput(options, &input);
-#ifndef SLDS_EXPERIMENTS_COMMON_DETECTION_INPUT_H_
-#define SLDS_EXPERIMENTS_COMMON_DETECTION_INPUT_H_
+#ifndef SLDS_GAIT_DETECTION_INPUT_H_
+#define SLDS_GAIT_DETECTION_INPUT_H_
 
 #include <array>
 #include <string>
 #include <vector>
 
-#include "models/sequence.h"
-#include "models/status.h"
+#include "slds/models/sequence.h"
+#include "slds/models/status.h"
 
 namespace slds {
 
@@ -43,4 +43,4 @@ Status ReadDetectionInput(const DetectionInputOptions& options, DetectionInput* 
 
 }  // namespace slds
 
-#endif  // SLDS_EXPERIMENTS_COMMON_DETECTION_INPUT_H_
+#endif  // SLDS_GAIT_DETECTION_INPUT_H_

@@ -1,11 +1,11 @@
-#include "experiments/common/gait_data.h"
+#include "slds/gait/gait_data.h"
 
 #include <algorithm>
 #include <filesystem>
 
 #include <glog/logging.h>
 
-#include "models/file_util.h"
+#include "slds/models/file_util.h"
 
 namespace slds {
 

@@ -1,4 +1,4 @@
-#include "experiments/common/gait_pipeline.h"
+#include "slds/gait/gait_pipeline.h"
 
 #include <algorithm>
 #include <chrono>
@@ -11,16 +11,16 @@
 #include <Eigen/SVD>
 #include <glog/logging.h>
 
-#include "detection/switch_detector.h"
-#include "estimation/autoregressive.h"
-#include "estimation/initial_state.h"
-#include "estimation/pca.h"
-#include "estimation/prediction_error.h"
-#include "estimation/subspace_identification.h"
-#include "estimation/switching_refinement.h"
-#include "models/file_util.h"
-#include "models/sequence.h"
-#include "models/switching_predictor.h"
+#include "slds/detection/switch_detector.h"
+#include "slds/estimation/autoregressive.h"
+#include "slds/estimation/initial_state.h"
+#include "slds/estimation/pca.h"
+#include "slds/estimation/prediction_error.h"
+#include "slds/estimation/subspace_identification.h"
+#include "slds/estimation/switching_refinement.h"
+#include "slds/models/file_util.h"
+#include "slds/models/sequence.h"
+#include "slds/models/switching_predictor.h"
 
 namespace slds {
 namespace {

@@ -18,17 +18,17 @@
 // "var_order": 2, "segmentation": "robust", "mode_events": ["heel_strike:left", ...],
 // "switch_latency": 10, "sample_rate_hz": 120, "training_amc": [...],
 // "training_asf": [...], "root": {...}}.
-#ifndef SLDS_EXPERIMENTS_COMMON_GAIT_MODEL_H_
-#define SLDS_EXPERIMENTS_COMMON_GAIT_MODEL_H_
+#ifndef SLDS_GAIT_GAIT_MODEL_H_
+#define SLDS_GAIT_GAIT_MODEL_H_
 
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
-#include "models/affine_state_space.h"
-#include "models/status.h"
-#include "models/switching_system.h"
+#include "slds/models/affine_state_space.h"
+#include "slds/models/status.h"
+#include "slds/models/switching_system.h"
 
 namespace slds {
 
@@ -74,4 +74,4 @@ Status ReadGaitModel(const std::string& path, GaitModel* model);
 
 }  // namespace slds
 
-#endif  // SLDS_EXPERIMENTS_COMMON_GAIT_MODEL_H_
+#endif  // SLDS_GAIT_GAIT_MODEL_H_
