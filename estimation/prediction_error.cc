@@ -84,11 +84,6 @@ class SegmentResidual {
   int n_, m_, p_, T_;
 };
 
-double SpectralRadiusOf(const Eigen::MatrixXd& matrix) {
-  Eigen::EigenSolver<Eigen::MatrixXd> solver(matrix, false);
-  return solver.eigenvalues().cwiseAbs().maxCoeff();
-}
-
 // Parameter blocks of one mode (column-major copies Ceres works on).
 struct ModeBlocks {
   Eigen::MatrixXd A, C, K, B, D;

@@ -14,12 +14,6 @@
 namespace slds {
 namespace {
 
-double SpectralRadiusOf(const Eigen::MatrixXd& matrix) {
-  if (matrix.size() == 0) return 0.0;
-  Eigen::EigenSolver<Eigen::MatrixXd> solver(matrix, false);
-  return solver.eigenvalues().cwiseAbs().maxCoeff();
-}
-
 // Rows [begin, begin + count) of a row-index space, appended to indices.
 void AppendRange(int begin, int count, std::vector<int>* indices) {
   for (int k = 0; k < count; ++k) indices->push_back(begin + k);

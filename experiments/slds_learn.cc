@@ -27,6 +27,16 @@ DEFINE_string(segmentation, "robust", "Contacts from: robust, paper, hip_extremu
 DEFINE_string(mode_start, "from_linear",
               "Switching start: from_linear (modes share the linear model's state space) or "
               "subspace_per_mode (the paper: each mode identified from its segments).");
+DEFINE_string(mode_family, "var",
+              "Dynamics of each contact phase: var (switching VAR modes tied to the shared VAR) "
+              "or state_space (the paper's affine modes, refined with Ceres).");
+DEFINE_double(tie_weight, -1.0,
+              "var modes: tie to the shared VAR (0 free, large: shared); negative: chosen by "
+              "nested cross-validation inside the training clips.");
+DEFINE_int32(var_order, 2, "Order p of the VAR baseline and of var modes.");
+DEFINE_bool(enforce_stability, true,
+            "Contract the learned models until the gait cycle is stable (max_cycle_radius).");
+DEFINE_double(max_cycle_radius, 0.95, "Bound on the worst cycle-map spectral radius, in (0, 1].");
 DEFINE_bool(refine, true, "Joint prediction-error refinement with Ceres.");
 DEFINE_bool(refine_switch_times, false, "Also refine the switch times (+-switch_window).");
 DEFINE_int32(switch_window, 3, "Frames each switch may move per discrete pass.");
@@ -52,6 +62,13 @@ int main(int argc, char** argv) {
     slds::ExitWithFlagError("mode_start", "expected from_linear or subspace_per_mode, got \"" +
                                               FLAGS_mode_start + "\"");
   }
+  if (!slds::ParseModeFamily(FLAGS_mode_family, &options.mode_family)) {
+    slds::ExitWithFlagError("mode_family", "expected var or state_space, got \"" + FLAGS_mode_family + "\"");
+  }
+  options.tie_weight = FLAGS_tie_weight;
+  options.var_order = FLAGS_var_order;
+  options.enforce_stability = FLAGS_enforce_stability;
+  options.max_cycle_radius = FLAGS_max_cycle_radius;
   options.num_modes = FLAGS_modes;
   options.pca_components = FLAGS_pca_components;
   options.state_dim = FLAGS_state_dim;

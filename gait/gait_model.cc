@@ -65,6 +65,10 @@ bool GaitModel::IsValid(std::string* error) const {
     *error = "gait model var: state dimension must be var_order x components";
     return false;
   }
+  if (mode_family != "var" && mode_family != "state_space") {
+    *error = "gait model: mode_family must be \"var\" or \"state_space\", got \"" + mode_family + "\"";
+    return false;
+  }
   if (!mode_events.empty() && static_cast<int>(mode_events.size()) != switching.num_modes()) {
     *error = "gait model: mode_events needs one entry per mode";
     return false;
@@ -80,6 +84,46 @@ bool GaitModel::IsValid(std::string* error) const {
   return true;
 }
 
+nlohmann::json GaitModelStability::ToJson() const {
+  return {{"switching_mode_radius", switching.mode_radius},
+          {"switching_cycle_radius", switching.cycle_radius},
+          {"switching_worst_cycle_radius", switching.worst_cycle_radius},
+          {"cycle_frames", switching.cycle_frames},
+          {"linear_radius", linear_radius},
+          {"linear_cycle_radius", linear_cycle_radius},
+          {"var_radius", var_radius},
+          {"var_cycle_radius", var_cycle_radius}};
+}
+
+Status AnalyzeGaitModelStability(const GaitModel& model, GaitModelStability* stability) {
+  CHECK(stability != nullptr);
+  GaitModelStability result;
+  SLDS_RETURN_IF_ERROR(AnalyzeCycleStability(model.switching, &result.switching));
+  const int frames = result.switching.cycle_frames;
+  result.linear_radius = model.linear.SpectralRadius();
+  result.linear_cycle_radius = LinearCycleRadius(model.linear, frames);
+  result.var_radius = model.var.SpectralRadius();
+  result.var_cycle_radius = LinearCycleRadius(model.var, frames);
+  *stability = result;
+  return Status::Ok();
+}
+
+Status CheckGaitModelStability(const GaitModel& model) {
+  GaitModelStability stability;
+  SLDS_RETURN_IF_ERROR(AnalyzeGaitModelStability(model, &stability));
+  constexpr double kTolerance = 1e-9;
+  if (stability.switching.worst_cycle_radius > 1.0 + kTolerance) {
+    return Status::Error("the switching model is unstable over its gait cycle (cycle map spectral radius " +
+                         std::to_string(stability.switching.worst_cycle_radius) +
+                         " > 1): long predictions and synthesis diverge");
+  }
+  if (stability.linear_radius > 1.0 + kTolerance) {
+    return Status::Error("the linear model is unstable (spectral radius of A " +
+                         std::to_string(stability.linear_radius) + " > 1)");
+  }
+  return Status::Ok();
+}
+
 Status WriteGaitModel(const GaitModel& model, const std::string& path) {
   std::string error;
   if (!model.IsValid(&error)) return Status::Error(path + ": " + error);
@@ -90,6 +134,10 @@ Status WriteGaitModel(const GaitModel& model, const std::string& path) {
   json["pca_mean"] = VectorToJson(model.pca_mean);
   json["pca_basis"] = MatrixToJson(model.pca_basis);
   json["switching"] = SwitchingSystemToJson(model.switching);
+  json["mode_family"] = model.mode_family;
+  json["tie_weight"] = model.tie_weight;
+  GaitModelStability stability;
+  if (AnalyzeGaitModelStability(model, &stability).ok()) json["stability"] = stability.ToJson();
   json["linear"] = AffineStateSpaceToJson(model.linear);
   json["linear_x0"] = VectorToJson(model.linear_x0);
   json["var"] = AffineStateSpaceToJson(model.var);
@@ -127,6 +175,8 @@ Status ReadGaitModel(const std::string& path, GaitModel* model) {
     result.var_order = json["var_order"].get<int>();
     result.switch_latency = json["switch_latency"].get<int>();
     result.sample_rate_hz = json["sample_rate_hz"].get<double>();
+    if (json.contains("mode_family")) result.mode_family = json["mode_family"].get<std::string>();
+    if (json.contains("tie_weight")) result.tie_weight = json["tie_weight"].get<double>();
     if (json.contains("training_amc")) {
       result.training_amc = json["training_amc"].get<std::vector<std::string>>();
     }

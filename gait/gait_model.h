@@ -26,7 +26,10 @@
 
 #include <Eigen/Core>
 
+#include <nlohmann/json.hpp>
+
 #include "slds/models/affine_state_space.h"
+#include "slds/models/cycle_stability.h"
 #include "slds/models/status.h"
 #include "slds/models/switching_system.h"
 
@@ -38,6 +41,10 @@ struct GaitModel {
   Eigen::MatrixXd pca_basis;          // channels x q, orthonormal columns
 
   SwitchingSystem switching;
+  // "var": switching VAR(var_order) modes in the state-space form of
+  // estimation/switching_autoregressive.h; "state_space": the paper's affine modes.
+  std::string mode_family = "state_space";
+  double tie_weight = 0.0;            // "var": the tie of the modes to the shared VAR
   AffineStateSpace linear;
   Eigen::VectorXd linear_x0;          // start state of the linear predictor on new data
   AffineStateSpace var;
@@ -68,6 +75,25 @@ struct GaitModel {
 
   bool IsValid(std::string* error) const;
 };
+
+// Stability of the model's dynamics (models/cycle_stability.h): the switching model's
+// cycle map, the linear model and the VAR baseline over a cycle of the same number of
+// frames (rho(A)^N). Written into the model file and the programs' summaries.
+struct GaitModelStability {
+  CycleStability switching;
+  double linear_radius = 0.0;        // rho(A) per frame
+  double linear_cycle_radius = 0.0;  // rho(A)^N
+  double var_radius = 0.0;
+  double var_cycle_radius = 0.0;
+  nlohmann::json ToJson() const;
+};
+Status AnalyzeGaitModelStability(const GaitModel& model, GaitModelStability* stability);
+
+// Ok when the switching model's worst cycle radius and the linear model's cycle radius
+// are below 1 (+ tolerance 1e-9); otherwise an error that names the unstable model and
+// its radius, for programs to refuse the model unless told --allow_unstable. (The VAR
+// baseline is the plain least-squares fit and is only reported.)
+Status CheckGaitModelStability(const GaitModel& model);
 
 Status WriteGaitModel(const GaitModel& model, const std::string& path);
 Status ReadGaitModel(const std::string& path, GaitModel* model);

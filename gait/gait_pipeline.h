@@ -90,6 +90,17 @@ Status SegmentFromEvents(const std::vector<GaitEvent>& events,
                          const std::vector<std::string>& mode_events, int frames,
                          int min_segment_length, ClipSegmentation* segmentation);
 
+// What each contact phase's dynamics are (docs/design.md, "prediction"):
+//   kAutoregressive (default): switching VAR(p) modes on the PCA components, tied to the
+//       shared VAR(p) by a ridge whose weight is chosen by nested cross-validation inside
+//       the training clips (estimation/switching_autoregressive.h);
+//   kStateSpace: the paper's affine state-space modes of dimension n, identified and
+//       refined with Ceres (mode_start says how they start).
+enum class ModeFamily { kAutoregressive, kStateSpace };
+// "var", "state_space"; false if unknown.
+bool ParseModeFamily(const std::string& name, ModeFamily* family);
+const char* ModeFamilyName(ModeFamily family);
+
 enum class ModeStart { kFromLinear, kSubspacePerMode };
 // "from_linear", "subspace_per_mode"; false if unknown.
 bool ParseModeStart(const std::string& name, ModeStart* start);
@@ -97,6 +108,20 @@ const char* ModeStartName(ModeStart start);
 
 struct GaitLearnOptions {
   SegmentationSource segmentation = SegmentationSource::kRobust;
+  ModeFamily mode_family = ModeFamily::kAutoregressive;
+  // kAutoregressive: the tie weight lambda of the modes to the shared VAR (relative to
+  // each coefficient's data weight; 0 free modes, infinity the shared VAR). Negative:
+  // chosen from tie_weight_grid by nested cross-validation inside the training clips
+  // (leave-one-subject-out when they hold two or more subjects, else leave-one-clip-out),
+  // on the k-step errors at cv_horizons relative to the shared VAR's.
+  double tie_weight = -1.0;
+  std::vector<double> tie_weight_grid = {0.0, 0.001, 0.003, 0.01, 0.03, 0.1, 0.3, 1.0, 3.0};
+  std::vector<int> cv_horizons = {1, 10, 20, 40, 120};
+  // Every learned switching and linear model is made cycle-stable: the worst cycle
+  // radius over segment lengths within one standard deviation of their means at most
+  // max_cycle_radius (models/cycle_stability.h), by the smallest uniform contraction.
+  bool enforce_stability = true;
+  double max_cycle_radius = 0.95;
   ModeStart mode_start = ModeStart::kFromLinear;
   int num_modes = 2;          // 2 (left/right stance) or 4 (with toe-offs)
   int pca_components = 8;     // q
@@ -137,12 +162,28 @@ struct GaitLearnSummary {
   int switches_moved = 0;
   double seconds = 0.0;                         // wall time of the whole learning
   std::vector<double> reset_ridge;              // chosen ridge weight per mode
+  // kAutoregressive: the tie weight used, and each grid weight's cross-validated score
+  // (mean over cv_horizons of the k-step MSE relative to the shared VAR's; 1 = no gain).
+  double tie_weight = 0.0;
+  std::string tie_weight_folds;                  // "subject", "clip" or "none"
+  std::vector<double> tie_weight_scores;
+  // The stability projection's factors (1: the learned model was already stable).
+  double switching_contraction = 1.0;
+  double linear_contraction = 1.0;
   std::string BriefReport() const;
   nlohmann::json ToJson() const;
 };
 
 Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions& options,
                       GaitModel* model, GaitLearnSummary* summary);
+
+// The tie weight of switching VAR modes by nested cross-validation (see GaitLearnOptions):
+// y and segmentations per clip, clip_names give the subjects ("35_01" -> 35). *scores
+// has one entry per grid weight and one for infinity (the shared VAR, score 1).
+Status ChooseTieWeight(const std::vector<Eigen::MatrixXd>& y,
+                       const std::vector<ClipSegmentation>& segmentations,
+                       const std::vector<std::string>& clip_names, const GaitLearnOptions& options,
+                       double* tie_weight, std::string* fold_kind, std::vector<double>* scores);
 
 // Segments a clip with the model's own segmentation method and mode events.
 Status SegmentWithModel(const GaitModel& model, const GaitClip& clip,

@@ -31,12 +31,6 @@ bool CheckShape(const char* name, const Eigen::MatrixXd& matrix, Eigen::Index ro
   return true;
 }
 
-double SpectralRadiusOf(const Eigen::MatrixXd& matrix) {
-  if (matrix.size() == 0) return 0.0;
-  Eigen::EigenSolver<Eigen::MatrixXd> solver(matrix, false);
-  return solver.eigenvalues().cwiseAbs().maxCoeff();
-}
-
 // Input matrix u, or p x T zeros when p = 0 and u is empty.
 Eigen::MatrixXd InputOrEmpty(const AffineStateSpace& model, const Eigen::MatrixXd& u,
                              int T) {
@@ -88,6 +82,12 @@ bool AffineStateSpace::IsValid(std::string* error) const {
     return false;
   }
   return true;
+}
+
+double SpectralRadiusOf(const Eigen::MatrixXd& matrix) {
+  if (matrix.size() == 0) return 0.0;
+  Eigen::EigenSolver<Eigen::MatrixXd> solver(matrix, false);
+  return solver.eigenvalues().cwiseAbs().maxCoeff();
 }
 
 double AffineStateSpace::SpectralRadius() const { return SpectralRadiusOf(A); }

@@ -64,6 +64,9 @@ struct AffineStateSpace {
 
 std::ostream& operator<<(std::ostream& os, const AffineStateSpace& model);
 
+// Largest eigenvalue modulus of a square matrix (0 for an empty one).
+double SpectralRadiusOf(const Eigen::MatrixXd& matrix);
+
 // Deterministic simulation (e = 0) for T frames from x[0] = x0: returns y, m x T.
 // u is p x T (may be empty when p = 0). If states is given it receives x, n x T.
 Eigen::MatrixXd Simulate(const AffineStateSpace& model, const Eigen::VectorXd& x0, int T,

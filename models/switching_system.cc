@@ -10,6 +10,14 @@
 
 namespace slds {
 
+void SetLengthStatistics(const std::vector<double>& lengths, SwitchingMode* mode) {
+  double mean = 0.0, var = 0.0;
+  for (double v : lengths) mean += v / static_cast<double>(lengths.size());
+  for (double v : lengths) var += (v - mean) * (v - mean);
+  mode->length_mean = lengths.empty() ? 0.0 : mean;
+  mode->length_stddev = lengths.size() > 1 ? std::sqrt(var / (lengths.size() - 1.0)) : 0.0;
+}
+
 Eigen::VectorXd SwitchingMode::MeanInitialState() const {
   Eigen::VectorXd mean = Eigen::VectorXd::Zero(model.state_dim());
   for (const Eigen::VectorXd& x0 : initial_states) mean += x0;

@@ -54,6 +54,10 @@ struct SwitchingMode {
   Eigen::VectorXd MeanInitialState() const;
 };
 
+// Sets mode->length_mean and length_stddev to the mean and sample standard deviation of
+// the segment lengths (frames): 0 and 0 for none, spread 0 for one.
+void SetLengthStatistics(const std::vector<double>& lengths, SwitchingMode* mode);
+
 struct SwitchingSystem {
   std::vector<SwitchingMode> modes;
 

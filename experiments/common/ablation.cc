@@ -54,20 +54,55 @@ std::vector<AblationVariant> StandardVariants(const GaitLearnOptions& base) {
     change(&variant.learn);
     variants.push_back(variant);
   };
-  add("default", "robust contacts, 2 modes, n = " + std::to_string(base.state_dim) + ", PEM",
+  add("default", std::string("robust contacts, 2 modes, ") +
+                     (base.mode_family == ModeFamily::kAutoregressive
+                          ? "switching VAR(" + std::to_string(base.var_order) + ") modes, tie weight " +
+                                (base.tie_weight < 0 ? std::string("cross-validated") : std::to_string(base.tie_weight))
+                          : "state-space modes, n = " + std::to_string(base.state_dim) + ", PEM"),
       [](GaitLearnOptions*) {});
-  add("no_refine", "subspace identification only (no PEM)", [](GaitLearnOptions* o) { o->refine = false; });
-  add("switching_iters10", "joint refinement run for 10 Ceres iterations (default 1)",
-      [](GaitLearnOptions* o) { o->switching_max_iterations = 10; });
-  add("subspace_per_mode", "each mode identified from its own segments (the paper's start)",
+  add("var_free", "switching VAR modes fitted freely (tie weight 0)", [](GaitLearnOptions* o) {
+    o->mode_family = ModeFamily::kAutoregressive;
+    o->tie_weight = 0.0;
+  });
+  add("var_tie1", "switching VAR modes, tie weight fixed at 1 (prior as strong as the data)",
       [](GaitLearnOptions* o) {
+        o->mode_family = ModeFamily::kAutoregressive;
+        o->tie_weight = 1.0;
+      });
+  add("var_unstable", "switching VAR modes, cross-validated tie, no stability projection",
+      [](GaitLearnOptions* o) {
+        o->mode_family = ModeFamily::kAutoregressive;
+        o->enforce_stability = false;
+      });
+  // The paper's state-space modes (the round-1 default: from the linear model, one Ceres
+  // iteration of the joint problem) and their variants.
+  auto state_space = [](GaitLearnOptions* o) { o->mode_family = ModeFamily::kStateSpace; };
+  add("state_space", "state-space modes from the linear model, n = " + std::to_string(base.state_dim) +
+                         ", PEM stopped after 1 joint iteration", state_space);
+  add("no_refine", "state-space modes, subspace identification only (no PEM)", [&](GaitLearnOptions* o) {
+    state_space(o);
+    o->refine = false;
+  });
+  add("switching_iters10", "state-space modes, joint refinement run for 10 Ceres iterations",
+      [&](GaitLearnOptions* o) {
+        state_space(o);
+        o->switching_max_iterations = 10;
+      });
+  add("subspace_per_mode", "state-space modes identified from their own segments (the paper's start)",
+      [&](GaitLearnOptions* o) {
+        state_space(o);
         o->mode_start = ModeStart::kSubspacePerMode;
         o->switching_max_iterations = 0;  // its start is not the linear model: refine fully
       });
-  add("no_reset_map", "no learned contact reset map (state carries over)",
-      [](GaitLearnOptions* o) { o->reset_maps = false; });
-  add("refine_switch_times", "PEM and switch times (+-3 frames)",
-      [](GaitLearnOptions* o) { o->refine_switch_times = true; });
+  add("no_reset_map", "state-space modes, no learned contact reset map (state carries over)",
+      [&](GaitLearnOptions* o) {
+        state_space(o);
+        o->reset_maps = false;
+      });
+  add("refine_switch_times", "state-space modes, PEM and switch times (+-3 frames)", [&](GaitLearnOptions* o) {
+    state_space(o);
+    o->refine_switch_times = true;
+  });
   add("paper", "contacts from the paper's detector", [](GaitLearnOptions* o) {
     o->segmentation = SegmentationSource::kPaper;
   });
@@ -78,8 +113,11 @@ std::vector<AblationVariant> StandardVariants(const GaitLearnOptions& base) {
       [](GaitLearnOptions* o) { o->segmentation = SegmentationSource::kReference; });
   add("four_modes", "4 modes: heel strikes and toe-offs", [](GaitLearnOptions* o) { o->num_modes = 4; });
   for (int n : {4, 8, 16}) {
-    add("n" + std::to_string(n), "state dimension " + std::to_string(n),
-        [n](GaitLearnOptions* o) { o->state_dim = n; });
+    add("n" + std::to_string(n), "state-space modes of dimension " + std::to_string(n),
+        [&, n](GaitLearnOptions* o) {
+          state_space(o);
+          o->state_dim = n;
+        });
   }
   return variants;
 }
