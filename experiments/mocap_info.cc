@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "experiments/common/program.h"
+#include "slds/mocap/angle_continuity.h"
 #include "slds/mocap/bvh.h"
 #include "slds/mocap/contact_reference.h"
 #include "slds/mocap/figures.h"
@@ -67,6 +68,10 @@ int Main() {
   Motion motion;
   ExitIfError(ReadAsfAmc(FLAGS_asf, FLAGS_amc, &skeleton, &motion));
   motion.sample_rate_hz = FLAGS_sample_rate_hz;
+  // Everything below reads the repaired angles (mocap/angle_continuity.h).
+  AngleContinuitySummary continuity;
+  ExitIfError(RepairAngleContinuity(skeleton, AngleContinuityOptions(), &motion, &continuity)
+                  .WithContext(FLAGS_amc));
   JointPositions joints;
   ExitIfError(ComputeJointPositions(skeleton, motion, &joints));
   const int frames = motion.num_frames();
@@ -90,11 +95,13 @@ int Main() {
                             {"channel_names", motion.channel_names},
                             {"sample_rate_hz", motion.sample_rate_hz},
                             {"duration_s", duration},
-                            {"speed_mps", speed}};
+                            {"speed_mps", speed},
+                            {"continuity", continuity.ToJson()}};
   std::ostringstream text;
   text << "frames " << frames << ", bones " << skeleton.num_bones() << " (" << bones_with_dofs
        << " with dofs), channels " << motion.num_channels() << ", duration " << duration
-       << " s at " << motion.sample_rate_hz << " Hz, speed " << speed << " m/s\n";
+       << " s at " << motion.sample_rate_hz << " Hz, speed " << speed << " m/s\n"
+       << "angle continuity: " << continuity.BriefReport() << "\n";
 
   ContactReference reference;
   const Status contacts =

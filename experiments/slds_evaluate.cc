@@ -19,6 +19,7 @@
 #include "slds/gait/gait_pipeline.h"
 #include "experiments/common/program.h"
 
+DEFINE_bool(allow_unstable, false, "Evaluate a model whose gait cycle is unstable (refused otherwise).");
 DEFINE_string(model, "", "Gait model JSON from slds_learn (required).");
 DEFINE_string(inputs, "", "Comma-separated AMC clips to evaluate on.");
 DEFINE_string(asf, "", "ASF skeleton of every clip (empty: SUBJECT.asf next to each clip).");
@@ -50,6 +51,10 @@ int main(int argc, char** argv) {
   if (!options.IsValid(&error)) slds::ExitWithFlagError("horizons/near_radius/first_frame", error);
   slds::GaitModel model;
   slds::ExitIfError(slds::ReadGaitModel(FLAGS_model, &model));
+  if (!FLAGS_allow_unstable) {
+    slds::ExitIfError(slds::CheckGaitModelStability(model).WithContext(
+        FLAGS_model + " (pass --allow_unstable to evaluate it anyway)"));
+  }
   std::vector<slds::ClipSpec> specs;
   slds::ExitIfError(slds::ResolveClipSpecs(FLAGS_inputs, FLAGS_asf, FLAGS_data_dir, &specs));
   if (specs.empty()) slds::ExitWithFlagError("inputs", "no clips given");
@@ -76,12 +81,15 @@ int main(int argc, char** argv) {
     std::cout << std::endl;
     clips.push_back({{"clip", clip.name()},
                      {"frames", clip.num_frames()},
+                     {"continuity", clip.continuity.ToJson()},
                      {"horizons", slds::HorizonTable(errors, false)},
                      {"horizons_near_switches", slds::HorizonTable(errors, true)}});
     total.Merge(errors);
   }
   slds::WriteSummaryOrExit(FLAGS_summary_json,
                            {{"model", FLAGS_model},
+                            // Scored against the angles after the continuity repair.
+                            {"truth", "angles after the continuity repair (mocap/angle_continuity.h)"},
                             {"horizons", slds::HorizonTable(total, false)},
                             {"horizons_near_switches", slds::HorizonTable(total, true)},
                             {"clips", clips},

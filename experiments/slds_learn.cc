@@ -103,6 +103,13 @@ int main(int argc, char** argv) {
   json["segmentation"] = FLAGS_segmentation;
   json["mode_start"] = FLAGS_mode_start;
   json["mode_events"] = model.mode_events;
+  json["mode_family"] = model.mode_family;
+  slds::GaitModelStability stability;
+  slds::ExitIfError(slds::AnalyzeGaitModelStability(model, &stability));
+  json["stability"] = stability.ToJson();
+  nlohmann::json continuity = nlohmann::json::object();
+  for (const slds::GaitClip& clip : clips) continuity[clip.name()] = clip.continuity.ToJson();
+  json["continuity"] = continuity;
   slds::WriteSummaryOrExit(FLAGS_summary_json, json);
   return 0;
 }

@@ -95,6 +95,11 @@ Status LoadGaitClip(const ClipSpec& spec, GaitClip* clip) {
   result.spec = spec;
   SLDS_RETURN_IF_ERROR(ReadAsf(spec.asf_path, &result.skeleton));
   SLDS_RETURN_IF_ERROR(ReadAmc(spec.amc_path, result.skeleton, &result.motion));
+  // Impossible frame-to-frame jumps (Euler branch flips, wraps) are repaired before any
+  // stage sees the angles; models are learned and scored on the repaired truth.
+  SLDS_RETURN_IF_ERROR(RepairAngleContinuity(result.skeleton, AngleContinuityOptions(), &result.motion,
+                                             &result.continuity)
+                           .WithContext(spec.amc_path));
   result.sample_rate_hz = result.motion.sample_rate_hz;
   std::vector<int> rows;
   for (int c = 0; c < result.motion.num_channels(); ++c) {

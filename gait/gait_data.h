@@ -6,6 +6,9 @@
 // to each trial, SUBJECT being the part of the file name before the first '_'), or by
 // --data_dir (every *.amc in the folder, sorted, each with its subject's ASF).
 //
+// Loading repairs impossible joint-angle jumps (mocap/angle_continuity.h) and keeps what
+// it did in GaitClip::continuity; every stage, scoring included, sees the repaired angles.
+//
 // Channels: the 56 non-root degrees of freedom (every "bone.dof" of the skeleton but
 // root.*), in degrees, are what models predict and what errors are scored on; the
 // detector reads lfemur.rx, rfemur.rx, ltibia.rx, rtibia.rx only. The kinematic contact
@@ -25,6 +28,7 @@
 
 #include <Eigen/Core>
 
+#include "slds/mocap/angle_continuity.h"
 #include "slds/mocap/contact_reference.h"
 #include "slds/mocap/motion.h"
 #include "slds/mocap/skeleton.h"
@@ -53,6 +57,9 @@ struct GaitClip {
   std::vector<std::string> angle_names;  // the non-root channels, skeleton order
   Eigen::MatrixXd angles;                // angle_names.size() x T, degrees
   ContactReference reference;            // scoring only
+  // What the angle-continuity repair changed (mocap/angle_continuity.h): motion and
+  // angles hold the repaired values.
+  AngleContinuitySummary continuity;
   double sample_rate_hz = 120.0;
 
   int num_frames() const { return static_cast<int>(angles.cols()); }
