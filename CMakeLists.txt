@@ -1,6 +1,6 @@
 # slds: switching linear dynamical systems of human motion, switches at ground contacts.
 cmake_minimum_required(VERSION 3.16)
-project(slds VERSION 0.1.0 LANGUAGES CXX)
+project(slds VERSION 0.2.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -9,7 +9,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
-# Every program lands in build/bin (DESIGN.md section 3).
+# Every program lands in build/bin (docs/design.md, "Programs").
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(SLDS_BUILD_TESTS "Build the GoogleTest suite" ON)
@@ -18,7 +18,7 @@ option(SLDS_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(SLDS_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 
 # Never -march=native: the packaged Ceres is built without it and Eigen's alignment
-# assumptions then differ between our objects and libceres (DESIGN.md section 5).
+# assumptions then differ between our objects and libceres (docs/design.md, "Measured facts").
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres 2.0 REQUIRED)
 find_package(glog REQUIRED)
@@ -44,8 +44,13 @@ file(MAKE_DIRECTORY ${SLDS_BUILD_INCLUDE_DIR})
 if(NOT EXISTS ${SLDS_BUILD_INCLUDE_DIR}/slds)
   file(CREATE_LINK ${PROJECT_SOURCE_DIR} ${SLDS_BUILD_INCLUDE_DIR}/slds SYMBOLIC)
 endif()
+# The version header is generated from project(VERSION); it lives beside the link in a
+# directory of generated headers, and is installed as slds/models/version.h.
+set(SLDS_GENERATED_INCLUDE_DIR ${CMAKE_BINARY_DIR}/generated)
+configure_file(cmake/version.h.in ${SLDS_GENERATED_INCLUDE_DIR}/slds/models/version.h @ONLY)
 target_include_directories(slds PUBLIC
   $<BUILD_INTERFACE:${SLDS_BUILD_INCLUDE_DIR}>
+  $<BUILD_INTERFACE:${SLDS_GENERATED_INCLUDE_DIR}>
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(slds PUBLIC Eigen3::Eigen Ceres::ceres glog::glog
                       nlohmann_json::nlohmann_json)
@@ -78,6 +83,9 @@ foreach(dir ${SLDS_LIBRARY_FOLDERS})
   install(DIRECTORY ${dir}/ DESTINATION include/slds/${dir} FILES_MATCHING PATTERN "*.h"
           PATTERN "fuzz" EXCLUDE)
 endforeach()
+install(FILES ${SLDS_GENERATED_INCLUDE_DIR}/slds/models/version.h
+        DESTINATION include/slds/models)
+install(FILES LICENSE CHANGELOG.md DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/slds)
 install(EXPORT sldsTargets NAMESPACE slds:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/slds)
 configure_package_config_file(cmake/sldsConfig.cmake.in
   ${CMAKE_BINARY_DIR}/sldsConfig.cmake
