@@ -1,7 +1,7 @@
 // Status: the result of a library call that can fail on bad data.
 //
-// Library functions never abort on user data (DESIGN.md section 6). They return a
-// Status; on failure its message is one line naming what was wrong and what was
+// Library functions never abort on user data (docs/design.md, "Failures"). They return
+// a Status; on failure its message is one line naming what was wrong and what was
 // expected, e.g. "dryer.dat line 12: expected 2 numbers, found 3".
 //
 //   slds::Status status = slds::ReadSequenceCsv("walk.csv", &sequence);
@@ -18,17 +18,21 @@
 
 namespace slds {
 
-class Status {
+// [[nodiscard]]: a Status that nobody looks at is a failure nobody hears of, so the
+// compiler warns when a call's Status is dropped.
+class [[nodiscard]] Status {
  public:
   Status() = default;  // OK.
-  static Status Ok() { return Status(); }
-  static Status Error(std::string message) { return Status(std::move(message)); }
+  [[nodiscard]] static Status Ok() { return Status(); }
+  [[nodiscard]] static Status Error(std::string message) {
+    return Status(std::move(message));
+  }
 
   bool ok() const { return !failed_; }
   const std::string& message() const { return message_; }
 
   // Prefixes the message with context ("file.amc: " + message) and returns it.
-  Status WithContext(const std::string& context) const {
+  [[nodiscard]] Status WithContext(const std::string& context) const {
     return ok() ? *this : Error(context + ": " + message_);
   }
 
