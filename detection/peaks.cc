@@ -38,26 +38,16 @@ std::vector<int> WindowMaxima(const Eigen::Ref<const Eigen::VectorXd>& x, int ha
   return peaks;
 }
 
-std::vector<int> FindWindowPeaks(const Eigen::Ref<const Eigen::VectorXd>& signal,
-                                 const PeakOptions& options) {
+Status FindWindowPeaks(const Eigen::Ref<const Eigen::VectorXd>& signal,
+                       const PeakOptions& options, std::vector<int>* peaks) {
+  CHECK(peaks != nullptr);
   std::string error;
-  CHECK(options.IsValid(&error)) << error;
-  std::vector<int> peaks;
+  if (!options.IsValid(&error)) return Status::Error("peak options: " + error);
+  peaks->clear();
   for (int s : WindowMaxima(signal, options.window / 2)) {
-    if (signal(s) > options.threshold) peaks.push_back(s);
+    if (signal(s) > options.threshold) peaks->push_back(s);
   }
-  return peaks;
-}
-
-double Median(std::vector<double> values) {
-  if (values.empty()) return 0.0;
-  const size_t middle = values.size() / 2;
-  std::nth_element(values.begin(), values.begin() + middle, values.end());
-  double median = values[middle];
-  if (values.size() % 2 == 0) {
-    median = 0.5 * (median + *std::max_element(values.begin(), values.begin() + middle));
-  }
-  return median;
+  return Status::Ok();
 }
 
 double RobustThreshold(const Eigen::Ref<const Eigen::VectorXd>& signal, double k,

@@ -15,7 +15,8 @@
 //
 //   slds::PeakOptions options;           // window 11
 //   options.threshold = slds::RobustThreshold(signal, 3.0, 1e-6);
-//   std::vector<int> peaks = slds::FindWindowPeaks(signal, options);
+//   std::vector<int> peaks;
+//   slds::Status status = slds::FindWindowPeaks(signal, options, &peaks);
 #ifndef SLDS_DETECTION_PEAKS_H_
 #define SLDS_DETECTION_PEAKS_H_
 
@@ -23,6 +24,9 @@
 #include <vector>
 
 #include <Eigen/Core>
+
+#include "slds/models/numerics.h"  // Median, which the thresholds here are built on
+#include "slds/models/status.h"
 
 namespace slds {
 
@@ -32,17 +36,15 @@ struct PeakOptions {
   bool IsValid(std::string* error) const;
 };
 
-// Samples of the window-local maxima above the threshold, increasing. CHECKs options.
-std::vector<int> FindWindowPeaks(const Eigen::Ref<const Eigen::VectorXd>& signal,
-                                 const PeakOptions& options);
+// Samples of the window-local maxima above the threshold, increasing. Options that are
+// not valid give an error naming the option (peaks is left unchanged).
+Status FindWindowPeaks(const Eigen::Ref<const Eigen::VectorXd>& signal,
+                       const PeakOptions& options, std::vector<int>* peaks);
 
 // median + k * MAD of the samples (nonzero samples if any), at least relative_floor
 // times the maximum.
 double RobustThreshold(const Eigen::Ref<const Eigen::VectorXd>& signal, double k,
                        double relative_floor);
-
-// Median of the values (empty -> 0). Copies.
-double Median(std::vector<double> values);
 
 // Centered moving average of odd width w (edges use the samples available).
 Eigen::VectorXd MovingAverage(const Eigen::Ref<const Eigen::VectorXd>& x, int width);

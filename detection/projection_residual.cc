@@ -62,13 +62,18 @@ Status CheckFinite(const Eigen::Ref<const Eigen::MatrixXd>& y) {
 
 }  // namespace
 
-void BuildBlockHankel(const Eigen::Ref<const Eigen::MatrixXd>& y, int block_rows,
-                      Eigen::MatrixXd* Y_p, Eigen::MatrixXd* Y_f, Eigen::MatrixXd* W_p) {
-  CHECK_GE(block_rows, 1);
+Status BuildBlockHankel(const Eigen::Ref<const Eigen::MatrixXd>& y, int block_rows,
+                        Eigen::MatrixXd* Y_p, Eigen::MatrixXd* Y_f, Eigen::MatrixXd* W_p) {
   const int m = static_cast<int>(y.rows());
   const int T = static_cast<int>(y.cols());
   const int i = block_rows;
-  CHECK_GE(T, 2 * i);
+  if (i < 1) {
+    return Status::Error("block Hankel: block rows must be >= 1, got " + std::to_string(i));
+  }
+  if (T < 2 * i) {
+    return Status::Error("block Hankel: " + std::to_string(T) + " samples, fewer than 2 i = " +
+                         std::to_string(2 * i));
+  }
   const int j = T - 2 * i + 1;
   Eigen::MatrixXd past(i * m, j), future(i * m, j);
   for (int k = 0; k < i; ++k) {
@@ -82,6 +87,7 @@ void BuildBlockHankel(const Eigen::Ref<const Eigen::MatrixXd>& y, int block_rows
   }
   if (Y_p != nullptr) *Y_p = std::move(past);
   if (Y_f != nullptr) *Y_f = std::move(future);
+  return Status::Ok();
 }
 
 bool ProjectionResidualOptions::IsValid(std::string* error) const {

@@ -1,4 +1,6 @@
-// Projection residual of the paper's switch detector (section 3.1, eqs. 4-9).
+// Projection residual of the paper's switch detector (section 3.1). Of its equations,
+// (4) (the block Hankel matrices) and (8) (the projection E_hat) are computed here;
+// (5)-(7) and (9) are the derivation of why E_hat peaks at a switch, not code.
 //
 // For outputs y_0 .. y_{T-1} in R^m and i block rows, with j = T - 2i + 1 columns:
 //
@@ -56,9 +58,9 @@ namespace slds {
 
 // Y_p (i m x j), Y_f (i m x j) and W_p = [Y_p; 1] (i m + 1 x j) with j = T - 2i + 1.
 // Explicit matrices, for tests and small problems; ComputeProjectionResidual never
-// forms them. CHECKs that T >= 2i and i >= 1.
-void BuildBlockHankel(const Eigen::Ref<const Eigen::MatrixXd>& y, int block_rows,
-                      Eigen::MatrixXd* Y_p, Eigen::MatrixXd* Y_f, Eigen::MatrixXd* W_p);
+// forms them. Fails unless i >= 1 and T >= 2i.
+Status BuildBlockHankel(const Eigen::Ref<const Eigen::MatrixXd>& y, int block_rows,
+                        Eigen::MatrixXd* Y_p, Eigen::MatrixXd* Y_f, Eigen::MatrixXd* W_p);
 
 struct ProjectionResidualOptions {
   // i, the number of block rows of Y_p and Y_f. The paper uses 3.

@@ -174,7 +174,8 @@ Status RobustResidualSwitches(const Eigen::MatrixXd& y, const SwitchDetectorOpti
     PeakOptions peak_options;
     peak_options.window = std::max(options.window, 2 * i + 1) | 1;
     peak_options.threshold = threshold;
-    peaks = MergeClusters(FindWindowPeaks(signal, peak_options), signal, min_separation);
+    SLDS_RETURN_IF_ERROR(FindWindowPeaks(signal, peak_options, &peaks));
+    peaks = MergeClusters(peaks, signal, min_separation);
   }
   std::vector<int> switches;
   for (int s : peaks) {
@@ -349,7 +350,7 @@ Status DetectSwitches(const Sequence& sequence, const SwitchDetectorOptions& opt
             ? RobustThreshold(result.residual.signal, options.paper_mad_k, 0.0)
             : options.threshold;
     result.threshold = peak_options.threshold;
-    result.switches = FindWindowPeaks(result.residual.signal, peak_options);
+    SLDS_RETURN_IF_ERROR(FindWindowPeaks(result.residual.signal, peak_options, &result.switches));
   } else {
     SLDS_RETURN_IF_ERROR(RobustResidualSwitches(selected.samples, options, &result));
   }

@@ -30,11 +30,11 @@ std::string SwitchScore::BriefReport() const {
   return out.str();
 }
 
-SwitchScore ScoreSwitches(const std::vector<int>& detected_in,
-                          const std::vector<int>& reference_in,
-                          const SwitchScoreOptions& options) {
+Status ScoreSwitches(const std::vector<int>& detected_in, const std::vector<int>& reference_in,
+                     const SwitchScoreOptions& options, SwitchScore* score_out) {
+  CHECK(score_out != nullptr);
   std::string error;
-  CHECK(options.IsValid(&error)) << error;
+  if (!options.IsValid(&error)) return Status::Error("switch scoring options: " + error);
   std::vector<int> detected = detected_in, reference = reference_in;
   std::sort(detected.begin(), detected.end());
   std::sort(reference.begin(), reference.end());
@@ -93,7 +93,8 @@ SwitchScore ScoreSwitches(const std::vector<int>& detected_in,
     score.offset_sd =
         std::sqrt(std::max(0.0, sum_squares / tp - score.offset_mean * score.offset_mean));
   }
-  return score;
+  *score_out = std::move(score);
+  return Status::Ok();
 }
 
 }  // namespace slds

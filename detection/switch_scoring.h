@@ -1,4 +1,4 @@
-// Scoring detected switches against reference switches (DESIGN.md section 4).
+// Scoring detected switches against reference switches (docs/design.md, "Scoring").
 //
 // Matching is one to one, nearest pairs first: every pair (d, r) with |d - r| <=
 // tolerance is a candidate; candidates are taken in order of increasing |d - r| (ties:
@@ -14,7 +14,8 @@
 //
 //   slds::SwitchScoreOptions options;
 //   options.tolerance = 4;
-//   slds::SwitchScore score = slds::ScoreSwitches({10, 52, 90}, {11, 50}, options);
+//   slds::SwitchScore score;
+//   slds::Status status = slds::ScoreSwitches({10, 52, 90}, {11, 50}, options, &score);
 //   // score.true_positives = 2, score.false_positives = 1, score.f1 = 0.8.
 #ifndef SLDS_DETECTION_SWITCH_SCORING_H_
 #define SLDS_DETECTION_SWITCH_SCORING_H_
@@ -23,6 +24,8 @@
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "slds/models/status.h"
 
 namespace slds {
 
@@ -46,10 +49,10 @@ struct SwitchScore {
   std::string BriefReport() const;
 };
 
-// CHECKs options.IsValid (a programmer error). Inputs need not be sorted.
-SwitchScore ScoreSwitches(const std::vector<int>& detected,
-                          const std::vector<int>& reference,
-                          const SwitchScoreOptions& options);
+// Inputs need not be sorted. Options that are not valid (a negative tolerance, begin >
+// end) give an error naming the option and leave score unchanged.
+Status ScoreSwitches(const std::vector<int>& detected, const std::vector<int>& reference,
+                     const SwitchScoreOptions& options, SwitchScore* score);
 
 }  // namespace slds
 

@@ -11,14 +11,10 @@
 #include <Eigen/SVD>
 #include <glog/logging.h>
 
+#include "slds/models/numerics.h"
+
 namespace slds {
 namespace {
-
-double SpectralRadiusOf(const Eigen::MatrixXd& matrix) {
-  if (matrix.size() == 0) return 0.0;
-  Eigen::EigenSolver<Eigen::MatrixXd> solver(matrix, false);
-  return solver.eigenvalues().cwiseAbs().maxCoeff();
-}
 
 // Rows [begin, begin + count) of a row-index space, appended to indices.
 void AppendRange(int begin, int count, std::vector<int>* indices) {
@@ -239,7 +235,7 @@ Status EstimateOutputErrorTerms(const std::vector<Eigen::MatrixXd>& outputs,
     }
     if (observable_rank < n) {
       std::ostringstream message;
-      const double radius = SpectralRadiusOf(A);
+      const double radius = SpectralRadius(A);
       if (radius > 1.0) {
         // C A^k grows like radius^k: over a long segment the regressor's columns differ
         // by radius^T in scale, so x0 is numerically undetermined.
@@ -324,14 +320,12 @@ Status EstimateOutputErrorTerms(const std::vector<Eigen::MatrixXd>& outputs,
   return Status::Ok();
 }
 
-Status IdentifySubspace(const std::vector<Eigen::MatrixXd>& outputs,
-                        const std::vector<Eigen::MatrixXd>& inputs,
-                        const SubspaceOptions& options, SubspaceResult* result) {
-  CHECK(result != nullptr);
-  const auto start_time = std::chrono::steady_clock::now();
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error("subspace options: " + error);
-  if (outputs.empty()) return Status::Error("subspace identification: no segments");
+namespace {
+
+// Shapes and finiteness of the data; sets S, m, p, the shortest segment and the frames.
+Status CheckSubspaceData(const std::vector<Eigen::MatrixXd>& outputs,
+                         const std::vector<Eigen::MatrixXd>& inputs, int* S_out, int* m_out,
+                         int* p_out, int* shortest_out, int* frames_out) {
   const int S = static_cast<int>(outputs.size());
   const int m = static_cast<int>(outputs[0].rows());
   if (m < 1) return Status::Error("subspace identification: segment 0 has no output rows");
@@ -369,6 +363,19 @@ Status IdentifySubspace(const std::vector<Eigen::MatrixXd>& outputs,
     shortest = std::min(shortest, static_cast<int>(y.cols()));
     frames += static_cast<int>(y.cols());
   }
+  *S_out = S;
+  *m_out = m;
+  *p_out = p;
+  *shortest_out = shortest;
+  *frames_out = frames;
+  return Status::Ok();
+}
+
+// Block rows i (options.block_rows, or the rule of the header) and the checks that i
+// fits every segment and the order.
+Status ChooseBlockRows(const std::vector<Eigen::MatrixXd>& outputs,
+                       const SubspaceOptions& options, int m, int shortest, int* i_out) {
+  const int S = static_cast<int>(outputs.size());
   int i = options.block_rows;
   if (i == 0) {
     const int target = std::max(1, options.order > 0 ? options.order
@@ -396,22 +403,38 @@ Status IdentifySubspace(const std::vector<Eigen::MatrixXd>& outputs,
             << "invariance, but (i - 1) m = " << (i - 1) * m << "; raise block rows";
     return Status::Error(message.str());
   }
-  const int o = options.affine ? 1 : 0;
-  const int r = o + 2 * i * p + 2 * i * m;
-  int j = 0;
-  for (int s = 0; s < S; ++s) j += static_cast<int>(outputs[s].cols()) - 2 * i + 1;
-  if (j < r) {
-    std::ostringstream message;
-    message << "too little data: the Hankel matrices have " << j << " columns for " << r
-            << " rows (block rows " << i << "); add segments or reduce block rows";
-    return Status::Error(message.str());
+  *i_out = i;
+  return Status::Ok();
+}
+
+// Row offsets of H' = [1, U_f, U_p, Y_p, Y_f] (one row per Hankel column).
+struct HankelLayout {
+  int i = 0, m = 0, p = 0;
+  int o = 0;  // 1 with the constant row
+  int r = 0;  // rows of H
+  int uf = 0, up = 0, yp = 0, yf = 0;
+  HankelLayout(int i_in, int m_in, int p_in, bool affine)
+      : i(i_in), m(m_in), p(p_in), o(affine ? 1 : 0) {
+    r = o + 2 * i * p + 2 * i * m;
+    uf = o;
+    up = o + i * p;
+    yp = o + 2 * i * p;
+    yf = o + 2 * i * p + i * m;
   }
+};
+
+// L (r x r) with L L' = H H', from a streaming QR of H'.
+Eigen::MatrixXd HankelFactor(const std::vector<Eigen::MatrixXd>& outputs,
+                             const std::vector<Eigen::MatrixXd>& inputs,
+                             const HankelLayout& layout) {
+  const int S = static_cast<int>(outputs.size());
+  const int i = layout.i, m = layout.m, p = layout.p, o = layout.o, r = layout.r;
+  const int uf = layout.uf, up = layout.up, yp = layout.yp, yf = layout.yf;
   // H' (j x r), one row per Hankel column: [1, U_f, U_p, Y_p, Y_f]. Its R factor is
   // accumulated chunk by chunk (QR of [R; next rows of H'], as in a tall-skinny QR),
   // so the j x r matrix is never formed: the work stays in cache and the cost is
   // linear in the number of frames. Any R with R'R = H H' serves: every projection
   // below uses only inner products of the rows of L = R'.
-  const int uf = o, up = o + i * p, yp = o + 2 * i * p, yf = o + 2 * i * p + i * m;
   const int chunk = std::max(8 * r, 256);
   Eigen::MatrixXd work = Eigen::MatrixXd::Zero(r + chunk, r);
   Eigen::HouseholderQR<Eigen::MatrixXd> qr(r + chunk, r);
@@ -448,21 +471,114 @@ Status IdentifySubspace(const std::vector<Eigen::MatrixXd>& outputs,
   if (filled > 0) compress();
   Eigen::MatrixXd L = work.topRows(r).transpose();
   if (o) L.col(0).setZero();  // orthogonal to the constant row: centred data
+  return L;
+}
+
+// K and R of the model from the state sequences of the L-space (Riccati), or, without
+// a Kalman gain, R from the output-error residuals.
+Status EstimateNoiseModel(const std::vector<Eigen::MatrixXd>& outputs,
+                          const std::vector<Eigen::MatrixXd>& inputs,
+                          const SubspaceOptions& options, const HankelLayout& layout,
+                          const Eigen::MatrixXd& L, const Eigen::MatrixXd& Gamma,
+                          const Eigen::MatrixXd& Oi, int j, int frames,
+                          AffineStateSpace* model_out, SubspaceResult* result) {
+  const int S = static_cast<int>(outputs.size());
+  const int i = layout.i, m = layout.m, p = layout.p;
+  const double tol = options.rank_tolerance;
+  AffineStateSpace& model = *model_out;
+  SubspaceSummary& summary = result->summary;
+  std::vector<int> wp_plus, uf_minus, yf_minus, ui_rows, yi_rows;
+  AppendRange(layout.up, i * p, &wp_plus);
+  AppendRange(layout.uf, p, &wp_plus);
+  AppendRange(layout.yp, i * m, &wp_plus);
+  AppendRange(layout.yf, m, &wp_plus);
+  AppendRange(layout.uf + p, (i - 1) * p, &uf_minus);
+  AppendRange(layout.yf + m, (i - 1) * m, &yf_minus);
+  AppendRange(layout.uf, p, &ui_rows);
+  AppendRange(layout.yf, m, &yi_rows);
+  if (options.estimate_kalman_gain) {
+    // States in the L-space, residuals, covariances.
+    const Eigen::MatrixXd Xi = SolveLeastSquares(Gamma, Oi);
+    const Eigen::MatrixXd Oi1 =
+        ObliqueProjection(Rows(L, yf_minus), Rows(L, wp_plus), Rows(L, uf_minus), tol);
+    const Eigen::MatrixXd Xi1 = SolveLeastSquares(Gamma.topRows((i - 1) * m), Oi1);
+    Eigen::MatrixXd w = Xi1 - model.A * Xi;
+    Eigen::MatrixXd v = Rows(L, yi_rows) - model.C * Xi;
+    if (p > 0) {
+      const Eigen::MatrixXd Ui = Rows(L, ui_rows);
+      w -= model.B * Ui;
+      v -= model.D * Ui;
+    }
+    const double scale = 1.0 / j;
+    const Eigen::MatrixXd Q = scale * w * w.transpose();
+    const Eigen::MatrixXd Sc = scale * w * v.transpose();
+    const Eigen::MatrixXd Rv = scale * v * v.transpose();
+    const Eigen::MatrixXd Yi = Rows(L, yi_rows);
+    const double output_scale = scale * Yi.squaredNorm() / m;
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> rv_eigen(0.5 * (Rv + Rv.transpose()),
+                                                            Eigen::EigenvaluesOnly);
+    if (!(rv_eigen.eigenvalues().minCoeff() > 1e-10 * output_scale)) {
+      std::ostringstream message;
+      message << "the residual output covariance is singular (smallest eigenvalue "
+              << rv_eigen.eigenvalues().minCoeff() << ", output variance " << output_scale
+              << "): noise-free or collinear outputs; set estimate_kalman_gain = false";
+      return Status::Error(message.str());
+    }
+    RiccatiSolution riccati;
+    const Status status = SolveKalmanRiccati(model.A, model.C, Q, Rv, Sc, &riccati);
+    if (!status.ok()) return status.WithContext("subspace identification");
+    model.K = riccati.K;
+    model.R = riccati.Re;
+    summary.kalman_gain_estimated = true;
+  } else {
+    model.K.setZero();
+    Eigen::MatrixXd covariance = Eigen::MatrixXd::Zero(m, m);
+    for (int s = 0; s < S; ++s) {
+      const Eigen::MatrixXd e =
+          outputs[s] - Simulate(model, result->initial_states[s],
+                                static_cast<int>(outputs[s].cols()),
+                                p > 0 ? inputs[s] : Eigen::MatrixXd());
+      covariance += e * e.transpose();
+    }
+    model.R = covariance / frames;
+    model.R = 0.5 * (model.R + model.R.transpose()).eval();
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status IdentifySubspace(const std::vector<Eigen::MatrixXd>& outputs,
+                        const std::vector<Eigen::MatrixXd>& inputs,
+                        const SubspaceOptions& options, SubspaceResult* result) {
+  CHECK(result != nullptr);
+  const auto start_time = std::chrono::steady_clock::now();
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("subspace options: " + error);
+  if (outputs.empty()) return Status::Error("subspace identification: no segments");
+  int S = 0, m = 0, p = 0, shortest = 0, frames = 0;
+  SLDS_RETURN_IF_ERROR(CheckSubspaceData(outputs, inputs, &S, &m, &p, &shortest, &frames));
+  int i = 0;
+  SLDS_RETURN_IF_ERROR(ChooseBlockRows(outputs, options, m, shortest, &i));
+  const HankelLayout layout(i, m, p, options.affine);
+  const int r = layout.r;
+  const int up = layout.up, uf = layout.uf, yp = layout.yp, yf = layout.yf;
+  int j = 0;
+  for (int s = 0; s < S; ++s) j += static_cast<int>(outputs[s].cols()) - 2 * i + 1;
+  if (j < r) {
+    std::ostringstream message;
+    message << "too little data: the Hankel matrices have " << j << " columns for " << r
+            << " rows (block rows " << i << "); add segments or reduce block rows";
+    return Status::Error(message.str());
+  }
+  const Eigen::MatrixXd L = HankelFactor(outputs, inputs, layout);
   const double tol = options.rank_tolerance;
 
-  std::vector<int> wp, uf_rows, yf_rows, wp_plus, uf_minus, yf_minus, ui_rows, yi_rows;
+  std::vector<int> wp, uf_rows, yf_rows;
   AppendRange(up, i * p, &wp);
   AppendRange(yp, i * m, &wp);
   AppendRange(uf, i * p, &uf_rows);
   AppendRange(yf, i * m, &yf_rows);
-  AppendRange(up, i * p, &wp_plus);
-  AppendRange(uf, p, &wp_plus);
-  AppendRange(yp, i * m, &wp_plus);
-  AppendRange(yf, m, &wp_plus);
-  AppendRange(uf + p, (i - 1) * p, &uf_minus);
-  AppendRange(yf + m, (i - 1) * m, &yf_minus);
-  AppendRange(uf, p, &ui_rows);
-  AppendRange(yf, m, &yi_rows);
   const Eigen::MatrixXd LUf = Rows(L, uf_rows);
   const Eigen::MatrixXd LYf = Rows(L, yf_rows);
   const Eigen::MatrixXd Oi = ObliqueProjection(LYf, Rows(L, wp), LUf, tol);
@@ -528,7 +644,7 @@ Status IdentifySubspace(const std::vector<Eigen::MatrixXd>& outputs,
   const Eigen::MatrixXd Gamma_up = Gamma.topRows((i - 1) * m);
   const Eigen::MatrixXd Gamma_down = Gamma.bottomRows((i - 1) * m);
   model.A = SolveLeastSquares(Gamma_up, Gamma_down);
-  if (options.enforce_stability && SpectralRadiusOf(model.A) >= 1.0) {
+  if (options.enforce_stability && SpectralRadius(model.A) >= 1.0) {
     Eigen::MatrixXd shifted = Eigen::MatrixXd::Zero(i * m, n);
     shifted.topRows((i - 1) * m) = Gamma_down;
     model.A = SolveLeastSquares(Gamma, shifted);
@@ -547,53 +663,8 @@ Status IdentifySubspace(const std::vector<Eigen::MatrixXd>& outputs,
   summary.simulation_cost = cost;
   summary.b_gauge_dimension = gauge;
 
-  if (options.estimate_kalman_gain) {
-    // States in the L-space, residuals, covariances.
-    const Eigen::MatrixXd Xi = SolveLeastSquares(Gamma, Oi);
-    const Eigen::MatrixXd Oi1 =
-        ObliqueProjection(Rows(L, yf_minus), Rows(L, wp_plus), Rows(L, uf_minus), tol);
-    const Eigen::MatrixXd Xi1 = SolveLeastSquares(Gamma.topRows((i - 1) * m), Oi1);
-    Eigen::MatrixXd w = Xi1 - model.A * Xi;
-    Eigen::MatrixXd v = Rows(L, yi_rows) - model.C * Xi;
-    if (p > 0) {
-      const Eigen::MatrixXd Ui = Rows(L, ui_rows);
-      w -= model.B * Ui;
-      v -= model.D * Ui;
-    }
-    const double scale = 1.0 / j;
-    const Eigen::MatrixXd Q = scale * w * w.transpose();
-    const Eigen::MatrixXd Sc = scale * w * v.transpose();
-    const Eigen::MatrixXd Rv = scale * v * v.transpose();
-    const Eigen::MatrixXd Yi = Rows(L, yi_rows);
-    const double output_scale = scale * Yi.squaredNorm() / m;
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> rv_eigen(0.5 * (Rv + Rv.transpose()),
-                                                            Eigen::EigenvaluesOnly);
-    if (!(rv_eigen.eigenvalues().minCoeff() > 1e-10 * output_scale)) {
-      std::ostringstream message;
-      message << "the residual output covariance is singular (smallest eigenvalue "
-              << rv_eigen.eigenvalues().minCoeff() << ", output variance " << output_scale
-              << "): noise-free or collinear outputs; set estimate_kalman_gain = false";
-      return Status::Error(message.str());
-    }
-    RiccatiSolution riccati;
-    const Status status = SolveKalmanRiccati(model.A, model.C, Q, Rv, Sc, &riccati);
-    if (!status.ok()) return status.WithContext("subspace identification");
-    model.K = riccati.K;
-    model.R = riccati.Re;
-    summary.kalman_gain_estimated = true;
-  } else {
-    model.K.setZero();
-    Eigen::MatrixXd covariance = Eigen::MatrixXd::Zero(m, m);
-    for (int s = 0; s < S; ++s) {
-      const Eigen::MatrixXd e =
-          outputs[s] - Simulate(model, result->initial_states[s],
-                                static_cast<int>(outputs[s].cols()),
-                                p > 0 ? inputs[s] : Eigen::MatrixXd());
-      covariance += e * e.transpose();
-    }
-    model.R = covariance / frames;
-    model.R = 0.5 * (model.R + model.R.transpose()).eval();
-  }
+  SLDS_RETURN_IF_ERROR(EstimateNoiseModel(outputs, inputs, options, layout, L, Gamma, Oi, j,
+                                          frames, &model, result));
   summary.spectral_radius = model.SpectralRadius();
   summary.predictor_spectral_radius = model.PredictorSpectralRadius();
   result->model = std::move(model);

@@ -60,7 +60,10 @@ slds::SwitchScore Score(const Clip& clip, const std::vector<int>& detected) {
   options.tolerance = Tolerance(clip.gait);
   options.begin = options.tolerance;
   options.end = clip.input.sequence.num_frames() - options.tolerance;
-  return slds::ScoreSwitches(detected, clip.input.reference_heel_strikes, options);
+  slds::SwitchScore score;
+  slds::ExitIfError(
+      slds::ScoreSwitches(detected, clip.input.reference_heel_strikes, options, &score));
+  return score;
 }
 
 std::string Fixed(double value, int digits = 2) {
@@ -73,6 +76,7 @@ std::string Fixed(double value, int digits = 2) {
 
 int main(int argc, char** argv) {
   slds::ParseFlagsOrExit("Evaluates the switch detectors on the shared CMU clips.", &argc, &argv);
+  slds::RequireFlagsOrExit({"output_dir"});
   slds::LagUnit lag_unit = slds::LagUnit::kFrames;
   if (FLAGS_lag_unit == "step_fraction") {
     lag_unit = slds::LagUnit::kStepFraction;

@@ -126,8 +126,8 @@ int main(int argc, char** argv) {
   if (!reference.empty()) {
     slds::SwitchScoreOptions score_options;
     score_options.tolerance = FLAGS_tolerance;
-    const slds::SwitchScore score =
-        slds::ScoreSwitches(detection.switches, reference, score_options);
+    slds::SwitchScore score;
+    slds::ExitIfError(slds::ScoreSwitches(detection.switches, reference, score_options, &score));
     summary["reference"] = reference;
     summary["score"] = {{"tolerance", FLAGS_tolerance}, {"precision", score.precision},
                         {"recall", score.recall}, {"f1", score.f1},

@@ -75,7 +75,8 @@ int main(int argc, char** argv) {
   options.tolerance = FLAGS_tolerance;
   options.begin = FLAGS_begin;
   options.end = FLAGS_end;
-  const slds::SwitchScore score = slds::ScoreSwitches(detected, reference, options);
+  slds::SwitchScore score;
+  slds::ExitIfError(slds::ScoreSwitches(detected, reference, options, &score));
   nlohmann::json matches = nlohmann::json::array();
   for (const auto& [d, r] : score.matches) matches.push_back({d, r});
   const nlohmann::json summary = {

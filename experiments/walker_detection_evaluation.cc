@@ -58,7 +58,9 @@ struct Scores {
 double F1(const std::vector<int>& detected, const std::vector<int>& truth, int tolerance) {
   slds::SwitchScoreOptions options;
   options.tolerance = tolerance;
-  return slds::ScoreSwitches(detected, truth, options).f1;
+  slds::SwitchScore score;
+  slds::ExitIfError(slds::ScoreSwitches(detected, truth, options, &score));
+  return score.f1;
 }
 
 slds::PassiveWalkerData Walk(double slope, double jitter, double snr_db, uint64_t seed,
@@ -90,7 +92,8 @@ slds::SwitchDetection Detect(const slds::Sequence& sequence, slds::DetectionMeth
 // The paper's residual told the number of switches: the K largest window-11 maxima.
 std::vector<int> TopKPeaks(const Eigen::VectorXd& signal, int k) {
   slds::PeakOptions options;
-  std::vector<int> peaks = slds::FindWindowPeaks(signal, options);
+  std::vector<int> peaks;
+  slds::ExitIfError(slds::FindWindowPeaks(signal, options, &peaks));
   std::sort(peaks.begin(), peaks.end(), [&](int a, int b) { return signal(a) > signal(b); });
   if (static_cast<int>(peaks.size()) > k) peaks.resize(k);
   std::sort(peaks.begin(), peaks.end());
@@ -117,6 +120,7 @@ std::string Fixed(double value, int digits = 3) {
 
 int main(int argc, char** argv) {
   slds::ParseFlagsOrExit("Evaluates the switch detectors on the passive walker.", &argc, &argv);
+  slds::RequireFlagsOrExit({"output_dir"});
   if (FLAGS_seeds < 1) slds::ExitWithFlagError("seeds", "expected an integer >= 1");
   if (FLAGS_jitter_seeds < 1) slds::ExitWithFlagError("jitter_seeds", "expected an integer >= 1");
   if (FLAGS_steps < 3) slds::ExitWithFlagError("steps", "expected an integer >= 3");
@@ -144,7 +148,8 @@ int main(int argc, char** argv) {
       i = std::max(FLAGS_linearized_block_rows, suggestion.block_rows);
       const slds::SwitchDetection robust =
           Detect(data.sequence, slds::DetectionMethod::kRobust, i);
-      const slds::SwitchScore score = slds::ScoreSwitches(robust.switches, data.switches, {});
+      slds::SwitchScore score;
+      slds::ExitIfError(slds::ScoreSwitches(robust.switches, data.switches, {}, &score));
       exact += score.true_positives;
       false_switches += score.false_positives;
       total += static_cast<int>(data.switches.size());
@@ -193,7 +198,8 @@ int main(int argc, char** argv) {
         paper.push_back(F1(p.switches, data.switches, 1));
         slds::SwitchScoreOptions options;
         options.tolerance = 1;
-        const slds::SwitchScore score = slds::ScoreSwitches(r.switches, data.switches, options);
+        slds::SwitchScore score;
+        slds::ExitIfError(slds::ScoreSwitches(r.switches, data.switches, options, &score));
         robust.push_back(score.f1);
         offsets.push_back(score.offset_mean);
       }

@@ -8,6 +8,7 @@
 #include <Eigen/LU>
 #include <glog/logging.h>
 
+#include "slds/models/numerics.h"
 #include "slds/models/random.h"
 
 namespace slds {
@@ -29,12 +30,6 @@ bool CheckShape(const char* name, const Eigen::MatrixXd& matrix, Eigen::Index ro
     return false;
   }
   return true;
-}
-
-double SpectralRadiusOf(const Eigen::MatrixXd& matrix) {
-  if (matrix.size() == 0) return 0.0;
-  Eigen::EigenSolver<Eigen::MatrixXd> solver(matrix, false);
-  return solver.eigenvalues().cwiseAbs().maxCoeff();
 }
 
 // Input matrix u, or p x T zeros when p = 0 and u is empty.
@@ -90,10 +85,10 @@ bool AffineStateSpace::IsValid(std::string* error) const {
   return true;
 }
 
-double AffineStateSpace::SpectralRadius() const { return SpectralRadiusOf(A); }
+double AffineStateSpace::SpectralRadius() const { return slds::SpectralRadius(A); }
 
 double AffineStateSpace::PredictorSpectralRadius() const {
-  return SpectralRadiusOf(A - K * C);
+  return slds::SpectralRadius(A - K * C);
 }
 
 std::string AffineStateSpace::ToString() const {
@@ -286,7 +281,7 @@ Status SolveKalmanRiccati(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C,
       re_chol.solve((A * P * C.transpose() + S).transpose()).transpose();
   const Eigen::MatrixXd G = A * P * C.transpose() + S;
   const Eigen::MatrixXd residual = A * P * A.transpose() + Q - G * re_chol.solve(G.transpose()) - P;
-  if (SpectralRadiusOf(A - K * C) >= 1.0) {
+  if (slds::SpectralRadius(A - K * C) >= 1.0) {
     return Status::Error("Riccati: the solution found is not stabilizing "
                          "(spectral radius of A - K C >= 1)");
   }

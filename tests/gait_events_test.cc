@@ -111,8 +111,10 @@ void CheckClip(const std::string& clip, const std::string& subject, int toleranc
     options.channels = input.default_channels;
     SwitchDetection detection;
     ASSERT_TRUE(DetectSwitches(input.sequence, options, &detection).ok());
-    const SwitchScore score =
-        ScoreSwitches(detection.switches, input.reference_heel_strikes, score_options);
+    SwitchScore score;
+    ASSERT_TRUE(
+        ScoreSwitches(detection.switches, input.reference_heel_strikes, score_options, &score)
+            .ok());
     EXPECT_GE(score.f1, method == DetectionMethod::kRobust ? min_f1 : min_hip_f1)
         << clip << " " << DetectionMethodName(method) << ": " << score.BriefReport();
   }

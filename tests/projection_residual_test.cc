@@ -46,11 +46,20 @@ Eigen::MatrixXd SwitchingData(int n, int m, int modes, int segments, uint64_t se
   return y;
 }
 
+TEST(ProjectionResidualTest, BlockHankelOfTooShortDataIsAnError) {
+  const Eigen::MatrixXd y = Eigen::MatrixXd::Ones(2, 5);
+  Eigen::MatrixXd Y_p, Y_f, W_p;
+  const Status status = BuildBlockHankel(y, 3, &Y_p, &Y_f, &W_p);
+  ASSERT_FALSE(status.ok());
+  EXPECT_EQ(status.message(), "block Hankel: 5 samples, fewer than 2 i = 6");
+  EXPECT_FALSE(BuildBlockHankel(y, 0, &Y_p, &Y_f, &W_p).ok());
+}
+
 TEST(ProjectionResidualTest, BlockHankelShapesAndEntries) {
   Eigen::MatrixXd y(2, 8);
   for (int t = 0; t < 8; ++t) y.col(t) << t, 10 * t;
   Eigen::MatrixXd Y_p, Y_f, W_p;
-  BuildBlockHankel(y, 2, &Y_p, &Y_f, &W_p);
+  ASSERT_TRUE(BuildBlockHankel(y, 2, &Y_p, &Y_f, &W_p).ok());
   ASSERT_EQ(Y_p.rows(), 4);
   ASSERT_EQ(Y_p.cols(), 5);  // j = T - 2i + 1
   EXPECT_EQ(Y_p(2, 3), 4.0);    // block row 1, column 3: y_4 first channel
@@ -74,7 +83,7 @@ TEST(ProjectionResidualTest, MatchesExplicitProjectionOnRandomData) {
     ProjectionResidual residual;
     ASSERT_TRUE(ComputeProjectionResidual(y, options, &residual).ok());
     Eigen::MatrixXd Y_p, Y_f, W_p;
-    BuildBlockHankel(y, 3, &Y_p, &Y_f, &W_p);
+    ASSERT_TRUE(BuildBlockHankel(y, 3, &Y_p, &Y_f, &W_p).ok());
     // Reference: Y_f minus its orthogonal projection on the row space of W_p (QR).
     Eigen::HouseholderQR<Eigen::MatrixXd> qr(W_p.transpose());
     const Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(W_p.cols(), W_p.rows());
@@ -99,7 +108,7 @@ TEST(ProjectionResidualTest, RankConstraintIsBestApproximationOfTheProjection) {
   ProjectionResidual residual;
   ASSERT_TRUE(ComputeProjectionResidual(y, options, &residual).ok());
   Eigen::MatrixXd Y_p, Y_f, W_p;
-  BuildBlockHankel(y, 3, &Y_p, &Y_f, &W_p);
+  ASSERT_TRUE(BuildBlockHankel(y, 3, &Y_p, &Y_f, &W_p).ok());
   const Eigen::MatrixXd prediction = residual.M_hat * W_p;
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(prediction);
   EXPECT_LT(svd.singularValues()(2), 1e-9 * svd.singularValues()(0));

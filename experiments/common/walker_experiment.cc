@@ -177,10 +177,11 @@ WalkerDetectionScore ScoreDetection(const std::vector<int>& detected,
   WalkerDetectionScore score;
   score.detected = detected;
   SwitchScoreOptions options;
+  // Constant tolerances: an invalid option here would be a programmer error.
   options.tolerance = 0;
-  score.exact = ScoreSwitches(detected, truth, options);
+  CHECK(ScoreSwitches(detected, truth, options, &score.exact).ok());
   options.tolerance = 1;
-  score.within_1 = ScoreSwitches(detected, truth, options);
+  CHECK(ScoreSwitches(detected, truth, options, &score.within_1).ok());
   return score;
 }
 
