@@ -18,6 +18,7 @@
 #define SLDS_ESTIMATION_RANDOM_SYSTEM_H_
 
 #include <random>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -33,8 +34,13 @@ struct RandomSystemOptions {
   double gain_scale = 0.1;       // std of the entries of K
   double noise_variance = 0.01;  // R = noise_variance I
   int input_dim = 0;             // p; B, D then have N(0, 1) entries
+  bool IsValid(std::string* error) const;
 };
 
+// A generator of test systems for code that sets its options itself: it CHECKs
+// options.IsValid and that (n + 1) / 2 moduli fit min_separation apart in the range (call
+// IsValid first on options that come from a user). Draws through models/random.h, so a
+// seed gives the same system on every platform.
 AffineStateSpace RandomSeparatedSystem(int n, int m, const RandomSystemOptions& options,
                                        std::mt19937_64* generator);
 
