@@ -1,6 +1,6 @@
 // Gauge-invariant descriptions of a state-space model, for comparing estimates with a
 // truth (the state basis and, with free initial states, the constant term are not
-// identifiable; DESIGN.md section 5).
+// identifiable; docs/design.md, "Measured facts").
 //
 //   eigenvalues of A                      (similarity invariant)
 //   Markov parameters  C A^k G            (G = b, B or K; similarity invariant)

@@ -28,7 +28,7 @@
 // solved segment by segment: each segment's x0 columns are eliminated by a QR, the
 // reduced rows of all segments are stacked and solved for (b, B, D), then each x0 is
 // back-substituted. With free initial states b is determined only up to (I - A) c with
-// C c = 0 (the n - m constant-shift gauge of DESIGN.md section 5); the minimum-norm b is
+// C c = 0 (the n - m constant-shift gauge, docs/design.md); the minimum-norm b is
 // returned. Gauge-free checks use C (I - A)^-1 b, eigenvalues, C A^k B and outputs.
 //
 // K and R: states X_i = Gamma_i^+ O_i and X_{i+1} = Gamma_{i-1}^+ O_{i-1} give

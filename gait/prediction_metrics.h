@@ -1,4 +1,4 @@
-// k-step-ahead prediction errors (DESIGN.md section 4) and the plain predictors.
+// k-step-ahead prediction errors (docs/design.md, "Scoring") and the plain predictors.
 //
 // A "prediction" at horizon k is a matrix P with the shape of the data y (channels x
 // T): column t predicts y[:, t + k] from y[:, 0..t]; NaN marks frames not predicted.

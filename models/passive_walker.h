@@ -17,7 +17,7 @@
 // next; on the strike surface the state is fixed by (theta, theta') (phi = 2 theta,
 // phi' = (1 - cos 2 theta) theta'), so P is a map of R^2. At gamma = 0.009 it has a
 // stable fixed point theta* = 0.2003109, theta'* = -0.1998325, step time 3.88246,
-// eigenvalues -0.190 +- 0.558i (DESIGN.md section 5).
+// eigenvalues -0.190 +- 0.558i (docs/design.md, "Measured facts").
 //
 // Outputs are the absolute angles of the two legs from the slope normal, in left/right
 // coordinates (channels "left_leg", "right_leg"): the stance leg is at theta, the swing
@@ -111,8 +111,10 @@ Status WalkerStepMapJacobian(const Eigen::Vector2d& reduced, double slope,
                              const WalkerIntegrationOptions& options, double h,
                              Eigen::Matrix2d* jacobian);
 
-// The period-one gait: Newton on P(r) - r = 0 from Garcia's small-slope asymptote
-// theta ~ 0.943 gamma^(1/3), theta' ~ -theta.
+// The period-one gait: damped Newton on P(r) - r = 0 from the starting guess
+// theta = 0.962 gamma^(1/3), theta' = -0.9976 theta (Garcia's small-slope asymptote
+// theta ~ gamma^(1/3), scaled to the fixed points at gamma = 0.009 and 0.010); converges
+// for slopes 0.001-0.015.
 struct WalkerFixedPoint {
   Eigen::Vector4d state = Eigen::Vector4d::Zero();  // post-strike x*
   double step_time = 0.0;

@@ -9,7 +9,7 @@
 //   slds::Sequence walk;
 //   slds::Status status = slds::ReadSequenceCsv("walker.csv", &walk);
 //   Eigen::MatrixXd table;  // rows x columns, as in the file.
-//   status = slds::ReadNumericMatrix("../shared/data/sysid/dryer.dat", &table);
+//   status = slds::ReadNumericMatrix("dryer.dat", &table);   // e.g. the DaISy dryer data set
 //   status = slds::WriteSequenceCsv(walk, "copy.csv");
 #ifndef SLDS_MODELS_SEQUENCE_IO_H_
 #define SLDS_MODELS_SEQUENCE_IO_H_

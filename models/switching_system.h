@@ -18,7 +18,7 @@
 //   slds::SynthesisOptions options;
 //   options.frames = 600;
 //   options.seed = 7;
-//   slds::SynthesisResult motion;
+//   slds::SwitchingTrajectory motion;
 //   slds::Status status = slds::Synthesize(system, options, &motion);  // motion.outputs m x 600
 #ifndef SLDS_MODELS_SWITCHING_SYSTEM_H_
 #define SLDS_MODELS_SWITCHING_SYSTEM_H_
