@@ -38,6 +38,7 @@ DEFINE_string(summary_json, "", "Summary JSON (the shard summary when sharded)."
 
 int main(int argc, char** argv) {
   slds::ParseFlagsOrExit("Ablation of linear vs switching gait models.", &argc, &argv);
+  slds::RequireFlagsOrExit({"output_dir"});
   slds::AblationOptions options;
   options.base.state_dim = FLAGS_state_dim;
   options.base.pca_components = FLAGS_pca_components;

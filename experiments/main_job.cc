@@ -1,7 +1,7 @@
 // main_job: the README's main experiment, end to end, into --output_dir (results/).
 //
 //   build/bin/main_job --output_dir=results                 # the shipped sample, data/cmu
-//   build/bin/main_job --data_dir=../shared/data/cmu        # any folder of CMU clips
+//   build/bin/main_job --output_dir=out --data_dir=../shared/data/cmu   # any CMU folder
 //
 // Stages (each prints its progress):
 //   1. walker    the passive walker: leg angles and switches, and the paper's Figures 1-2
@@ -64,7 +64,9 @@ std::string Fixed(double value, int digits = 2) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  slds::ParseFlagsOrExit("Runs the main experiment and writes results/.", &argc, &argv);
+  slds::ParseFlagsOrExit("Runs the main experiment and writes its report into --output_dir.",
+                         &argc, &argv);
+  slds::RequireFlagsOrExit({"output_dir"});
   if (FLAGS_output_dir.empty()) slds::ExitWithFlagError("output_dir", "must not be empty");
   if (FLAGS_threads < 1) slds::ExitWithFlagError("threads", "expected an integer >= 1");
   const auto job_start = std::chrono::steady_clock::now();

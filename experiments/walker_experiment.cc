@@ -91,5 +91,6 @@ int main(int argc, char** argv) {
       "Passive walker: linear vs switching model and the detection residual (paper "
       "Figures 1-2).",
       &argc, &argv);
+  slds::RequireFlagsOrExit({"output_dir"});
   return slds::Run();
 }

@@ -9,6 +9,7 @@
 #include <glog/logging.h>
 
 #include "slds/models/file_util.h"
+#include "slds/models/version.h"
 
 namespace slds {
 namespace {
@@ -16,6 +17,20 @@ namespace {
 std::string& MutableProgramName() {
   static std::string name = "program";
   return name;
+}
+
+// Number of command-line arguments after the program name, before parsing.
+int& MutableArgumentCount() {
+  static int count = 0;
+  return count;
+}
+
+// gflags' help flags; they go through gflags' own parser, which prints and exits.
+bool IsHelpFlag(const std::string& arg) {
+  std::string name = arg.substr(0, arg.find('='));
+  name.erase(0, name.find_first_not_of('-'));
+  return name == "help" || name == "helpfull" || name == "helpshort" || name == "helpon" ||
+         name == "helpmatch" || name == "helppackage" || name == "helpxml";
 }
 
 bool IsBoolFlag(const std::string& name) {
@@ -33,16 +48,24 @@ bool FlagExists(const std::string& name) {
 
 const std::string& ProgramName() { return MutableProgramName(); }
 
+std::string VersionLine() { return ProgramName() + " (slds) " + kVersion; }
+
 void ParseFlagsOrExit(const std::string& usage, int* argc, char*** argv) {
   const std::string path = (*argv)[0];
   MutableProgramName() = path.substr(path.find_last_of('/') + 1);
+  MutableArgumentCount() = *argc - 1;
+  // gflags names the program in its help from argv (without it: "UNKNOWN").
+  gflags::SetArgv(*argc, const_cast<const char**>(*argv));
   gflags::SetUsageMessage(usage);
+  gflags::SetVersionString(std::string("(slds) ") + kVersion);
   FLAGS_logtostderr = true;
-  // Help flags go through gflags' own parser (it prints and exits 0).
   for (int i = 1; i < *argc; ++i) {
     const std::string arg = (*argv)[i];
-    if (arg == "--help" || arg == "-help" || arg == "--helpfull" || arg == "--helpshort" ||
-        arg == "--version") {
+    if (arg == "--version" || arg == "-version") {
+      std::cout << VersionLine() << "\n";
+      std::exit(0);
+    }
+    if (IsHelpFlag(arg)) {
       gflags::ParseCommandLineFlags(argc, argv, true);
       std::exit(0);
     }
@@ -78,6 +101,20 @@ void ParseFlagsOrExit(const std::string& usage, int* argc, char*** argv) {
   }
   *argc = 1;
   google::InitGoogleLogging((*argv)[0]);
+}
+
+void RequireFlagsOrExit(const std::vector<std::string>& required) {
+  std::string missing;
+  for (const std::string& name : required) {
+    gflags::CommandLineFlagInfo info;
+    CHECK(gflags::GetCommandLineFlagInfo(name.c_str(), &info)) << "no flag --" << name;
+    if (info.is_default) missing += (missing.empty() ? "--" : ", --") + name;
+  }
+  if (missing.empty() && MutableArgumentCount() > 0) return;
+  std::cerr << ProgramName() << ": " << gflags::ProgramUsage() << "\n";
+  if (!missing.empty()) std::cerr << ProgramName() << ": required: " << missing << "\n";
+  std::cerr << ProgramName() << ": run with the flags this program needs (see --help)\n";
+  std::exit(2);
 }
 
 void ExitWithFlagError(const std::string& flag, const std::string& message) {

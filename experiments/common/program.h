@@ -1,11 +1,15 @@
 // Shared plumbing of the experiment programs: flag parsing with exit code 2 on a bad
 // flag, one-line errors, list parsing, and the summary JSON every program writes.
 //
-// Contract (DESIGN.md section 3): bad input -> one line naming the file, line or flag
-// and what was expected, exit code 2, no half-written output.
+// Contract (docs/design.md, "Programs"): bad input -> one line naming the file, line or
+// flag and what was expected, exit code 2, no half-written output. Every program is a
+// tool: --version prints "PROGRAM (slds) VERSION", --help and --helpon=PROGRAM name the
+// program, and a program whose defaults alone would start a long job or write files
+// prints its usage and exits 2 unless given its required flags (RequireFlagsOrExit).
 //
 //   int main(int argc, char** argv) {
 //     slds::ParseFlagsOrExit("Simulates the walker.", &argc, &argv);
+//     slds::RequireFlagsOrExit({"output_dir"});
 //     if (FLAGS_steps < 1) slds::ExitWithFlagError("steps", "expected an integer >= 1");
 //     nlohmann::json summary = {{"frames", 100}};
 //     slds::WriteSummaryOrExit(FLAGS_summary_json, summary);
@@ -26,6 +30,15 @@ namespace slds {
 // arguments print one line and exit with code 2 (plain gflags would exit with 1).
 // --help behaves as usual. Also initializes glog (logging to stderr).
 void ParseFlagsOrExit(const std::string& usage, int* argc, char*** argv);
+
+// Call right after ParseFlagsOrExit in a program whose defaults alone would start a long
+// job or write into the working directory: unless every flag in `required` was set (on the
+// command line or in a --flagfile) and at least one flag was given at all, prints the usage
+// line, the missing flags and "see --help" to stderr and exits with code 2.
+void RequireFlagsOrExit(const std::vector<std::string>& required);
+
+// "PROGRAM (slds) VERSION", what --version prints.
+std::string VersionLine();
 
 // Prints "PROGRAM: --flag: message" and exits with code 2.
 [[noreturn]] void ExitWithFlagError(const std::string& flag, const std::string& message);
