@@ -22,7 +22,6 @@ option(SLDS_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres 2.0 REQUIRED)
 find_package(glog REQUIRED)
-find_package(gflags REQUIRED)
 find_package(nlohmann_json 3.2 REQUIRED)
 
 # The library folders, in the order of the arrows (each may include only those before it).
@@ -57,6 +56,7 @@ target_link_libraries(slds PUBLIC Eigen3::Eigen Ceres::ceres glog::glog
 target_compile_options(slds PRIVATE -Wall -Wextra)
 
 if(SLDS_BUILD_EXPERIMENTS)
+  find_package(gflags REQUIRED)  # the programs' flags; the library does not use it
   add_subdirectory(experiments)
 endif()
 if(SLDS_BUILD_BENCHMARKS)

@@ -174,5 +174,6 @@ int main(int argc, char** argv) {
   slds::ParseFlagsOrExit("Prints what is in an ASF/AMC trial: frames, bones, channels, "
                          "duration, speed, contacts, realism.",
                          &argc, &argv);
+  slds::RequireFlagsOrExit({});  // its own checks name what is missing
   return slds::Main();
 }

@@ -44,6 +44,7 @@ DEFINE_string(summary_json, "", "Writes the summary JSON here.");
 
 int main(int argc, char** argv) {
   slds::ParseFlagsOrExit("Detects contact switches in a motion.", &argc, &argv);
+  slds::RequireFlagsOrExit({});  // its own checks name what is missing
   slds::DetectionInputOptions input_options;
   input_options.input = FLAGS_input;
   input_options.asf = FLAGS_asf;

@@ -36,6 +36,7 @@ DEFINE_string(summary_json, "", "Summary JSON.");
 
 int main(int argc, char** argv) {
   slds::ParseFlagsOrExit("Scores k-step-ahead predictions of a gait model.", &argc, &argv);
+  slds::RequireFlagsOrExit({});  // its own checks name what is missing
   if (FLAGS_model.empty()) slds::ExitWithFlagError("model", "required");
   if (FLAGS_num_shards < 1) slds::ExitWithFlagError("num_shards", "expected an integer >= 1");
   if (FLAGS_shard_index < 0 || FLAGS_shard_index >= FLAGS_num_shards) {

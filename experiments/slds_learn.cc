@@ -42,6 +42,7 @@ DEFINE_string(summary_json, "", "Summary JSON.");
 
 int main(int argc, char** argv) {
   slds::ParseFlagsOrExit("Learns a switching gait model from motion capture clips.", &argc, &argv);
+  slds::RequireFlagsOrExit({});  // its own checks name what is missing
   if (FLAGS_model_out.empty()) slds::ExitWithFlagError("model_out", "required");
   slds::GaitLearnOptions options;
   if (!slds::ParseSegmentationSource(FLAGS_segmentation, &options.segmentation)) {

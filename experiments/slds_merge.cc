@@ -19,6 +19,7 @@ DEFINE_string(summary_json, "", "Where to write the merged summary.");
 
 int main(int argc, char** argv) {
   slds::ParseFlagsOrExit("Merges per-shard summaries of a sharded sweep.", &argc, &argv);
+  slds::RequireFlagsOrExit({});  // its own checks name what is missing
   const std::vector<std::string> inputs = slds::ParseStringListOrExit("inputs", FLAGS_inputs);
   if (inputs.empty()) slds::ExitWithFlagError("inputs", "expected at least one summary file");
   if (FLAGS_summary_json.empty()) slds::ExitWithFlagError("summary_json", "required");

@@ -67,6 +67,7 @@ std::vector<int> ReadFramesOrExit(const std::string& flag, const std::string& va
 
 int main(int argc, char** argv) {
   slds::ParseFlagsOrExit("Scores detected switches against reference switches.", &argc, &argv);
+  slds::RequireFlagsOrExit({});  // its own checks name what is missing
   if (FLAGS_tolerance < 0) slds::ExitWithFlagError("tolerance", "expected an integer >= 0");
   if (FLAGS_begin > FLAGS_end) slds::ExitWithFlagError("begin", "expected begin <= end");
   const std::vector<int> detected = ReadFramesOrExit("detected", FLAGS_detected);

@@ -229,5 +229,6 @@ int main(int argc, char** argv) {
   slds::ParseFlagsOrExit("Subspace identification (N4SID, then PEM with --pem) of a numeric "
                          "matrix file; see the header of experiments/sysid.cc.",
                          &argc, &argv);
+  slds::RequireFlagsOrExit({});  // its own checks name what is missing
   return slds::Run();
 }

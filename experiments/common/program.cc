@@ -104,17 +104,24 @@ void ParseFlagsOrExit(const std::string& usage, int* argc, char*** argv) {
 }
 
 void RequireFlagsOrExit(const std::vector<std::string>& required) {
-  std::string missing;
+  std::vector<std::string> missing;
   for (const std::string& name : required) {
     gflags::CommandLineFlagInfo info;
     CHECK(gflags::GetCommandLineFlagInfo(name.c_str(), &info)) << "no flag --" << name;
-    if (info.is_default) missing += (missing.empty() ? "--" : ", --") + name;
+    if (info.is_default) missing.push_back(name);
   }
-  if (missing.empty() && MutableArgumentCount() > 0) return;
-  std::cerr << ProgramName() << ": " << gflags::ProgramUsage() << "\n";
-  if (!missing.empty()) std::cerr << ProgramName() << ": required: " << missing << "\n";
-  std::cerr << ProgramName() << ": run with the flags this program needs (see --help)\n";
-  std::exit(2);
+  if (MutableArgumentCount() == 0) {
+    // Nothing given: the usage, what is required, where the flags are listed.
+    std::cerr << ProgramName() << ": " << gflags::ProgramUsage() << "\n";
+    if (!missing.empty()) {
+      std::cerr << ProgramName() << ": required:";
+      for (const std::string& name : missing) std::cerr << " --" << name;
+      std::cerr << "\n";
+    }
+    std::cerr << ProgramName() << ": no flags given; see --help for every flag\n";
+    std::exit(2);
+  }
+  if (!missing.empty()) ExitWithFlagError(missing.front(), "required (see --help)");
 }
 
 void ExitWithFlagError(const std::string& flag, const std::string& message) {

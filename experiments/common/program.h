@@ -31,10 +31,12 @@ namespace slds {
 // --help behaves as usual. Also initializes glog (logging to stderr).
 void ParseFlagsOrExit(const std::string& usage, int* argc, char*** argv);
 
-// Call right after ParseFlagsOrExit in a program whose defaults alone would start a long
-// job or write into the working directory: unless every flag in `required` was set (on the
-// command line or in a --flagfile) and at least one flag was given at all, prints the usage
-// line, the missing flags and "see --help" to stderr and exits with code 2.
+// Call right after ParseFlagsOrExit. Run without any flag, the program prints its usage
+// line, the flags in `required` and "see --help" to stderr and exits with code 2 (so a
+// program whose defaults would start a long job or write files does nothing by
+// accident). With flags but without one of `required` (set on the command line or in a
+// --flagfile), it prints "PROGRAM: --flag: required (see --help)" and exits with code 2.
+// Programs that check their own required flags pass {} and keep their messages.
 void RequireFlagsOrExit(const std::vector<std::string>& required);
 
 // "PROGRAM (slds) VERSION", what --version prints.
