@@ -30,7 +30,7 @@ DEFINE_int32(pca_components, 8, "PCA components.");
 DEFINE_int32(max_iterations, 10, "Ceres iterations per continuous step.");
 DEFINE_string(horizons, "1,10,20,40,48,120", "Prediction horizons in frames.");
 DEFINE_double(run_speed_mps, 2.2, "Clips with a mean root speed above this are runs.");
-DEFINE_string(output_dir, "results/ablation", "Report folder.");
+DEFINE_string(output_dir, "", "Report folder (required; e.g. results/ablation).");
 DEFINE_int32(shard_index, 0, "This shard's index in [0, num_shards).");
 DEFINE_int32(num_shards, 1, "Number of shards of the job list.");
 DEFINE_string(report_from, "", "Comma-separated shard summaries: merge them and write the report.");

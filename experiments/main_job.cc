@@ -20,8 +20,11 @@
 #include <chrono>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <sstream>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include <gflags/gflags.h>
 
@@ -36,7 +39,9 @@
 #include "slds/mocap/figures.h"
 #include "slds/models/file_util.h"
 
-DEFINE_string(output_dir, "results", "Folder for the figures, tables, models and report.");
+DEFINE_string(output_dir, "",
+              "Folder for the figures, tables, models and report (required; the README "
+              "uses results).");
 DEFINE_string(data_dir, "data/cmu", "Folder of CMU clips (*.amc with SUBJECT.asf).");
 DEFINE_int32(walker_steps, 12, "Steps of the walker demonstration, >= 1.");
 DEFINE_string(variants, "", "Ablation variants (comma list; empty: all).");
@@ -61,23 +66,23 @@ std::string Fixed(double value, int digits = 2) {
   return out.str();
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  slds::ParseFlagsOrExit("Runs the main experiment and writes its report into --output_dir.",
-                         &argc, &argv);
-  slds::RequireFlagsOrExit({"output_dir"});
-  if (FLAGS_output_dir.empty()) slds::ExitWithFlagError("output_dir", "must not be empty");
-  if (FLAGS_threads < 1) slds::ExitWithFlagError("threads", "expected an integer >= 1");
-  const auto job_start = std::chrono::steady_clock::now();
-  const std::string out = FLAGS_output_dir;
-  slds::ExitIfError(slds::MakeDirectories(out + "/models"));
+// What the stages share: the output folder, the summary and report being written, the
+// clips by gait, the ablation settings and the merged ablation summary.
+struct Job {
+  std::string out;
   nlohmann::json summary;
   std::ostringstream report;
-  report << "# Results: switching linear dynamics of human gait\n\n"
-         << "Written by `build/bin/main_job --output_dir=" << out << " --data_dir=" << FLAGS_data_dir
-         << "`. Every number below was measured by this run.\n\n";
+  std::vector<slds::GaitClip> clips;
+  std::map<std::string, std::vector<slds::GaitClip>> by_gait;
+  slds::AblationOptions ablation;
+  nlohmann::json merged;
+};
 
+// Stage 1: the passive walker demonstration and the paper's Figures 1-2.
+void RunWalkerStage(Job* job) {
+  const std::string& out = job->out;
+  nlohmann::json& summary = job->summary;
+  std::ostringstream& report = job->report;
   // 1. Walker.
   std::cout << "== [1/5] walker: passive walker demonstration (" << FLAGS_walker_steps << " steps)"
             << std::endl;
@@ -108,19 +113,27 @@ int main(int argc, char** argv) {
     report << fragment << "\n\n";
   }
 
+}
+
+// Stage 2: load the clips, split them by gait, learn and write one model per gait.
+void RunLearnStage(Job* job) {
+  const std::string& out = job->out;
+  nlohmann::json& summary = job->summary;
+  std::ostringstream& report = job->report;
+  std::vector<slds::GaitClip>& clips = job->clips;
+  slds::AblationOptions& ablation = job->ablation;
+  std::map<std::string, std::vector<slds::GaitClip>>& by_gait = job->by_gait;
+  std::string error;
   // 2. Clips and models.
   std::vector<slds::ClipSpec> specs;
   slds::ExitIfError(slds::ResolveClipSpecs("", "", FLAGS_data_dir, &specs));
   if (specs.empty()) slds::ExitWithFlagError("data_dir", "no .amc clips in " + FLAGS_data_dir);
-  std::vector<slds::GaitClip> clips;
   std::cout << "== [2/5] learn: loading " << specs.size() << " clips from " << FLAGS_data_dir << std::endl;
   slds::ExitIfError(slds::LoadGaitClips(specs, &clips));
-  slds::AblationOptions ablation;
   ablation.base.state_dim = FLAGS_state_dim;
   ablation.base.max_iterations = FLAGS_max_iterations;
   ablation.variants = slds::ParseStringListOrExit("variants", FLAGS_variants);
   if (!ablation.IsValid(&error)) slds::ExitWithFlagError("variants/state_dim", error);
-  std::map<std::string, std::vector<slds::GaitClip>> by_gait;
   report << "## 2. Learning (every clip of each gait)\n\n"
          << "| gait | clips | frames | switching cost (start -> final) | linear cost | Ceres iterations | seconds |\n"
          << "|---|---|---|---|---|---|---|\n";
@@ -153,6 +166,18 @@ int main(int argc, char** argv) {
   report << "\nCosts are 1/2 sum of squared one-step innovations over all frames (PCA components, "
             "degrees^2). Models: `models/<gait>.json` (slds_evaluate and slds_synthesize read them).\n\n";
 
+}
+
+// Stage 3: the leave-one-clip-out ablation in --threads shards, merged; held-out and
+// training-residual sections of the report.
+void RunAblationStage(Job* job) {
+  const std::string& out = job->out;
+  nlohmann::json& summary = job->summary;
+  std::ostringstream& report = job->report;
+  const std::vector<slds::GaitClip>& clips = job->clips;
+  const slds::AblationOptions& ablation = job->ablation;
+  const std::map<std::string, std::vector<slds::GaitClip>>& by_gait = job->by_gait;
+  nlohmann::json& merged = job->merged;
   // 3. Ablation (leave-one-clip-out), sharded over threads.
   std::cout << "== [3/5] ablation: leave-one-clip-out, " << FLAGS_threads << " shards in parallel" << std::endl;
   std::vector<nlohmann::json> shards(FLAGS_threads);
@@ -165,7 +190,6 @@ int main(int argc, char** argv) {
   }
   for (std::thread& worker : workers) worker.join();
   for (const slds::Status& status : statuses) slds::ExitIfError(status);
-  nlohmann::json merged;
   slds::ExitIfError(slds::WriteAblationReport(shards, ablation, out + "/ablation", &merged));
   slds::PredictionErrors errors;
   slds::ExitIfError(slds::PredictionErrors::FromJson(merged["errors"], &errors));
@@ -216,6 +240,14 @@ int main(int argc, char** argv) {
   }
   report << "## 5. Ablation\n\n" << text.substr(text.find('\n') + 1) << "\n";
 
+}
+
+// Stage 4: synthesis from each gait's model (AMC, BVH, filmstrips, realism).
+void RunSynthesisStage(Job* job) {
+  const std::string& out = job->out;
+  nlohmann::json& summary = job->summary;
+  std::ostringstream& report = job->report;
+  const std::map<std::string, std::vector<slds::GaitClip>>& by_gait = job->by_gait;
   // 4. Synthesis from each gait's model.
   std::cout << "== [4/5] synthesis: " << FLAGS_synthesis_frames << " frames per model" << std::endl;
   report << "## 6. Synthesis\n\nEach model generates " << FLAGS_synthesis_frames
@@ -268,6 +300,32 @@ int main(int argc, char** argv) {
     report << "![" << gait << " linear](synthesis/" << gait << "_linear_filmstrip.png)\n\n";
   }
 
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  slds::ParseFlagsOrExit("Runs the main experiment and writes its report into --output_dir.",
+                         &argc, &argv);
+  slds::RequireFlagsOrExit({"output_dir"});
+  if (FLAGS_output_dir.empty()) slds::ExitWithFlagError("output_dir", "must not be empty");
+  if (FLAGS_threads < 1) slds::ExitWithFlagError("threads", "expected an integer >= 1");
+  const auto job_start = std::chrono::steady_clock::now();
+  const std::string out = FLAGS_output_dir;
+  slds::ExitIfError(slds::MakeDirectories(out + "/models"));
+  Job job;
+  job.out = out;
+  job.report << "# Results: switching linear dynamics of human gait\n\n"
+             << "Written by `build/bin/main_job --output_dir=" << out
+             << " --data_dir=" << FLAGS_data_dir
+             << "`. Every number below was measured by this run.\n\n";
+  RunWalkerStage(&job);
+  RunLearnStage(&job);
+  RunAblationStage(&job);
+  RunSynthesisStage(&job);
+  nlohmann::json& summary = job.summary;
+  std::ostringstream& report = job.report;
+  const nlohmann::json& merged = job.merged;
   // 5. Report.
   const double seconds = Since(job_start);
   report << "---\nWhole job: " << Fixed(seconds, 1) << " s with " << FLAGS_threads << " threads.\n";

@@ -34,7 +34,7 @@
 #include "slds/models/gnuplot.h"
 #include "slds/models/passive_walker.h"
 
-DEFINE_string(output_dir, "build/walker_detection", "Table, figure and JSON go here.");
+DEFINE_string(output_dir, "", "Table, figure and JSON go here (required).");
 DEFINE_string(slopes, "0.008,0.009,0.010,0.011,0.012", "Slopes of the no-noise runs.");
 DEFINE_double(slope_jitter, 0.0005, "Per-step slope jitter (sd) of the jitter runs.");
 DEFINE_int32(jitter_seeds, 10, "Seeds of the jitter runs.");
@@ -116,6 +116,159 @@ std::string Fixed(double value, int digits = 3) {
   return buffer;
 }
 
+// 1. The linearized walker (exact switching data): robust switches exact, and where the
+// largest residual column of each impulse lies.
+void LinearizedSection(const std::vector<double>& slopes, std::ostringstream* report_out, nlohmann::json* summary_out) {
+  std::ostringstream& report = *report_out;
+  nlohmann::json& summary = *summary_out;
+  const double inf = std::numeric_limits<double>::infinity();
+  int exact = 0, total = 0, false_switches = 0, peak_at_tau_minus_i = 0;
+  std::vector<int> peak_offsets;
+  // Both modes together span 2 x 4 states + the constant: i m + 1 >= 9, i >= 4.
+  // SuggestBlockRows reads it from the data.
+  int i = 0;
+  std::vector<int> suggested;
+  for (double slope : slopes) {
+    const slds::PassiveWalkerData data = Walk(slope, 0.0, inf, 1, /*linearized=*/true);
+    slds::BlockRowsSuggestion suggestion;
+    slds::ExitIfError(slds::SuggestBlockRows(data.sequence.samples, 8, 1e-8, &suggestion));
+    suggested.push_back(suggestion.block_rows);
+    i = std::max(FLAGS_linearized_block_rows, suggestion.block_rows);
+    const slds::SwitchDetection robust =
+        Detect(data.sequence, slds::DetectionMethod::kRobust, i);
+    slds::SwitchScore score;
+    slds::ExitIfError(slds::ScoreSwitches(robust.switches, data.switches, {}, &score));
+    exact += score.true_positives;
+    false_switches += score.false_positives;
+    total += static_cast<int>(data.switches.size());
+    const Eigen::VectorXd& norms =
+        Detect(data.sequence, slds::DetectionMethod::kPaper, i).residual.column_norms;
+    for (int tau : data.switches) {
+      const int begin = std::max(0, tau - 2 * i + 1);
+      const int end = std::min(static_cast<int>(norms.size()) - 1, tau - 1);
+      if (begin > end) continue;
+      Eigen::Index best = 0;
+      norms.segment(begin, end - begin + 1).maxCoeff(&best);
+      const int offset = tau - (begin + static_cast<int>(best));  // i when "i before"
+      peak_offsets.push_back(offset);
+      if (offset == i) ++peak_at_tau_minus_i;
+    }
+  }
+  std::vector<int> histogram(2 * i, 0);
+  for (int o : peak_offsets) ++histogram[o];
+  report << "## Linearized walker (exact data), slopes " << FLAGS_slopes
+         << ", i = " << i << " (SuggestBlockRows:";
+  for (int s : suggested) report << " " << s;
+  report << "; it reads one mode's order, 2 x 4 + 1 = 9 needs i m + 1 >= 9)";
+  report << "\n\nrobust switches exact (+-0): " << exact << " of " << total
+         << ", false switches: " << false_switches
+         << "\nlargest residual column of each impulse at tau - i: " << peak_at_tau_minus_i
+         << " of " << peak_offsets.size() << " (offset tau - t histogram:";
+  for (int o = 1; o < 2 * i; ++o) report << " " << o << ":" << histogram[o];
+  report << ")\n\n";
+  summary["linearized"] = {{"block_rows", suggested}, {"switches", total}, {"robust_exact", exact},
+                           {"robust_false_switches", false_switches},
+                           {"peak_at_tau_minus_i", peak_at_tau_minus_i},
+                           {"peak_offset_histogram", histogram}};
+}
+
+// 2. The nonlinear walker without noise, each slope and one slope with jitter.
+void NoNoiseSection(const std::vector<double>& slopes, std::ostringstream* report_out, nlohmann::json* summary_out) {
+  std::ostringstream& report = *report_out;
+  nlohmann::json& summary = *summary_out;
+  const double inf = std::numeric_limits<double>::infinity();
+  report << "## Nonlinear walker, no noise (F1 at +-1 sample)\n\n"
+         << "| walk | paper | robust | robust offset mean |\n|---|---|---|---|\n";
+  nlohmann::json rows = nlohmann::json::array();
+  auto row = [&](const std::string& name, double slope, double jitter, int seeds) {
+    std::vector<double> paper, robust, offsets;
+    for (int seed = 1; seed <= seeds; ++seed) {
+      const slds::PassiveWalkerData data = Walk(slope, jitter, inf, seed, false);
+      const slds::SwitchDetection p = Detect(data.sequence, slds::DetectionMethod::kPaper);
+      const slds::SwitchDetection r = Detect(data.sequence, slds::DetectionMethod::kRobust);
+      paper.push_back(F1(p.switches, data.switches, 1));
+      slds::SwitchScoreOptions options;
+      options.tolerance = 1;
+      slds::SwitchScore score;
+      slds::ExitIfError(slds::ScoreSwitches(r.switches, data.switches, options, &score));
+      robust.push_back(score.f1);
+      offsets.push_back(score.offset_mean);
+    }
+    report << "| " << name << " | " << Fixed(Mean(paper)) << " | " << Fixed(Mean(robust))
+           << " (min " << Fixed(Minimum(robust)) << ") | " << Fixed(Mean(offsets), 2) << " |\n";
+    rows.push_back({{"walk", name}, {"slope", slope}, {"slope_jitter", jitter},
+                    {"seeds", seeds}, {"paper_f1_1", Mean(paper)},
+                    {"robust_f1_1", Mean(robust)}, {"robust_f1_1_min", Minimum(robust)}});
+  };
+  for (double slope : slopes) row("slope " + Fixed(slope), slope, 0.0, 1);
+  const double middle = slopes[slopes.size() / 2];
+  row("slope " + Fixed(middle) + ", jitter " + Fixed(FLAGS_slope_jitter, 4) + " (" +
+          std::to_string(FLAGS_jitter_seeds) + " seeds)",
+      middle, FLAGS_slope_jitter, FLAGS_jitter_seeds);
+  report << "\n";
+  summary["no_noise"] = rows;
+}
+
+// 3. Output noise: F1 of paper, paper told K and robust per SNR, table and figure.
+void NoiseSection(const std::vector<double>& snrs, std::ostringstream* report_out, nlohmann::json* summary_out) {
+  std::ostringstream& report = *report_out;
+  nlohmann::json& summary = *summary_out;
+    report << "## Nonlinear walker with output noise (slope " << Fixed(FLAGS_noise_slope)
+         << ", " << FLAGS_steps - 1 << " switches, " << FLAGS_seeds
+         << " seeds; mean F1, min in brackets)\n\n"
+         << "| SNR dB | paper +-1 | paper +-3 | paper told K +-1 | paper told K +-3 | "
+            "robust +-1 | robust +-3 |\n|---|---|---|---|---|---|---|\n";
+  nlohmann::json rows = nlohmann::json::array();
+  std::vector<Eigen::VectorXd> columns(7, Eigen::VectorXd(snrs.size()));
+  for (size_t k = 0; k < snrs.size(); ++k) {
+    std::vector<double> f[6];
+    for (int seed = 1; seed <= FLAGS_seeds; ++seed) {
+      const slds::PassiveWalkerData data =
+          Walk(FLAGS_noise_slope, 0.0, snrs[k], 1000 + seed, false);
+      const slds::SwitchDetection p = Detect(data.sequence, slds::DetectionMethod::kPaper);
+      const slds::SwitchDetection r = Detect(data.sequence, slds::DetectionMethod::kRobust);
+      const std::vector<int> told =
+          TopKPeaks(p.residual.signal, static_cast<int>(data.switches.size()));
+      f[0].push_back(F1(p.switches, data.switches, 1));
+      f[1].push_back(F1(p.switches, data.switches, 3));
+      f[2].push_back(F1(told, data.switches, 1));
+      f[3].push_back(F1(told, data.switches, 3));
+      f[4].push_back(F1(r.switches, data.switches, 1));
+      f[5].push_back(F1(r.switches, data.switches, 3));
+    }
+    report << "| " << Fixed(snrs[k], 0);
+    columns[0](k) = snrs[k];
+    nlohmann::json row = {{"snr_db", snrs[k]}};
+    const char* keys[6] = {"paper_f1_1", "paper_f1_3", "paper_told_k_f1_1",
+                           "paper_told_k_f1_3", "robust_f1_1", "robust_f1_3"};
+    for (int c = 0; c < 6; ++c) {
+      report << " | " << Fixed(Mean(f[c]), 3) << " (" << Fixed(Minimum(f[c]), 2) << ")";
+      columns[c + 1](k) = Mean(f[c]);
+      row[keys[c]] = Mean(f[c]);
+      row[std::string(keys[c]) + "_min"] = Minimum(f[c]);
+    }
+    report << " |\n";
+    rows.push_back(row);
+  }
+  summary["noise"] = rows;
+  std::string script = slds::GnuplotDataBlock("f1", columns);
+  script +=
+      "set title 'Passive walker: switch detection under output noise (" +
+      std::to_string(FLAGS_seeds) + " seeds, mean F1)'\nset xlabel 'output SNR (dB)'\n"
+      "set ylabel 'F1'\nset yrange [0:1.05]\nset grid\nset key bottom right\nplot "
+      "$f1 using 1:2 with linespoints lc rgb '#1f77b4' dt 2 title 'paper +-1', "
+      "$f1 using 1:3 with linespoints lc rgb '#1f77b4' title 'paper +-3', "
+      "$f1 using 1:4 with linespoints lc rgb '#7f7f7f' dt 2 title 'paper told K +-1', "
+      "$f1 using 1:5 with linespoints lc rgb '#7f7f7f' title 'paper told K +-3', "
+      "$f1 using 1:6 with linespoints lc rgb '#d62728' dt 2 title 'robust +-1', "
+      "$f1 using 1:7 with linespoints lc rgb '#d62728' title 'robust +-3'\n";
+  slds::PlotOptions plot;
+  plot.width = 900;
+  plot.height = 550;
+  slds::ExitIfError(
+      slds::RenderGnuplotPng(script, FLAGS_output_dir + "/walker_noise_f1.png", plot));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -127,154 +280,12 @@ int main(int argc, char** argv) {
   if (FLAGS_block_rows < 1) slds::ExitWithFlagError("block_rows", "expected an integer >= 1");
   const std::vector<double> slopes = slds::ParseDoubleListOrExit("slopes", FLAGS_slopes);
   const std::vector<double> snrs = slds::ParseDoubleListOrExit("snr_db", FLAGS_snr_db);
-  const double inf = std::numeric_limits<double>::infinity();
   slds::ExitIfError(slds::MakeDirectories(FLAGS_output_dir));
   std::ostringstream report;
   nlohmann::json summary;
-
-  // 1. Linearized walker.
-  {
-    int exact = 0, total = 0, false_switches = 0, peak_at_tau_minus_i = 0;
-    std::vector<int> peak_offsets;
-    // Both modes together span 2 x 4 states + the constant: i m + 1 >= 9, i >= 4.
-    // SuggestBlockRows reads it from the data.
-    int i = 0;
-    std::vector<int> suggested;
-    for (double slope : slopes) {
-      const slds::PassiveWalkerData data = Walk(slope, 0.0, inf, 1, /*linearized=*/true);
-      slds::BlockRowsSuggestion suggestion;
-      slds::ExitIfError(slds::SuggestBlockRows(data.sequence.samples, 8, 1e-8, &suggestion));
-      suggested.push_back(suggestion.block_rows);
-      i = std::max(FLAGS_linearized_block_rows, suggestion.block_rows);
-      const slds::SwitchDetection robust =
-          Detect(data.sequence, slds::DetectionMethod::kRobust, i);
-      slds::SwitchScore score;
-      slds::ExitIfError(slds::ScoreSwitches(robust.switches, data.switches, {}, &score));
-      exact += score.true_positives;
-      false_switches += score.false_positives;
-      total += static_cast<int>(data.switches.size());
-      const Eigen::VectorXd& norms =
-          Detect(data.sequence, slds::DetectionMethod::kPaper, i).residual.column_norms;
-      for (int tau : data.switches) {
-        const int begin = std::max(0, tau - 2 * i + 1);
-        const int end = std::min(static_cast<int>(norms.size()) - 1, tau - 1);
-        if (begin > end) continue;
-        Eigen::Index best = 0;
-        norms.segment(begin, end - begin + 1).maxCoeff(&best);
-        const int offset = tau - (begin + static_cast<int>(best));  // i when "i before"
-        peak_offsets.push_back(offset);
-        if (offset == i) ++peak_at_tau_minus_i;
-      }
-    }
-    std::vector<int> histogram(2 * i, 0);
-    for (int o : peak_offsets) ++histogram[o];
-    report << "## Linearized walker (exact data), slopes " << FLAGS_slopes
-           << ", i = " << i << " (SuggestBlockRows:";
-    for (int s : suggested) report << " " << s;
-    report << "; it reads one mode's order, 2 x 4 + 1 = 9 needs i m + 1 >= 9)";
-    report << "\n\nrobust switches exact (+-0): " << exact << " of " << total
-           << ", false switches: " << false_switches
-           << "\nlargest residual column of each impulse at tau - i: " << peak_at_tau_minus_i
-           << " of " << peak_offsets.size() << " (offset tau - t histogram:";
-    for (int o = 1; o < 2 * i; ++o) report << " " << o << ":" << histogram[o];
-    report << ")\n\n";
-    summary["linearized"] = {{"block_rows", suggested}, {"switches", total}, {"robust_exact", exact},
-                             {"robust_false_switches", false_switches},
-                             {"peak_at_tau_minus_i", peak_at_tau_minus_i},
-                             {"peak_offset_histogram", histogram}};
-  }
-
-  // 2. Nonlinear walker, no noise.
-  {
-    report << "## Nonlinear walker, no noise (F1 at +-1 sample)\n\n"
-           << "| walk | paper | robust | robust offset mean |\n|---|---|---|---|\n";
-    nlohmann::json rows = nlohmann::json::array();
-    auto row = [&](const std::string& name, double slope, double jitter, int seeds) {
-      std::vector<double> paper, robust, offsets;
-      for (int seed = 1; seed <= seeds; ++seed) {
-        const slds::PassiveWalkerData data = Walk(slope, jitter, inf, seed, false);
-        const slds::SwitchDetection p = Detect(data.sequence, slds::DetectionMethod::kPaper);
-        const slds::SwitchDetection r = Detect(data.sequence, slds::DetectionMethod::kRobust);
-        paper.push_back(F1(p.switches, data.switches, 1));
-        slds::SwitchScoreOptions options;
-        options.tolerance = 1;
-        slds::SwitchScore score;
-        slds::ExitIfError(slds::ScoreSwitches(r.switches, data.switches, options, &score));
-        robust.push_back(score.f1);
-        offsets.push_back(score.offset_mean);
-      }
-      report << "| " << name << " | " << Fixed(Mean(paper)) << " | " << Fixed(Mean(robust))
-             << " (min " << Fixed(Minimum(robust)) << ") | " << Fixed(Mean(offsets), 2) << " |\n";
-      rows.push_back({{"walk", name}, {"slope", slope}, {"slope_jitter", jitter},
-                      {"seeds", seeds}, {"paper_f1_1", Mean(paper)},
-                      {"robust_f1_1", Mean(robust)}, {"robust_f1_1_min", Minimum(robust)}});
-    };
-    for (double slope : slopes) row("slope " + Fixed(slope), slope, 0.0, 1);
-    const double middle = slopes[slopes.size() / 2];
-    row("slope " + Fixed(middle) + ", jitter " + Fixed(FLAGS_slope_jitter, 4) + " (" +
-            std::to_string(FLAGS_jitter_seeds) + " seeds)",
-        middle, FLAGS_slope_jitter, FLAGS_jitter_seeds);
-    report << "\n";
-    summary["no_noise"] = rows;
-  }
-
-  // 3. Output noise.
-  {
-    report << "## Nonlinear walker with output noise (slope " << Fixed(FLAGS_noise_slope)
-           << ", " << FLAGS_steps - 1 << " switches, " << FLAGS_seeds
-           << " seeds; mean F1, min in brackets)\n\n"
-           << "| SNR dB | paper +-1 | paper +-3 | paper told K +-1 | paper told K +-3 | "
-              "robust +-1 | robust +-3 |\n|---|---|---|---|---|---|---|\n";
-    nlohmann::json rows = nlohmann::json::array();
-    std::vector<Eigen::VectorXd> columns(7, Eigen::VectorXd(snrs.size()));
-    for (size_t k = 0; k < snrs.size(); ++k) {
-      std::vector<double> f[6];
-      for (int seed = 1; seed <= FLAGS_seeds; ++seed) {
-        const slds::PassiveWalkerData data =
-            Walk(FLAGS_noise_slope, 0.0, snrs[k], 1000 + seed, false);
-        const slds::SwitchDetection p = Detect(data.sequence, slds::DetectionMethod::kPaper);
-        const slds::SwitchDetection r = Detect(data.sequence, slds::DetectionMethod::kRobust);
-        const std::vector<int> told =
-            TopKPeaks(p.residual.signal, static_cast<int>(data.switches.size()));
-        f[0].push_back(F1(p.switches, data.switches, 1));
-        f[1].push_back(F1(p.switches, data.switches, 3));
-        f[2].push_back(F1(told, data.switches, 1));
-        f[3].push_back(F1(told, data.switches, 3));
-        f[4].push_back(F1(r.switches, data.switches, 1));
-        f[5].push_back(F1(r.switches, data.switches, 3));
-      }
-      report << "| " << Fixed(snrs[k], 0);
-      columns[0](k) = snrs[k];
-      nlohmann::json row = {{"snr_db", snrs[k]}};
-      const char* keys[6] = {"paper_f1_1", "paper_f1_3", "paper_told_k_f1_1",
-                             "paper_told_k_f1_3", "robust_f1_1", "robust_f1_3"};
-      for (int c = 0; c < 6; ++c) {
-        report << " | " << Fixed(Mean(f[c]), 3) << " (" << Fixed(Minimum(f[c]), 2) << ")";
-        columns[c + 1](k) = Mean(f[c]);
-        row[keys[c]] = Mean(f[c]);
-        row[std::string(keys[c]) + "_min"] = Minimum(f[c]);
-      }
-      report << " |\n";
-      rows.push_back(row);
-    }
-    summary["noise"] = rows;
-    std::string script = slds::GnuplotDataBlock("f1", columns);
-    script +=
-        "set title 'Passive walker: switch detection under output noise (" +
-        std::to_string(FLAGS_seeds) + " seeds, mean F1)'\nset xlabel 'output SNR (dB)'\n"
-        "set ylabel 'F1'\nset yrange [0:1.05]\nset grid\nset key bottom right\nplot "
-        "$f1 using 1:2 with linespoints lc rgb '#1f77b4' dt 2 title 'paper +-1', "
-        "$f1 using 1:3 with linespoints lc rgb '#1f77b4' title 'paper +-3', "
-        "$f1 using 1:4 with linespoints lc rgb '#7f7f7f' dt 2 title 'paper told K +-1', "
-        "$f1 using 1:5 with linespoints lc rgb '#7f7f7f' title 'paper told K +-3', "
-        "$f1 using 1:6 with linespoints lc rgb '#d62728' dt 2 title 'robust +-1', "
-        "$f1 using 1:7 with linespoints lc rgb '#d62728' title 'robust +-3'\n";
-    slds::PlotOptions plot;
-    plot.width = 900;
-    plot.height = 550;
-    slds::ExitIfError(
-        slds::RenderGnuplotPng(script, FLAGS_output_dir + "/walker_noise_f1.png", plot));
-  }
+  LinearizedSection(slopes, &report, &summary);
+  NoNoiseSection(slopes, &report, &summary);
+  NoiseSection(snrs, &report, &summary);
   slds::ExitIfError(
       slds::WriteFileAtomically(FLAGS_output_dir + "/walker_tables.md", report.str()));
   std::cout << report.str();

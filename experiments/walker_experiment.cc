@@ -16,8 +16,9 @@
 #include "experiments/common/program.h"
 #include "experiments/common/walker_experiment.h"
 
-DEFINE_string(output_dir, "walker_experiment",
-              "Folder for the figures, walker_experiment.json and walker_experiment.md.");
+DEFINE_string(output_dir, "",
+              "Folder for the figures, walker_experiment.json and walker_experiment.md "
+              "(required).");
 DEFINE_string(summary_json, "", "Summary JSON (also written to output_dir).");
 DEFINE_int32(steps, 12, "Stance phases of the walk (steps - 1 switches), >= 3.");
 DEFINE_double(slope, 0.009, "Slope gamma in radians, in [0.001, 0.015].");
