@@ -55,7 +55,8 @@ Status RenderGnuplotPng(const std::string& script, const std::string& png_path,
                               GnuplotQuote(log_path) + " 2>&1";
   const int rc = std::system(command.c_str());
   std::string log;
-  ReadFileToString(log_path, &log);
+  // The log only adds gnuplot's own words to an error; an unreadable one stays empty.
+  if (!ReadFileToString(log_path, &log).ok()) log.clear();
   std::remove(log_path.c_str());
   if (!options.keep_script) std::remove(script_path.c_str());
   if (rc != 0) {
