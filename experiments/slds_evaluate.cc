@@ -4,7 +4,7 @@
 //       --asf=data/cmu/35.asf --horizons=1,10,20,40,48,120 --summary_json=eval.json
 //
 // For each clip: the model's segmentation finds the contacts, the causal predictors
-// filter up to frame t and predict t + k (DESIGN.md section 4); errors are RMS degrees
+// filter up to frame t and predict t + k (docs/design.md, "Scoring"); errors are RMS degrees
 // over the 56 non-root angles for the switching model, the linear model, the VAR
 // baseline, zero velocity, the previous-stride copy and the PCA floor, overall and
 // within +-near_radius frames of the reference heel strikes. --predictions_out=DIR

@@ -1,5 +1,5 @@
 // slds_score_switches: scores detected switches against reference switches
-// (detection/switch_scoring.h, DESIGN.md section 4): one-to-one matching, nearest
+// (detection/switch_scoring.h, docs/design.md, "Scoring"): one-to-one matching, nearest
 // pairs first, within a tolerance; precision, recall, F1 and the signed offset.
 //
 //   build/bin/walker_simulate --snr_db=40 --summary_json=walk.json --csv_out=walk.csv

@@ -5,7 +5,7 @@
 //       --order=4 --block_rows=15 --estimation_rows=0:600 --validation_rows=600:1000 \
 //       --model_out=dryer.json --summary_json=dryer_summary.json
 //
-// Protocol (DESIGN.md section 5, SLICOT reference): the means of the estimation rows are
+// Protocol (docs/design.md, "Measured facts", SLICOT reference): the means of the estimation rows are
 // removed from both parts; the model has no constant term; the validation initial state
 // is fitted by least squares, for the simulation (K = 0) and the one-step predictor
 // separately. Fit = 100 (1 - |y - yhat| / |y - mean(y)|) per output, averaged. Row

@@ -1,5 +1,5 @@
 // walker_simulate: simulates the passive walker (models/passive_walker.h) and writes the
-// leg angles as CSV plus a summary with the true switch indices (DESIGN.md section 3).
+// leg angles as CSV plus a summary with the true switch indices (docs/design.md, "Programs").
 //
 //   build/bin/walker_simulate --steps=12 --summary_json=s.json --csv_out=w.csv
 //   build/bin/walker_simulate --linearized --snr_db=30 --seed=3 --csv_out=lin.csv

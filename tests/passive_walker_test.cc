@@ -15,7 +15,7 @@
 namespace slds {
 namespace {
 
-// DESIGN.md section 5 (Garcia et al. 1998).
+// docs/design.md, "Measured facts" (Garcia et al. 1998).
 constexpr double kTheta0009 = 0.200310900544;
 constexpr double kThetaDot0009 = -0.199832473005;
 constexpr double kPhiDot0009 = -0.015822999948;

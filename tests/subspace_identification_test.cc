@@ -265,7 +265,7 @@ TEST(SubspaceIdentificationTest, CvaRejectsASingularOutputCovariance) {
             "N4SID or MOESP weighting");
 }
 
-// ---- DaISy dryer (DESIGN.md section 5 protocol).
+// ---- DaISy dryer (the protocol of docs/design.md, "Measured facts").
 
 struct DryerData {
   Eigen::MatrixXd u_est, y_est, u_val, y_val;

@@ -1,4 +1,4 @@
-// The sysid program: the DESIGN.md section 3 contract on DaISy dryer and bad input.
+// The sysid program: the docs/design.md "Programs" contract on DaISy dryer and bad input.
 #include <fstream>
 #include <string>
 

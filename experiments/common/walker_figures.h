@@ -1,5 +1,5 @@
 // The passive-walker pieces the programs share: the CSV and summary of a simulated walk
-// (walker_simulate's contract, DESIGN.md section 3) and the demonstration figure (leg
+// (walker_simulate's contract, docs/design.md) and the demonstration figure (leg
 // angles with the switch instants marked) that the main job draws.
 //
 //   slds::PassiveWalkerOptions options;
