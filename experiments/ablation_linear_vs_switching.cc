@@ -30,7 +30,8 @@ DEFINE_int32(pca_components, 8, "PCA components.");
 DEFINE_int32(max_iterations, 10, "Ceres iterations per continuous step.");
 DEFINE_string(horizons, "1,10,20,40,48,120", "Prediction horizons in frames.");
 DEFINE_double(run_speed_mps, 2.2, "Clips with a mean root speed above this are runs.");
-DEFINE_string(output_dir, "", "Report folder (required; e.g. results/ablation).");
+DEFINE_string(output_dir, "",
+              "Report folder (required unless --num_shards > 1; e.g. results/ablation).");
 DEFINE_int32(shard_index, 0, "This shard's index in [0, num_shards).");
 DEFINE_int32(num_shards, 1, "Number of shards of the job list.");
 DEFINE_string(report_from, "", "Comma-separated shard summaries: merge them and write the report.");
@@ -38,7 +39,7 @@ DEFINE_string(summary_json, "", "Summary JSON (the shard summary when sharded)."
 
 int main(int argc, char** argv) {
   slds::ParseFlagsOrExit("Ablation of linear vs switching gait models.", &argc, &argv);
-  slds::RequireFlagsOrExit({"output_dir"});
+  slds::RequireFlagsOrExit({});
   slds::AblationOptions options;
   options.base.state_dim = FLAGS_state_dim;
   options.base.pca_components = FLAGS_pca_components;
@@ -51,6 +52,10 @@ int main(int argc, char** argv) {
   if (FLAGS_num_shards < 1) slds::ExitWithFlagError("num_shards", "expected an integer >= 1");
   if (FLAGS_shard_index < 0 || FLAGS_shard_index >= FLAGS_num_shards) {
     slds::ExitWithFlagError("shard_index", "expected 0 <= shard_index < num_shards");
+  }
+  // One shard of several writes only its summary; a whole run or a merge writes the report.
+  if (FLAGS_num_shards == 1 && FLAGS_output_dir.empty()) {
+    slds::ExitWithFlagError("output_dir", "required (see --help)");
   }
   std::vector<nlohmann::json> shards;
   if (!FLAGS_report_from.empty()) {

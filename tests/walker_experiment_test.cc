@@ -94,10 +94,12 @@ TEST(WalkerExperimentTest, BadFlagExitsWithTwo) {
       << output;
   EXPECT_NE(output.find("--state_dim"), std::string::npos) << output;
   EXPECT_EQ(testing::RunCommand(testing::ProgramPath("walker_experiment") +
-                                    " --segmentation=guess",
+                                    " --segmentation=guess --output_dir=" +
+                                    testing::TempPath("walker_experiment_bad"),
                                 &output),
             2)
       << output;
+  EXPECT_NE(output.find("--segmentation"), std::string::npos) << output;
 }
 
 }  // namespace
