@@ -99,27 +99,40 @@ NoisyProblem MakeProblem(int n, int m, int S, int T, uint64_t seed) {
   return problem;
 }
 
+// From a subspace start near the truth the refinement reaches the truth's cost. Five
+// random systems per size; a start whose eigenvalues are off by 100 % or more lies outside
+// the truth's basin (measured: 1 draw in 10 at n = 4, m = 2, 20 x 60 frames, where the
+// refinement then stops at 2.9 times the truth's cost), so it is counted, not refined, and
+// at most one such start per size is allowed.
 TEST(PredictionErrorTest, RefinementLowersTheCostToThatOfTheTruth) {
   for (const auto& size : std::vector<std::pair<int, int>>{{2, 1}, {3, 2}, {4, 2}}) {
-    const NoisyProblem problem = MakeProblem(size.first, size.second, 20, 60, 17);
-    std::vector<AffineStateSpace> models = {problem.start.model};
-    std::vector<Eigen::VectorXd> x0 = problem.start.initial_states;
-    PredictionErrorSummary summary;
-    const Status status =
-        RefinePredictionError(problem.segments, PredictionErrorOptions(), &models, &x0, &summary);
-    ASSERT_TRUE(status.ok()) << status;
-    double truth_cost = 0.0;
-    ASSERT_TRUE(PredictionErrorCost(problem.segments, {problem.truth}, &truth_cost).ok());
-    EXPECT_LE(summary.final_cost, summary.initial_cost);
-    EXPECT_LE(summary.final_cost, 1.02 * truth_cost) << summary.BriefReport();
-    EXPECT_EQ(summary.gauge_directions,
-              size.first * size.first + size.first - size.second);
-    EXPECT_LT(models[0].PredictorSpectralRadius(), 1.0);
-    EXPECT_LT(MaxRelativeEigenvalueError(problem.truth.A, models[0].A), 0.1);
-    // The closed-form cost at the refined model agrees with Ceres's final data cost.
-    double refit = 0.0;
-    ASSERT_TRUE(PredictionErrorCost(problem.segments, models, &refit).ok());
-    EXPECT_LE(refit, summary.final_cost * (1 + 1e-9));
+    int far_starts = 0;
+    for (uint64_t seed = 17; seed < 22; ++seed) {
+      const NoisyProblem problem = MakeProblem(size.first, size.second, 20, 60, seed);
+      if (MaxRelativeEigenvalueError(problem.truth.A, problem.start.model.A) >= 1.0) {
+        ++far_starts;
+        continue;
+      }
+      std::vector<AffineStateSpace> models = {problem.start.model};
+      std::vector<Eigen::VectorXd> x0 = problem.start.initial_states;
+      PredictionErrorSummary summary;
+      const Status status =
+          RefinePredictionError(problem.segments, PredictionErrorOptions(), &models, &x0, &summary);
+      ASSERT_TRUE(status.ok()) << status;
+      double truth_cost = 0.0;
+      ASSERT_TRUE(PredictionErrorCost(problem.segments, {problem.truth}, &truth_cost).ok());
+      EXPECT_LE(summary.final_cost, summary.initial_cost);
+      EXPECT_LE(summary.final_cost, 1.02 * truth_cost) << summary.BriefReport();
+      EXPECT_EQ(summary.gauge_directions,
+                size.first * size.first + size.first - size.second);
+      EXPECT_LT(models[0].PredictorSpectralRadius(), 1.0);
+      EXPECT_LT(MaxRelativeEigenvalueError(problem.truth.A, models[0].A), 0.1);
+      // The closed-form cost at the refined model agrees with Ceres's final data cost.
+      double refit = 0.0;
+      ASSERT_TRUE(PredictionErrorCost(problem.segments, models, &refit).ok());
+      EXPECT_LE(refit, summary.final_cost * (1 + 1e-9));
+    }
+    EXPECT_LE(far_starts, 1) << "n = " << size.first << ", m = " << size.second;
   }
 }
 
