@@ -1,5 +1,7 @@
 #include "slds/estimation/prediction_error.h"
 
+#include "slds/models/numerics.h"
+
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -115,7 +117,7 @@ class ModeGuard : public ceres::CostFunction {
     const Eigen::Map<const Eigen::MatrixXd> K(parameters[3], n, m);
     if (!A.allFinite() || !C.allFinite() || !K.allFinite()) return false;
     const Eigen::MatrixXd F = A - K * C;
-    if (SpectralRadiusOf(F) >= max_radius_) return false;
+    if (SpectralRadius(F) >= max_radius_) return false;
     const int blocks = static_cast<int>(parameter_block_sizes().size());
     const int rows = num_residuals();
     Eigen::Map<Eigen::VectorXd> r(residuals, rows);

@@ -44,6 +44,7 @@ DEFINE_string(summary_json, "", "Writes the summary JSON here.");
 
 int main(int argc, char** argv) {
   slds::ParseFlagsOrExit("Detects contact switches in a motion.", &argc, &argv);
+  slds::RequireFlagsOrExit({});  // its own checks name what is missing
   slds::DetectionInputOptions input_options;
   input_options.input = FLAGS_input;
   input_options.asf = FLAGS_asf;
@@ -126,8 +127,8 @@ int main(int argc, char** argv) {
   if (!reference.empty()) {
     slds::SwitchScoreOptions score_options;
     score_options.tolerance = FLAGS_tolerance;
-    const slds::SwitchScore score =
-        slds::ScoreSwitches(detection.switches, reference, score_options);
+    slds::SwitchScore score;
+    slds::ExitIfError(slds::ScoreSwitches(detection.switches, reference, score_options, &score));
     summary["reference"] = reference;
     summary["score"] = {{"tolerance", FLAGS_tolerance}, {"precision", score.precision},
                         {"recall", score.recall}, {"f1", score.f1},

@@ -4,7 +4,7 @@
 //       --asf=data/cmu/35.asf --horizons=1,10,20,40,48,120 --summary_json=eval.json
 //
 // For each clip: the model's segmentation finds the contacts, the causal predictors
-// filter up to frame t and predict t + k (DESIGN.md section 4); errors are RMS degrees
+// filter up to frame t and predict t + k (docs/design.md, "Scoring"); errors are RMS degrees
 // over the 56 non-root angles for the switching model, the linear model, the VAR
 // baseline, zero velocity, the previous-stride copy and the PCA floor, overall and
 // within +-near_radius frames of the reference heel strikes. --predictions_out=DIR
@@ -37,6 +37,7 @@ DEFINE_string(summary_json, "", "Summary JSON.");
 
 int main(int argc, char** argv) {
   slds::ParseFlagsOrExit("Scores k-step-ahead predictions of a gait model.", &argc, &argv);
+  slds::RequireFlagsOrExit({});  // its own checks name what is missing
   if (FLAGS_model.empty()) slds::ExitWithFlagError("model", "required");
   if (FLAGS_num_shards < 1) slds::ExitWithFlagError("num_shards", "expected an integer >= 1");
   if (FLAGS_shard_index < 0 || FLAGS_shard_index >= FLAGS_num_shards) {

@@ -1,5 +1,5 @@
 // slds_score_switches: scores detected switches against reference switches
-// (detection/switch_scoring.h, DESIGN.md section 4): one-to-one matching, nearest
+// (detection/switch_scoring.h, docs/design.md, "Scoring"): one-to-one matching, nearest
 // pairs first, within a tolerance; precision, recall, F1 and the signed offset.
 //
 //   build/bin/walker_simulate --snr_db=40 --summary_json=walk.json --csv_out=walk.csv
@@ -67,6 +67,7 @@ std::vector<int> ReadFramesOrExit(const std::string& flag, const std::string& va
 
 int main(int argc, char** argv) {
   slds::ParseFlagsOrExit("Scores detected switches against reference switches.", &argc, &argv);
+  slds::RequireFlagsOrExit({});  // its own checks name what is missing
   if (FLAGS_tolerance < 0) slds::ExitWithFlagError("tolerance", "expected an integer >= 0");
   if (FLAGS_begin > FLAGS_end) slds::ExitWithFlagError("begin", "expected begin <= end");
   const std::vector<int> detected = ReadFramesOrExit("detected", FLAGS_detected);
@@ -75,7 +76,8 @@ int main(int argc, char** argv) {
   options.tolerance = FLAGS_tolerance;
   options.begin = FLAGS_begin;
   options.end = FLAGS_end;
-  const slds::SwitchScore score = slds::ScoreSwitches(detected, reference, options);
+  slds::SwitchScore score;
+  slds::ExitIfError(slds::ScoreSwitches(detected, reference, options, &score));
   nlohmann::json matches = nlohmann::json::array();
   for (const auto& [d, r] : score.matches) matches.push_back({d, r});
   const nlohmann::json summary = {

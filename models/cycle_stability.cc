@@ -6,6 +6,8 @@
 
 #include <glog/logging.h>
 
+#include "slds/models/numerics.h"
+
 namespace slds {
 namespace {
 
@@ -30,7 +32,7 @@ double CycleRadius(const SwitchingSystem& system, const std::vector<int>& length
     M = mode.has_reset_map() ? Eigen::MatrixXd(mode.reset_matrix * run)
                              : Eigen::MatrixXd(Eigen::MatrixXd::Zero(next_dim, run.cols()));
   }
-  return SpectralRadiusOf(M);
+  return SpectralRadius(M);
 }
 
 // Every combination of round(mu - sd), round(mu), round(mu + sd) per mode.

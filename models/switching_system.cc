@@ -6,16 +6,13 @@
 
 #include <glog/logging.h>
 
+#include "slds/models/numerics.h"
 #include "slds/models/random.h"
 
 namespace slds {
 
 void SetLengthStatistics(const std::vector<double>& lengths, SwitchingMode* mode) {
-  double mean = 0.0, var = 0.0;
-  for (double v : lengths) mean += v / static_cast<double>(lengths.size());
-  for (double v : lengths) var += (v - mean) * (v - mean);
-  mode->length_mean = lengths.empty() ? 0.0 : mean;
-  mode->length_stddev = lengths.size() > 1 ? std::sqrt(var / (lengths.size() - 1.0)) : 0.0;
+  MeanAndStddev(lengths, &mode->length_mean, &mode->length_stddev);
 }
 
 Eigen::VectorXd SwitchingMode::MeanInitialState() const {

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "slds/models/numerics.h"
 #include "tests/testing/test_util.h"
 
 namespace slds {
@@ -41,7 +42,7 @@ TEST(CycleStability, CycleRadiusIsTheProductOfRunsAndResets) {
     ASSERT_TRUE(AnalyzeCycleStability(system, &stability).ok());
     const Eigen::MatrixXd M = system.modes[1].reset_matrix * Power(system.modes[1].model.A, 7) *
                               system.modes[0].reset_matrix * Power(system.modes[0].model.A, 11);
-    EXPECT_NEAR(stability.cycle_radius, SpectralRadiusOf(M), 1e-10 * (1 + SpectralRadiusOf(M)));
+    EXPECT_NEAR(stability.cycle_radius, SpectralRadius(M), 1e-10 * (1 + SpectralRadius(M)));
     EXPECT_EQ(stability.cycle_frames, 18);
     EXPECT_GE(stability.worst_cycle_radius, stability.cycle_radius);
     ASSERT_EQ(stability.mode_radius.size(), 2u);
