@@ -741,6 +741,79 @@ Status LearnStateSpaceModes(const GaitLearnOptions& options, const SubspaceOptio
   return Status::Ok();
 }
 
+// Stage 1: contacts of every clip, the event that starts each mode, segments.
+Status SegmentGaitClips(const std::vector<GaitClip>& clips, const GaitLearnOptions& options,
+                        std::vector<std::string>* mode_events, GaitLearnSummary* result) {
+  std::vector<std::vector<GaitEvent>> clip_events(clips.size());
+  for (size_t c = 0; c < clips.size(); ++c) {
+    SLDS_RETURN_IF_ERROR(DetectClipEvents(clips[c], options.segmentation, &clip_events[c]));
+    result->clips.push_back(clips[c].name());
+  }
+  SLDS_RETURN_IF_ERROR(ChooseModeEvents(options.segmentation, options.num_modes, clip_events, mode_events));
+  result->segmentations.resize(clips.size());
+  for (size_t c = 0; c < clips.size(); ++c) {
+    SLDS_RETURN_IF_ERROR(SegmentFromEvents(clip_events[c], *mode_events, clips[c].num_frames(),
+                                           kMinSegmentFrames, &result->segmentations[c]));
+    result->segments_total += static_cast<int>(result->segmentations[c].segment_modes.size());
+  }
+  return Status::Ok();
+}
+
+// The records (runs of cyclic segments) of the joint state-space problem; every mode
+// needs at least one segment in them.
+Status BuildSwitchedRecords(const std::vector<Eigen::MatrixXd>& y, const std::vector<Run>& runs,
+                            const std::vector<std::string>& mode_events, int min_length, int L,
+                            std::vector<SwitchedRecord>* records, GaitLearnSummary* result) {
+  std::vector<int> segments_per_mode(L, 0);
+  for (const Run& run : runs) {
+    SwitchedRecord record;
+    record.y = y[run.clip].middleCols(run.begin, run.end - run.begin);
+    const ClipSegmentation& seg = result->segmentations[run.clip];
+    for (int s = 1; s < run.segments; ++s) {
+      record.switches.push_back(seg.switches[run.first_segment + s - 1] - run.begin);
+    }
+    for (int s = 0; s < run.segments; ++s) ++segments_per_mode[seg.segment_modes[run.first_segment + s]];
+    record.first_mode = seg.segment_modes[run.first_segment];
+    records->push_back(std::move(record));
+    result->segments_used += run.segments;
+  }
+  for (int l = 0; l < L; ++l) {
+    if (segments_per_mode[l] == 0) {
+      return Status::Error("mode " + std::to_string(l) + " (" + mode_events[l] +
+                           ") has no segment of at least " + std::to_string(min_length) +
+                           " frames in the clips");
+    }
+  }
+  return Status::Ok();
+}
+
+// Stage 3: the single linear model on whole clips, subspace identification then
+// prediction-error refinement; *x0 receives each clip's initial state.
+Status LearnLinearGaitModel(const std::vector<Eigen::MatrixXd>& y, const SubspaceOptions& subspace,
+                            const GaitLearnOptions& options, std::vector<AffineStateSpace>* models,
+                            std::vector<Eigen::VectorXd>* x0, GaitLearnSummary* result) {
+  SubspaceResult linear;
+  SLDS_RETURN_IF_ERROR(IdentifySubspace(y, {}, subspace, &linear).WithContext("linear model"));
+  *models = {linear.model};
+  *x0 = linear.initial_states;
+  const std::vector<PemSegment> clip_segments = ClipSegmentsForPem(y);
+  if (!options.refine) {
+    SLDS_RETURN_IF_ERROR(PredictionErrorCost(clip_segments, *models, &result->linear_cost_initial, x0));
+    result->linear_cost_final = result->linear_cost_initial;
+    return Status::Ok();
+  }
+  PredictionErrorOptions pem;
+  pem.max_iterations = options.max_iterations;
+  pem.log_progress = options.log_progress;
+  PredictionErrorSummary refined;
+  SLDS_RETURN_IF_ERROR(RefinePredictionError(clip_segments, pem, models, x0, &refined)
+                           .WithContext("linear model, refinement"));
+  result->linear_cost_initial = refined.initial_cost;
+  result->linear_cost_final = refined.final_cost;
+  result->ceres_iterations += refined.iterations;
+  return Status::Ok();
+}
+
 }  // namespace
 
 Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions& options,
@@ -770,21 +843,10 @@ Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions
   GaitLearnSummary result;
   result.block_rows = i;
   // 1. Contacts.
-  std::vector<std::vector<GaitEvent>> clip_events(clips.size());
-  for (size_t c = 0; c < clips.size(); ++c) {
-    SLDS_RETURN_IF_ERROR(DetectClipEvents(clips[c], options.segmentation, &clip_events[c]));
-    result.clips.push_back(clips[c].name());
-  }
   std::vector<std::string> mode_events;
-  SLDS_RETURN_IF_ERROR(ChooseModeEvents(options.segmentation, L, clip_events, &mode_events));
+  SLDS_RETURN_IF_ERROR(SegmentGaitClips(clips, options, &mode_events, &result));
   std::vector<int> frames;
-  result.segmentations.resize(clips.size());
-  for (size_t c = 0; c < clips.size(); ++c) {
-    frames.push_back(clips[c].num_frames());
-    SLDS_RETURN_IF_ERROR(SegmentFromEvents(clip_events[c], mode_events, frames[c],
-                                           kMinSegmentFrames, &result.segmentations[c]));
-    result.segments_total += static_cast<int>(result.segmentations[c].segment_modes.size());
-  }
+  for (const GaitClip& clip : clips) frames.push_back(clip.num_frames());
 
   // 2. PCA.
   std::vector<Eigen::MatrixXd> angles;
@@ -797,33 +859,10 @@ Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions
   std::vector<Eigen::MatrixXd> y;
   for (const Eigen::MatrixXd& a : angles) y.push_back(pca.Project(a));
 
-  // The runs of cyclic segments the switching model learns from.
+  // The runs of cyclic segments the state-space modes learn from.
   const std::vector<Run> runs = CyclicRuns(result.segmentations, frames, L, min_length);
   std::vector<SwitchedRecord> records;
-  for (const Run& run : runs) {
-    SwitchedRecord record;
-    record.y = y[run.clip].middleCols(run.begin, run.end - run.begin);
-    const ClipSegmentation& seg = result.segmentations[run.clip];
-    for (int s = 1; s < run.segments; ++s) {
-      record.switches.push_back(seg.switches[run.first_segment + s - 1] - run.begin);
-    }
-    record.first_mode = seg.segment_modes[run.first_segment];
-    records.push_back(std::move(record));
-    result.segments_used += run.segments;
-  }
-  std::vector<int> segments_per_mode(L, 0);
-  for (const Run& run : runs) {
-    for (int s = 0; s < run.segments; ++s) {
-      ++segments_per_mode[result.segmentations[run.clip].segment_modes[run.first_segment + s]];
-    }
-  }
-  for (int l = 0; l < L; ++l) {
-    if (segments_per_mode[l] == 0) {
-      return Status::Error("mode " + std::to_string(l) + " (" + mode_events[l] +
-                           ") has no segment of at least " + std::to_string(min_length) +
-                           " frames in the clips");
-    }
-  }
+  SLDS_RETURN_IF_ERROR(BuildSwitchedRecords(y, runs, mode_events, min_length, L, &records, &result));
   SubspaceOptions subspace;
   subspace.block_rows = i;
   subspace.order = n;
@@ -832,26 +871,9 @@ Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions
   subspace.enforce_stability = true;
 
   // 3. The single linear model on whole clips.
-  SubspaceResult linear;
-  SLDS_RETURN_IF_ERROR(IdentifySubspace(y, {}, subspace, &linear).WithContext("linear model"));
-  std::vector<AffineStateSpace> linear_models = {linear.model};
-  std::vector<Eigen::VectorXd> linear_x0 = linear.initial_states;
-  const std::vector<PemSegment> clip_segments = ClipSegmentsForPem(y);
-  if (options.refine) {
-    PredictionErrorOptions pem;
-    pem.max_iterations = options.max_iterations;
-    pem.log_progress = options.log_progress;
-    PredictionErrorSummary refined;
-    SLDS_RETURN_IF_ERROR(RefinePredictionError(clip_segments, pem, &linear_models, &linear_x0, &refined)
-                             .WithContext("linear model, refinement"));
-    result.linear_cost_initial = refined.initial_cost;
-    result.linear_cost_final = refined.final_cost;
-    result.ceres_iterations += refined.iterations;
-  } else {
-    SLDS_RETURN_IF_ERROR(PredictionErrorCost(clip_segments, linear_models, &result.linear_cost_initial,
-                                             &linear_x0));
-    result.linear_cost_final = result.linear_cost_initial;
-  }
+  std::vector<AffineStateSpace> linear_models;
+  std::vector<Eigen::VectorXd> linear_x0;
+  SLDS_RETURN_IF_ERROR(LearnLinearGaitModel(y, subspace, options, &linear_models, &linear_x0, &result));
 
   // 4-5. The switching model.
   SwitchingSystem system;

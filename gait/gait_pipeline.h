@@ -2,7 +2,7 @@
 // their contacts, learn the switching model (and the linear and VAR models it is
 // compared with), and score k-step-ahead predictions on clips.
 //
-// Learning (paper section 3; DESIGN.md section 1), for clips c with angles a_c (56 x T_c):
+// Learning (paper section 3; docs/design.md, "Model"), for clips c with angles a_c (56 x T_c):
 //   1. segment: contacts from the detector (robust by default; the paper's residual
 //      peaks, the hip rule, or the kinematic reference for ablations). Each labelled
 //      event starts a segment of one mode: 2 modes -> left / right heel strike;
@@ -29,12 +29,12 @@
 //   6. a VAR(p) with a constant on the same components, and the root motion for
 //      synthesis.
 //
-// Evaluation (DESIGN.md section 4) on a clip: the model's own segmentation method finds
+// Evaluation (docs/design.md, "Scoring") on a clip: the model's own segmentation method finds
 // the contacts, the causal predictors (models/switching_predictor.h) use a contact only
 // switch_latency frames after it, and errors are RMS degrees over the 56 angles at each
 // horizon, overall and within +-near_radius frames of the reference heel strikes.
 //
-//   std::vector<slds::GaitClip> clips = ...;            // experiments/common/gait_data.h
+//   std::vector<slds::GaitClip> clips = ...;            // slds/gait/gait_data.h
 //   slds::GaitModel model;
 //   slds::GaitLearnSummary summary;
 //   SLDS_RETURN_IF_ERROR(slds::LearnGaitModel(clips, slds::GaitLearnOptions(), &model, &summary));
@@ -228,7 +228,7 @@ Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
                         const GaitEvaluateOptions& options, PredictionErrors* errors,
                         ClipPredictions* predictions);
 
-// DIR/CLIP_h<k>_<predictor>.csv for the given predictors (DESIGN.md section 3).
+// DIR/CLIP_h<k>_<predictor>.csv for the given predictors (docs/design.md, "Programs").
 Status WritePredictionCsvs(const GaitClip& clip, const ClipPredictions& predictions,
                            const std::vector<int>& horizons,
                            const std::vector<std::string>& predictors,
