@@ -19,6 +19,7 @@
 #include "experiments/common/ablation.h"
 #include "slds/gait/gait_data.h"
 #include "experiments/common/program.h"
+#include "experiments/common/shards.h"
 #include "slds/models/model_io.h"
 
 DEFINE_string(data_dir, "data/cmu", "Folder of AMC clips (each with SUBJECT.asf).");
@@ -36,6 +37,23 @@ DEFINE_int32(num_shards, 1, "Number of shards of the job list.");
 DEFINE_string(report_from, "", "Comma-separated shard summaries: merge them and write the report.");
 DEFINE_string(summary_json, "", "Summary JSON (the shard summary when sharded).");
 
+namespace {
+
+// A sweep in which every job failed (e.g. more PCA components than channels) has no
+// result: exit 2 with the first job's reason.
+void ExitIfAllJobsFailed(const nlohmann::json& summary) {
+  const bool none_learned = !summary.contains("learn_seconds") || summary["learn_seconds"].empty();
+  if (none_learned && summary.contains("failures") && summary["failures"].is_array() &&
+      !summary["failures"].empty()) {
+    const nlohmann::json& first = summary["failures"][0];
+    slds::ExitWithInputError(
+        "all " + std::to_string(summary["failures"].size()) + " ablation jobs failed; the first (" +
+        first.value("variant", std::string()) + "): " + first.value("error", std::string()));
+  }
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   slds::ParseFlagsOrExit("Ablation of linear vs switching gait models.", &argc, &argv);
   slds::AblationOptions options;
@@ -51,13 +69,21 @@ int main(int argc, char** argv) {
   if (FLAGS_shard_index < 0 || FLAGS_shard_index >= FLAGS_num_shards) {
     slds::ExitWithFlagError("shard_index", "expected 0 <= shard_index < num_shards");
   }
+  slds::Outputs outputs;
+  outputs.DeclareFolder("output_dir", FLAGS_num_shards > 1 && FLAGS_report_from.empty()
+                                          ? std::string() : FLAGS_output_dir);
+  outputs.Declare("summary_json", FLAGS_summary_json);
+  outputs.OpenOrExit();
   std::vector<nlohmann::json> shards;
   if (!FLAGS_report_from.empty()) {
-    for (const std::string& path : slds::ParseStringListOrExit("report_from", FLAGS_report_from)) {
+    const std::vector<std::string> paths =
+        slds::ParseStringListOrExit("report_from", FLAGS_report_from);
+    for (const std::string& path : paths) {
       nlohmann::json shard;
       slds::ExitIfError(slds::ReadJsonFile(path, &shard));
       shards.push_back(shard);
     }
+    slds::ExitIfError(slds::CheckShardSet(shards, paths));
   } else {
     std::vector<slds::ClipSpec> specs;
     slds::ExitIfError(slds::ResolveClipSpecs(FLAGS_inputs, FLAGS_asf,
@@ -67,8 +93,11 @@ int main(int argc, char** argv) {
     slds::ExitIfError(slds::LoadGaitClips(specs, &clips));
     nlohmann::json shard;
     slds::ExitIfError(slds::RunAblationJobs(clips, options, FLAGS_shard_index, FLAGS_num_shards, &shard));
+    shard["run_id"] = slds::RunIdFromFlags({"shard_index", "summary_json", "output_dir"});
+    ExitIfAllJobsFailed(shard);
     if (FLAGS_num_shards > 1) {
       slds::WriteSummaryOrExit(FLAGS_summary_json, shard);
+      outputs.CommitOrExit();
       std::cout << "shard " << FLAGS_shard_index << "/" << FLAGS_num_shards << ": " << shard["jobs"]
                 << " jobs; merge with --report_from" << std::endl;
       return 0;
@@ -76,8 +105,11 @@ int main(int argc, char** argv) {
     shards.push_back(shard);
   }
   nlohmann::json merged;
-  slds::ExitIfError(slds::WriteAblationReport(shards, options, FLAGS_output_dir, &merged));
+  slds::ExitIfError(
+      slds::WriteAblationReport(shards, options, outputs.Path("output_dir"), &merged));
+  ExitIfAllJobsFailed(merged);
   std::cout << "ablation report: " << FLAGS_output_dir << "/ablation.md" << std::endl;
   slds::WriteSummaryOrExit(FLAGS_summary_json, merged);
+  outputs.CommitOrExit();
   return 0;
 }

@@ -79,7 +79,11 @@ int main(int argc, char** argv) {
   } else if (FLAGS_lag_unit != "frames") {
     slds::ExitWithFlagError("lag_unit", "expected frames or step_fraction");
   }
-  slds::ExitIfError(slds::MakeDirectories(FLAGS_output_dir));
+  slds::Outputs outputs;
+  outputs.DeclareFolder("output_dir", FLAGS_output_dir);
+  outputs.Declare("summary_json", FLAGS_summary_json);
+  outputs.OpenOrExit();
+  const std::string output_dir = outputs.Path("output_dir");
   const std::vector<std::string> walks = {"07_01", "07_02", "07_05", "07_09", "07_11",
                                           "35_01", "35_02", "35_03", "35_04"};
   const std::vector<std::string> runs = {"09_01", "09_02", "09_04", "09_06", "09_08",
@@ -215,7 +219,7 @@ int main(int argc, char** argv) {
       figure.detected = robust_loso.switches;
       figure.reference = clip.input.reference_heel_strikes;
       slds::ExitIfError(slds::RenderDetectionFigure(
-          figure, FLAGS_output_dir + "/" + clip.name + "_detection.png"));
+          figure, output_dir + "/" + clip.name + "_detection.png"));
     }
   }
   auto mean = [](const std::vector<double>& v) {
@@ -250,9 +254,10 @@ int main(int argc, char** argv) {
                              "\n## Paper peaks by nearest event\n\n" + peak_table.str() +
                              "\n## Calibration\n\n" + calibration_table.str();
   slds::ExitIfError(
-      slds::WriteFileAtomically(FLAGS_output_dir + "/cmu_tables_" + FLAGS_lag_unit + ".md", report));
+      slds::WriteFileAtomically(output_dir + "/cmu_tables_" + FLAGS_lag_unit + ".md", report));
   std::cout << report;
   nlohmann::json summary = {{"means", mean_json}, {"clips", per_clip}, {"lag_unit", FLAGS_lag_unit}};
   slds::WriteSummaryOrExit(FLAGS_summary_json, summary);
+  outputs.CommitOrExit();
   return 0;
 }

@@ -68,12 +68,16 @@ int main(int argc, char** argv) {
   if (FLAGS_output_dir.empty()) slds::ExitWithFlagError("output_dir", "must not be empty");
   if (FLAGS_threads < 1) slds::ExitWithFlagError("threads", "expected an integer >= 1");
   const auto job_start = std::chrono::steady_clock::now();
-  const std::string out = FLAGS_output_dir;
+  slds::Outputs outputs;
+  outputs.DeclareFolder("output_dir", FLAGS_output_dir);
+  outputs.Declare("summary_json", FLAGS_summary_json);
+  outputs.OpenOrExit();
+  const std::string out = outputs.Path("output_dir");  // staged until the job succeeds
   slds::ExitIfError(slds::MakeDirectories(out + "/models"));
   nlohmann::json summary;
   std::ostringstream report;
   report << "# Results: switching linear dynamics of human gait\n\n"
-         << "Written by `build/bin/main_job --output_dir=" << out << " --data_dir=" << FLAGS_data_dir
+         << "Written by `build/bin/main_job --output_dir=" << FLAGS_output_dir << " --data_dir=" << FLAGS_data_dir
          << "`. Every number below was measured by this run.\n\n";
 
   // 1. Walker.
@@ -282,6 +286,7 @@ int main(int argc, char** argv) {
                                                {"linear_near_rms", t["linear_near_rms"]}});
   }
   slds::WriteSummaryOrExit(FLAGS_summary_json.empty() ? out + "/summary.json" : FLAGS_summary_json, summary);
-  std::cout << "== [5/5] report: " << out << "/report.md (" << Fixed(seconds, 1) << " s)" << std::endl;
+  outputs.CommitOrExit();
+  std::cout << "== [5/5] report: " << FLAGS_output_dir << "/report.md (" << Fixed(seconds, 1) << " s)" << std::endl;
   return 0;
 }

@@ -63,6 +63,12 @@ int Main() {
   const std::vector<std::string> plot_channels =
       ParseStringListOrExit("plot_channels", FLAGS_plot_channels);
 
+  Outputs outputs;
+  outputs.Declare("summary_json", FLAGS_summary_json);
+  outputs.Declare("filmstrip_png", FLAGS_filmstrip_png);
+  outputs.Declare("plot_png", FLAGS_plot_png);
+  outputs.Declare("bvh_out", FLAGS_bvh_out);
+  outputs.OpenOrExit();
   Skeleton skeleton;
   Motion motion;
   ExitIfError(ReadAsfAmc(FLAGS_asf, FLAGS_amc, &skeleton, &motion));
@@ -151,7 +157,7 @@ int Main() {
     FilmstripOptions options;
     options.num_frames = FLAGS_filmstrip_frames;
     options.title = FLAGS_amc;
-    ExitIfError(RenderFilmstrip(skeleton, motion, options, FLAGS_filmstrip_png));
+    ExitIfError(RenderFilmstrip(skeleton, motion, options, outputs.Path("filmstrip_png")));
   }
   if (!FLAGS_plot_png.empty()) {
     Sequence sequence;
@@ -159,10 +165,11 @@ int Main() {
     ChannelPlotOptions options;
     options.channels = plot_channels;
     options.title = FLAGS_amc;
-    ExitIfError(RenderChannelPlot(sequence, reference, options, FLAGS_plot_png));
+    ExitIfError(RenderChannelPlot(sequence, reference, options, outputs.Path("plot_png")));
   }
-  if (!FLAGS_bvh_out.empty()) ExitIfError(WriteBvh(FLAGS_bvh_out, skeleton, motion));
+  if (!FLAGS_bvh_out.empty()) ExitIfError(WriteBvh(outputs.Path("bvh_out"), skeleton, motion));
   WriteSummaryOrExit(FLAGS_summary_json, summary);
+  outputs.CommitOrExit();
   if (!FLAGS_quiet) std::cout << text.str();
   return 0;
 }

@@ -83,6 +83,11 @@ int main(int argc, char** argv) {
   if (!FLAGS_reference.empty()) {
     reference = slds::ParseIntListOrExit("reference", FLAGS_reference);
   }
+  slds::Outputs outputs;
+  outputs.Declare("residual_csv", FLAGS_residual_csv);
+  outputs.Declare("figure_png", FLAGS_figure_png);
+  outputs.Declare("summary_json", FLAGS_summary_json);
+  outputs.OpenOrExit();
   slds::DetectionInput input;
   slds::ExitIfError(slds::ReadDetectionInput(input_options, &input));
   if (options.channels.empty()) options.channels = input.default_channels;
@@ -140,7 +145,7 @@ int main(int argc, char** argv) {
       std::snprintf(line, sizeof(line), "%d,%.17g\n", s, detection.residual.signal(s));
       text += line;
     }
-    slds::ExitIfError(slds::WriteFileAtomically(FLAGS_residual_csv, text));
+    slds::ExitIfError(slds::WriteFileAtomically(outputs.Path("residual_csv"), text));
   }
   if (!FLAGS_figure_png.empty()) {
     slds::DetectionFigure figure;
@@ -150,9 +155,10 @@ int main(int argc, char** argv) {
     figure.residual = detection.residual.signal;
     figure.detected = detection.switches;
     figure.reference = reference;
-    slds::ExitIfError(slds::RenderDetectionFigure(figure, FLAGS_figure_png));
+    slds::ExitIfError(slds::RenderDetectionFigure(figure, outputs.Path("figure_png")));
   }
   slds::WriteSummaryOrExit(FLAGS_summary_json, summary);
+  outputs.CommitOrExit();
   std::cout << detection.BriefReport() << "\n";
   return 0;
 }

@@ -18,6 +18,7 @@
 #include "slds/gait/gait_data.h"
 #include "slds/gait/gait_pipeline.h"
 #include "experiments/common/program.h"
+#include "experiments/common/shards.h"
 
 DEFINE_string(model, "", "Gait model JSON from slds_learn (required).");
 DEFINE_string(inputs, "", "Comma-separated AMC clips to evaluate on.");
@@ -33,6 +34,7 @@ DEFINE_string(predictions_out, "", "Folder for CLIP_h<k>_<switching|linear>.csv 
 DEFINE_int32(shard_index, 0, "This shard's index in [0, num_shards).");
 DEFINE_int32(num_shards, 1, "Number of shards the clip list is split into.");
 DEFINE_string(summary_json, "", "Summary JSON.");
+DEFINE_bool(allow_unstable, false, "Use a model whose A has spectral radius above 1.05.");
 
 int main(int argc, char** argv) {
   slds::ParseFlagsOrExit("Scores k-step-ahead predictions of a gait model.", &argc, &argv);
@@ -48,8 +50,13 @@ int main(int argc, char** argv) {
   options.predict_switches = FLAGS_predict_switches;
   std::string error;
   if (!options.IsValid(&error)) slds::ExitWithFlagError("horizons/near_radius/first_frame", error);
+  slds::Outputs outputs;
+  outputs.DeclareFolder("predictions_out", FLAGS_predictions_out);
+  outputs.Declare("summary_json", FLAGS_summary_json);
+  outputs.OpenOrExit();
   slds::GaitModel model;
   slds::ExitIfError(slds::ReadGaitModel(FLAGS_model, &model));
+  slds::ExitIfError(slds::CheckGaitModelForUse(model, FLAGS_allow_unstable).WithContext(FLAGS_model));
   std::vector<slds::ClipSpec> specs;
   slds::ExitIfError(slds::ResolveClipSpecs(FLAGS_inputs, FLAGS_asf, FLAGS_data_dir, &specs));
   if (specs.empty()) slds::ExitWithFlagError("inputs", "no clips given");
@@ -66,7 +73,7 @@ int main(int argc, char** argv) {
                                              FLAGS_predictions_out.empty() ? nullptr : &predictions));
     if (!FLAGS_predictions_out.empty()) {
       slds::ExitIfError(slds::WritePredictionCsvs(clip, predictions, options.horizons,
-                                                  {"switching", "linear"}, FLAGS_predictions_out));
+                                                  {"switching", "linear"}, outputs.Path("predictions_out")));
     }
     std::cout << "== " << clip.name() << ": " << clip.num_frames() << " frames; RMS degrees";
     for (int k : options.horizons) {
@@ -87,6 +94,9 @@ int main(int argc, char** argv) {
                             {"clips", clips},
                             {"errors", total.ToJson()},
                             {"shard_index", FLAGS_shard_index},
+                            {"run_id", slds::RunIdFromFlags({"shard_index", "summary_json",
+                                                             "predictions_out"})},
                             {"num_shards", FLAGS_num_shards}});
+  outputs.CommitOrExit();
   return 0;
 }

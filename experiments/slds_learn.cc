@@ -67,6 +67,10 @@ int main(int argc, char** argv) {
   std::string error;
   if (!options.IsValid(&error)) slds::ExitWithFlagError("modes/pca_components/state_dim/block_rows", error);
 
+  slds::Outputs outputs;
+  outputs.Declare("model_out", FLAGS_model_out);
+  outputs.Declare("summary_json", FLAGS_summary_json);
+  outputs.OpenOrExit();
   std::vector<slds::ClipSpec> specs;
   slds::ExitIfError(slds::ResolveClipSpecs(FLAGS_inputs, FLAGS_asf, FLAGS_data_dir, &specs));
   if (specs.empty()) slds::ExitWithFlagError("inputs", "no clips given");
@@ -76,7 +80,7 @@ int main(int argc, char** argv) {
   slds::GaitModel model;
   slds::GaitLearnSummary summary;
   slds::ExitIfError(slds::LearnGaitModel(clips, options, &model, &summary));
-  slds::ExitIfError(slds::WriteGaitModel(model, FLAGS_model_out));
+  slds::ExitIfError(slds::WriteGaitModel(model, outputs.Path("model_out")));
   std::cout << summary.BriefReport() << "\nmodel: " << FLAGS_model_out << std::endl;
   nlohmann::json json = summary.ToJson();
   json["model"] = FLAGS_model_out;
@@ -87,5 +91,6 @@ int main(int argc, char** argv) {
   json["mode_start"] = FLAGS_mode_start;
   json["mode_events"] = model.mode_events;
   slds::WriteSummaryOrExit(FLAGS_summary_json, json);
+  outputs.CommitOrExit();
   return 0;
 }

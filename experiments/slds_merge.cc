@@ -12,6 +12,7 @@
 
 #include "slds/gait/prediction_metrics.h"
 #include "experiments/common/program.h"
+#include "experiments/common/shards.h"
 #include "slds/models/model_io.h"
 
 DEFINE_string(inputs, "", "Comma-separated per-shard summary JSON files.");
@@ -22,15 +23,23 @@ int main(int argc, char** argv) {
   const std::vector<std::string> inputs = slds::ParseStringListOrExit("inputs", FLAGS_inputs);
   if (inputs.empty()) slds::ExitWithFlagError("inputs", "expected at least one summary file");
   if (FLAGS_summary_json.empty()) slds::ExitWithFlagError("summary_json", "required");
+  slds::Outputs outputs;
+  outputs.Declare("summary_json", FLAGS_summary_json);
+  outputs.OpenOrExit();
   slds::PredictionErrors errors;
   nlohmann::json clips = nlohmann::json::array();
   nlohmann::json merged;
-  for (const std::string& path : inputs) {
-    nlohmann::json shard;
-    slds::ExitIfError(slds::ReadJsonFile(path, &shard));
-    if (!shard.is_object() || !shard.contains("errors")) {
-      slds::ExitWithInputError(path + ": not a shard summary (no \"errors\" field)");
+  std::vector<nlohmann::json> shards(inputs.size());
+  for (size_t s = 0; s < inputs.size(); ++s) {
+    slds::ExitIfError(slds::ReadJsonFile(inputs[s], &shards[s]));
+    if (!shards[s].is_object() || !shards[s].contains("errors")) {
+      slds::ExitWithInputError(inputs[s] + ": not a shard summary (no \"errors\" field)");
     }
+  }
+  slds::ExitIfError(slds::CheckShardSet(shards, inputs));
+  for (size_t s = 0; s < inputs.size(); ++s) {
+    const std::string& path = inputs[s];
+    nlohmann::json& shard = shards[s];
     slds::PredictionErrors shard_errors;
     slds::ExitIfError(slds::PredictionErrors::FromJson(shard["errors"], &shard_errors)
                           .WithContext(path));
@@ -42,7 +51,7 @@ int main(int argc, char** argv) {
     for (const auto& item : shard.items()) {
       if (item.key() != "errors" && item.key() != "clips" && item.key() != "horizons" &&
           item.key() != "horizons_near_switches" && item.key() != "shard_index" &&
-          item.key() != "seconds") {
+          item.key() != "seconds" && item.key() != "num_shards") {
         merged[item.key()] = item.value();
       }
     }
@@ -53,6 +62,7 @@ int main(int argc, char** argv) {
   merged["horizons"] = slds::HorizonTable(errors, false);
   merged["horizons_near_switches"] = slds::HorizonTable(errors, true);
   slds::WriteSummaryOrExit(FLAGS_summary_json, merged);
+  outputs.CommitOrExit();
   std::cout << "merged " << inputs.size() << " shards (" << clips.size() << " clips) into "
             << FLAGS_summary_json << "\n";
   return 0;

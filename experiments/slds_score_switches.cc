@@ -69,6 +69,9 @@ int main(int argc, char** argv) {
   slds::ParseFlagsOrExit("Scores detected switches against reference switches.", &argc, &argv);
   if (FLAGS_tolerance < 0) slds::ExitWithFlagError("tolerance", "expected an integer >= 0");
   if (FLAGS_begin > FLAGS_end) slds::ExitWithFlagError("begin", "expected begin <= end");
+  slds::Outputs outputs;
+  outputs.Declare("summary_json", FLAGS_summary_json);
+  outputs.OpenOrExit();
   const std::vector<int> detected = ReadFramesOrExit("detected", FLAGS_detected);
   const std::vector<int> reference = ReadFramesOrExit("reference", FLAGS_reference);
   slds::SwitchScoreOptions options;
@@ -86,6 +89,7 @@ int main(int argc, char** argv) {
       {"offset_sd", score.offset_sd},           {"matches", matches},
       {"detected", detected.size()},            {"reference", reference.size()}};
   slds::WriteSummaryOrExit(FLAGS_summary_json, summary);
+  outputs.CommitOrExit();
   std::cout << score.BriefReport() << "\n";
   return 0;
 }

@@ -19,6 +19,7 @@
 #include "slds/mocap/motion.h"
 
 DEFINE_string(model, "", "Gait model JSON (slds_learn --model_out).");
+DEFINE_bool(allow_unstable, false, "Use a model whose A has spectral radius above 1.05.");
 DEFINE_int32(frames, 600, "Frames to synthesize, >= 2.");
 DEFINE_uint64(seed, 1, "Seed of the synthesis (same seed, same motion).");
 DEFINE_int32(first_mode, 0, "Mode of the first segment.");
@@ -66,21 +67,28 @@ int Run() {
   if (!options.IsValid(&error)) {
     ExitWithFlagError(error.substr(0, error.find(' ')), error);
   }
+  Outputs outputs;
+  for (const char* flag : {"amc_out", "bvh_out", "linear_amc_out", "filmstrip_png",
+                           "linear_filmstrip_png", "training_filmstrip_png", "summary_json"}) {
+    outputs.Declare(flag, gflags::GetCommandLineFlagInfoOrDie(flag).current_value);
+  }
+  outputs.OpenOrExit();
   GaitModel model;
   ExitIfError(ReadGaitModel(FLAGS_model, &model));
+  ExitIfError(CheckGaitModelForUse(model, FLAGS_allow_unstable).WithContext(FLAGS_model));
 
   GaitSynthesisResult result;
   const Status status = SynthesizeGait(model, DirectoryOf(FLAGS_model), options, &result);
   if (!status.ok()) ExitWithInputError(FLAGS_model + ": " + status.message());
 
   if (!FLAGS_amc_out.empty()) {
-    ExitIfError(WriteAmc(FLAGS_amc_out, result.skeleton, result.motion));
+    ExitIfError(WriteAmc(outputs.Path("amc_out"), result.skeleton, result.motion));
   }
   if (!FLAGS_linear_amc_out.empty() && result.has_linear) {
-    ExitIfError(WriteAmc(FLAGS_linear_amc_out, result.skeleton, result.linear_motion));
+    ExitIfError(WriteAmc(outputs.Path("linear_amc_out"), result.skeleton, result.linear_motion));
   }
   if (!FLAGS_bvh_out.empty()) {
-    ExitIfError(WriteBvh(FLAGS_bvh_out, result.skeleton, result.motion));
+    ExitIfError(WriteBvh(outputs.Path("bvh_out"), result.skeleton, result.motion));
   }
   const auto filmstrip = [&result](const Motion& motion, const std::string& title,
                                    const std::string& png) {
@@ -95,18 +103,20 @@ int Run() {
   };
   filmstrip(result.motion,
             "Switching model synthesis, seed " + std::to_string(FLAGS_seed),
-            FLAGS_filmstrip_png);
+            outputs.Path("filmstrip_png"));
   if (result.has_linear) {
-    filmstrip(result.linear_motion, "Linear model synthesis", FLAGS_linear_filmstrip_png);
+    filmstrip(result.linear_motion, "Linear model synthesis", outputs.Path("linear_filmstrip_png"));
   }
   if (!FLAGS_training_filmstrip_png.empty() && result.has_training) {
     Motion training;
     ExitIfError(ReadAmc(result.training_amc, result.skeleton, &training));
-    filmstrip(training, "Training clip " + result.training_amc, FLAGS_training_filmstrip_png);
+    filmstrip(training, "Training clip " + result.training_amc,
+              outputs.Path("training_filmstrip_png"));
   }
   nlohmann::json summary = GaitSynthesisJson(options, result);
   summary["model"] = FLAGS_model;
   WriteSummaryOrExit(FLAGS_summary_json, summary);
+  outputs.CommitOrExit();
   std::cout << result.BriefReport() << "\n";
   return 0;
 }

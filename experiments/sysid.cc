@@ -110,6 +110,14 @@ int Run() {
   if (FLAGS_max_order < 0) ExitWithFlagError("max_order", "expected an integer >= 0");
   if (FLAGS_segment_length < 0) ExitWithFlagError("segment_length", "expected an integer >= 0");
   if (FLAGS_pem_iterations < 1) ExitWithFlagError("pem_iterations", "expected an integer >= 1");
+  CheckFlagRangeOrExit("block_rows", FLAGS_block_rows, 2, 1000);
+  CheckFlagRangeOrExit("order", FLAGS_order, 0, 1000);
+  CheckFlagRangeOrExit("max_order", FLAGS_max_order, 0, 1000);
+  CheckFlagRangeOrExit("pem_iterations", FLAGS_pem_iterations, 1, 100000);
+  Outputs outputs;
+  outputs.Declare("model_out", FLAGS_model_out);
+  outputs.Declare("summary_json", FLAGS_summary_json);
+  outputs.OpenOrExit();
   SubspaceOptions options;
   if (!ParseSubspaceWeighting(FLAGS_weighting, &options.weighting)) {
     ExitWithFlagError("weighting", "expected n4sid, moesp or cva, got '" + FLAGS_weighting + "'");
@@ -199,7 +207,7 @@ int Run() {
   }
   if (!FLAGS_model_out.empty()) {
     // The shared model format: A, B, C, D, K (and b = 0, R) as nested row-major arrays.
-    ExitIfError(WriteAffineStateSpace(model, FLAGS_model_out));
+    ExitIfError(WriteAffineStateSpace(model, outputs.Path("model_out")));
   }
   summary["order"] = model.state_dim();
   summary["block_rows"] = result.summary.block_rows;
@@ -217,6 +225,7 @@ int Run() {
   summary["seconds"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   WriteSummaryOrExit(FLAGS_summary_json, summary);
+  outputs.CommitOrExit();
   std::cout << "order " << model.state_dim() << ", validation fit: simulation "
             << fits.simulation.mean() << " %, one step " << fits.one_step.mean() << " %\n";
   return 0;

@@ -920,7 +920,11 @@ int Run() {
     ExitWithFlagError("data_dir", "required for the daisy section (e.g. ../shared/data/sysid)");
   }
   const std::set<std::string> daisy_sets = ParseDaisySetsOrExit();
-  if (!FLAGS_output_dir.empty()) ExitIfError(MakeDirectories(FLAGS_output_dir));
+  Outputs outputs;
+  outputs.DeclareFolder("output_dir", FLAGS_output_dir);
+  outputs.Declare("summary_json", FLAGS_summary_json);
+  outputs.OpenOrExit();
+  const std::string output_dir = outputs.Path("output_dir");
   std::mt19937_64 generator(FLAGS_random_seed);
   nlohmann::json summary;
   summary["random_seed"] = FLAGS_random_seed;
@@ -931,19 +935,20 @@ int Run() {
     RunNoise(&generator, counts, &noise, &refinement, &curve);
     if (sections.count("noise")) summary["noise"] = noise;
     if (sections.count("refinement")) summary["refinement"] = refinement;
-    if (!FLAGS_output_dir.empty()) WriteNoiseOutputs(curve, FLAGS_output_dir);
+    if (!FLAGS_output_dir.empty()) WriteNoiseOutputs(curve, output_dir);
   }
   if (sections.count("daisy")) {
     std::string csv;
     summary["daisy"] = RunDaisy(FLAGS_data_dir, daisy_sets, &csv);
     if (!FLAGS_output_dir.empty()) {
-      ExitIfError(WriteFileAtomically(FLAGS_output_dir + "/daisy.csv", csv));
+      ExitIfError(WriteFileAtomically(output_dir + "/daisy.csv", csv));
     }
   }
   if (sections.count("switching")) summary["switching"] = RunSwitching(&generator);
   summary["seconds"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   WriteSummaryOrExit(FLAGS_summary_json, summary);
+  outputs.CommitOrExit();
   return 0;
 }
 

@@ -124,7 +124,11 @@ int main(int argc, char** argv) {
   const std::vector<double> slopes = slds::ParseDoubleListOrExit("slopes", FLAGS_slopes);
   const std::vector<double> snrs = slds::ParseDoubleListOrExit("snr_db", FLAGS_snr_db);
   const double inf = std::numeric_limits<double>::infinity();
-  slds::ExitIfError(slds::MakeDirectories(FLAGS_output_dir));
+  slds::Outputs outputs;
+  outputs.DeclareFolder("output_dir", FLAGS_output_dir);
+  outputs.Declare("summary_json", FLAGS_summary_json);
+  outputs.OpenOrExit();
+  const std::string output_dir = outputs.Path("output_dir");
   std::ostringstream report;
   nlohmann::json summary;
 
@@ -267,11 +271,12 @@ int main(int argc, char** argv) {
     plot.width = 900;
     plot.height = 550;
     slds::ExitIfError(
-        slds::RenderGnuplotPng(script, FLAGS_output_dir + "/walker_noise_f1.png", plot));
+        slds::RenderGnuplotPng(script, output_dir + "/walker_noise_f1.png", plot));
   }
   slds::ExitIfError(
-      slds::WriteFileAtomically(FLAGS_output_dir + "/walker_tables.md", report.str()));
+      slds::WriteFileAtomically(output_dir + "/walker_tables.md", report.str()));
   std::cout << report.str();
   slds::WriteSummaryOrExit(FLAGS_summary_json, summary);
+  outputs.CommitOrExit();
   return 0;
 }

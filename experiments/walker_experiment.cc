@@ -74,11 +74,16 @@ int Run() {
   std::string error;
   if (!options.IsValid(&error)) ExitWithFlagError(FlagOfOptionError(error), error);
   if (FLAGS_output_dir.empty()) ExitWithFlagError("output_dir", "must not be empty");
+  Outputs outputs;
+  outputs.DeclareFolder("output_dir", FLAGS_output_dir);
+  outputs.Declare("summary_json", FLAGS_summary_json);
+  outputs.OpenOrExit();
 
   WalkerExperimentSummary summary;
   nlohmann::json json;
-  ExitIfError(RunWalkerExperiment(options, FLAGS_output_dir, &summary, &json));
+  ExitIfError(RunWalkerExperiment(options, outputs.Path("output_dir"), &summary, &json));
   WriteSummaryOrExit(FLAGS_summary_json, json);
+  outputs.CommitOrExit();
   std::cout << summary.BriefReport() << "\n";
   return 0;
 }

@@ -3,9 +3,11 @@
 //
 //   build/bin/walker_simulate --steps=12 --summary_json=s.json --csv_out=w.csv
 //   build/bin/walker_simulate --linearized --snr_db=30 --seed=3 --csv_out=lin.csv
+#include <cmath>
 #include <iostream>
 #include <limits>
 #include <map>
+#include <sstream>
 #include <string>
 
 #include <gflags/gflags.h>
@@ -43,6 +45,24 @@ std::string FlagOfOptionError(const std::string& error) {
   return it == kFlags.end() ? field : it->second;
 }
 
+// Bounded work (docs/robustness.md): the samples a run writes are steps x (step time
+// about 4 / dt); dt below 1e-4 or more than 2e6 samples is refused before simulating.
+void CheckWalkerWorkOrExit(const PassiveWalkerOptions& options) {
+  CheckFlagRangeOrExit("steps", options.steps, 1, 100000);
+  if (!(options.sample_step >= 1e-4)) {
+    std::ostringstream got;
+    got << options.sample_step;
+    ExitWithFlagError("dt", "expected a sample step >= 1e-4 (smaller steps make runs "
+                            "without bound), got " + got.str());
+  }
+  const double samples = options.steps * 4.0 / options.sample_step;
+  if (samples > 2e6) {
+    ExitWithFlagError("steps", "steps x 4 / dt = " + std::to_string(std::lround(samples)) +
+                                   " samples, above the maximum of 2e6; use fewer steps "
+                                   "or a larger --dt");
+  }
+}
+
 int Run() {
   PassiveWalkerOptions options;
   options.slope = FLAGS_slope;
@@ -53,15 +73,21 @@ int Run() {
   options.seed = FLAGS_seed;
   std::string error;
   if (!options.IsValid(&error)) ExitWithFlagError(FlagOfOptionError(error), error);
+  CheckWalkerWorkOrExit(options);
+  Outputs outputs;
+  outputs.Declare("csv_out", FLAGS_csv_out);
+  outputs.Declare("summary_json", FLAGS_summary_json);
+  outputs.OpenOrExit();
 
   PassiveWalkerData data;
   PassiveWalkerSummary summary;
   ExitIfError(FLAGS_linearized ? SimulateLinearizedWalker(options, &data, &summary)
                                : SimulatePassiveWalker(options, &data, &summary));
   if (!FLAGS_csv_out.empty()) {
-    ExitIfError(WriteSequenceCsv(WalkerCsvTable(data, FLAGS_csv_states), FLAGS_csv_out));
+    ExitIfError(WriteSequenceCsv(WalkerCsvTable(data, FLAGS_csv_states), outputs.Path("csv_out")));
   }
   WriteSummaryOrExit(FLAGS_summary_json, WalkerSummaryJson(options, data, summary));
+  outputs.CommitOrExit();
   std::cout << summary.BriefReport() << "\n";
   return 0;
 }

@@ -1,5 +1,10 @@
 #include "slds/gait/gait_model.h"
 
+#include <cmath>
+#include <sstream>
+#include <utility>
+#include <vector>
+
 #include <glog/logging.h>
 #include <nlohmann/json.hpp>
 
@@ -80,6 +85,21 @@ bool GaitModel::IsValid(std::string* error) const {
   return true;
 }
 
+namespace {
+
+bool HasNonFiniteNumber(const nlohmann::json& json) {
+  if (json.is_null()) return true;
+  if (json.is_number_float()) return !std::isfinite(json.get<double>());
+  if (json.is_array() || json.is_object()) {
+    for (const nlohmann::json& item : json) {
+      if (HasNonFiniteNumber(item)) return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
 Status WriteGaitModel(const GaitModel& model, const std::string& path) {
   std::string error;
   if (!model.IsValid(&error)) return Status::Error(path + ": " + error);
@@ -103,7 +123,32 @@ Status WriteGaitModel(const GaitModel& model, const std::string& path) {
   json["root"] = {{"velocity", VectorToJson(model.root_velocity)},
                   {"mean_position", VectorToJson(model.root_mean_position)},
                   {"mean_orientation", VectorToJson(model.root_mean_orientation)}};
+  if (HasNonFiniteNumber(json)) {
+    return Status::Error(path + ": the learned model holds a non-finite number (the "
+                                "training data are out of range); nothing written");
+  }
   return WriteFileAtomically(path, json.dump(1) + "\n");
+}
+
+Status CheckGaitModelForUse(const GaitModel& model, bool allow_unstable) {
+  if (allow_unstable) return Status::Ok();
+  std::vector<std::pair<std::string, const AffineStateSpace*>> parts;
+  for (int l = 0; l < model.switching.num_modes(); ++l) {
+    parts.emplace_back("switching mode " + std::to_string(l), &model.switching.modes[l].model);
+  }
+  parts.emplace_back("linear model", &model.linear);
+  parts.emplace_back("var model", &model.var);
+  for (const auto& [name, part] : parts) {
+    const double radius = part->SpectralRadius();
+    if (!(radius <= kMaxSpectralRadius)) {
+      std::ostringstream message;
+      message << name << " is unstable: spectral radius of A " << radius << " > "
+              << kMaxSpectralRadius << " (its predictions grow without bound; pass "
+              << "--allow_unstable to use it anyway)";
+      return Status::Error(message.str());
+    }
+  }
+  return Status::Ok();
 }
 
 Status ReadGaitModel(const std::string& path, GaitModel* model) {
@@ -113,6 +158,18 @@ Status ReadGaitModel(const std::string& path, GaitModel* model) {
   auto fail = [&](const std::string& message) { return Status::Error(path + ": " + message); };
   if (!json.is_object() || !json.contains("format") || json["format"] != kFormat) {
     return fail(std::string("not a gait model (expected \"format\": \"") + kFormat + "\")");
+  }
+  SLDS_RETURN_IF_ERROR(CheckTopLevelFormatVersion(json, path));
+  for (const char* key : {"var_order", "switch_latency"}) {
+    if (json.contains(key) && (!json[key].is_number_integer() || json[key].get<int64_t>() < 0 ||
+                               json[key].get<int64_t>() > 100000)) {
+      return fail(std::string("field ") + key + ": expected an integer from 0 to 100000");
+    }
+  }
+  if (json.contains("sample_rate_hz") &&
+      (!json["sample_rate_hz"].is_number() || !(json["sample_rate_hz"].get<double>() > 0.0) ||
+       !(json["sample_rate_hz"].get<double>() <= 1e5))) {
+    return fail("field sample_rate_hz: expected a number in (0, 1e5]");
   }
   for (const char* key : {"channels", "pca_mean", "pca_basis", "switching", "linear",
                           "linear_x0", "var", "var_order", "segmentation", "mode_events",

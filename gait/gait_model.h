@@ -69,8 +69,23 @@ struct GaitModel {
   bool IsValid(std::string* error) const;
 };
 
+// Writing refuses a model with a non-finite number (JSON would hold null); reading
+// checks the format version, every shape and that every number is finite and at most
+// 1e12 in magnitude (docs/robustness.md).
 Status WriteGaitModel(const GaitModel& model, const std::string& path);
 Status ReadGaitModel(const std::string& path, GaitModel* model);
+
+// Largest spectral radius of a transition matrix A (switching modes, linear model,
+// VAR companion) a program accepts without --allow_unstable. Above 1 the free
+// response grows: 1.05^120 = 350 over the longest scored horizon (one second), while
+// rho = 1.5 reaches 1e21 and synthesis writes angles of 1e13 degrees. Learned models
+// sit near 1 (a run mode at 1.033 was measured), hence the margin.
+constexpr double kMaxSpectralRadius = 1.05;
+
+// Whether the model may be used for prediction or synthesis: every A has spectral
+// radius <= kMaxSpectralRadius unless allow_unstable. The message names the part and
+// its radius. (The cycle-map stability check joins here.)
+Status CheckGaitModelForUse(const GaitModel& model, bool allow_unstable);
 
 }  // namespace slds
 

@@ -354,6 +354,14 @@ std::string GaitLearnSummary::BriefReport() const {
   return out.str();
 }
 
+// A mode without a learned map has an infinite ridge (shrunk fully to its prior); JSON
+// has no infinity, so it is written as "shrunk_fully" (docs/robustness.md).
+static nlohmann::json ResetRidgeJson(const std::vector<double>& ridge) {
+  nlohmann::json json = nlohmann::json::array();
+  for (double r : ridge) json.push_back(std::isfinite(r) ? nlohmann::json(r) : "shrunk_fully");
+  return json;
+}
+
 nlohmann::json GaitLearnSummary::ToJson() const {
   nlohmann::json switches = nlohmann::json::object();
   nlohmann::json events = nlohmann::json::object();
@@ -377,7 +385,7 @@ nlohmann::json GaitLearnSummary::ToJson() const {
           {"segments_total", segments_total},
           {"block_rows", block_rows},
           {"pca_explained_variance", pca_explained_variance},
-          {"reset_ridge", reset_ridge},
+          {"reset_ridge", ResetRidgeJson(reset_ridge)},
           {"seconds", seconds}};
 }
 

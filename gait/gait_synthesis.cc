@@ -49,8 +49,11 @@ std::string Short(double value) {
 
 bool GaitSynthesisOptions::IsValid(std::string* error) const {
   CHECK(error != nullptr);
-  if (frames < 2) {
-    *error = "frames must be >= 2, got " + std::to_string(frames);
+  // Bounded work (docs/robustness.md): 1e5 frames (14 minutes at 120 Hz) synthesize
+  // in a few seconds and about 200 MB; a million took 34 s and 1.9 GB.
+  if (frames < 2 || frames > kMaxSynthesisFrames) {
+    *error = "frames must be in [2, " + std::to_string(kMaxSynthesisFrames) + "], got " +
+             std::to_string(frames);
     return false;
   }
   if (first_mode < 0) {

@@ -57,8 +57,11 @@
 
 namespace slds {
 
+// Largest number of frames one synthesis may ask for (bounded work).
+constexpr int kMaxSynthesisFrames = 100000;
+
 struct GaitSynthesisOptions {
-  int frames = 600;              // >= 2
+  int frames = 600;              // in [2, kMaxSynthesisFrames]
   uint64_t seed = 1;             // same seed, same motion
   int first_mode = 0;
   bool add_innovations = false;  // the paper's synthesis is deterministic per segment

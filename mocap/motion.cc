@@ -10,6 +10,9 @@
 
 namespace slds {
 
+// Bound on every AMC value, degrees or length units (docs/robustness.md).
+constexpr double kMaxAmcMagnitude = 1e6;
+
 Status Motion::Validate(const Skeleton& skeleton) const {
   if (channel_names != skeleton.ChannelNames()) {
     return Status::Error("motion: channels differ from the skeleton's (expected " +
@@ -146,6 +149,15 @@ Status ParseAmc(const std::string& contents, const std::string& path,
                                std::to_string(i + 1) + ": " + QuoteToken(tokens[i + 1]) +
                                " radians overflows in degrees (expected an angle)");
         }
+      }
+      // Angles (degrees) and root translations (ASF length units) beyond 1e6 make
+      // forward kinematics and every squared error downstream overflow or lose all
+      // precision (docs/robustness.md); real motion stays below 1e4.
+      if (std::abs(value) > kMaxAmcMagnitude) {
+        return Status::Error(AtLine(path, line.number) + "bone '" + bone.name + "' value " +
+                             std::to_string(i + 1) + ": " + QuoteToken(tokens[i + 1]) +
+                             " is out of range (expected |value| <= 1e6 degrees or length "
+                             "units)");
       }
       column[offsets[b] + i] = value;
     }

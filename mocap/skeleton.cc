@@ -11,6 +11,9 @@
 namespace slds {
 namespace {
 
+// Bound on every ASF number (docs/robustness.md).
+constexpr double kMaxAsfMagnitude = 1e6;
+
 // "xyz" -> "XYZ"; true when the result is a permutation of XYZ.
 bool ParseAxisOrder(const std::string& token, std::string* order) {
   std::string upper = token;
@@ -196,6 +199,12 @@ Status AsfParser::ParseNumbers(const TextLine& line, const std::vector<std::stri
     if (!ParseFiniteDouble(tokens[first + i], &(*values)[i])) {
       return Error(line.number, field + ": expected a finite number, found " +
                                     QuoteToken(tokens[first + i]));
+    }
+    // Lengths, offsets and angles beyond this overflow forward kinematics downstream
+    // (docs/robustness.md); no skeleton comes near it.
+    if (std::abs((*values)[i]) > kMaxAsfMagnitude) {
+      return Error(line.number, field + ": " + QuoteToken(tokens[first + i]) +
+                                    " is out of range (expected |value| <= 1e6)");
     }
   }
   return Status::Ok();

@@ -9,6 +9,8 @@
 namespace slds {
 namespace {
 
+constexpr double kMaxModelMagnitude = 1e12;
+
 std::string Join(const std::string& context, const std::string& field) {
   return context.empty() ? field : context + "." + field;
 }
@@ -20,6 +22,11 @@ Status ReadNumber(const nlohmann::json& json, const std::string& field, double* 
   }
   *value = json.get<double>();
   if (!std::isfinite(*value)) return Status::Error("field " + field + ": not finite");
+  // Model coefficients beyond 1e12 overflow a few hundred frames of simulation or
+  // their covariances (docs/robustness.md); learned models stay far below.
+  if (std::abs(*value) > kMaxModelMagnitude) {
+    return Status::Error("field " + field + ": out of range (expected |value| <= 1e12)");
+  }
   return Status::Ok();
 }
 
@@ -247,8 +254,9 @@ Status ReadJsonFile(const std::string& path, nlohmann::json* json) {
   SLDS_RETURN_IF_ERROR(ReadFileToString(path, &contents));
   try {
     *json = nlohmann::json::parse(contents);
-  } catch (const nlohmann::json::parse_error& error) {
-    return Status::Error(path + ": not valid JSON: " + error.what());
+  } catch (const nlohmann::json::exception& error) {
+    // Syntax errors and numbers out of the double range (1e999) alike.
+    return Status::Error(path + ": not valid JSON: " + PrintableExcerpt(error.what(), 160));
   }
   return Status::Ok();
 }
@@ -259,9 +267,26 @@ Status WriteAffineStateSpace(const AffineStateSpace& model, const std::string& p
   return WriteFileAtomically(path, AffineStateSpaceToJson(model).dump(1) + "\n");
 }
 
+Status CheckTopLevelFormatVersion(const nlohmann::json& json, const std::string& path) {
+  if (!json.is_object()) return Status::Error(path + ": expected a JSON object");
+  if (!json.contains("format_version")) {
+    return Status::Error(path + ": field format_version: missing (expected an integer from 1 "
+                                "to " + std::to_string(kModelFormatVersion) + ")");
+  }
+  const nlohmann::json& version = json["format_version"];
+  if (!version.is_number_integer() || version.get<int64_t>() < 1 ||
+      version.get<int64_t>() > kModelFormatVersion) {
+    return Status::Error(path + ": field format_version: expected an integer from 1 to " +
+                         std::to_string(kModelFormatVersion) + ", found " +
+                         PrintableExcerpt(version.dump()));
+  }
+  return Status::Ok();
+}
+
 Status ReadAffineStateSpace(const std::string& path, AffineStateSpace* model) {
   nlohmann::json json;
   SLDS_RETURN_IF_ERROR(ReadJsonFile(path, &json));
+  SLDS_RETURN_IF_ERROR(CheckTopLevelFormatVersion(json, path));
   return AffineStateSpaceFromJson(json, "", model).WithContext(path);
 }
 
@@ -274,6 +299,7 @@ Status WriteSwitchingSystem(const SwitchingSystem& system, const std::string& pa
 Status ReadSwitchingSystem(const std::string& path, SwitchingSystem* system) {
   nlohmann::json json;
   SLDS_RETURN_IF_ERROR(ReadJsonFile(path, &json));
+  SLDS_RETURN_IF_ERROR(CheckTopLevelFormatVersion(json, path));
   return SwitchingSystemFromJson(json, "", system).WithContext(path);
 }
 

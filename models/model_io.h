@@ -62,6 +62,10 @@ Status ReadSwitchingSystem(const std::string& path, SwitchingSystem* system);
 // Parses a JSON file; fails with "PATH: not valid JSON: ..." on a syntax error.
 Status ReadJsonFile(const std::string& path, nlohmann::json* json);
 
+// Model files must say which format version they are at the top level: a missing or
+// unknown "format_version" is refused ("PATH: field format_version: ...").
+Status CheckTopLevelFormatVersion(const nlohmann::json& json, const std::string& path);
+
 }  // namespace slds
 
 #endif  // SLDS_MODELS_MODEL_IO_H_

@@ -34,11 +34,17 @@ std::vector<std::string> SplitFields(const std::string& line, bool comma_separat
   return fields;
 }
 
+// Values beyond this make the squared sums of projections, PCA and identification
+// overflow downstream (1e12 squared over 1e7 samples stays far below 1.8e308);
+// docs/robustness.md.
+constexpr double kMaxCsvMagnitude = 1e12;
+
 bool ParseFiniteDouble(const std::string& text, double* value) {
   if (text.empty()) return false;
   char* end = nullptr;
   *value = std::strtod(text.c_str(), &end);
-  return end == text.c_str() + text.size() && std::isfinite(*value);
+  return end == text.c_str() + text.size() && std::isfinite(*value) &&
+         std::abs(*value) <= kMaxCsvMagnitude;
 }
 
 void StripLineEnd(std::string* line) {
@@ -91,7 +97,8 @@ Status ReadSequenceCsv(const std::string& path, Sequence* sequence) {
       double value;
       if (!ParseFiniteDouble(fields[c], &value)) {
         return Status::Error(Where(path, line_number) + ": column '" + names[c] +
-                             "': expected a finite number, found '" + fields[c] + "'");
+                             "': expected a finite number with |value| <= 1e12, found '" +
+                             PrintableExcerpt(fields[c]) + "'");
       }
       values.push_back(value);
     }
@@ -157,7 +164,8 @@ Status ReadNumericMatrix(const std::string& path, Eigen::MatrixXd* matrix) {
       double value;
       if (!ParseFiniteDouble(field, &value)) {
         return Status::Error(Where(path, line_number) +
-                             ": expected a finite number, found '" + field + "'");
+                             ": expected a finite number with |value| <= 1e12, found '" +
+                             PrintableExcerpt(field) + "'");
       }
       values.push_back(value);
     }

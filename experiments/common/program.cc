@@ -1,6 +1,13 @@
 #include "experiments/common/program.h"
 
+#include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <csignal>
+#include <cstdint>
+#include <exception>
+#include <filesystem>
+#include <limits>
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
@@ -70,6 +77,7 @@ void ParseFlagsOrExit(const std::string& usage, int* argc, char*** argv) {
     } else if (!FlagExists(name)) {
       ExitWithFlagError(name, "unknown flag (see --help)");
     }
+    CheckFlagValueOrExit(arg);
     text += "--" + arg + "\n";
   }
   if (!gflags::ReadFlagsFromString(text, (*argv)[0], /*errors_are_fatal=*/false)) {
@@ -137,9 +145,290 @@ std::vector<int> ParseIntListOrExit(const std::string& flag, const std::string& 
   return values;
 }
 
+std::string StagedSummaryText(const std::string& path, const nlohmann::json& summary,
+                              std::string* staged_path);
+
 void WriteSummaryOrExit(const std::string& path, const nlohmann::json& summary) {
   if (path.empty()) return;
-  ExitIfError(WriteFileAtomically(path, summary.dump(2) + "\n"));
+  std::string staged = path;
+  const std::string text = StagedSummaryText(path, summary, &staged);
+  ExitIfError(WriteFileAtomically(staged, text));
+}
+
+// ---------------------------------------------------------------------------------
+// Transactional outputs, flag types and bounds.
+
+namespace {
+
+Outputs*& ActiveOutputs() {
+  static Outputs* active = nullptr;
+  return active;
+}
+
+// Every staging folder is removed however the process ends before the commit.
+void AbortAndDie() {
+  if (ActiveOutputs() != nullptr) {
+    Outputs* outputs = ActiveOutputs();
+    ActiveOutputs() = nullptr;
+    outputs->Abort();
+  }
+}
+
+void OnFatalSignal(int signal_number) {
+  AbortAndDie();
+  std::signal(signal_number, SIG_DFL);
+  std::raise(signal_number);
+}
+
+void InstallCleanupHandlers() {
+  static bool installed = false;
+  if (installed) return;
+  installed = true;
+  std::atexit([] { AbortAndDie(); });
+  std::set_terminate([] {
+    AbortAndDie();
+    std::cerr << ProgramName() << ": internal error (uncaught exception)\n";
+    std::_Exit(3);
+  });
+  google::InstallFailureFunction([] {
+    AbortAndDie();
+    std::abort();
+  });
+  for (int signal_number : {SIGINT, SIGTERM, SIGHUP, SIGSEGV, SIGABRT, SIGFPE, SIGBUS}) {
+    std::signal(signal_number, OnFatalSignal);
+  }
+}
+
+// The files a run may read, from the values of its string flags.
+void CollectFlagInputs(const std::vector<std::string>& output_flags,
+                       OutputTransaction* transaction) {
+  namespace fs = std::filesystem;
+  std::vector<gflags::CommandLineFlagInfo> flags;
+  gflags::GetAllFlags(&flags);
+  for (const gflags::CommandLineFlagInfo& info : flags) {
+    if (info.type != "string" || info.current_value.empty()) continue;
+    if (std::find(output_flags.begin(), output_flags.end(), info.name) != output_flags.end()) {
+      continue;
+    }
+    std::stringstream stream(info.current_value);
+    std::string item;
+    while (std::getline(stream, item, ',')) {
+      std::error_code error;
+      if (item.empty() || !fs::exists(item, error)) continue;
+      const bool folder = fs::is_directory(item, error);
+      const fs::path beside = folder ? fs::path(item) : fs::path(item).parent_path();
+      if (!folder) transaction->AddInput(item);
+      // Clips find their skeleton beside them; folders are read for clips.
+      if (folder || fs::path(item).extension() == ".amc") {
+        for (const fs::directory_entry& entry :
+             fs::directory_iterator(beside.empty() ? fs::path(".") : beside, error)) {
+          const std::string extension = entry.path().extension().string();
+          if (extension == ".asf" || (folder && extension == ".amc")) {
+            transaction->AddInput(entry.path().string());
+          }
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+
+Outputs::Outputs() : transaction_(new OutputTransaction) {
+  InstallCleanupHandlers();
+  ActiveOutputs() = this;
+}
+
+Outputs::~Outputs() {
+  if (transaction_ != nullptr && !transaction_->committed()) transaction_->Abort();
+  if (ActiveOutputs() == this) ActiveOutputs() = nullptr;
+}
+
+void Outputs::Declare(const std::string& flag, const std::string& path) {
+  CHECK(!opened_) << "Declare before OpenOrExit";
+  entries_.push_back({flag, path, false, ""});
+}
+
+void Outputs::DeclareFolder(const std::string& flag, const std::string& path) {
+  CHECK(!opened_) << "DeclareFolder before OpenOrExit";
+  entries_.push_back({flag, path, true, ""});
+}
+
+void Outputs::DeclareInput(const std::string& path) {
+  if (opened_) {
+    transaction_->AddInput(path);
+  } else {
+    extra_inputs_.push_back(path);
+  }
+}
+
+void Outputs::OpenOrExit() {
+  if (opened_) return;
+  opened_ = true;
+  std::vector<std::string> output_flags;
+  for (const Entry& entry : entries_) output_flags.push_back(entry.flag);
+  CollectFlagInputs(output_flags, transaction_.get());
+  for (const std::string& input : extra_inputs_) transaction_->AddInput(input);
+  // Folders first, so that a file inside a new output folder is staged with it.
+  std::stable_sort(entries_.begin(), entries_.end(),
+                   [](const Entry& a, const Entry& b) { return a.folder > b.folder; });
+  for (Entry& entry : entries_) {
+    if (entry.path.empty()) continue;
+    const Status status = entry.folder ? transaction_->AddFolder(entry.path, &entry.staged)
+                                       : transaction_->AddFile(entry.path, &entry.staged);
+    if (!status.ok()) ExitWithFlagError(entry.flag, status.message());
+  }
+}
+
+std::string Outputs::Path(const std::string& flag) {
+  OpenOrExit();
+  for (const Entry& entry : entries_) {
+    if (entry.flag == flag) return entry.staged;
+  }
+  LOG(FATAL) << "output --" << flag << " was not declared";
+  return "";
+}
+
+std::string Outputs::StagedPathOf(const std::string& final_path) {
+  OpenOrExit();
+  for (const Entry& entry : entries_) {
+    if (!entry.path.empty() && entry.path == final_path) return entry.staged;
+  }
+  return "";
+}
+
+std::string Outputs::FinalPath(const std::string& text) const {
+  return transaction_->FinalPath(text);
+}
+
+void Outputs::CommitOrExit() {
+  OpenOrExit();
+  const Status status = transaction_->Commit();
+  if (!status.ok()) ExitWithInputError(status.message());
+}
+
+void Outputs::Abort() {
+  if (!transaction_->committed()) transaction_->Abort();
+}
+
+void CommitOutputsOrExit(Outputs* outputs) { outputs->CommitOrExit(); }
+
+namespace {
+
+// Staged paths inside the JSON strings become the final ones.
+void ReplaceStagedPaths(const Outputs& outputs, nlohmann::json* json) {
+  if (json->is_string()) {
+    *json = outputs.FinalPath(json->get<std::string>());
+  } else if (json->is_array() || json->is_object()) {
+    for (nlohmann::json& item : *json) ReplaceStagedPaths(outputs, &item);
+  }
+}
+
+// Whether the JSON holds a number that is not finite (a bug upstream: the contract is
+// that a quantity that does not exist is left out).
+bool HasNonFinite(const nlohmann::json& json, std::string* where) {
+  if (json.is_number_float()) return !std::isfinite(json.get<double>());
+  if (json.is_object()) {
+    for (const auto& item : json.items()) {
+      if (HasNonFinite(item.value(), where)) {
+        *where = item.key() + (where->empty() ? "" : "." + *where);
+        return true;
+      }
+    }
+  } else if (json.is_array()) {
+    for (size_t i = 0; i < json.size(); ++i) {
+      if (HasNonFinite(json[i], where)) {
+        *where = "[" + std::to_string(i) + "]" + (where->empty() ? "" : "." + *where);
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+std::string StagedSummaryText(const std::string& path, const nlohmann::json& summary,
+                              std::string* staged_path) {
+  std::string where;
+  if (HasNonFinite(summary, &where)) {
+    ExitWithInputError(path + ": the summary holds a non-finite number at " + where +
+                       " (the input is out of the range the program can handle)");
+  }
+  Outputs* outputs = ActiveOutputs();
+  if (outputs == nullptr) return summary.dump(2) + "\n";
+  const std::string staged = outputs->StagedPathOf(path);
+  if (!staged.empty()) *staged_path = staged;
+  nlohmann::json copy = summary;
+  ReplaceStagedPaths(*outputs, &copy);
+  return copy.dump(2) + "\n";
+}
+
+void CheckFlagValueOrExit(const std::string& assignment) {
+  const size_t equals = assignment.find('=');
+  if (equals == std::string::npos) return;
+  const std::string name = assignment.substr(0, equals);
+  const std::string value = assignment.substr(equals + 1);
+  gflags::CommandLineFlagInfo info;
+  if (!gflags::GetCommandLineFlagInfo(name.c_str(), &info)) return;
+  const char* begin = value.c_str();
+  char* end = nullptr;
+  errno = 0;
+  bool ok = !value.empty();
+  if (info.type == "int32" || info.type == "int64") {
+    const long long parsed = std::strtoll(begin, &end, 10);
+    ok = ok && end == begin + value.size() && errno == 0 &&
+         (info.type == "int64" || (parsed >= std::numeric_limits<int32_t>::min() &&
+                                   parsed <= std::numeric_limits<int32_t>::max()));
+  } else if (info.type == "uint64" || info.type == "uint32") {
+    ok = ok && value[0] != '-';
+    const unsigned long long parsed = std::strtoull(begin, &end, 10);
+    ok = ok && end == begin + value.size() && errno == 0 &&
+         (info.type == "uint64" || parsed <= std::numeric_limits<uint32_t>::max());
+  } else if (info.type == "double") {
+    std::strtod(begin, &end);
+    ok = ok && end == begin + value.size() && errno != ERANGE;
+  } else if (info.type == "bool") {
+    static const std::vector<std::string> kBools = {"true", "false", "1", "0", "yes",
+                                                   "no",   "t",     "f", "y", "n"};
+    std::string lower = value;
+    std::transform(lower.begin(), lower.end(), lower.begin(), ::tolower);
+    ok = std::find(kBools.begin(), kBools.end(), lower) != kBools.end();
+  } else {
+    return;
+  }
+  if (!ok) {
+    const std::string shown = value.size() > 40 ? value.substr(0, 40) + "..." : value;
+    ExitWithFlagError(name, "expected " +
+                                std::string(info.type == "double" ? "a number"
+                                            : info.type == "bool" ? "true or false"
+                                                                  : "an integer (" + info.type + ")") +
+                                ", got '" + shown + "'");
+  }
+}
+
+void CheckFlagRangeOrExit(const std::string& flag, long long value, long long minimum,
+                          long long maximum) {
+  if (value < minimum || value > maximum) {
+    ExitWithFlagError(flag, "expected an integer in [" + std::to_string(minimum) + ", " +
+                                std::to_string(maximum) + "], got " + std::to_string(value));
+  }
+}
+
+void CheckMemoryOrExit(const std::string& flag, double bytes) {
+  double limit_mb = 4096.0;
+  if (const char* text = std::getenv("SLDS_MEMORY_LIMIT_MB")) {
+    char* end = nullptr;
+    const double parsed = std::strtod(text, &end);
+    if (end != text && parsed > 0.0 && std::isfinite(parsed)) limit_mb = parsed;
+  }
+  if (!(bytes <= limit_mb * 1024.0 * 1024.0)) {
+    std::ostringstream message;
+    message.precision(3);
+    message << "the run would need about " << bytes / (1024.0 * 1024.0) << " MB, above the "
+            << limit_mb << " MB limit (SLDS_MEMORY_LIMIT_MB); use a smaller value";
+    ExitWithFlagError(flag, message.str());
+  }
 }
 
 }  // namespace slds

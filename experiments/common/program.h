@@ -13,11 +13,14 @@
 #ifndef SLDS_EXPERIMENTS_COMMON_PROGRAM_H_
 #define SLDS_EXPERIMENTS_COMMON_PROGRAM_H_
 
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "slds/models/file_util.h"
 #include "slds/models/status.h"
 
 namespace slds {
@@ -47,6 +50,79 @@ void WriteSummaryOrExit(const std::string& path, const nlohmann::json& summary);
 
 // The program name (argv[0] without directories), for messages.
 const std::string& ProgramName();
+
+// The outputs of a run, written transactionally (slds/models/file_util.h): each goes to
+// a staging path, and CommitOrExit() moves all of them into place at the successful end.
+// Any earlier exit (a bad input found late, exit code 2, a crash, an exception) leaves
+// every pre-existing file as it was and no new file behind. Output paths are checked up
+// front: writable folder, not an input (every existing file named by a string flag that
+// is not an output; for an .amc, every .asf beside it; for a folder, its .amc and .asf),
+// not another output.
+//
+//   slds::Outputs outputs;
+//   outputs.Declare("csv_out", FLAGS_csv_out);          // empty paths are ignored
+//   outputs.Declare("summary_json", FLAGS_summary_json);
+//   outputs.OpenOrExit();                               // checks; exit 2 naming the flag
+//   ... WriteSequenceCsv(table, outputs.Path("csv_out"));
+//   WriteSummaryOrExit(FLAGS_summary_json, summary);    // staged automatically
+//   outputs.CommitOrExit();
+class Outputs {
+ public:
+  Outputs();
+  Outputs(const Outputs&) = delete;
+  Outputs& operator=(const Outputs&) = delete;
+  ~Outputs();  // without CommitOrExit(): nothing is changed
+
+  void Declare(const std::string& flag, const std::string& path);
+  void DeclareFolder(const std::string& flag, const std::string& path);
+  // An input not named by a flag (e.g. a clip resolved from a folder).
+  void DeclareInput(const std::string& path);
+
+  // Checks every declared output and creates the staging folders; exit 2 naming the
+  // flag on failure. Path() calls it if needed.
+  void OpenOrExit();
+
+  // Where to write the output of --flag: its staged path, "" if the flag was empty.
+  std::string Path(const std::string& flag);
+  // The staged path of a declared output given by its final path ("" if none).
+  std::string StagedPathOf(const std::string& final_path);
+  // text with staged paths replaced by final ones.
+  std::string FinalPath(const std::string& text) const;
+
+  // Moves every output into place (exit 2 on failure, nothing moved).
+  void CommitOrExit();
+  // Removes everything staged (called on every exit before the commit).
+  void Abort();
+
+ private:
+  struct Entry {
+    std::string flag;
+    std::string path;
+    bool folder = false;
+    std::string staged;
+  };
+  std::vector<Entry> entries_;
+  std::vector<std::string> extra_inputs_;
+  std::unique_ptr<OutputTransaction> transaction_;
+  bool opened_ = false;
+};
+
+// Same as outputs->CommitOrExit().
+void CommitOutputsOrExit(Outputs* outputs);
+
+// Checks a "name=value" flag assignment against the flag's type (int32, int64, uint64,
+// double, bool) and exits with code 2 and one line naming the flag if it does not parse.
+void CheckFlagValueOrExit(const std::string& assignment);
+
+// Size flags are bounded so that a run cannot allocate without limit: exits with code
+// 2 naming the flag unless minimum <= value <= maximum (docs/robustness.md lists the
+// bounds).
+void CheckFlagRangeOrExit(const std::string& flag, long long value, long long minimum,
+                          long long maximum);
+
+// Estimated memory of a run (bytes) against the limit (SLDS_MEMORY_LIMIT_MB, default
+// 4096): exits with code 2 naming the flag when above.
+void CheckMemoryOrExit(const std::string& flag, double bytes);
 
 }  // namespace slds
 
