@@ -323,6 +323,11 @@ Status DetectSwitches(const Sequence& sequence, const SwitchDetectorOptions& opt
   SLDS_RETURN_IF_ERROR(
       ComputeProjectionResidual(selected.samples, options.residual, &result.residual)
           .WithContext("switch detection"));
+  // Values near the double range overflow the projection; no threshold exists then.
+  if (!result.residual.signal.allFinite()) {
+    return Status::Error("switch detection: the projection residual is not finite (input "
+                         "values too large; expected |value| <= 1e12)");
+  }
 
   const bool gait_data = HasChannels(sequence, options.gait_channels);
   if (options.method == DetectionMethod::kHipExtremum ||

@@ -91,6 +91,10 @@ int main(int argc, char** argv) {
   slds::DetectionInput input;
   slds::ExitIfError(slds::ReadDetectionInput(input_options, &input));
   if (options.channels.empty()) options.channels = input.default_channels;
+  // The block Hankel matrices and their factorization: about 4 copies of (2 i q + 1) x T.
+  slds::CheckMemoryOrExit("block_rows", 4.0 * 8.0 * (2.0 * FLAGS_block_rows *
+                                                     options.channels.size() + 1.0) *
+                                            input.sequence.num_frames());
   if (reference.empty()) reference = input.reference_heel_strikes;
 
   slds::SwitchDetection detection;

@@ -11,7 +11,9 @@
 // writes DIR/CLIP_h<k>_<switching|linear>.csv. Sharding: --shard_index/--num_shards
 // select clips i with i mod num_shards = shard_index; slds_merge combines the shard
 // summaries ("errors" holds exact sums of squares).
+#include <cmath>
 #include <iostream>
+#include <sstream>
 
 #include <gflags/gflags.h>
 
@@ -45,6 +47,7 @@ int main(int argc, char** argv) {
   }
   slds::GaitEvaluateOptions options;
   options.horizons = slds::ParseIntListOrExit("horizons", FLAGS_horizons);
+  for (int k : options.horizons) slds::CheckFlagRangeOrExit("horizons", k, 1, 100000);
   options.near_radius = FLAGS_near_radius;
   options.first_frame = FLAGS_first_frame;
   options.predict_switches = FLAGS_predict_switches;
@@ -77,8 +80,15 @@ int main(int argc, char** argv) {
     }
     std::cout << "== " << clip.name() << ": " << clip.num_frames() << " frames; RMS degrees";
     for (int k : options.horizons) {
-      std::cout << "  k=" << k << " switching " << errors.Rms("switching", k, false) << " linear "
-                << errors.Rms("linear", k, false);
+      // "-" where the clip is too short for the horizon (no error exists).
+      const auto shown = [&](const char* p) {
+        const double rms = errors.Rms(p, k, false);
+        std::ostringstream text;
+        if (std::isnan(rms)) text << "-"; else text << rms;
+        return text.str();
+      };
+      std::cout << "  k=" << k << " switching " << shown("switching") << " linear "
+                << shown("linear");
     }
     std::cout << std::endl;
     clips.push_back({{"clip", clip.name()},
@@ -86,6 +96,14 @@ int main(int argc, char** argv) {
                      {"horizons", slds::HorizonTable(errors, false)},
                      {"horizons_near_switches", slds::HorizonTable(errors, true)}});
     total.Merge(errors);
+  }
+  // A horizon that leaves no frame to score in any clip has no error (not NaN).
+  for (int k : options.horizons) {
+    if (std::isnan(total.Rms("switching", k, false))) {
+      slds::ExitWithFlagError("horizons", "horizon " + std::to_string(k) + " with --first_frame=" +
+                                              std::to_string(FLAGS_first_frame) +
+                                              " leaves no frame to score in any clip");
+    }
   }
   slds::WriteSummaryOrExit(FLAGS_summary_json,
                            {{"model", FLAGS_model},

@@ -54,9 +54,12 @@ std::vector<int> ReadFramesOrExit(const std::string& flag, const std::string& va
   std::vector<int> frames;
   for (size_t k = 0; k < json[FLAGS_key].size(); ++k) {
     const nlohmann::json& item = json[FLAGS_key][k];
-    if (!item.is_number_integer()) {
+    // Unsigned 4294967299 would wrap to 3 in an int.
+    if (!item.is_number_integer() || item.get<int64_t>() < 0 ||
+        item.get<int64_t>() > 1000000000 ||
+        (item.is_number_unsigned() && item.get<uint64_t>() > 1000000000u)) {
       slds::ExitWithInputError(value + ": \"" + FLAGS_key + "\"[" + std::to_string(k) +
-                               "] is not an integer frame");
+                               "] is not an integer frame in [0, 1e9]");
     }
     frames.push_back(item.get<int>());
   }

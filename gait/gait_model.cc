@@ -155,6 +155,13 @@ Status ReadGaitModel(const std::string& path, GaitModel* model) {
   CHECK(model != nullptr);
   nlohmann::json json;
   SLDS_RETURN_IF_ERROR(ReadJsonFile(path, &json));
+  return GaitModelFromJson(json, path, model);
+}
+
+Status GaitModelFromJson(const nlohmann::json& input, const std::string& path,
+                         GaitModel* model) {
+  CHECK(model != nullptr);
+  nlohmann::json json = input;  // non-const operator[] never asserts on a missing key
   auto fail = [&](const std::string& message) { return Status::Error(path + ": " + message); };
   if (!json.is_object() || !json.contains("format") || json["format"] != kFormat) {
     return fail(std::string("not a gait model (expected \"format\": \"") + kFormat + "\")");

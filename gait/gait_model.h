@@ -25,6 +25,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 
 #include "slds/models/affine_state_space.h"
 #include "slds/models/status.h"
@@ -74,6 +75,9 @@ struct GaitModel {
 // 1e12 in magnitude (docs/robustness.md).
 Status WriteGaitModel(const GaitModel& model, const std::string& path);
 Status ReadGaitModel(const std::string& path, GaitModel* model);
+// The same checks on JSON already parsed; messages start with path.
+Status GaitModelFromJson(const nlohmann::json& json, const std::string& path,
+                         GaitModel* model);
 
 // Largest spectral radius of a transition matrix A (switching modes, linear model,
 // VAR companion) a program accepts without --allow_unstable. Above 1 the free

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <set>
 
@@ -161,7 +162,8 @@ Status PredictionErrors::FromJson(const nlohmann::json& json, PredictionErrors* 
         return Status::Error(std::string("prediction errors: entry without '") + key + "'");
       }
     }
-    if (!entry["predictor"].is_string() || !entry["frames"].is_number_integer()) {
+    if (!entry["predictor"].is_string() || !entry["frames"].is_number_integer() ||
+        entry["frames"].get<int64_t>() < 0 || entry["frames"].get<int64_t>() > 10000000) {
       return Status::Error("prediction errors: bad predictor or frames field");
     }
     Sums& sums = result.sums_[{entry["predictor"].get<std::string>(), entry["frames"].get<int>()}];
@@ -169,6 +171,26 @@ Status PredictionErrors::FromJson(const nlohmann::json& json, PredictionErrors* 
       if (!entry[key].is_number()) {
         return Status::Error(std::string("prediction errors: '") + key + "' is not a number");
       }
+    }
+    // Sums of squares and counts are finite and non-negative, counts whole numbers, and
+    // the near-switch part of a count no larger than the count.
+    for (const char* key : {"squared_error", "count", "near_squared_error", "near_count"}) {
+      const double value = entry[key].get<double>();
+      const bool is_count = std::strstr(key, "count") != nullptr;
+      if (!std::isfinite(value) || value < 0.0 || value > 1e300 ||
+          (is_count && value != std::floor(value))) {
+        return Status::Error(std::string("prediction errors: '") + key + "' of " +
+                             entry["predictor"].get<std::string>() + " k=" +
+                             std::to_string(entry["frames"].get<int64_t>()) +
+                             " must be a finite number >= 0" +
+                             (is_count ? " (a whole count)" : ""));
+      }
+    }
+    if (entry["near_count"].get<double>() > entry["count"].get<double>() ||
+        (entry["count"].get<double>() == 0.0 && entry["squared_error"].get<double>() > 0.0)) {
+      return Status::Error("prediction errors: inconsistent counts of " +
+                           entry["predictor"].get<std::string>() + " k=" +
+                           std::to_string(entry["frames"].get<int64_t>()));
     }
     sums.squared_error += entry["squared_error"].get<double>();
     sums.count += entry["count"].get<double>();

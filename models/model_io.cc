@@ -252,6 +252,11 @@ Status ReadJsonFile(const std::string& path, nlohmann::json* json) {
   CHECK(json != nullptr);
   std::string contents;
   SLDS_RETURN_IF_ERROR(ReadFileToString(path, &contents));
+  return ParseJson(contents, path, json);
+}
+
+Status ParseJson(const std::string& contents, const std::string& path, nlohmann::json* json) {
+  CHECK(json != nullptr);
   try {
     *json = nlohmann::json::parse(contents);
   } catch (const nlohmann::json::exception& error) {

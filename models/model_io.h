@@ -61,6 +61,9 @@ Status ReadSwitchingSystem(const std::string& path, SwitchingSystem* system);
 
 // Parses a JSON file; fails with "PATH: not valid JSON: ..." on a syntax error.
 Status ReadJsonFile(const std::string& path, nlohmann::json* json);
+// Parses text as JSON; every parse error (syntax, numbers out of the double range)
+// becomes "PATH: not valid JSON: ..." with non-printable bytes escaped.
+Status ParseJson(const std::string& text, const std::string& path, nlohmann::json* json);
 
 // Model files must say which format version they are at the top level: a missing or
 // unknown "format_version" is refused ("PATH: field format_version: ...").

@@ -10,6 +10,10 @@ target_compile_definitions(slds_testing PUBLIC
 
 # One test program per tests/*_test.cc; every TEST becomes its own ctest entry.
 file(GLOB SLDS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+if(NOT SLDS_BUILD_EXPERIMENTS)
+  # The adversarial corpus replays bad inputs against the programs in build/bin.
+  list(FILTER SLDS_TESTS EXCLUDE REGEX "adversarial_test\\.cc$")
+endif()
 foreach(src ${SLDS_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})

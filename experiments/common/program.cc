@@ -85,6 +85,7 @@ void ParseFlagsOrExit(const std::string& usage, int* argc, char*** argv) {
     std::exit(2);
   }
   *argc = 1;
+  CheckFlagBoundsOrExit();
   google::InitGoogleLogging((*argv)[0]);
 }
 
@@ -428,6 +429,45 @@ void CheckMemoryOrExit(const std::string& flag, double bytes) {
     message << "the run would need about " << bytes / (1024.0 * 1024.0) << " MB, above the "
             << limit_mb << " MB limit (SLDS_MEMORY_LIMIT_MB); use a smaller value";
     ExitWithFlagError(flag, message.str());
+  }
+}
+
+const std::vector<FlagBound>& SizeFlagBounds() {
+  // One table for every program (docs/robustness.md): the largest value of each size
+  // flag, so that no flag can make a run allocate or loop without limit. The lower
+  // ends are the loosest any program accepts; programs check their own stricter ones.
+  static const std::vector<FlagBound> kBounds = {
+      {"steps", 1, 100000},              {"walker_steps", 1, 1000},
+      {"frames", 2, 100000},             {"synthesis_frames", 2, 100000},
+      {"block_rows", 0, 1000},           {"detection_block_rows", 1, 1000},
+      {"linearized_block_rows", 1, 1000}, {"noise_block_rows", 1, 1000},
+      {"rank", 0, 10000},                {"window", 1, 100001},
+      {"state_dim", 1, 1000},            {"pca_components", 1, 1000},
+      {"modes", 1, 16},                  {"max_iterations", 0, 100000},
+      {"switching_max_iterations", 0, 100000}, {"pem_iterations", 1, 100000},
+      {"switch_window", 0, 1000},        {"switch_latency", 0, 100000},
+      {"near_radius", 0, 100000},        {"first_frame", 0, 10000000},
+      {"num_shards", 1, 100000},         {"shard_index", 0, 99999},
+      {"threads", 1, 64},                {"filmstrip_frames", 1, 100},
+      {"filmstrip_step", 1, 100000},     {"draws", 1, 100000},
+      {"noise_draws", 1, 100000},        {"switching_draws", 1, 100000},
+      {"seeds", 1, 100000},              {"jitter_seeds", 1, 100000},
+      {"noise_states", 1, 100},          {"noise_outputs", 1, 100},
+      {"noise_frames", 1, 1000000},      {"pem_max_segments", 1, 1000000},
+      {"tolerance", 0, 1000000},         {"order", 0, 1000},
+      {"max_order", 0, 1000},            {"segment_length", 0, 10000000},
+      {"near_switch_window", 0, 100000}};
+  return kBounds;
+}
+
+void CheckFlagBoundsOrExit() {
+  for (const FlagBound& bound : SizeFlagBounds()) {
+    gflags::CommandLineFlagInfo info;
+    if (!gflags::GetCommandLineFlagInfo(bound.flag, &info)) continue;
+    if (info.type != "int32" && info.type != "int64") continue;
+    if (info.filename.find("experiments/") == std::string::npos) continue;
+    CheckFlagRangeOrExit(bound.flag, std::strtoll(info.current_value.c_str(), nullptr, 10),
+                         bound.minimum, bound.maximum);
   }
 }
 

@@ -120,6 +120,16 @@ void CheckFlagValueOrExit(const std::string& assignment);
 void CheckFlagRangeOrExit(const std::string& flag, long long value, long long minimum,
                           long long maximum);
 
+// The documented maximum (and loosest minimum) of each size flag; ParseFlagsOrExit
+// checks every integer flag of the program that appears here.
+struct FlagBound {
+  const char* flag;
+  long long minimum;
+  long long maximum;
+};
+const std::vector<FlagBound>& SizeFlagBounds();
+void CheckFlagBoundsOrExit();
+
 // Estimated memory of a run (bytes) against the limit (SLDS_MEMORY_LIMIT_MB, default
 // 4096): exits with code 2 naming the flag when above.
 void CheckMemoryOrExit(const std::string& flag, double bytes);
