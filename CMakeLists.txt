@@ -66,9 +66,6 @@ endif()
 if(SLDS_BUILD_FUZZERS AND EXISTS ${PROJECT_SOURCE_DIR}/mocap/fuzz/CMakeLists.txt)
   add_subdirectory(mocap/fuzz)
 endif()
-if(SLDS_BUILD_FUZZERS AND EXISTS ${PROJECT_SOURCE_DIR}/gait/fuzz/CMakeLists.txt)
-  add_subdirectory(gait/fuzz)
-endif()
 
 # Installed package: find_package(slds) then target_link_libraries(... slds::slds).
 include(GNUInstallDirs)

@@ -1,4 +1,5 @@
-# libFuzzer targets for the ASF and AMC readers (docs/mocap.md, "Fuzzing").
+# libFuzzer targets for the ASF and AMC readers (docs/mocap.md, "Fuzzing") and for the
+# model-file and shard readers (gait/fuzz/).
 #
 # Needs clang: configure a separate build tree with
 #   cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
@@ -38,4 +39,28 @@ foreach(name asf_fuzzer amc_fuzzer)
   # The AMC fuzzer reads its skeleton (the shipped CMU subject 35) at start-up.
   target_compile_definitions(${name} PRIVATE
     SLDS_FUZZ_SKELETON="${PROJECT_SOURCE_DIR}/data/cmu/35.asf")
+endforeach()
+
+# The model-file and shard-summary readers (gait/fuzz/, docs/robustness.md): the JSON
+# readers and what they call, no Ceres.
+#   cmake --build build-fuzz -j1 --target model_fuzzer shard_fuzzer
+find_package(nlohmann_json REQUIRED)
+add_library(slds_model_fuzz_core STATIC
+  ${PROJECT_SOURCE_DIR}/models/file_util.cc
+  ${PROJECT_SOURCE_DIR}/models/random.cc
+  ${PROJECT_SOURCE_DIR}/models/affine_state_space.cc
+  ${PROJECT_SOURCE_DIR}/models/switching_system.cc
+  ${PROJECT_SOURCE_DIR}/models/model_io.cc
+  ${PROJECT_SOURCE_DIR}/gait/gait_model.cc
+  ${PROJECT_SOURCE_DIR}/gait/prediction_metrics.cc)
+target_include_directories(slds_model_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR} ${SLDS_BUILD_INCLUDE_DIR})
+target_link_libraries(slds_model_fuzz_core PUBLIC Eigen3::Eigen glog::glog
+                      nlohmann_json::nlohmann_json)
+target_compile_options(slds_model_fuzz_core PRIVATE -fsanitize=fuzzer-no-link,address,undefined
+                       -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+foreach(name model_fuzzer shard_fuzzer)
+  add_executable(${name} ${PROJECT_SOURCE_DIR}/gait/fuzz/${name}.cc)
+  target_link_libraries(${name} PRIVATE slds_model_fuzz_core)
+  target_compile_options(${name} PRIVATE ${SLDS_FUZZ_FLAGS})
+  target_link_options(${name} PRIVATE ${SLDS_FUZZ_FLAGS})
 endforeach()
