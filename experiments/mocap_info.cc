@@ -122,7 +122,7 @@ int Main() {
     summary["events"] = EventsJson(reference);
     summary["heel_strikes"] = strikes;
     summary["step_times_s"] = steps;
-    summary["mean_step_time_s"] = steps.empty() ? nlohmann::json(nullptr) : nlohmann::json(mean_step);
+    if (!steps.empty()) summary["mean_step_time_s"] = mean_step;  // left out: no two strikes
     summary["contacts"] = contact_intervals;
     text << "contacts: " << reference.BriefReport() << "\n";
     for (const Side side : {Side::kLeft, Side::kRight}) {

@@ -1,6 +1,8 @@
 #include "slds/models/file_util.h"
 
 #include <filesystem>
+#include <map>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -58,6 +60,120 @@ TEST(GnuplotTest, ScriptErrorIsReportedAndNoPngLeft) {
   ASSERT_FALSE(status.ok());
   EXPECT_NE(status.message().find("gnuplot failed"), std::string::npos) << status.message();
   EXPECT_FALSE(std::filesystem::exists(png));
+}
+
+// A fresh folder under build/test_tmp with the given files (name -> contents).
+std::string Folder(const std::string& name, const std::map<std::string, std::string>& files) {
+  const std::string dir = testing::TempPath(name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  for (const auto& [file, contents] : files) {
+    EXPECT_TRUE(WriteFileAtomically(dir + "/" + file, contents).ok());
+  }
+  return dir;
+}
+
+std::map<std::string, std::string> Contents(const std::string& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(dir)) {
+    std::string contents;
+    if (entry.is_regular_file()) EXPECT_TRUE(ReadFileToString(entry.path(), &contents).ok());
+    files[std::filesystem::relative(entry.path(), dir).string()] = contents;
+  }
+  return files;
+}
+
+TEST(OutputTransactionTest, CommitMovesEveryOutputIntoPlace) {
+  const std::string dir = Folder("transaction_commit", {{"a.txt", "old a"}});
+  std::string a, b, d;
+  {
+    OutputTransaction outputs;
+    ASSERT_TRUE(outputs.AddFile(dir + "/a.txt", &a).ok());
+    ASSERT_TRUE(outputs.AddFile(dir + "/b.txt", &b).ok());
+    ASSERT_TRUE(outputs.AddFolder(dir + "/new/deeper", &d).ok());
+    EXPECT_NE(a, dir + "/a.txt");
+    ASSERT_TRUE(WriteFileAtomically(a, "new a").ok());
+    ASSERT_TRUE(WriteFileAtomically(b, "new b").ok());
+    ASSERT_TRUE(WriteFileAtomically(d + "/c.csv", "c").ok());
+    // Nothing is visible before the commit.
+    std::string text;
+    ASSERT_TRUE(ReadFileToString(dir + "/a.txt", &text).ok());
+    EXPECT_EQ(text, "old a");
+    EXPECT_FALSE(std::filesystem::exists(dir + "/b.txt"));
+    EXPECT_EQ(outputs.FinalPath("see " + d + "/c.csv"), "see " + dir + "/new/deeper/c.csv");
+    ASSERT_TRUE(outputs.Commit().ok());
+  }
+  const std::map<std::string, std::string> expected = {{"a.txt", "new a"},
+                                                       {"b.txt", "new b"},
+                                                       {"new", ""},
+                                                       {"new/deeper", ""},
+                                                       {"new/deeper/c.csv", "c"}};
+  EXPECT_EQ(Contents(dir), expected);
+}
+
+TEST(OutputTransactionTest, WithoutCommitNothingChanges) {
+  const std::string dir = Folder("transaction_abort", {{"a.txt", "old a"}, {"d/keep", "k"}});
+  const auto before = Contents(dir);
+  {
+    OutputTransaction outputs;
+    std::string a, d, n;
+    ASSERT_TRUE(outputs.AddFile(dir + "/a.txt", &a).ok());
+    ASSERT_TRUE(outputs.AddFolder(dir + "/d", &d).ok());
+    ASSERT_TRUE(outputs.AddFolder(dir + "/n", &n).ok());
+    ASSERT_TRUE(WriteFileAtomically(a, "new a").ok());
+    ASSERT_TRUE(WriteFileAtomically(d + "/keep", "changed").ok());
+    ASSERT_TRUE(WriteFileAtomically(n + "/x", "x").ok());
+  }  // destroyed without Commit()
+  EXPECT_EQ(Contents(dir), before);
+}
+
+TEST(OutputTransactionTest, RefusesInputsOtherOutputsAndMissingFolders) {
+  const std::string dir = Folder("transaction_refuse", {{"in.amc", "data"}, {"sub/x", ""}});
+  std::filesystem::create_hard_link(dir + "/in.amc", dir + "/link.amc");
+  OutputTransaction outputs;
+  outputs.AddInput(dir + "/in.amc");
+  std::string staged;
+  Status status = outputs.AddFile(dir + "/in.amc", &staged);
+  EXPECT_NE(status.message().find("in.amc: is an input"), std::string::npos) << status;
+  status = outputs.AddFile(dir + "/./sub/../link.amc", &staged);
+  EXPECT_NE(status.message().find("is an input"), std::string::npos) << status;
+  ASSERT_TRUE(outputs.AddFile(dir + "/out.json", &staged).ok());
+  status = outputs.AddFile(dir + "/sub/../out.json", &staged);
+  EXPECT_NE(status.message().find("is already another output"), std::string::npos) << status;
+  status = outputs.AddFile(dir + "/missing/out.json", &staged);
+  EXPECT_NE(status.message().find("does not exist"), std::string::npos) << status;
+  status = outputs.AddFile(dir + "/sub", &staged);
+  EXPECT_NE(status.message().find("is a folder"), std::string::npos) << status;
+  status = outputs.AddFolder(dir + "/in.amc", &staged);
+  EXPECT_NE(status.message().find("is not a folder"), std::string::npos) << status;
+  status = outputs.AddFile("/dev/null", &staged);
+  EXPECT_NE(status.message().find("not a regular file"), std::string::npos) << status;
+}
+
+TEST(OutputTransactionTest, CommitThatWouldReplaceAnInputMovesNothing) {
+  const std::string dir = Folder("transaction_late_input", {{"d/in.csv", "input"}});
+  const auto before = Contents(dir);
+  OutputTransaction outputs;
+  outputs.AddInput(dir + "/d/in.csv");
+  std::string d, a;
+  ASSERT_TRUE(outputs.AddFile(dir + "/a.txt", &a).ok());
+  ASSERT_TRUE(outputs.AddFolder(dir + "/d", &d).ok());
+  ASSERT_TRUE(WriteFileAtomically(a, "a").ok());
+  ASSERT_TRUE(WriteFileAtomically(d + "/in.csv", "overwritten").ok());
+  const Status status = outputs.Commit();
+  EXPECT_NE(status.message().find("in.csv: is an input"), std::string::npos) << status;
+  EXPECT_EQ(Contents(dir), before);
+}
+
+TEST(FileUtilTest, PrintableExcerptEscapesAndTruncates) {
+  EXPECT_EQ(PrintableExcerpt(std::string("a\0b\xff", 4)), "a\\x00b\\xff");
+  EXPECT_EQ(PrintableExcerpt(std::string(50, 'x'), 10), "xxxxxxxxxx...");
+}
+
+TEST(FileUtilTest, FolderGivenAsFileSaysSo) {
+  std::string contents;
+  const Status status = ReadFileToString(testing::TempPath(""), &contents);
+  EXPECT_NE(status.message().find("is a folder, expected a file"), std::string::npos) << status;
 }
 
 TEST(GnuplotTest, QuotesSingleQuotes) { EXPECT_EQ(GnuplotQuote("it's"), "'it''s'"); }

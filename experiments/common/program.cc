@@ -325,20 +325,30 @@ void ReplaceStagedPaths(const Outputs& outputs, nlohmann::json* json) {
   }
 }
 
-// Whether the JSON holds a number that is not finite (a bug upstream: the contract is
-// that a quantity that does not exist is left out).
-bool HasNonFinite(const nlohmann::json& json, std::string* where) {
-  if (json.is_number_float()) return !std::isfinite(json.get<double>());
-  if (json.is_object()) {
-    for (const auto& item : json.items()) {
-      if (HasNonFinite(item.value(), where)) {
-        *where = item.key() + (where->empty() ? "" : "." + *where);
+bool IsNonFinite(const nlohmann::json& json) {
+  return json.is_number_float() && !std::isfinite(json.get<double>());
+}
+
+// A quantity that does not exist is left out: object keys whose value is NaN or Inf are
+// removed. Returns whether a non-finite number remains inside an array (where leaving
+// it out would shift the others), and where.
+bool HasNonFinite(nlohmann::json* json, std::string* where) {
+  if (IsNonFinite(*json)) return true;
+  if (json->is_object()) {
+    for (auto it = json->begin(); it != json->end();) {
+      if (IsNonFinite(it.value())) {
+        it = json->erase(it);
+        continue;
+      }
+      if (HasNonFinite(&it.value(), where)) {
+        *where = it.key() + (where->empty() ? "" : "." + *where);
         return true;
       }
+      ++it;
     }
-  } else if (json.is_array()) {
-    for (size_t i = 0; i < json.size(); ++i) {
-      if (HasNonFinite(json[i], where)) {
+  } else if (json->is_array()) {
+    for (size_t i = 0; i < json->size(); ++i) {
+      if (HasNonFinite(&(*json)[i], where)) {
         *where = "[" + std::to_string(i) + "]" + (where->empty() ? "" : "." + *where);
         return true;
       }
@@ -351,16 +361,16 @@ bool HasNonFinite(const nlohmann::json& json, std::string* where) {
 
 std::string StagedSummaryText(const std::string& path, const nlohmann::json& summary,
                               std::string* staged_path) {
+  nlohmann::json copy = summary;
   std::string where;
-  if (HasNonFinite(summary, &where)) {
+  if (HasNonFinite(&copy, &where)) {
     ExitWithInputError(path + ": the summary holds a non-finite number at " + where +
                        " (the input is out of the range the program can handle)");
   }
   Outputs* outputs = ActiveOutputs();
-  if (outputs == nullptr) return summary.dump(2) + "\n";
+  if (outputs == nullptr) return copy.dump(2) + "\n";
   const std::string staged = outputs->StagedPathOf(path);
   if (!staged.empty()) *staged_path = staged;
-  nlohmann::json copy = summary;
   ReplaceStagedPaths(*outputs, &copy);
   return copy.dump(2) + "\n";
 }

@@ -45,7 +45,10 @@ std::vector<std::string> ParseStringListOrExit(const std::string& flag,
 std::vector<int> ParseIntListOrExit(const std::string& flag, const std::string& text);
 std::vector<double> ParseDoubleListOrExit(const std::string& flag, const std::string& text);
 
-// Writes the JSON object (pretty-printed) atomically to path if path is not empty.
+// Writes the JSON object (pretty-printed) atomically to path if path is not empty: to
+// its staged path when path is a declared output (Outputs below), with staged paths in
+// strings replaced by final ones. Keys whose value is NaN or Inf are left out (a
+// quantity that does not exist); a non-finite number inside a list exits with code 2.
 void WriteSummaryOrExit(const std::string& path, const nlohmann::json& summary);
 
 // The program name (argv[0] without directories), for messages.
