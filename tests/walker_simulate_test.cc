@@ -37,7 +37,7 @@ TEST(WalkerSimulateTest, TwelveStepsWriteElevenSwitchesAndOneRowPerSample) {
   EXPECT_EQ(json["switches"].get<std::vector<int>>(), data.switches);
   EXPECT_LT((table.samples - data.sequence.samples).cwiseAbs().maxCoeff(), 1e-15);
   EXPECT_NEAR(json["fixed_point"]["step_time"].get<double>(), 3.88246, 1e-4);
-  EXPECT_TRUE(json["snr_db"].is_null());
+  EXPECT_FALSE(json.contains("snr_db"));  // no noise: left out, JSON has no infinity
 }
 
 TEST(WalkerSimulateTest, LinearizedNoisyRunWithStates) {

@@ -470,8 +470,7 @@ Status RunWalkerExperiment(const WalkerExperimentOptions& options,
       {"figures", {{"figure1", "walker_figure1.png"}, {"figure2", "walker_figure2.png"}}},
       {"markdown", "walker_experiment.md"},
       {"seconds", result.seconds}};
-  out["snr_db"] = std::isfinite(options.walker.snr_db) ? nlohmann::json(options.walker.snr_db)
-                                                       : nlohmann::json(nullptr);
+  if (std::isfinite(options.walker.snr_db)) out["snr_db"] = options.walker.snr_db;  // no noise: left out
   SLDS_RETURN_IF_ERROR(WriteFileAtomically(result.summary_json, out.dump(2) + "\n"));
   SLDS_RETURN_IF_ERROR(
       WriteFileAtomically(result.markdown_path, WalkerExperimentMarkdown(options, result)));

@@ -71,9 +71,8 @@ nlohmann::json WalkerSummaryJson(const PassiveWalkerOptions& options,
         {"phi_dot", fixed.state[3]},
         {"step_time", fixed.step_time},
         {"eigenvalues", eigenvalues}}}};
-  // JSON has no infinity: no noise is written as null.
-  json["snr_db"] = std::isfinite(options.snr_db) ? nlohmann::json(options.snr_db)
-                                                 : nlohmann::json(nullptr);
+  // JSON has no infinity: without noise the SNR is left out (docs/robustness.md).
+  if (std::isfinite(options.snr_db)) json["snr_db"] = options.snr_db;
   return json;
 }
 
