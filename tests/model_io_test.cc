@@ -153,6 +153,22 @@ TEST(ModelIoTest, BadFilesNameTheField) {
     j["modes"][0].erase("reset_offset");
     cases.push_back({j.dump(), "reset_matrix and reset_offset go together"});
   }
+  {
+    nlohmann::json j = good;
+    j.erase("format_version");
+    cases.push_back({j.dump(), "field format_version: missing"});
+  }
+  {
+    nlohmann::json j = good;
+    j["modes"][0]["model"]["A"][0][0] = 2e12;
+    cases.push_back({j.dump(), "modes[0].model.A row 0 column 0: out of range"});
+  }
+  {
+    // nlohmann reports numbers beyond the double range as out_of_range, not parse_error.
+    std::string text = good.dump();
+    text.replace(text.find("\"length_mean\":") + 14, 0, "1e999,\"x\":");
+    cases.push_back({text, "not valid JSON"});
+  }
   cases.push_back({"{\"modes\": [", "not valid JSON"});
   cases.push_back({"", "not valid JSON"});
   cases.push_back({"[1, 2]", "expected a JSON object"});
