@@ -39,6 +39,9 @@ struct Case {
   std::vector<std::string> arguments;
 };
 
+// ctest shows the case by its name.
+void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
+
 std::string Trim(const std::string& text) {
   const size_t begin = text.find_first_not_of(" \t");
   if (begin == std::string::npos) return "";

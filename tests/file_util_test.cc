@@ -68,6 +68,7 @@ std::string Folder(const std::string& name, const std::map<std::string, std::str
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   for (const auto& [file, contents] : files) {
+    std::filesystem::create_directories(std::filesystem::path(dir + "/" + file).parent_path());
     EXPECT_TRUE(WriteFileAtomically(dir + "/" + file, contents).ok());
   }
   return dir;

@@ -70,7 +70,7 @@ TEST(WalkerSimulateTest, BadFlagsExitWithCodeTwoAndOneLine) {
       {"--dt=-1", "--dt: sample_step must be in (0, 1]"},
       {"--slope=nan", "--slope: slope must be in [0.001, 0.015]"},
       {"--slope=0.1", "--slope: slope must be in [0.001, 0.015]"},
-      {"--steps=0", "--steps: steps must be in [1, 100000]"},
+      {"--steps=0", "--steps: expected an integer in [1, 100000]"},
       {"--slope_jitter=-1", "--slope_jitter: slope_jitter must be in [0, 0.005]"},
       {"--snr_db=nan", "--snr_db: snr_db must be a number"},
       {"--bogus=1", "--bogus: unknown flag"},
