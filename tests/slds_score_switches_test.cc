@@ -63,7 +63,7 @@ TEST(SldsScoreSwitchesTest, BadInputExitsWithCode2) {
   EXPECT_NE(output.find("--detected"), std::string::npos) << output;
   EXPECT_EQ(testing::RunCommand(program + " --detected=1 --reference=2 --tolerance=-1", &output),
             2);
-  EXPECT_NE(output.find("--tolerance: expected an integer >= 0"), std::string::npos);
+  EXPECT_NE(output.find("--tolerance: expected an integer in [0, 1000000]"), std::string::npos);
   EXPECT_EQ(testing::RunCommand(program + " --reference=2", &output), 2);
   EXPECT_NE(output.find("--detected: expected a comma list"), std::string::npos);
   const std::string bad = testing::TempPath("score_bad.json");
