@@ -35,6 +35,12 @@ DEFINE_string(summary_json, "", "Writes the summary JSON here.");
 
 namespace {
 
+// The (staged) output folder of this run, set once in main.
+std::string& OutputDir() {
+  static std::string dir;
+  return dir;
+}
+
 struct Clip {
   std::string name;
   std::string subject;
@@ -208,7 +214,7 @@ void EvaluateClip(const Clip& clip, const slds::GaitEventOptions& all_options,
     figure.detected = robust_loso.switches;
     figure.reference = clip.input.reference_heel_strikes;
     slds::ExitIfError(slds::RenderDetectionFigure(
-        figure, FLAGS_output_dir + "/" + clip.name + "_detection.png"));
+        figure, OutputDir() + "/" + clip.name + "_detection.png"));
   }
 }
 
@@ -260,7 +266,12 @@ int main(int argc, char** argv) {
   } else if (FLAGS_lag_unit != "frames") {
     slds::ExitWithFlagError("lag_unit", "expected frames or step_fraction");
   }
-  slds::ExitIfError(slds::MakeDirectories(FLAGS_output_dir));
+  slds::Outputs outputs;
+  outputs.DeclareFolder("output_dir", FLAGS_output_dir);
+  outputs.Declare("summary_json", FLAGS_summary_json);
+  outputs.OpenOrExit();
+  OutputDir() = outputs.Path("output_dir");  // staged until the run succeeds
+  slds::ExitIfError(slds::MakeDirectories(OutputDir()));
   const std::vector<Clip> clips = LoadClips();
   // Calibrations: all clips, and the two leave-one-subject-out folds.
   auto learn = [&](const std::vector<std::string>& subjects, slds::GaitEventOptions* options,
@@ -296,9 +307,11 @@ int main(int argc, char** argv) {
   const std::string report = tables + "\n## Per clip\n\n" + tallies.clip_table.str() +
                              "\n## Calibration\n\n" + calibration_table;
   slds::ExitIfError(
-      slds::WriteFileAtomically(FLAGS_output_dir + "/cmu_tables_" + FLAGS_lag_unit + ".md", report));
+      slds::WriteFileAtomically(output_dir + "/cmu_tables_" + FLAGS_lag_unit + ".md", report));
   std::cout << report;
   nlohmann::json summary = {{"means", mean_json}, {"clips", tallies.per_clip}, {"lag_unit", FLAGS_lag_unit}};
   slds::WriteSummaryOrExit(FLAGS_summary_json, summary);
+  outputs.CommitOrExit();
+  outputs.CommitOrExit();
   return 0;
 }

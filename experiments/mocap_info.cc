@@ -64,6 +64,12 @@ int Main() {
   const std::vector<std::string> plot_channels =
       ParseStringListOrExit("plot_channels", FLAGS_plot_channels);
 
+  Outputs outputs;
+  outputs.Declare("summary_json", FLAGS_summary_json);
+  outputs.Declare("filmstrip_png", FLAGS_filmstrip_png);
+  outputs.Declare("plot_png", FLAGS_plot_png);
+  outputs.Declare("bvh_out", FLAGS_bvh_out);
+  outputs.OpenOrExit();
   Skeleton skeleton;
   Motion motion;
   ExitIfError(ReadAsfAmc(FLAGS_asf, FLAGS_amc, &skeleton, &motion));
@@ -123,7 +129,7 @@ int Main() {
     summary["events"] = EventsJson(reference);
     summary["heel_strikes"] = strikes;
     summary["step_times_s"] = steps;
-    summary["mean_step_time_s"] = steps.empty() ? nlohmann::json(nullptr) : nlohmann::json(mean_step);
+    if (!steps.empty()) summary["mean_step_time_s"] = mean_step;  // left out: no two strikes
     summary["contacts"] = contact_intervals;
     text << "contacts: " << reference.BriefReport() << "\n";
     for (const Side side : {Side::kLeft, Side::kRight}) {
@@ -158,7 +164,7 @@ int Main() {
     FilmstripOptions options;
     options.num_frames = FLAGS_filmstrip_frames;
     options.title = FLAGS_amc;
-    ExitIfError(RenderFilmstrip(skeleton, motion, options, FLAGS_filmstrip_png));
+    ExitIfError(RenderFilmstrip(skeleton, motion, options, outputs.Path("filmstrip_png")));
   }
   if (!FLAGS_plot_png.empty()) {
     Sequence sequence;
@@ -166,10 +172,11 @@ int Main() {
     ChannelPlotOptions options;
     options.channels = plot_channels;
     options.title = FLAGS_amc;
-    ExitIfError(RenderChannelPlot(sequence, reference, options, FLAGS_plot_png));
+    ExitIfError(RenderChannelPlot(sequence, reference, options, outputs.Path("plot_png")));
   }
-  if (!FLAGS_bvh_out.empty()) ExitIfError(WriteBvh(FLAGS_bvh_out, skeleton, motion));
+  if (!FLAGS_bvh_out.empty()) ExitIfError(WriteBvh(outputs.Path("bvh_out"), skeleton, motion));
   WriteSummaryOrExit(FLAGS_summary_json, summary);
+  outputs.CommitOrExit();
   if (!FLAGS_quiet) std::cout << text.str();
   return 0;
 }

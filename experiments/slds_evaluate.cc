@@ -11,15 +11,17 @@
 // writes DIR/CLIP_h<k>_<switching|linear>.csv. Sharding: --shard_index/--num_shards
 // select clips i with i mod num_shards = shard_index; slds_merge combines the shard
 // summaries ("errors" holds exact sums of squares).
+#include <cmath>
 #include <iostream>
+#include <sstream>
 
 #include <gflags/gflags.h>
 
 #include "slds/gait/gait_data.h"
 #include "slds/gait/gait_pipeline.h"
 #include "experiments/common/program.h"
+#include "experiments/common/shards.h"
 
-DEFINE_bool(allow_unstable, false, "Evaluate a model whose gait cycle is unstable (refused otherwise).");
 DEFINE_string(model, "", "Gait model JSON from slds_learn (required).");
 DEFINE_string(inputs, "", "Comma-separated AMC clips to evaluate on.");
 DEFINE_string(asf, "", "ASF skeleton of every clip (empty: SUBJECT.asf next to each clip).");
@@ -34,6 +36,8 @@ DEFINE_string(predictions_out, "", "Folder for CLIP_h<k>_<switching|linear>.csv 
 DEFINE_int32(shard_index, 0, "This shard's index in [0, num_shards).");
 DEFINE_int32(num_shards, 1, "Number of shards the clip list is split into.");
 DEFINE_string(summary_json, "", "Summary JSON.");
+DEFINE_bool(allow_unstable, false,
+            "Evaluate a model whose gait cycle (or linear model) is unstable; refused otherwise.");
 
 int main(int argc, char** argv) {
   slds::ParseFlagsOrExit("Scores k-step-ahead predictions of a gait model.", &argc, &argv);
@@ -45,17 +49,19 @@ int main(int argc, char** argv) {
   }
   slds::GaitEvaluateOptions options;
   options.horizons = slds::ParseIntListOrExit("horizons", FLAGS_horizons);
+  for (int k : options.horizons) slds::CheckFlagRangeOrExit("horizons", k, 1, 100000);
   options.near_radius = FLAGS_near_radius;
   options.first_frame = FLAGS_first_frame;
   options.predict_switches = FLAGS_predict_switches;
   std::string error;
   if (!options.IsValid(&error)) slds::ExitWithFlagError("horizons/near_radius/first_frame", error);
+  slds::Outputs outputs;
+  outputs.DeclareFolder("predictions_out", FLAGS_predictions_out);
+  outputs.Declare("summary_json", FLAGS_summary_json);
+  outputs.OpenOrExit();
   slds::GaitModel model;
   slds::ExitIfError(slds::ReadGaitModel(FLAGS_model, &model));
-  if (!FLAGS_allow_unstable) {
-    slds::ExitIfError(slds::CheckGaitModelStability(model).WithContext(
-        FLAGS_model + " (pass --allow_unstable to evaluate it anyway)"));
-  }
+  slds::ExitIfError(slds::CheckGaitModelForUse(model, FLAGS_allow_unstable).WithContext(FLAGS_model));
   std::vector<slds::ClipSpec> specs;
   slds::ExitIfError(slds::ResolveClipSpecs(FLAGS_inputs, FLAGS_asf, FLAGS_data_dir, &specs));
   if (specs.empty()) slds::ExitWithFlagError("inputs", "no clips given");
@@ -72,12 +78,19 @@ int main(int argc, char** argv) {
                                              FLAGS_predictions_out.empty() ? nullptr : &predictions));
     if (!FLAGS_predictions_out.empty()) {
       slds::ExitIfError(slds::WritePredictionCsvs(clip, predictions, options.horizons,
-                                                  {"switching", "linear"}, FLAGS_predictions_out));
+                                                  {"switching", "linear"}, outputs.Path("predictions_out")));
     }
     std::cout << "== " << clip.name() << ": " << clip.num_frames() << " frames; RMS degrees";
     for (int k : options.horizons) {
-      std::cout << "  k=" << k << " switching " << errors.Rms("switching", k, false) << " linear "
-                << errors.Rms("linear", k, false);
+      // "-" where the clip is too short for the horizon (no error exists).
+      const auto shown = [&](const char* p) {
+        const double rms = errors.Rms(p, k, false);
+        std::ostringstream text;
+        if (std::isnan(rms)) text << "-"; else text << rms;
+        return text.str();
+      };
+      std::cout << "  k=" << k << " switching " << shown("switching") << " linear "
+                << shown("linear");
     }
     std::cout << std::endl;
     clips.push_back({{"clip", clip.name()},
@@ -86,6 +99,14 @@ int main(int argc, char** argv) {
                      {"horizons", slds::HorizonTable(errors, false)},
                      {"horizons_near_switches", slds::HorizonTable(errors, true)}});
     total.Merge(errors);
+  }
+  // A horizon that leaves no frame to score in any clip has no error (not NaN).
+  for (int k : options.horizons) {
+    if (std::isnan(total.Rms("switching", k, false))) {
+      slds::ExitWithFlagError("horizons", "horizon " + std::to_string(k) + " with --first_frame=" +
+                                              std::to_string(FLAGS_first_frame) +
+                                              " leaves no frame to score in any clip");
+    }
   }
   slds::WriteSummaryOrExit(FLAGS_summary_json,
                            {{"model", FLAGS_model},
@@ -96,6 +117,9 @@ int main(int argc, char** argv) {
                             {"clips", clips},
                             {"errors", total.ToJson()},
                             {"shard_index", FLAGS_shard_index},
+                            {"run_id", slds::RunIdFromFlags({"shard_index", "summary_json",
+                                                             "predictions_out"})},
                             {"num_shards", FLAGS_num_shards}});
+  outputs.CommitOrExit();
   return 0;
 }

@@ -54,9 +54,12 @@ std::vector<int> ReadFramesOrExit(const std::string& flag, const std::string& va
   std::vector<int> frames;
   for (size_t k = 0; k < json[FLAGS_key].size(); ++k) {
     const nlohmann::json& item = json[FLAGS_key][k];
-    if (!item.is_number_integer()) {
+    // Unsigned 4294967299 would wrap to 3 in an int.
+    if (!item.is_number_integer() || item.get<int64_t>() < 0 ||
+        item.get<int64_t>() > 1000000000 ||
+        (item.is_number_unsigned() && item.get<uint64_t>() > 1000000000u)) {
       slds::ExitWithInputError(value + ": \"" + FLAGS_key + "\"[" + std::to_string(k) +
-                               "] is not an integer frame");
+                               "] is not an integer frame in [0, 1e9]");
     }
     frames.push_back(item.get<int>());
   }
@@ -70,6 +73,9 @@ int main(int argc, char** argv) {
   slds::RequireFlagsOrExit({});  // its own checks name what is missing
   if (FLAGS_tolerance < 0) slds::ExitWithFlagError("tolerance", "expected an integer >= 0");
   if (FLAGS_begin > FLAGS_end) slds::ExitWithFlagError("begin", "expected begin <= end");
+  slds::Outputs outputs;
+  outputs.Declare("summary_json", FLAGS_summary_json);
+  outputs.OpenOrExit();
   const std::vector<int> detected = ReadFramesOrExit("detected", FLAGS_detected);
   const std::vector<int> reference = ReadFramesOrExit("reference", FLAGS_reference);
   slds::SwitchScoreOptions options;
@@ -88,6 +94,7 @@ int main(int argc, char** argv) {
       {"offset_sd", score.offset_sd},           {"matches", matches},
       {"detected", detected.size()},            {"reference", reference.size()}};
   slds::WriteSummaryOrExit(FLAGS_summary_json, summary);
+  outputs.CommitOrExit();
   std::cout << score.BriefReport() << "\n";
   return 0;
 }

@@ -108,7 +108,12 @@ int Run() {
     ExitWithFlagError("data_dir", "required for the daisy section (e.g. ../shared/data/sysid)");
   }
   const std::set<std::string> daisy_sets = ParseDaisySetsOrExit();
-  if (!FLAGS_output_dir.empty()) ExitIfError(MakeDirectories(FLAGS_output_dir));
+  Outputs outputs;
+  outputs.DeclareFolder("output_dir", FLAGS_output_dir);
+  outputs.Declare("summary_json", FLAGS_summary_json);
+  outputs.OpenOrExit();
+  const std::string output_dir = outputs.Path("output_dir");  // staged until the run succeeds
+  if (!output_dir.empty()) ExitIfError(MakeDirectories(output_dir));
   SysidAccuracyOptions options;
   options.random_seed = FLAGS_random_seed;
   options.draws = FLAGS_draws;
@@ -129,7 +134,7 @@ int Run() {
   if (sections.count("noise_free")) summary["noise_free"] = RunNoiseFreeSection(options, &generator);
   if (sections.count("noise") || sections.count("refinement")) {
     nlohmann::json noise, refinement;
-    RunNoiseSections(options, FLAGS_output_dir, &generator, &noise, &refinement);
+    RunNoiseSections(options, output_dir, &generator, &noise, &refinement);
     if (sections.count("noise")) summary["noise"] = noise;
     if (sections.count("refinement")) summary["refinement"] = refinement;
   }
@@ -137,13 +142,15 @@ int Run() {
     std::string csv;
     summary["daisy"] = RunDaisySection(options, FLAGS_data_dir, daisy_sets, &csv);
     if (!FLAGS_output_dir.empty()) {
-      ExitIfError(WriteFileAtomically(FLAGS_output_dir + "/daisy.csv", csv));
+      ExitIfError(WriteFileAtomically(output_dir + "/daisy.csv", csv));
     }
   }
   if (sections.count("switching")) summary["switching"] = RunSwitchingSection(options, &generator);
   summary["seconds"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   WriteSummaryOrExit(FLAGS_summary_json, summary);
+  outputs.CommitOrExit();
+  outputs.CommitOrExit();
   return 0;
 }
 

@@ -50,6 +50,12 @@ DEFINE_string(summary_json, "", "Writes the summary JSON here.");
 
 namespace {
 
+// The (staged) output folder of this run, set once in main.
+std::string& OutputDir() {
+  static std::string dir;
+  return dir;
+}
+
 struct Scores {
   double f1_1 = 0.0;
   double f1_3 = 0.0;
@@ -266,7 +272,7 @@ void NoiseSection(const std::vector<double>& snrs, std::ostringstream* report_ou
   plot.width = 900;
   plot.height = 550;
   slds::ExitIfError(
-      slds::RenderGnuplotPng(script, FLAGS_output_dir + "/walker_noise_f1.png", plot));
+      slds::RenderGnuplotPng(script, OutputDir() + "/walker_noise_f1.png", plot));
 }
 
 }  // namespace
@@ -280,15 +286,22 @@ int main(int argc, char** argv) {
   if (FLAGS_block_rows < 1) slds::ExitWithFlagError("block_rows", "expected an integer >= 1");
   const std::vector<double> slopes = slds::ParseDoubleListOrExit("slopes", FLAGS_slopes);
   const std::vector<double> snrs = slds::ParseDoubleListOrExit("snr_db", FLAGS_snr_db);
-  slds::ExitIfError(slds::MakeDirectories(FLAGS_output_dir));
+  slds::Outputs outputs;
+  outputs.DeclareFolder("output_dir", FLAGS_output_dir);
+  outputs.Declare("summary_json", FLAGS_summary_json);
+  outputs.OpenOrExit();
+  OutputDir() = outputs.Path("output_dir");  // staged until the run succeeds
+  slds::ExitIfError(slds::MakeDirectories(OutputDir()));
   std::ostringstream report;
   nlohmann::json summary;
   LinearizedSection(slopes, &report, &summary);
   NoNoiseSection(slopes, &report, &summary);
   NoiseSection(snrs, &report, &summary);
   slds::ExitIfError(
-      slds::WriteFileAtomically(FLAGS_output_dir + "/walker_tables.md", report.str()));
+      slds::WriteFileAtomically(output_dir + "/walker_tables.md", report.str()));
   std::cout << report.str();
   slds::WriteSummaryOrExit(FLAGS_summary_json, summary);
+  outputs.CommitOrExit();
+  outputs.CommitOrExit();
   return 0;
 }

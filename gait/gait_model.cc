@@ -1,5 +1,11 @@
 #include "slds/gait/gait_model.h"
 
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <utility>
+#include <vector>
+
 #include <glog/logging.h>
 #include <nlohmann/json.hpp>
 
@@ -84,6 +90,21 @@ bool GaitModel::IsValid(std::string* error) const {
   return true;
 }
 
+namespace {
+
+bool HasNonFiniteNumber(const nlohmann::json& json) {
+  if (json.is_null()) return true;
+  if (json.is_number_float()) return !std::isfinite(json.get<double>());
+  if (json.is_array() || json.is_object()) {
+    for (const nlohmann::json& item : json) {
+      if (HasNonFiniteNumber(item)) return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
 nlohmann::json GaitModelStability::ToJson() const {
   return {{"switching_mode_radius", switching.mode_radius},
           {"switching_cycle_radius", switching.cycle_radius},
@@ -135,7 +156,9 @@ Status WriteGaitModel(const GaitModel& model, const std::string& path) {
   json["pca_basis"] = MatrixToJson(model.pca_basis);
   json["switching"] = SwitchingSystemToJson(model.switching);
   json["mode_family"] = model.mode_family;
-  json["tie_weight"] = model.tie_weight;
+  // Infinity (the shared VAR in every mode) is written as the largest number a model file
+  // may hold.
+  json["tie_weight"] = std::min(model.tie_weight, 1e12);
   GaitModelStability stability;
   if (AnalyzeGaitModelStability(model, &stability).ok()) json["stability"] = stability.ToJson();
   json["linear"] = AffineStateSpaceToJson(model.linear);
@@ -151,16 +174,55 @@ Status WriteGaitModel(const GaitModel& model, const std::string& path) {
   json["root"] = {{"velocity", VectorToJson(model.root_velocity)},
                   {"mean_position", VectorToJson(model.root_mean_position)},
                   {"mean_orientation", VectorToJson(model.root_mean_orientation)}};
+  if (HasNonFiniteNumber(json)) {
+    return Status::Error(path + ": the learned model holds a non-finite number (the "
+                                "training data are out of range); nothing written");
+  }
   return WriteFileAtomically(path, json.dump(1) + "\n");
+}
+
+Status CheckGaitModelForUse(const GaitModel& model, bool allow_unstable) {
+  if (allow_unstable) return Status::Ok();
+  // The switching model's modes may be unstable one by one (the paper's point); what must
+  // be stable is the cycle, and the linear model.
+  const Status stable = CheckGaitModelStability(model);
+  if (!stable.ok()) return Status::Error(stable.message() + " (pass --allow_unstable to use it anyway)");
+  const double radius = model.var.SpectralRadius();
+  if (!(radius <= kMaxSpectralRadius)) {
+    std::ostringstream message;
+    message << "var model is unstable: spectral radius of A " << radius << " > " << kMaxSpectralRadius
+            << " (its predictions grow without bound; pass --allow_unstable to use it anyway)";
+    return Status::Error(message.str());
+  }
+  return Status::Ok();
 }
 
 Status ReadGaitModel(const std::string& path, GaitModel* model) {
   CHECK(model != nullptr);
   nlohmann::json json;
   SLDS_RETURN_IF_ERROR(ReadJsonFile(path, &json));
+  return GaitModelFromJson(json, path, model);
+}
+
+Status GaitModelFromJson(const nlohmann::json& input, const std::string& path,
+                         GaitModel* model) {
+  CHECK(model != nullptr);
+  nlohmann::json json = input;  // non-const operator[] never asserts on a missing key
   auto fail = [&](const std::string& message) { return Status::Error(path + ": " + message); };
   if (!json.is_object() || !json.contains("format") || json["format"] != kFormat) {
     return fail(std::string("not a gait model (expected \"format\": \"") + kFormat + "\")");
+  }
+  SLDS_RETURN_IF_ERROR(CheckTopLevelFormatVersion(json, path));
+  for (const char* key : {"var_order", "switch_latency"}) {
+    if (json.contains(key) && (!json[key].is_number_integer() || json[key].get<int64_t>() < 0 ||
+                               json[key].get<int64_t>() > 100000)) {
+      return fail(std::string("field ") + key + ": expected an integer from 0 to 100000");
+    }
+  }
+  if (json.contains("sample_rate_hz") &&
+      (!json["sample_rate_hz"].is_number() || !(json["sample_rate_hz"].get<double>() > 0.0) ||
+       !(json["sample_rate_hz"].get<double>() <= 1e5))) {
+    return fail("field sample_rate_hz: expected a number in (0, 1e5]");
   }
   for (const char* key : {"channels", "pca_mean", "pca_basis", "switching", "linear",
                           "linear_x0", "var", "var_order", "segmentation", "mode_events",

@@ -15,6 +15,10 @@ target_compile_definitions(slds_testing PUBLIC
 file(GLOB SLDS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 set(SLDS_LIBRARY_TESTS "")
 set(SLDS_PROGRAM_TESTS "")
+if(NOT SLDS_BUILD_EXPERIMENTS)
+  # The adversarial corpus replays bad inputs against the programs in build/bin.
+  list(FILTER SLDS_TESTS EXCLUDE REGEX "adversarial_test\\.cc$")
+endif()
 foreach(src ${SLDS_TESTS})
   file(READ ${src} text)
   if(text MATCHES "experiments/common/|ProgramPath\\(")

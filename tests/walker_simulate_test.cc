@@ -37,7 +37,7 @@ TEST(WalkerSimulateTest, TwelveStepsWriteElevenSwitchesAndOneRowPerSample) {
   EXPECT_EQ(json["switches"].get<std::vector<int>>(), data.switches);
   EXPECT_LT((table.samples - data.sequence.samples).cwiseAbs().maxCoeff(), 1e-15);
   EXPECT_NEAR(json["fixed_point"]["step_time"].get<double>(), 3.88246, 1e-4);
-  EXPECT_TRUE(json["snr_db"].is_null());
+  EXPECT_FALSE(json.contains("snr_db"));  // no noise: left out, JSON has no infinity
 }
 
 TEST(WalkerSimulateTest, LinearizedNoisyRunWithStates) {
@@ -70,7 +70,7 @@ TEST(WalkerSimulateTest, BadFlagsExitWithCodeTwoAndOneLine) {
       {"--dt=-1", "--dt: sample_step must be in (0, 1]"},
       {"--slope=nan", "--slope: slope must be in [0.001, 0.015]"},
       {"--slope=0.1", "--slope: slope must be in [0.001, 0.015]"},
-      {"--steps=0", "--steps: steps must be in [1, 100000]"},
+      {"--steps=0", "--steps: expected an integer in [1, 100000]"},
       {"--slope_jitter=-1", "--slope_jitter: slope_jitter must be in [0, 0.005]"},
       {"--snr_db=nan", "--snr_db: snr_db must be a number"},
       {"--bogus=1", "--bogus: unknown flag"},
