@@ -1,7 +1,9 @@
 #include "slds/estimation/prediction_error.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <sstream>
 
@@ -16,13 +18,16 @@
 namespace slds {
 namespace {
 
-// The one-step predictor recursion of one segment (see the header).
+// The predictor recursion of one segment and its residuals (see the header): for
+// horizon 1 and stride 1 the one-step innovations e[0 .. T-1], otherwise the open-loop
+// errors r_{t,k}, ordered by origin t, then k.
 class SegmentResidual {
  public:
-  SegmentResidual(const Eigen::MatrixXd* y, const Eigen::MatrixXd* u, int n)
+  SegmentResidual(const Eigen::MatrixXd* y, const Eigen::MatrixXd* u, int n, int horizon = 1,
+                  int stride = 1)
       : y_(y), u_(u), n_(n), m_(static_cast<int>(y->rows())),
         p_(u == nullptr ? 0 : static_cast<int>(u->rows())),
-        T_(static_cast<int>(y->cols())) {}
+        T_(static_cast<int>(y->cols())), horizon_(horizon), stride_(stride) {}
 
   template <typename T>
   bool operator()(T const* const* parameters, T* residuals) const {
@@ -34,22 +39,50 @@ class SegmentResidual {
     const T* B = p > 0 ? parameters[4] : nullptr;
     const T* D = p > 0 ? parameters[5] : nullptr;
     const T* x0 = parameters[p > 0 ? 6 : 4];
-    std::vector<T> x(x0, x0 + n), next(n), e(m);
-    for (int k = 0; k < T_; ++k) {
+    std::vector<T> x(x0, x0 + n), next(n), e(m), z, z_next;
+    if (horizon_ > 1) {
+      z.resize(n);
+      z_next.resize(n);
+    }
+    // residual = y[k] - C state - D u[k].
+    auto output_error = [&](const std::vector<T>& state, int k, T* out) {
       for (int r = 0; r < m; ++r) {
         T value = T((*y_)(r, k));
-        for (int c = 0; c < n; ++c) value -= C[r + c * m] * x[c];
+        for (int c = 0; c < n; ++c) value -= C[r + c * m] * state[c];
         for (int c = 0; c < p; ++c) value -= D[r + c * m] * (*u_)(c, k);
-        e[r] = value;
-        residuals[k * m + r] = value;
+        out[r] = value;
       }
+    };
+    // out = A state + b + B u[k] (+ K e when with_gain).
+    auto propagate = [&](const std::vector<T>& state, int k, bool with_gain,
+                         std::vector<T>* out) {
       for (int r = 0; r < n; ++r) {
         T value = b[r];
-        for (int c = 0; c < n; ++c) value += A[r + c * n] * x[c];
-        for (int c = 0; c < m; ++c) value += K[r + c * n] * e[c];
+        for (int c = 0; c < n; ++c) value += A[r + c * n] * state[c];
+        if (with_gain) {
+          for (int c = 0; c < m; ++c) value += K[r + c * n] * e[c];
+        }
         for (int c = 0; c < p; ++c) value += B[r + c * n] * (*u_)(c, k);
-        next[r] = value;
+        (*out)[r] = value;
       }
+    };
+    T* out = residuals;
+    for (int k = 0; k < T_; ++k) {
+      output_error(x, k, e.data());
+      if (k % stride_ == 0) {
+        for (int r = 0; r < m; ++r) out[r] = e[r];
+        out += m;
+        if (horizon_ > 1) {
+          z = x;
+          for (int j = 1; j < horizon_ && k + j < T_; ++j) {
+            propagate(z, k + j - 1, false, &z_next);
+            std::swap(z, z_next);
+            output_error(z, k + j, out);
+            out += m;
+          }
+        }
+      }
+      propagate(x, k, true, &next);
       std::swap(x, next);
     }
     using std::isfinite;
@@ -60,9 +93,9 @@ class SegmentResidual {
   }
 
   static ceres::CostFunction* Create(const Eigen::MatrixXd* y, const Eigen::MatrixXd* u,
-                                     int n) {
+                                     int n, int horizon = 1, int stride = 1) {
     auto* cost = new ceres::DynamicAutoDiffCostFunction<SegmentResidual, 8>(
-        new SegmentResidual(y, u, n));
+        new SegmentResidual(y, u, n, horizon, stride));
     const int m = static_cast<int>(y->rows());
     const int p = u == nullptr ? 0 : static_cast<int>(u->rows());
     cost->AddParameterBlock(n * n);
@@ -74,14 +107,190 @@ class SegmentResidual {
       cost->AddParameterBlock(m * p);
     }
     cost->AddParameterBlock(n);
-    cost->SetNumResiduals(m * static_cast<int>(y->cols()));
+    cost->SetNumResiduals(
+        m * MultiStepResiduals(static_cast<int>(y->cols()), horizon, stride));
     return cost;
   }
 
  private:
   const Eigen::MatrixXd* y_;
   const Eigen::MatrixXd* u_;
-  int n_, m_, p_, T_;
+  int n_, m_, p_, T_, horizon_, stride_;
+};
+
+// The same residuals with forward sensitivities: S[k] = d xhat[k] / d theta (n x P over
+// the blocks Ceres asks derivatives for) follows
+//
+//   S[k+1] = (A - K C) S[k] + d_x[k] + K d_e[k],   S[0] = d x0 / d theta,
+//   d e[k] / d theta = -C S[k] + d_e[k],
+//
+// where d_x[k] (A: x[k]' (x) I, b: I, K: e[k]' (x) I, B: u[k]' (x) I) and d_e[k] (C:
+// -x[k]' (x) I, D: -u[k]' (x) I) are the explicit derivatives, sparse Kronecker blocks
+// added entry by entry. The open-loop errors of the multi-step criterion propagate
+// Z[j+1] = A Z[j] + d_x (A: z', b: I, B: u') from Z[1] = S[t]. Cost per frame
+// O((n^2 + n m) P) against autodiff's O((n^2 + n m) P) per 8 derivatives (stride 8).
+class AnalyticSegmentResidual : public ceres::CostFunction {
+ public:
+  AnalyticSegmentResidual(const Eigen::MatrixXd* y, const Eigen::MatrixXd* u, int n, int horizon,
+                          int stride)
+      : functor_(y, u, n, horizon, stride), y_(y), u_(u), n_(n),
+        m_(static_cast<int>(y->rows())), p_(u == nullptr ? 0 : static_cast<int>(u->rows())),
+        T_(static_cast<int>(y->cols())), horizon_(horizon), stride_(stride) {
+    const int m = m_, p = p_;
+    mutable_parameter_block_sizes()->assign({n * n, n, m * n, n * m});
+    if (p > 0) {
+      mutable_parameter_block_sizes()->push_back(n * p);
+      mutable_parameter_block_sizes()->push_back(m * p);
+    }
+    mutable_parameter_block_sizes()->push_back(n);
+    set_num_residuals(m * MultiStepResiduals(T_, horizon, stride));
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    if (jacobians == nullptr) return functor_(parameters, residuals);
+    const int n = n_, m = m_, p = p_;
+    const int blocks = static_cast<int>(parameter_block_sizes().size());
+    // Column offsets of the blocks with a Jacobian (-1: none).
+    enum { kA = 0, kb = 1, kC = 2, kK = 3, kB = 4, kD = 5 };
+    const int x0_block = p > 0 ? 6 : 4;
+    std::vector<int> offset(blocks, -1);
+    int P = 0;
+    for (int k = 0; k < blocks; ++k) {
+      if (jacobians[k] != nullptr) {
+        offset[k] = P;
+        P += parameter_block_sizes()[k];
+      }
+    }
+    const Eigen::Map<const Eigen::MatrixXd> A(parameters[kA], n, n);
+    const Eigen::Map<const Eigen::VectorXd> b(parameters[kb], n);
+    const Eigen::Map<const Eigen::MatrixXd> C(parameters[kC], m, n);
+    const Eigen::Map<const Eigen::MatrixXd> K(parameters[kK], n, m);
+    const Eigen::Map<const Eigen::MatrixXd> B(p > 0 ? parameters[kB] : nullptr, n, p);
+    const Eigen::Map<const Eigen::MatrixXd> D(p > 0 ? parameters[kD] : nullptr, m, p);
+    const Eigen::MatrixXd F = A - K * C;
+    Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(parameters[x0_block], n);
+    Eigen::VectorXd e(m), z, uk;
+    Eigen::MatrixXd S = Eigen::MatrixXd::Zero(n, P), S_next(n, P), Z, Z_next;
+    RowMatrix J(m, P);
+    if (offset[x0_block] >= 0) S.middleCols(offset[x0_block], n).setIdentity();
+    int row = 0;
+    for (int k = 0; k < T_; ++k) {
+      if (p > 0) uk = u_->col(k);
+      e = y_->col(k) - C * x;
+      if (p > 0) e -= D * uk;
+      if (k % stride_ == 0) {
+        OutputJacobian(C, S, x, uk, offset, &J);
+        Store(e, J, offset, row, residuals, jacobians);
+        ++row;
+        if (horizon_ > 1) {
+          z = x;
+          Z = S;
+          for (int j = 1; j < horizon_ && k + j < T_; ++j) {
+            // Z[j+1] = A Z[j] + d_x(z, u[k+j-1]); z[j+1] = A z + b + B u.
+            Z_next.noalias() = A * Z;
+            Eigen::VectorXd u_prev;
+            if (p > 0) u_prev = u_->col(k + j - 1);
+            AddStateDirect(z, u_prev, Eigen::VectorXd(), nullptr, offset, &Z_next);
+            Eigen::VectorXd z_next = A * z + b;
+            if (p > 0) z_next += B * u_prev;
+            z.swap(z_next);
+            Z.swap(Z_next);
+            Eigen::VectorXd u_now;
+            if (p > 0) u_now = u_->col(k + j);
+            Eigen::VectorXd r = y_->col(k + j) - C * z;
+            if (p > 0) r -= D * u_now;
+            OutputJacobian(C, Z, z, u_now, offset, &J);
+            Store(r, J, offset, row, residuals, jacobians);
+            ++row;
+          }
+        }
+      }
+      // S[k+1] = F S[k] + d_x + K d_e.
+      S_next.noalias() = F * S;
+      AddStateDirect(x, uk, e, &K, offset, &S_next);
+      S.swap(S_next);
+      Eigen::VectorXd x_next = A * x + b + K * e;
+      if (p > 0) x_next += B * uk;
+      x.swap(x_next);
+    }
+    return x.allFinite();
+  }
+
+ private:
+  using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+  // J = -C S + d_e(state, u): d e / d vec(C)_(r + c m) = -state[c] e_r, likewise D.
+  void OutputJacobian(const Eigen::Map<const Eigen::MatrixXd>& C, const Eigen::MatrixXd& S,
+                      const Eigen::VectorXd& state, const Eigen::VectorXd& u,
+                      const std::vector<int>& offset, RowMatrix* J) const {
+    const int n = n_, m = m_;
+    J->noalias() = -C * S;
+    if (offset[2] >= 0) {
+      for (int c = 0; c < n; ++c) {
+        for (int r = 0; r < m; ++r) (*J)(r, offset[2] + r + c * m) -= state[c];
+      }
+    }
+    if (p_ > 0 && offset[5] >= 0) {
+      for (int c = 0; c < p_; ++c) {
+        for (int r = 0; r < m; ++r) (*J)(r, offset[5] + r + c * m) -= u[c];
+      }
+    }
+  }
+
+  // Adds d_x (A: state, b, B: u, and with gain: K: e) and K d_e (C: state, D: u) to S.
+  void AddStateDirect(const Eigen::VectorXd& state, const Eigen::VectorXd& u,
+                      const Eigen::VectorXd& e, const Eigen::Map<const Eigen::MatrixXd>* K,
+                      const std::vector<int>& offset, Eigen::MatrixXd* S) const {
+    const int n = n_, m = m_, p = p_;
+    if (offset[0] >= 0) {
+      for (int c = 0; c < n; ++c) {
+        for (int r = 0; r < n; ++r) (*S)(r, offset[0] + r + c * n) += state[c];
+      }
+    }
+    if (offset[1] >= 0) {
+      for (int r = 0; r < n; ++r) (*S)(r, offset[1] + r) += 1.0;
+    }
+    if (p > 0 && offset[4] >= 0) {
+      for (int c = 0; c < p; ++c) {
+        for (int r = 0; r < n; ++r) (*S)(r, offset[4] + r + c * n) += u[c];
+      }
+    }
+    if (K == nullptr) return;
+    if (offset[3] >= 0) {
+      for (int c = 0; c < m; ++c) {
+        for (int r = 0; r < n; ++r) (*S)(r, offset[3] + r + c * n) += e[c];
+      }
+    }
+    if (offset[2] >= 0) {
+      for (int c = 0; c < n; ++c) {
+        for (int r = 0; r < m; ++r) S->col(offset[2] + r + c * m) -= K->col(r) * state[c];
+      }
+    }
+    if (p > 0 && offset[5] >= 0) {
+      for (int c = 0; c < p; ++c) {
+        for (int r = 0; r < m; ++r) S->col(offset[5] + r + c * m) -= K->col(r) * u[c];
+      }
+    }
+  }
+
+  // Residual vector number `row` (m values) and its Jacobian rows, block by block.
+  void Store(const Eigen::VectorXd& r, const RowMatrix& J, const std::vector<int>& offset,
+             int row, double* residuals, double** jacobians) const {
+    const int m = m_;
+    Eigen::Map<Eigen::VectorXd>(residuals + static_cast<Eigen::Index>(row) * m, m) = r;
+    for (size_t k = 0; k < offset.size(); ++k) {
+      if (offset[k] < 0) continue;
+      const int size = parameter_block_sizes()[k];
+      Eigen::Map<RowMatrix>(jacobians[k] + static_cast<Eigen::Index>(row) * m * size, m, size) =
+          J.middleCols(offset[k], size);
+    }
+  }
+
+  SegmentResidual functor_;
+  const Eigen::MatrixXd* y_;
+  const Eigen::MatrixXd* u_;
+  int n_, m_, p_, T_, horizon_, stride_;
 };
 
 double SpectralRadiusOf(const Eigen::MatrixXd& matrix) {
@@ -291,19 +500,79 @@ Status CheckSegments(const std::vector<PemSegment>& segments,
   return Status::Ok();
 }
 
-// Data cost for given x0.
+// Data cost of the options' criterion for given x0 (the one-step cost through Predict,
+// the multi-step one through the residual functor evaluated on doubles).
 double DataCost(const std::vector<PemSegment>& segments,
                 const std::vector<AffineStateSpace>& models,
-                const std::vector<Eigen::VectorXd>& x0) {
+                const std::vector<Eigen::VectorXd>& x0, const PredictionErrorOptions& options) {
   double cost = 0.0;
+  const bool one_step = options.criterion == PredictionCriterion::kOneStep;
   for (size_t s = 0; s < segments.size(); ++s) {
     const AffineStateSpace& model = models[segments[s].mode];
-    cost += 0.5 * Predict(model, segments[s].y, x0[s],
-                          model.input_dim() > 0 ? segments[s].u : Eigen::MatrixXd())
-                      .innovations.squaredNorm();
+    const bool inputs = model.input_dim() > 0;
+    if (one_step) {
+      cost += 0.5 * Predict(model, segments[s].y, x0[s],
+                            inputs ? segments[s].u : Eigen::MatrixXd())
+                        .innovations.squaredNorm();
+      continue;
+    }
+    const SegmentResidual residual(&segments[s].y, inputs ? &segments[s].u : nullptr,
+                                   model.state_dim(), options.multi_step_horizon,
+                                   options.multi_step_stride);
+    std::vector<const double*> parameters = {model.A.data(), model.b.data(), model.C.data(),
+                                             model.K.data()};
+    if (inputs) {
+      parameters.push_back(model.B.data());
+      parameters.push_back(model.D.data());
+    }
+    parameters.push_back(x0[s].data());
+    Eigen::VectorXd r(model.output_dim() *
+                      MultiStepResiduals(static_cast<int>(segments[s].y.cols()),
+                                         options.multi_step_horizon,
+                                         options.multi_step_stride));
+    if (!residual(parameters.data(), r.data())) return std::numeric_limits<double>::infinity();
+    cost += 0.5 * r.squaredNorm();
   }
   return cost;
 }
+
+// Per mode: sqrt(lambda N_l) (theta - theta_tie) over the given blocks (identity
+// Jacobian times the weight).
+class TieResidual : public ceres::CostFunction {
+ public:
+  TieResidual(std::vector<Eigen::VectorXd> targets, double weight)
+      : targets_(std::move(targets)), weight_(weight) {
+    int rows = 0;
+    for (const Eigen::VectorXd& target : targets_) {
+      mutable_parameter_block_sizes()->push_back(static_cast<int>(target.size()));
+      rows += static_cast<int>(target.size());
+    }
+    set_num_residuals(rows);
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const int rows = num_residuals();
+    int offset = 0;
+    for (size_t k = 0; k < targets_.size(); ++k) {
+      const int size = static_cast<int>(targets_[k].size());
+      Eigen::Map<Eigen::VectorXd>(residuals + offset, size) =
+          weight_ * (Eigen::Map<const Eigen::VectorXd>(parameters[k], size) - targets_[k]);
+      if (jacobians != nullptr && jacobians[k] != nullptr) {
+        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> J(
+            jacobians[k], rows, size);
+        J.setZero();
+        J.middleRows(offset, size).diagonal().setConstant(weight_);
+      }
+      offset += size;
+    }
+    return true;
+  }
+
+ private:
+  std::vector<Eigen::VectorXd> targets_;
+  double weight_;
+};
 
 }  // namespace
 
@@ -333,7 +602,30 @@ bool PredictionErrorOptions::IsValid(std::string* error) const {
     *error = "num_threads must be >= 1";
     return false;
   }
+  if (multi_step_horizon < 1 || multi_step_stride < 1) {
+    *error = "multi_step_horizon and multi_step_stride must be >= 1";
+    return false;
+  }
+  if (!(tie_weight >= 0.0) || !std::isfinite(tie_weight)) {
+    *error = "tie_weight must be finite and >= 0";
+    return false;
+  }
   return true;
+}
+
+bool ParseJacobianMethod(const std::string& name, JacobianMethod* method) {
+  if (name == "autodiff") *method = JacobianMethod::kAutodiff;
+  else if (name == "analytic") *method = JacobianMethod::kAnalytic;
+  else return false;
+  return true;
+}
+
+int MultiStepResiduals(int T, int horizon, int stride) {
+  CHECK_GE(horizon, 1);
+  CHECK_GE(stride, 1);
+  int count = 0;
+  for (int t = 0; t < T; t += stride) count += std::min(horizon, T - t);
+  return count;
 }
 
 std::string PredictionErrorSummary::BriefReport() const {
@@ -350,6 +642,42 @@ ceres::CostFunction* CreateSegmentResidual(const Eigen::MatrixXd* y, const Eigen
                                            int n) {
   CHECK(y != nullptr);
   return SegmentResidual::Create(y, (u != nullptr && u->rows() > 0) ? u : nullptr, n);
+}
+
+ceres::CostFunction* CreateSegmentResidual(const Eigen::MatrixXd* y, const Eigen::MatrixXd* u,
+                                           int n, const PredictionErrorOptions& options) {
+  CHECK(y != nullptr);
+  const bool multi = options.criterion == PredictionCriterion::kMultiStep;
+  const int horizon = multi ? options.multi_step_horizon : 1;
+  const int stride = multi ? options.multi_step_stride : 1;
+  const Eigen::MatrixXd* inputs = (u != nullptr && u->rows() > 0) ? u : nullptr;
+  if (options.jacobian == JacobianMethod::kAnalytic) {
+    return new AnalyticSegmentResidual(y, inputs, n, horizon, stride);
+  }
+  return SegmentResidual::Create(y, inputs, n, horizon, stride);
+}
+
+Status CriterionCost(const std::vector<PemSegment>& segments,
+                     const std::vector<AffineStateSpace>& models,
+                     const std::vector<Eigen::VectorXd>& initial_states,
+                     const PredictionErrorOptions& options, double* cost) {
+  CHECK(cost != nullptr);
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("prediction error options: " + error);
+  SLDS_RETURN_IF_ERROR(CheckSegments(segments, models));
+  if (initial_states.size() != segments.size()) {
+    return Status::Error("prediction error: " + std::to_string(initial_states.size()) +
+                         " initial states for " + std::to_string(segments.size()) +
+                         " segments");
+  }
+  for (size_t s = 0; s < segments.size(); ++s) {
+    if (initial_states[s].size() != models[segments[s].mode].state_dim()) {
+      return Status::Error("prediction error: initial state " + std::to_string(s) +
+                           " has the wrong size");
+    }
+  }
+  *cost = DataCost(segments, models, initial_states, options);
+  return Status::Ok();
 }
 
 Status PredictionErrorCost(const std::vector<PemSegment>& segments,
@@ -402,6 +730,22 @@ Status RefinePredictionError(const std::vector<PemSegment>& segments,
       return Status::Error(message.str());
     }
   }
+  if (options.tie_weight > 0.0) {
+    const AffineStateSpace& tie = options.tie_model;
+    for (int l = 0; l < L; ++l) {
+      if (tie.state_dim() != start[l].state_dim() || tie.output_dim() != start[l].output_dim() ||
+          tie.b.size() != start[l].state_dim() || tie.K.rows() != start[l].state_dim() ||
+          tie.K.cols() != start[l].output_dim() || !tie.A.allFinite() || !tie.b.allFinite() ||
+          !tie.K.allFinite()) {
+        std::ostringstream message;
+        message << "prediction error: tie_model (n = " << tie.state_dim() << ", m = "
+                << tie.output_dim() << ") does not match mode " << l << " (n = "
+                << start[l].state_dim() << ", m = " << start[l].output_dim()
+                << ") or is not finite";
+        return Status::Error(message.str());
+      }
+    }
+  }
   std::vector<Eigen::VectorXd> x0;
   if (options.refit_initial_states || static_cast<int>(initial_states->size()) != S) {
     double cost = 0.0;
@@ -417,15 +761,20 @@ Status RefinePredictionError(const std::vector<PemSegment>& segments,
       }
     }
   }
-  summary->initial_cost = DataCost(segments, start, x0);
+  summary->initial_cost = DataCost(segments, start, x0, options);
 
   std::vector<ModeBlocks> blocks(L);
   ceres::Problem::Options problem_options;
   ceres::Problem problem(problem_options);
   auto* ordering = new ceres::ParameterBlockOrdering;
   std::vector<int> residuals_per_mode(L, 0);
+  const bool multi_step = options.criterion == PredictionCriterion::kMultiStep;
   for (int s = 0; s < S; ++s) {
-    residuals_per_mode[segments[s].mode] += static_cast<int>(segments[s].y.size());
+    const int T = static_cast<int>(segments[s].y.cols());
+    residuals_per_mode[segments[s].mode] +=
+        static_cast<int>(segments[s].y.rows()) *
+        (multi_step ? MultiStepResiduals(T, options.multi_step_horizon, options.multi_step_stride)
+                    : T);
   }
   for (int l = 0; l < L; ++l) {
     ModeBlocks& mode = blocks[l];
@@ -474,6 +823,24 @@ Status RefinePredictionError(const std::vector<PemSegment>& segments,
     problem.AddResidualBlock(
         new ModeGuard(n, m, p, basis, theta0, options.max_predictor_spectral_radius),
         nullptr, mode.pointers);
+    if (options.tie_weight > 0.0) {
+      // The free blocks among A, b, K, tied to tie_model.
+      const AffineStateSpace& tie = options.tie_model;
+      std::vector<double*> tied = {mode.pointers[0]};
+      std::vector<Eigen::VectorXd> targets = {
+          Eigen::Map<const Eigen::VectorXd>(tie.A.data(), n * n)};
+      if (options.estimate_b) {
+        tied.push_back(mode.pointers[1]);
+        targets.push_back(tie.b);
+      }
+      if (!options.hold_K_zero) {
+        tied.push_back(mode.pointers[3]);
+        targets.push_back(Eigen::Map<const Eigen::VectorXd>(tie.K.data(), n * m));
+      }
+      const double weight =
+          std::sqrt(options.tie_weight * std::max(1, residuals_per_mode[l]));
+      problem.AddResidualBlock(new TieResidual(std::move(targets), weight), nullptr, tied);
+    }
   }
   std::vector<std::unique_ptr<Eigen::VectorXd>> x0_blocks;
   for (int s = 0; s < S; ++s) {
@@ -484,7 +851,7 @@ Status RefinePredictionError(const std::vector<PemSegment>& segments,
     pointers.push_back(x0_blocks.back()->data());
     problem.AddResidualBlock(
         CreateSegmentResidual(&segments[s].y,
-                              segments[s].u.rows() > 0 ? &segments[s].u : nullptr, n),
+                              segments[s].u.rows() > 0 ? &segments[s].u : nullptr, n, options),
         nullptr, pointers);
     ordering->AddElementToGroup(x0_blocks.back()->data(), 0);
   }
@@ -519,7 +886,7 @@ Status RefinePredictionError(const std::vector<PemSegment>& segments,
     refined[l].D = blocks[l].D;
   }
   for (int s = 0; s < S; ++s) refined_x0[s] = *x0_blocks[s];
-  summary->final_cost = DataCost(segments, refined, refined_x0);
+  summary->final_cost = DataCost(segments, refined, refined_x0, options);
   summary->final_prior_cost = std::max(0.0, ceres_summary.final_cost - summary->final_cost);
   // R of each mode: covariance of its final innovations.
   for (int l = 0; l < L; ++l) {

@@ -19,6 +19,24 @@
 // prior does not change the data cost along the orbit; compare gauge-invariant
 // quantities (estimation/invariants.h) anyway.
 //
+// Criterion (PredictionErrorOptions::criterion). kOneStep is the cost above. kMultiStep
+// sums the open-loop errors up to H = multi_step_horizon frames ahead, from the predicted
+// state xhat[t] (which has seen y[0..t-1]) at every origin t = 0, stride, 2 stride, ...:
+//
+//   z_1 = xhat[t],  z_{k+1} = A z_k + b + B u[t+k-1],
+//   r_{t,k} = y[t+k-1] - C z_k - D u[t+k-1],   k = 1 .. H,  t + k - 1 < T,
+//   cost = 1/2 sum_s sum_t sum_k |r_{t,k}|^2 ;
+//
+// r_{t,1} = e[t], so H = 1, stride = 1 is the one-step cost exactly (the same residual
+// vector). A stride of about H keeps the number of residuals near m T.
+//
+// Tie prior (tie_weight = lambda > 0, tie_model): one more block per mode,
+// sqrt(lambda N_l) (theta_l - theta_tie) over the free blocks among A, b, K, with N_l the
+// number of scalar residuals of mode l, so the prior is lambda per residual term whatever
+// the amount of data; lambda -> infinity pins every mode to tie_model, lambda = 0 adds
+// nothing. tie_model must be in the modes' coordinates (e.g. the linear model the modes
+// start from).
+//
 // Stability guard: the same per-mode block returns false (Ceres rejects the step and
 // shrinks the trust region) when the spectral radius of A - K C reaches
 // max_predictor_spectral_radius; the start must already be below it.
@@ -52,6 +70,16 @@ struct PemSegment {
 
 enum class GaugeHandling { kPrior, kNone };
 
+// The prediction-error criterion (see the header comment).
+enum class PredictionCriterion { kOneStep, kMultiStep };
+
+// How the segment residuals' Jacobians are computed: Ceres autodiff (Jets over the free
+// blocks) or forward sensitivities (the recursion differentiated by hand, equal to
+// autodiff to rounding; see docs/estimation.md).
+enum class JacobianMethod { kAutodiff, kAnalytic };
+// "autodiff" / "analytic"; false if unknown.
+bool ParseJacobianMethod(const std::string& name, JacobianMethod* method);
+
 struct PredictionErrorOptions {
   int max_iterations = 50;
   // About 1; Ceres's default 1e4 made the predictor diverge (DESIGN.md section 5).
@@ -70,14 +98,24 @@ struct PredictionErrorOptions {
   bool refit_initial_states = true;
   bool log_progress = false;  // LOG(INFO) one line per iteration
   int num_threads = 1;
+  JacobianMethod jacobian = JacobianMethod::kAutodiff;
+  // kMultiStep: the sum of the 1 .. multi_step_horizon step open-loop errors from every
+  // multi_step_stride-th predicted state. Initial states are still re-fitted (when
+  // refit_initial_states) by the one-step closed form, then refined under the criterion.
+  PredictionCriterion criterion = PredictionCriterion::kOneStep;
+  int multi_step_horizon = 1;  // H >= 1
+  int multi_step_stride = 1;   // >= 1
+  // Tie prior towards tie_model on A, b, K of every mode (0: none).
+  double tie_weight = 0.0;
+  AffineStateSpace tie_model;
 
   bool IsValid(std::string* error) const;
 };
 
 struct PredictionErrorSummary {
-  double initial_cost = 0.0;   // data cost 1/2 sum |e|^2 at the start (after x0 refit)
+  double initial_cost = 0.0;   // data cost (of the criterion) at the start (after x0 refit)
   double final_cost = 0.0;     // data cost at the end
-  double final_prior_cost = 0.0;  // gauge prior part of Ceres's final cost
+  double final_prior_cost = 0.0;  // gauge and tie prior part of Ceres's final cost
   int iterations = 0;
   int successful_steps = 0;
   int unsuccessful_steps = 0;  // includes steps rejected by the stability guard
@@ -112,9 +150,25 @@ Status PredictionErrorCost(const std::vector<PemSegment>& segments,
 
 // The residual block of one segment, for tests and custom problems: parameter blocks
 // in the order A (n x n), b (n), C (m x n), K (n x m), [B (n x p), D (m x p)], x0 (n),
-// matrices column-major (Eigen's layout); m T residuals. y and u must outlive it.
+// matrices column-major (Eigen's layout); m T residuals (one-step). y and u must
+// outlive it.
 ceres::CostFunction* CreateSegmentResidual(const Eigen::MatrixXd* y, const Eigen::MatrixXd* u,
                                            int n);
+// The same for the criterion and Jacobian method of options (m x MultiStepResiduals(T,
+// H, stride) residuals for kMultiStep).
+ceres::CostFunction* CreateSegmentResidual(const Eigen::MatrixXd* y, const Eigen::MatrixXd* u,
+                                           int n, const PredictionErrorOptions& options);
+
+// Number of residual vectors (of m) of a T-frame segment under the multi-step criterion:
+// sum over origins t = 0, stride, ... < T of min(H, T - t).
+int MultiStepResiduals(int T, int horizon, int stride);
+
+// The data cost of the options' criterion for given models and initial states (one per
+// segment).
+Status CriterionCost(const std::vector<PemSegment>& segments,
+                     const std::vector<AffineStateSpace>& models,
+                     const std::vector<Eigen::VectorXd>& initial_states,
+                     const PredictionErrorOptions& options, double* cost);
 
 }  // namespace slds
 

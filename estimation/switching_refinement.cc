@@ -133,6 +133,10 @@ bool SwitchingRefinementOptions::IsValid(std::string* error) const {
     *error = "max_rounds must be >= 1";
     return false;
   }
+  if (!(tie_weight >= 0.0) || !std::isfinite(tie_weight)) {
+    *error = "tie_weight must be finite and >= 0";
+    return false;
+  }
   return true;
 }
 
@@ -239,11 +243,14 @@ Status RefineSwitchingSystem(const std::vector<SwitchedRecord>& records,
   std::vector<SegmentIndex> index;
   std::vector<PemSegment> segments = build(&index);
   SLDS_RETURN_IF_ERROR(PredictionErrorCost(segments, models, &summary->initial_cost));
+  PredictionErrorOptions pem = options.pem;
+  pem.tie_weight = options.tie_weight;
+  pem.tie_model = options.shared_model;
   std::vector<Eigen::VectorXd> x0;
   for (int round = 0; round < options.max_rounds; ++round) {
     ++summary->rounds;
     PredictionErrorSummary step;
-    const Status status = RefinePredictionError(segments, options.pem, &models, &x0, &step);
+    const Status status = RefinePredictionError(segments, pem, &models, &x0, &step);
     if (!status.ok()) return status.WithContext("switching refinement");
     summary->ceres_iterations += step.iterations;
     summary->continuous_steps.push_back(step);

@@ -14,7 +14,17 @@
 //      neighbouring segments' initial states re-fitted in closed form; the best tau'
 //      is taken only if it lowers V;
 // until a discrete pass moves no switch (or max_rounds). Every step lowers V or keeps
-// it, so the final cost never exceeds the start.
+// it, so the final cost never exceeds the start. With pem.criterion = kMultiStep the
+// continuous step minimizes the multi-step criterion (its summaries report that cost);
+// the switch search and initial_cost / final_cost stay one-step.
+//
+// Tie prior (tie_weight = lambda > 0): the continuous step adds, per mode l, the residuals
+// sqrt(lambda N_l) (theta_l - theta_shared) on the free blocks among A, b, K, N_l the
+// number of scalar residuals of mode l's segments (so lambda is a penalty per residual
+// term, comparable across data sizes); theta_shared is shared_model, which must be in the
+// modes' coordinates (the default gait start: every mode = the refined linear model, C
+// held shared). lambda = 0 gives the free modes, lambda -> infinity every mode equal to
+// shared_model.
 //
 // InitializeSwitchingSystem gives the start: one subspace identification per mode from
 // all of its segments (segments shorter than 2 i are left out of that step).
@@ -58,6 +68,10 @@ struct SwitchingRefinementOptions {
   // Segment-length statistics from segments that touch neither end of their record
   // (the first and last are cut by the recording), when the mode has any.
   bool lengths_from_interior_segments = true;
+  // Tie prior towards shared_model (see the header comment); overrides pem.tie_weight
+  // and pem.tie_model.
+  double tie_weight = 0.0;
+  AffineStateSpace shared_model;
 
   bool IsValid(std::string* error) const;
 };

@@ -13,6 +13,84 @@
 namespace slds {
 namespace {
 
+using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// The parameter blocks of CreateSegmentResidual for model and x0.
+std::vector<Eigen::VectorXd> BlocksOf(const AffineStateSpace& model, const Eigen::VectorXd& x0) {
+  std::vector<Eigen::VectorXd> blocks = {
+      Eigen::Map<const Eigen::VectorXd>(model.A.data(), model.A.size()), model.b,
+      Eigen::Map<const Eigen::VectorXd>(model.C.data(), model.C.size()),
+      Eigen::Map<const Eigen::VectorXd>(model.K.data(), model.K.size())};
+  if (model.input_dim() > 0) {
+    blocks.push_back(Eigen::Map<const Eigen::VectorXd>(model.B.data(), model.B.size()));
+    blocks.push_back(Eigen::Map<const Eigen::VectorXd>(model.D.data(), model.D.size()));
+  }
+  blocks.push_back(x0);
+  return blocks;
+}
+
+// Residuals and (row-major, per block) Jacobians of cost at blocks.
+bool EvaluateWithJacobians(const ceres::CostFunction& cost, std::vector<Eigen::VectorXd>* blocks,
+                           Eigen::VectorXd* residuals, std::vector<RowMajor>* jacobians) {
+  std::vector<double*> parameters;
+  for (Eigen::VectorXd& block : *blocks) parameters.push_back(block.data());
+  residuals->resize(cost.num_residuals());
+  jacobians->assign(blocks->size(), RowMajor());
+  std::vector<double*> pointers;
+  for (size_t k = 0; k < blocks->size(); ++k) {
+    (*jacobians)[k].resize(cost.num_residuals(), (*blocks)[k].size());
+    pointers.push_back((*jacobians)[k].data());
+  }
+  return cost.Evaluate(parameters.data(), residuals->data(), pointers.data());
+}
+
+// Largest difference between cost's Jacobian and central differences, relative to
+// 1 + the largest numeric entry of each column.
+double WorstNumericJacobianError(const ceres::CostFunction& cost,
+                                 std::vector<Eigen::VectorXd> blocks) {
+  Eigen::VectorXd residuals;
+  std::vector<RowMajor> jacobians;
+  EXPECT_TRUE(EvaluateWithJacobians(cost, &blocks, &residuals, &jacobians));
+  std::vector<double*> parameters;
+  for (Eigen::VectorXd& block : blocks) parameters.push_back(block.data());
+  const int R = cost.num_residuals();
+  const double h = 1e-6;
+  double worst = 0.0;
+  for (size_t k = 0; k < blocks.size(); ++k) {
+    for (Eigen::Index c = 0; c < blocks[k].size(); ++c) {
+      const double saved = blocks[k](c);
+      Eigen::VectorXd plus(R), minus(R);
+      blocks[k](c) = saved + h;
+      EXPECT_TRUE(cost.Evaluate(parameters.data(), plus.data(), nullptr));
+      blocks[k](c) = saved - h;
+      EXPECT_TRUE(cost.Evaluate(parameters.data(), minus.data(), nullptr));
+      blocks[k](c) = saved;
+      const Eigen::VectorXd numeric = (plus - minus) / (2 * h);
+      worst = std::max(worst, (numeric - jacobians[k].col(c)).cwiseAbs().maxCoeff() /
+                                  (1.0 + numeric.cwiseAbs().maxCoeff()));
+    }
+  }
+  return worst;
+}
+
+// A random system with p inputs and one T-frame segment of it.
+struct RandomSegment {
+  AffineStateSpace model;
+  std::vector<Eigen::MatrixXd> y, u;
+  std::vector<Eigen::VectorXd> x0;
+  const Eigen::MatrixXd* inputs() const { return u.empty() || u[0].rows() == 0 ? nullptr : &u[0]; }
+};
+
+RandomSegment MakeRandomSegment(int n, int m, int p, int T, std::mt19937_64* generator) {
+  RandomSegment segment;
+  RandomSystemOptions system_options;
+  system_options.input_dim = p;
+  system_options.gain_scale = 0.3;
+  segment.model = RandomSeparatedSystem(n, m, system_options, generator);
+  segment.y = SimulateSegments(segment.model, 1, T, 1.0, true, generator, &segment.x0, &segment.u);
+  return segment;
+}
+
 // Autodiff Jacobian of the segment residual against central differences, over
 // several (n, m, p).
 TEST(PredictionErrorTest, AutodiffJacobianMatchesNumericDifferences) {
@@ -21,57 +99,73 @@ TEST(PredictionErrorTest, AutodiffJacobianMatchesNumericDifferences) {
   };
   std::mt19937_64 generator(4);
   for (const Size size : {Size{2, 1, 0}, Size{3, 2, 1}, Size{4, 3, 0}}) {
-    RandomSystemOptions system_options;
-    system_options.input_dim = size.p;
-    system_options.gain_scale = 0.3;
-    const AffineStateSpace model = RandomSeparatedSystem(size.n, size.m, system_options,
-                                                         &generator);
-    std::vector<Eigen::VectorXd> x0;
-    std::vector<Eigen::MatrixXd> inputs;
-    const std::vector<Eigen::MatrixXd> y =
-        SimulateSegments(model, 1, 12, 1.0, true, &generator, &x0, &inputs);
+    const RandomSegment segment = MakeRandomSegment(size.n, size.m, size.p, 12, &generator);
     std::unique_ptr<ceres::CostFunction> cost(
-        CreateSegmentResidual(&y[0], size.p > 0 ? &inputs[0] : nullptr, size.n));
-    std::vector<Eigen::VectorXd> blocks = {
-        Eigen::Map<const Eigen::VectorXd>(model.A.data(), model.A.size()), model.b,
-        Eigen::Map<const Eigen::VectorXd>(model.C.data(), model.C.size()),
-        Eigen::Map<const Eigen::VectorXd>(model.K.data(), model.K.size())};
-    if (size.p > 0) {
-      blocks.push_back(Eigen::Map<const Eigen::VectorXd>(model.B.data(), model.B.size()));
-      blocks.push_back(Eigen::Map<const Eigen::VectorXd>(model.D.data(), model.D.size()));
-    }
-    blocks.push_back(x0[0]);
+        CreateSegmentResidual(&segment.y[0], segment.inputs(), size.n));
+    const std::vector<Eigen::VectorXd> blocks = BlocksOf(segment.model, segment.x0[0]);
     ASSERT_EQ(cost->parameter_block_sizes().size(), blocks.size());
-    const int R = cost->num_residuals();
-    ASSERT_EQ(R, size.m * 12);
-    std::vector<double*> parameters;
-    for (Eigen::VectorXd& block : blocks) parameters.push_back(block.data());
-    std::vector<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
-        jacobians(blocks.size());
-    std::vector<double*> jacobian_pointers;
-    for (size_t k = 0; k < blocks.size(); ++k) {
-      jacobians[k].resize(R, blocks[k].size());
-      jacobian_pointers.push_back(jacobians[k].data());
-    }
-    Eigen::VectorXd residuals(R);
-    ASSERT_TRUE(cost->Evaluate(parameters.data(), residuals.data(), jacobian_pointers.data()));
-    const double h = 1e-6;
+    ASSERT_EQ(cost->num_residuals(), size.m * 12);
+    EXPECT_LT(WorstNumericJacobianError(*cost, blocks), 1e-7)
+        << "n = " << size.n << ", m = " << size.m << ", p = " << size.p;
+  }
+}
+
+PredictionErrorOptions MultiStep(int horizon, int stride) {
+  PredictionErrorOptions options;
+  options.criterion = PredictionCriterion::kMultiStep;
+  options.multi_step_horizon = horizon;
+  options.multi_step_stride = stride;
+  return options;
+}
+
+// The multi-step residuals are the open-loop errors of PredictAhead (an independent
+// implementation in models/), their autodiff Jacobian matches numeric differences, and
+// H = 1 with stride 1 is the one-step residual vector exactly.
+TEST(PredictionErrorTest, MultiStepResidualsMatchPredictAheadAndNumericDerivatives) {
+  struct Case {
+    int n, m, p, horizon, stride;
+  };
+  std::mt19937_64 generator(8);
+  for (const Case c : {Case{2, 1, 0, 3, 1}, Case{3, 2, 1, 4, 3}, Case{4, 3, 0, 5, 5}}) {
+    const int T = 13;
+    const RandomSegment segment = MakeRandomSegment(c.n, c.m, c.p, T, &generator);
+    const AffineStateSpace& model = segment.model;
+    const std::vector<Eigen::MatrixXd>& y = segment.y;
+    const std::vector<Eigen::VectorXd>& x0 = segment.x0;
+    const Eigen::MatrixXd* u = segment.inputs();
+    std::unique_ptr<ceres::CostFunction> cost(
+        CreateSegmentResidual(&y[0], u, c.n, MultiStep(c.horizon, c.stride)));
+    ASSERT_EQ(cost->num_residuals(), c.m * MultiStepResiduals(T, c.horizon, c.stride));
+    std::vector<Eigen::VectorXd> blocks = BlocksOf(model, x0[0]);
+    Eigen::VectorXd r;
+    std::vector<RowMajor> jacobians;
+    ASSERT_TRUE(EvaluateWithJacobians(*cost, &blocks, &r, &jacobians));
+    // r_{t,k} = y[t+k-1] - (k-step prediction from data before t); PredictAhead's column
+    // t - 1 with k steps is that prediction for t >= 1.
+    const Eigen::MatrixXd no_input;
+    int offset = 0;
     double worst = 0.0;
-    for (size_t k = 0; k < blocks.size(); ++k) {
-      for (Eigen::Index c = 0; c < blocks[k].size(); ++c) {
-        const double saved = blocks[k](c);
-        Eigen::VectorXd plus(R), minus(R);
-        blocks[k](c) = saved + h;
-        ASSERT_TRUE(cost->Evaluate(parameters.data(), plus.data(), nullptr));
-        blocks[k](c) = saved - h;
-        ASSERT_TRUE(cost->Evaluate(parameters.data(), minus.data(), nullptr));
-        blocks[k](c) = saved;
-        const Eigen::VectorXd numeric = (plus - minus) / (2 * h);
-        worst = std::max(worst, (numeric - jacobians[k].col(c)).cwiseAbs().maxCoeff() /
-                                    (1.0 + numeric.cwiseAbs().maxCoeff()));
+    for (int t = 0; t < T; t += c.stride) {
+      for (int k = 1; k <= c.horizon && t + k - 1 < T; ++k, offset += c.m) {
+        if (t == 0) continue;
+        const Eigen::MatrixXd ahead = PredictAhead(model, y[0], x0[0], k, u ? *u : no_input);
+        const Eigen::VectorXd expected = y[0].col(t + k - 1) - ahead.col(t - 1);
+        worst = std::max(worst, (r.segment(offset, c.m) - expected).cwiseAbs().maxCoeff());
       }
     }
-    EXPECT_LT(worst, 1e-7) << "n = " << size.n << ", m = " << size.m << ", p = " << size.p;
+    EXPECT_EQ(offset, r.size());
+    EXPECT_LT(worst, 1e-12);
+    EXPECT_LT(WorstNumericJacobianError(*cost, blocks), 1e-7)
+        << "n = " << c.n << ", m = " << c.m << ", H = " << c.horizon;
+    // H = 1: the one-step residuals, bit for bit.
+    std::unique_ptr<ceres::CostFunction> one_step(CreateSegmentResidual(&y[0], u, c.n));
+    std::unique_ptr<ceres::CostFunction> h1(CreateSegmentResidual(&y[0], u, c.n, MultiStep(1, 1)));
+    Eigen::VectorXd r1, rh;
+    std::vector<RowMajor> j1, jh;
+    ASSERT_TRUE(EvaluateWithJacobians(*one_step, &blocks, &r1, &j1));
+    ASSERT_TRUE(EvaluateWithJacobians(*h1, &blocks, &rh, &jh));
+    EXPECT_EQ(r1, rh);
+    for (size_t k = 0; k < j1.size(); ++k) EXPECT_EQ(j1[k], jh[k]);
   }
 }
 
@@ -174,6 +268,108 @@ TEST(PredictionErrorTest, RejectsBadSegments) {
   status = RefinePredictionError(problem.segments, options, &models, &x0, &summary);
   EXPECT_EQ(status.message(),
             "prediction error options: initial_trust_region_radius must be > 0");
+}
+
+// The analytic (forward-sensitivity) Jacobian equals autodiff to 1e-8 relative and the
+// residuals bit for bit, one-step and multi-step, with and without inputs, also when
+// Ceres asks only some blocks (constant C, as with a shared C).
+TEST(PredictionErrorTest, AnalyticJacobianMatchesAutodiffAndNumericDifferences) {
+  struct Case {
+    int n, m, p, horizon, stride;
+  };
+  std::mt19937_64 generator(12);
+  for (const Case c : {Case{2, 1, 0, 1, 1}, Case{3, 2, 1, 1, 1}, Case{5, 3, 0, 1, 1},
+                       Case{3, 2, 0, 4, 2}, Case{4, 2, 2, 3, 1}, Case{6, 4, 0, 6, 6}}) {
+    const int T = 25;
+    const RandomSegment segment = MakeRandomSegment(c.n, c.m, c.p, T, &generator);
+    const AffineStateSpace& model = segment.model;
+    const std::vector<Eigen::MatrixXd>& y = segment.y;
+    const std::vector<Eigen::VectorXd>& x0 = segment.x0;
+    const Eigen::MatrixXd* u = segment.inputs();
+    PredictionErrorOptions options = MultiStep(c.horizon, c.stride);
+    std::unique_ptr<ceres::CostFunction> autodiff(CreateSegmentResidual(&y[0], u, c.n, options));
+    options.jacobian = JacobianMethod::kAnalytic;
+    std::unique_ptr<ceres::CostFunction> analytic(CreateSegmentResidual(&y[0], u, c.n, options));
+    ASSERT_EQ(autodiff->num_residuals(), analytic->num_residuals());
+    ASSERT_EQ(autodiff->parameter_block_sizes(), analytic->parameter_block_sizes());
+    std::vector<Eigen::VectorXd> blocks = BlocksOf(model, x0[0]);
+    Eigen::VectorXd r_auto, r_analytic;
+    std::vector<RowMajor> j_auto, j_analytic;
+    ASSERT_TRUE(EvaluateWithJacobians(*autodiff, &blocks, &r_auto, &j_auto));
+    ASSERT_TRUE(EvaluateWithJacobians(*analytic, &blocks, &r_analytic, &j_analytic));
+    EXPECT_LT((r_auto - r_analytic).cwiseAbs().maxCoeff(), 1e-13 * (1 + r_auto.cwiseAbs().maxCoeff()));
+    double worst = 0.0;
+    for (size_t k = 0; k < j_auto.size(); ++k) {
+      const double scale = std::max(1.0, j_auto[k].cwiseAbs().maxCoeff());
+      worst = std::max(worst, (j_auto[k] - j_analytic[k]).cwiseAbs().maxCoeff() / scale);
+    }
+    EXPECT_LT(worst, 1e-8) << "n = " << c.n << ", m = " << c.m << ", p = " << c.p
+                           << ", H = " << c.horizon;
+    EXPECT_LT(WorstNumericJacobianError(*analytic, blocks), 1e-7);
+    // Only some blocks asked (C constant): the others are unchanged.
+    std::vector<double*> parameters, pointers;
+    for (Eigen::VectorXd& block : blocks) parameters.push_back(block.data());
+    std::vector<RowMajor> partial(blocks.size());
+    for (size_t k = 0; k < blocks.size(); ++k) {
+      partial[k] = RowMajor::Zero(analytic->num_residuals(), blocks[k].size());
+      pointers.push_back(k == 2 ? nullptr : partial[k].data());
+    }
+    Eigen::VectorXd r(analytic->num_residuals());
+    ASSERT_TRUE(analytic->Evaluate(parameters.data(), r.data(), pointers.data()));
+    for (size_t k = 0; k < blocks.size(); ++k) {
+      if (k == 2) continue;
+      EXPECT_LT((partial[k] - j_analytic[k]).cwiseAbs().maxCoeff(),
+                1e-12 * std::max(1.0, j_analytic[k].cwiseAbs().maxCoeff()));
+    }
+  }
+}
+
+TEST(PredictionErrorTest, MultiStepHorizonOneIsOneStepPem) {
+  const NoisyProblem problem = MakeProblem(3, 2, 8, 50, 21);
+  std::vector<AffineStateSpace> one_models = {problem.start.model}, multi_models = one_models;
+  std::vector<Eigen::VectorXd> one_x0, multi_x0;
+  PredictionErrorOptions options;
+  options.max_iterations = 5;
+  PredictionErrorOptions multi = MultiStep(1, 1);
+  multi.max_iterations = 5;
+  PredictionErrorSummary one_summary, multi_summary;
+  ASSERT_TRUE(RefinePredictionError(problem.segments, options, &one_models, &one_x0, &one_summary).ok());
+  ASSERT_TRUE(
+      RefinePredictionError(problem.segments, multi, &multi_models, &multi_x0, &multi_summary).ok());
+  // The residual vectors are equal bit for bit (above); two Ceres runs of the same
+  // problem already differ in the last bits (Eigen's vectorized paths depend on the
+  // alignment of Ceres's buffers), so the solutions are compared to rounding.
+  EXPECT_NEAR(one_summary.final_cost, multi_summary.final_cost, 1e-12 * one_summary.final_cost);
+  EXPECT_LT((one_models[0].A - multi_models[0].A).norm(), 1e-12);
+  EXPECT_LT((one_models[0].K - multi_models[0].K).norm(), 1e-12);
+}
+
+// Refining under the multi-step criterion lowers it below what one-step PEM reaches on
+// the same data (each optimizes its own criterion from the same start), and the summary's
+// costs are the criterion evaluated at the models and initial states returned.
+TEST(PredictionErrorTest, MultiStepRefinementLowersItsCriterion) {
+  const NoisyProblem problem = MakeProblem(3, 2, 10, 60, 23);
+  PredictionErrorOptions multi = MultiStep(5, 2);
+  multi.max_iterations = 100;
+  PredictionErrorOptions one;
+  one.max_iterations = 100;
+  std::vector<AffineStateSpace> multi_models = {problem.start.model}, one_models = multi_models;
+  std::vector<Eigen::VectorXd> multi_x0, one_x0;
+  PredictionErrorSummary multi_summary, one_summary;
+  ASSERT_TRUE(
+      RefinePredictionError(problem.segments, multi, &multi_models, &multi_x0, &multi_summary).ok());
+  ASSERT_TRUE(RefinePredictionError(problem.segments, one, &one_models, &one_x0, &one_summary).ok());
+  EXPECT_LT(multi_summary.final_cost, multi_summary.initial_cost);
+  double check = 0.0, one_on_multi = 0.0;
+  ASSERT_TRUE(CriterionCost(problem.segments, multi_models, multi_x0, multi, &check).ok());
+  EXPECT_NEAR(check, multi_summary.final_cost, 1e-12 * check);
+  ASSERT_TRUE(CriterionCost(problem.segments, one_models, one_x0, multi, &one_on_multi).ok());
+  EXPECT_LE(multi_summary.final_cost, one_on_multi * (1 + 1e-9));
+  PredictionErrorOptions bad = multi;
+  bad.multi_step_horizon = 0;
+  std::string error;
+  EXPECT_FALSE(bad.IsValid(&error));
+  EXPECT_EQ(error, "multi_step_horizon and multi_step_stride must be >= 1");
 }
 
 }  // namespace

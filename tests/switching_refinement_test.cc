@@ -148,5 +148,91 @@ TEST(SwitchingRefinementTest, RejectsShortSegmentsHighOrderAndUnstableStart) {
       << status;
 }
 
+// The joint problem under the multi-step criterion: the continuous step lowers its own
+// criterion, and H = 1 reproduces the one-step joint refinement.
+TEST(SwitchingRefinementTest, MultiStepCriterion) {
+  const TwoModeData data = MakeTwoModeData(3, 2, 1, 6, 13);
+  SwitchingSystem start;
+  ASSERT_TRUE(InitializeSwitchingSystem(data.records, 2, StartOptions(3), &start).ok());
+  SwitchingRefinementOptions options;
+  options.pem.criterion = PredictionCriterion::kMultiStep;
+  options.pem.multi_step_horizon = 4;
+  options.pem.multi_step_stride = 2;
+  SwitchingSystem multi = start;
+  SwitchingRefinementSummary summary;
+  ASSERT_TRUE(RefineSwitchingSystem(data.records, options, &multi, &summary).ok());
+  ASSERT_EQ(summary.continuous_steps.size(), 1u);
+  EXPECT_LT(summary.continuous_steps[0].final_cost, summary.continuous_steps[0].initial_cost);
+  options.pem.multi_step_horizon = 1;
+  options.pem.multi_step_stride = 1;
+  SwitchingSystem h1 = start, one = start;
+  SwitchingRefinementSummary h1_summary, one_summary;
+  ASSERT_TRUE(RefineSwitchingSystem(data.records, options, &h1, &h1_summary).ok());
+  ASSERT_TRUE(
+      RefineSwitchingSystem(data.records, SwitchingRefinementOptions(), &one, &one_summary).ok());
+  EXPECT_NEAR(h1_summary.final_cost, one_summary.final_cost, 1e-9 * one_summary.final_cost);
+}
+
+// The tie prior's two limits: lambda = 0 is the free-mode refinement exactly, a huge
+// lambda pins A, b, K of every mode to the shared model; in between, the penalized
+// optimum trades data cost for distance (for exact minimizers the data cost cannot fall
+// and the distance cannot grow as lambda grows).
+TEST(SwitchingRefinementTest, TiePriorLimits) {
+  const TwoModeData data = MakeTwoModeData(3, 2, 2, 8, 31);
+  SwitchingSystem start;
+  ASSERT_TRUE(InitializeSwitchingSystem(data.records, 2, StartOptions(3), &start).ok());
+  // Shared model: mode 0's start (its coordinates; mode 1 starts elsewhere).
+  const AffineStateSpace shared = start.modes[0].model;
+  auto refine = [&](double lambda, SwitchingSystem* system, SwitchingRefinementSummary* summary) {
+    *system = start;
+    SwitchingRefinementOptions options;
+    options.pem.max_iterations = 200;
+    options.tie_weight = lambda;
+    options.shared_model = shared;
+    const Status status = RefineSwitchingSystem(data.records, options, system, summary);
+    ASSERT_TRUE(status.ok()) << status;
+  };
+  auto distance = [&](const SwitchingSystem& system) {
+    double d = 0.0;
+    for (const SwitchingMode& mode : system.modes) {
+      d += (mode.model.A - shared.A).squaredNorm() + (mode.model.b - shared.b).squaredNorm() +
+           (mode.model.K - shared.K).squaredNorm();
+    }
+    return std::sqrt(d);
+  };
+  SwitchingSystem free_modes, zero, mid, pinned;
+  SwitchingRefinementSummary free_summary, zero_summary, mid_summary, pinned_summary;
+  {
+    free_modes = start;
+    SwitchingRefinementOptions options;
+    options.pem.max_iterations = 200;
+    ASSERT_TRUE(RefineSwitchingSystem(data.records, options, &free_modes, &free_summary).ok());
+  }
+  refine(0.0, &zero, &zero_summary);
+  refine(1e-2, &mid, &mid_summary);
+  refine(1e8, &pinned, &pinned_summary);
+  // lambda = 0 adds no block: the free refinement (to rounding, Ceres runs differ in
+  // the last bits).
+  EXPECT_NEAR(zero_summary.final_cost, free_summary.final_cost, 1e-9 * free_summary.final_cost);
+  for (int l = 0; l < 2; ++l) {
+    EXPECT_LT((zero.modes[l].model.A - free_modes.modes[l].model.A).norm(), 1e-6);
+  }
+  EXPECT_LT(distance(pinned), 1e-5 * (shared.A.norm() + shared.b.norm() + shared.K.norm()));
+  EXPECT_LE(distance(mid), distance(zero) * (1 + 1e-6));
+  EXPECT_GE(distance(mid), distance(pinned));
+  EXPECT_GE(mid_summary.final_cost, zero_summary.final_cost * (1 - 1e-6));
+  EXPECT_LE(mid_summary.final_cost, pinned_summary.final_cost * (1 + 1e-6));
+  // A shared model of other dimensions is a clear error.
+  SwitchingSystem system = start;
+  SwitchingRefinementOptions options;
+  options.tie_weight = 1.0;
+  SwitchingRefinementSummary summary;
+  const Status status = RefineSwitchingSystem(data.records, options, &system, &summary);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("tie_model (n = 0, m = 0) does not match mode 0 (n = 3, m = 2)"),
+            std::string::npos)
+      << status;
+}
+
 }  // namespace
 }  // namespace slds
