@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/QR>
 #include <Eigen/LU>
 #include <Eigen/SVD>
 #include <ceres/ceres.h>
@@ -149,6 +150,25 @@ class AnalyticSegmentResidual : public ceres::CostFunction {
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
     if (jacobians == nullptr) return functor_(parameters, residuals);
+    std::vector<bool> active;
+    for (size_t k = 0; k < parameter_block_sizes().size(); ++k) {
+      active.push_back(jacobians[k] != nullptr);
+    }
+    return Run(parameters, active, residuals, jacobians, nullptr);
+  }
+
+  // Residuals and the Jacobian of the active blocks as one column-major matrix
+  // (num_residuals x their total size, blocks in order).
+  bool EvaluateDense(double const* const* parameters, const std::vector<bool>& active,
+                     double* residuals, Eigen::MatrixXd* dense) const {
+    return Run(parameters, active, residuals, nullptr, dense);
+  }
+
+ private:
+  using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+  bool Run(double const* const* parameters, const std::vector<bool>& active, double* residuals,
+           double** jacobians, Eigen::MatrixXd* dense) const {
     const int n = n_, m = m_, p = p_;
     const int blocks = static_cast<int>(parameter_block_sizes().size());
     // Column offsets of the blocks with a Jacobian (-1: none).
@@ -157,11 +177,12 @@ class AnalyticSegmentResidual : public ceres::CostFunction {
     std::vector<int> offset(blocks, -1);
     int P = 0;
     for (int k = 0; k < blocks; ++k) {
-      if (jacobians[k] != nullptr) {
+      if (active[k]) {
         offset[k] = P;
         P += parameter_block_sizes()[k];
       }
     }
+    if (dense != nullptr) dense->resize(num_residuals(), P);
     const Eigen::Map<const Eigen::MatrixXd> A(parameters[kA], n, n);
     const Eigen::Map<const Eigen::VectorXd> b(parameters[kb], n);
     const Eigen::Map<const Eigen::MatrixXd> C(parameters[kC], m, n);
@@ -181,7 +202,7 @@ class AnalyticSegmentResidual : public ceres::CostFunction {
       if (p > 0) e -= D * uk;
       if (k % stride_ == 0) {
         OutputJacobian(C, S, x, uk, offset, &J);
-        Store(e, J, offset, row, residuals, jacobians);
+        Store(e, J, offset, row, residuals, jacobians, dense);
         ++row;
         if (horizon_ > 1) {
           z = x;
@@ -201,7 +222,7 @@ class AnalyticSegmentResidual : public ceres::CostFunction {
             Eigen::VectorXd r = y_->col(k + j) - C * z;
             if (p > 0) r -= D * u_now;
             OutputJacobian(C, Z, z, u_now, offset, &J);
-            Store(r, J, offset, row, residuals, jacobians);
+            Store(r, J, offset, row, residuals, jacobians, dense);
             ++row;
           }
         }
@@ -216,9 +237,6 @@ class AnalyticSegmentResidual : public ceres::CostFunction {
     }
     return x.allFinite();
   }
-
- private:
-  using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
   // J = -C S + d_e(state, u): d e / d vec(C)_(r + c m) = -state[c] e_r, likewise D.
   void OutputJacobian(const Eigen::Map<const Eigen::MatrixXd>& C, const Eigen::MatrixXd& S,
@@ -276,9 +294,13 @@ class AnalyticSegmentResidual : public ceres::CostFunction {
 
   // Residual vector number `row` (m values) and its Jacobian rows, block by block.
   void Store(const Eigen::VectorXd& r, const RowMatrix& J, const std::vector<int>& offset,
-             int row, double* residuals, double** jacobians) const {
+             int row, double* residuals, double** jacobians, Eigen::MatrixXd* dense) const {
     const int m = m_;
     Eigen::Map<Eigen::VectorXd>(residuals + static_cast<Eigen::Index>(row) * m, m) = r;
+    if (dense != nullptr) {
+      dense->middleRows(static_cast<Eigen::Index>(row) * m, m) = J;
+      return;
+    }
     for (size_t k = 0; k < offset.size(); ++k) {
       if (offset[k] < 0) continue;
       const int size = parameter_block_sizes()[k];
@@ -291,6 +313,81 @@ class AnalyticSegmentResidual : public ceres::CostFunction {
   const Eigen::MatrixXd* y_;
   const Eigen::MatrixXd* u_;
   int n_, m_, p_, T_, horizon_, stride_;
+};
+
+// A segment's residual block in square-root-information form: for the analytic r (N)
+// and J (N x P, the blocks Ceres asks) the Householder QR
+//
+//   [ J  r ] = Q [ R  z ; 0  rho ],   returned as residuals [ z ; rho ], Jacobian [ R ; 0 ]
+//
+// (P + 1 rows). Then R' R = J' J, R' z = J' r and |z|^2 + rho^2 = |r|^2: cost, gradient,
+// Gauss-Newton matrix and so every trust-region step equal those of the N-row block to
+// rounding, but Ceres forms its Schur complement from P + 1 rows instead of N (Ceres's
+// outer products were 80 % of the time), and the QR is blocked Eigen code. Without
+// Jacobians it returns [|r|; 0; ...] (only the cost is used then). A correct
+// Gauss-Newton model, not a derivative of its own residuals: only for Ceres's
+// trust-region solvers.
+class CompressedSegmentResidual : public ceres::CostFunction {
+ public:
+  CompressedSegmentResidual(const Eigen::MatrixXd* y, const Eigen::MatrixXd* u, int n,
+                            int horizon, int stride)
+      : inner_(y, u, n, horizon, stride) {
+    *mutable_parameter_block_sizes() = inner_.parameter_block_sizes();
+    int P = 0;
+    for (int size : parameter_block_sizes()) P += size;
+    set_num_residuals(P + 1);
+  }
+
+  // Worth it when the segment has more residuals than the compressed block.
+  static bool Pays(const Eigen::MatrixXd& y, int n, int p, int horizon, int stride) {
+    const int m = static_cast<int>(y.rows());
+    const int P = n * n + n + 2 * m * n + n * p + m * p + n;
+    return m * MultiStepResiduals(static_cast<int>(y.cols()), horizon, stride) > P + 1;
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const int rows = num_residuals();
+    Eigen::Map<Eigen::VectorXd> out(residuals, rows);
+    Eigen::VectorXd r(inner_.num_residuals());
+    if (jacobians == nullptr) {
+      if (!inner_.Evaluate(parameters, r.data(), nullptr)) return false;
+      out.setZero();
+      out(0) = r.norm();
+      return true;
+    }
+    std::vector<bool> active;
+    for (size_t k = 0; k < parameter_block_sizes().size(); ++k) {
+      active.push_back(jacobians[k] != nullptr);
+    }
+    // [J r] = Q [R z; 0 rho] (Householder QR in place; only the triangle is kept).
+    Eigen::MatrixXd J;
+    if (!inner_.EvaluateDense(parameters, active, r.data(), &J)) return false;
+    const int P = static_cast<int>(J.cols());
+    const Eigen::Index N = J.rows();
+    J.conservativeResize(Eigen::NoChange, P + 1);
+    J.col(P) = r;
+    Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>> qr(J);
+    const int kept = static_cast<int>(std::min<Eigen::Index>(N, P + 1));
+    const Eigen::MatrixXd R_aug =
+        J.topRows(kept).triangularView<Eigen::Upper>();  // kept x (P + 1)
+    out.setZero();
+    out.head(kept) = R_aug.col(P);
+    int offset = 0;
+    for (size_t k = 0; k < parameter_block_sizes().size(); ++k) {
+      const int size = parameter_block_sizes()[k];
+      if (jacobians[k] == nullptr) continue;
+      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> block(
+          jacobians[k], rows, size);
+      block.setZero();
+      block.topRows(kept) = R_aug.middleCols(offset, size);
+      offset += size;
+    }
+    return true;
+  }
+
+ private:
+  AnalyticSegmentResidual inner_;
 };
 
 double SpectralRadiusOf(const Eigen::MatrixXd& matrix) {
@@ -616,6 +713,7 @@ bool PredictionErrorOptions::IsValid(std::string* error) const {
 bool ParseJacobianMethod(const std::string& name, JacobianMethod* method) {
   if (name == "autodiff") *method = JacobianMethod::kAutodiff;
   else if (name == "analytic") *method = JacobianMethod::kAnalytic;
+  else if (name == "compressed") *method = JacobianMethod::kAnalyticCompressed;
   else return false;
   return true;
 }
@@ -651,7 +749,12 @@ ceres::CostFunction* CreateSegmentResidual(const Eigen::MatrixXd* y, const Eigen
   const int horizon = multi ? options.multi_step_horizon : 1;
   const int stride = multi ? options.multi_step_stride : 1;
   const Eigen::MatrixXd* inputs = (u != nullptr && u->rows() > 0) ? u : nullptr;
-  if (options.jacobian == JacobianMethod::kAnalytic) {
+  if (options.jacobian == JacobianMethod::kAnalyticCompressed &&
+      CompressedSegmentResidual::Pays(*y, n, inputs == nullptr ? 0 : static_cast<int>(inputs->rows()),
+                                      horizon, stride)) {
+    return new CompressedSegmentResidual(y, inputs, n, horizon, stride);
+  }
+  if (options.jacobian != JacobianMethod::kAutodiff) {
     return new AnalyticSegmentResidual(y, inputs, n, horizon, stride);
   }
   return SegmentResidual::Create(y, inputs, n, horizon, stride);

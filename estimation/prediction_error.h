@@ -74,10 +74,13 @@ enum class GaugeHandling { kPrior, kNone };
 enum class PredictionCriterion { kOneStep, kMultiStep };
 
 // How the segment residuals' Jacobians are computed: Ceres autodiff (Jets over the free
-// blocks) or forward sensitivities (the recursion differentiated by hand, equal to
-// autodiff to rounding; see docs/estimation.md).
-enum class JacobianMethod { kAutodiff, kAnalytic };
-// "autodiff" / "analytic"; false if unknown.
+// blocks), forward sensitivities (the recursion differentiated by hand, equal to
+// autodiff to rounding), or forward sensitivities with each long segment's block handed
+// to Ceres in square-root-information form (R' R = J' J, R' z = J' r, same cost: the
+// same trust-region steps to rounding from P + 1 instead of m T rows; see
+// docs/estimation.md).
+enum class JacobianMethod { kAutodiff, kAnalytic, kAnalyticCompressed };
+// "autodiff" / "analytic" / "compressed"; false if unknown.
 bool ParseJacobianMethod(const std::string& name, JacobianMethod* method);
 
 struct PredictionErrorOptions {

@@ -324,6 +324,43 @@ TEST(PredictionErrorTest, AnalyticJacobianMatchesAutodiffAndNumericDifferences) 
   }
 }
 
+// The compressed block is the square-root information of the analytic one: R' R = J' J,
+// R' z = J' r and the same cost, so Ceres takes the same steps.
+TEST(PredictionErrorTest, CompressedBlockHasTheSameNormalEquationsAndCost) {
+  std::mt19937_64 generator(14);
+  for (const int horizon : {1, 3}) {
+    const RandomSegment segment = MakeRandomSegment(3, 2, 0, 60, &generator);
+    PredictionErrorOptions options = MultiStep(horizon, 2);
+    options.jacobian = JacobianMethod::kAnalytic;
+    std::unique_ptr<ceres::CostFunction> analytic(
+        CreateSegmentResidual(&segment.y[0], nullptr, 3, options));
+    options.jacobian = JacobianMethod::kAnalyticCompressed;
+    std::unique_ptr<ceres::CostFunction> compressed(
+        CreateSegmentResidual(&segment.y[0], nullptr, 3, options));
+    ASSERT_EQ(compressed->num_residuals(), 9 + 3 + 6 + 6 + 3 + 1);
+    std::vector<Eigen::VectorXd> blocks = BlocksOf(segment.model, segment.x0[0]);
+    Eigen::VectorXd r, z;
+    std::vector<RowMajor> J, R;
+    ASSERT_TRUE(EvaluateWithJacobians(*analytic, &blocks, &r, &J));
+    ASSERT_TRUE(EvaluateWithJacobians(*compressed, &blocks, &z, &R));
+    EXPECT_NEAR(z.squaredNorm(), r.squaredNorm(), 1e-12 * r.squaredNorm());
+    for (size_t a = 0; a < J.size(); ++a) {
+      const Eigen::VectorXd g = J[a].transpose() * r;
+      EXPECT_LT((R[a].transpose() * z - g).norm(), 1e-10 * (1 + g.norm()));
+      for (size_t b = 0; b < J.size(); ++b) {
+        const Eigen::MatrixXd G = J[a].transpose() * J[b];
+        EXPECT_LT((R[a].transpose() * R[b] - G).norm(), 1e-10 * (1 + G.norm()));
+      }
+    }
+    // Without Jacobians only the cost matters.
+    std::vector<double*> parameters;
+    for (Eigen::VectorXd& block : blocks) parameters.push_back(block.data());
+    Eigen::VectorXd cost_only(compressed->num_residuals());
+    ASSERT_TRUE(compressed->Evaluate(parameters.data(), cost_only.data(), nullptr));
+    EXPECT_NEAR(cost_only.squaredNorm(), r.squaredNorm(), 1e-12 * r.squaredNorm());
+  }
+}
+
 TEST(PredictionErrorTest, MultiStepHorizonOneIsOneStepPem) {
   const NoisyProblem problem = MakeProblem(3, 2, 8, 50, 21);
   std::vector<AffineStateSpace> one_models = {problem.start.model}, multi_models = one_models;
