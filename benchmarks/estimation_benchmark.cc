@@ -4,7 +4,8 @@
 //     in under 50 ms, cost linear in the number of frames;
 //   - one Ceres iteration (max_iterations = 1) of the joint two-mode prediction-error
 //     problem (modes alternating over S segments of 80 frames, both modes' A, b, C, K
-//     and every x0 free, DENSE_SCHUR), S = 10..100.
+//     and every x0 free, DENSE_SCHUR), S = 10..100, with each Jacobian method
+//     (autodiff, analytic, analytic compressed), one-step and 10-step criteria.
 // Each benchmark reports items (segments) and frames per second; the complexity fit
 // (N = frames) shows how the cost grows.
 //
@@ -86,8 +87,12 @@ BENCHMARK(BM_SubspaceIdentification)
     ->Complexity(benchmark::oN);
 
 // The start of the joint problem: each mode identified from its own segments.
+// state.range(1): 0 autodiff, 1 analytic, 2 analytic compressed (JacobianMethod);
+// state.range(2): 1 one-step, else the multi-step horizon H (stride H).
 void BM_JointRefinementOneIteration(benchmark::State& state) {
   const int S = static_cast<int>(state.range(0));
+  const JacobianMethod jacobian = static_cast<JacobianMethod>(state.range(1));
+  const int horizon = static_cast<int>(state.range(2));
   const Data& data = SharedData();
   std::vector<PemSegment> segments;
   std::vector<Eigen::MatrixXd> per_mode[2];
@@ -111,6 +116,12 @@ void BM_JointRefinementOneIteration(benchmark::State& state) {
   }
   PredictionErrorOptions options;
   options.max_iterations = 1;
+  options.jacobian = jacobian;
+  if (horizon > 1) {
+    options.criterion = PredictionCriterion::kMultiStep;
+    options.multi_step_horizon = horizon;
+    options.multi_step_stride = horizon;
+  }
   for (auto _ : state) {
     std::vector<AffineStateSpace> models = start;
     std::vector<Eigen::VectorXd> x0;
@@ -125,12 +136,10 @@ void BM_JointRefinementOneIteration(benchmark::State& state) {
   SetRates(state, S);
 }
 BENCHMARK(BM_JointRefinementOneIteration)
-    ->Arg(10)
-    ->Arg(20)
-    ->Arg(50)
-    ->Arg(100)
-    ->Unit(benchmark::kMillisecond)
-    ->Complexity(benchmark::oN);
+    ->ArgNames({"segments", "jacobian", "horizon"})
+    ->ArgsProduct({{10, 20, 50, 100}, {0, 1, 2}, {1}})
+    ->ArgsProduct({{20}, {0, 1, 2}, {10}})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace slds

@@ -338,11 +338,12 @@ class CompressedSegmentResidual : public ceres::CostFunction {
     set_num_residuals(P + 1);
   }
 
-  // Worth it when the segment has more residuals than the compressed block.
+  // Worth it when the segment has several times more residuals than the compressed
+  // block (measured: at 640 rows for 373 the QR costs more than Ceres saves).
   static bool Pays(const Eigen::MatrixXd& y, int n, int p, int horizon, int stride) {
     const int m = static_cast<int>(y.rows());
     const int P = n * n + n + 2 * m * n + n * p + m * p + n;
-    return m * MultiStepResiduals(static_cast<int>(y.cols()), horizon, stride) > P + 1;
+    return m * MultiStepResiduals(static_cast<int>(y.cols()), horizon, stride) > 4 * (P + 1);
   }
 
   bool Evaluate(double const* const* parameters, double* residuals,
