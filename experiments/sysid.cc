@@ -12,6 +12,7 @@
 // ranges a:b are half-open (rows a..b-1, 0-based). --segment_length cuts the estimation
 // rows into independent segments identified together (each with its own x0).
 #include <chrono>
+#include <limits>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -43,6 +44,10 @@ DEFINE_bool(remove_means, true, "Remove the estimation means from inputs and out
 DEFINE_bool(enforce_stability, false, "Re-estimate A to be stable if it is not.");
 DEFINE_bool(pem, false, "Refine by prediction-error minimization (Ceres) after N4SID.");
 DEFINE_int32(pem_iterations, 100, "Maximum Ceres iterations with --pem, >= 1.");
+DEFINE_string(jacobian, "autodiff", "Jacobians of --pem: autodiff, analytic or compressed.");
+DEFINE_int32(num_threads, 1, "Ceres threads of --pem.");
+DEFINE_int32(timing_repeats, 1, "Identify this many times and report the fastest in "
+             "identification_seconds (the subspace step alone, for comparisons).");
 DEFINE_string(model_out, "", "JSON model (models/model_io.h): A, B, C, D, K, b, R as nested "
               "row-major arrays.");
 DEFINE_string(summary_json, "", "Summary JSON (order, fit_simulation, fit_one_step, seconds).");
@@ -110,6 +115,13 @@ int Run() {
   if (FLAGS_max_order < 0) ExitWithFlagError("max_order", "expected an integer >= 0");
   if (FLAGS_segment_length < 0) ExitWithFlagError("segment_length", "expected an integer >= 0");
   if (FLAGS_pem_iterations < 1) ExitWithFlagError("pem_iterations", "expected an integer >= 1");
+  if (FLAGS_num_threads < 1) ExitWithFlagError("num_threads", "expected an integer >= 1");
+  if (FLAGS_timing_repeats < 1) ExitWithFlagError("timing_repeats", "expected an integer >= 1");
+  JacobianMethod jacobian = JacobianMethod::kAutodiff;
+  if (!ParseJacobianMethod(FLAGS_jacobian, &jacobian)) {
+    ExitWithFlagError("jacobian", "expected autodiff, analytic or compressed, got '" +
+                                      FLAGS_jacobian + "'");
+  }
   SubspaceOptions options;
   if (!ParseSubspaceWeighting(FLAGS_weighting, &options.weighting)) {
     ExitWithFlagError("weighting", "expected n4sid, moesp or cva, got '" + FLAGS_weighting + "'");
@@ -167,7 +179,14 @@ int Run() {
   options.affine = false;
   options.enforce_stability = FLAGS_enforce_stability;
   SubspaceResult result;
-  ExitIfError(IdentifySubspace(ys, us, options, &result).WithContext(FLAGS_input));
+  double identification_seconds = std::numeric_limits<double>::infinity();
+  for (int repeat = 0; repeat < FLAGS_timing_repeats; ++repeat) {
+    const auto identify_start = std::chrono::steady_clock::now();
+    ExitIfError(IdentifySubspace(ys, us, options, &result).WithContext(FLAGS_input));
+    identification_seconds = std::min(
+        identification_seconds,
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - identify_start).count());
+  }
   LOG(INFO) << result.summary.BriefReport();
   const Fits subspace_fits = ComputeFits(result.model, y_val, u_val);
   AffineStateSpace model = result.model;
@@ -184,6 +203,8 @@ int Run() {
     pem_options.estimate_b = false;
     pem_options.max_iterations = FLAGS_pem_iterations;
     pem_options.log_progress = true;
+    pem_options.jacobian = jacobian;
+    pem_options.num_threads = FLAGS_num_threads;
     std::vector<AffineStateSpace> models = {model};
     std::vector<Eigen::VectorXd> x0;
     PredictionErrorSummary pem_summary;
@@ -214,6 +235,7 @@ int Run() {
   summary["spectral_radius"] = model.SpectralRadius();
   summary["predictor_spectral_radius"] = model.PredictorSpectralRadius();
   summary["pem"] = FLAGS_pem;
+  summary["identification_seconds"] = identification_seconds;
   summary["seconds"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   WriteSummaryOrExit(FLAGS_summary_json, summary);
