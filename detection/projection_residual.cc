@@ -193,20 +193,26 @@ Status ComputeProjectionResidual(const Eigen::Ref<const Eigen::MatrixXd>& y_in,
     X = cod.solve(Eigen::MatrixXd(truncated.transpose()));
   }
 
-  // Pass 2: e_t = y_f(t) - X' [1; w_p(t)], a block of columns at a time.
+  // Pass 2: e_t = y_f(t) - X' [1; w_p(t)], a block of columns at a time. The rows w_p(t)'
+  // and y_f(t)' are overlapping windows of the column-major data (row t starts at t m),
+  // so they are read in place as strided maps, never copied.
   residual->column_norms.resize(j);
   const int chunk = std::max(1, std::min(options.chunk_columns * 4, j));
-  Eigen::MatrixXd W(chunk, p), F(chunk, q);
+  using Windows = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic,
+                                                 Eigen::RowMajor>,
+                             0, Eigen::OuterStride<>>;
+  const Eigen::MatrixXd X_w = X.bottomRows(q);  // q x q
+  const Eigen::RowVectorXd x_1 = X.row(0);     // the constant row's coefficients
+  Eigen::MatrixXd E(chunk, q);
   for (int start = 0; start < j; start += chunk) {
     const int rows = std::min(chunk, j - start);
-    for (int r = 0; r < rows; ++r) {
-      const double* source = data + static_cast<Eigen::Index>(start + r) * m;
-      W(r, 0) = 1.0;
-      for (int k = 0; k < q; ++k) W(r, 1 + k) = source[k];
-      for (int k = 0; k < q; ++k) F(r, k) = source[q + k];
-    }
-    F.topRows(rows).noalias() -= W.topRows(rows) * X;
-    residual->column_norms.segment(start, rows) = F.topRows(rows).rowwise().norm();
+    const double* first = data + static_cast<Eigen::Index>(start) * m;
+    const Windows W_p(first, rows, q, Eigen::OuterStride<>(m));
+    const Windows Y_f(first + q, rows, q, Eigen::OuterStride<>(m));
+    auto block = E.topRows(rows);
+    block = Y_f.rowwise() - x_1;
+    block.noalias() -= W_p * X_w;
+    residual->column_norms.segment(start, rows) = block.rowwise().norm();
   }
   residual->block_rows = i;
   residual->first_sample = i;
