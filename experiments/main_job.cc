@@ -13,11 +13,14 @@
 //                the held-out evaluation of the report), Figure 5 on the training clips;
 //                the job list is split into --threads shards run side by side and merged
 //                exactly, as a Slurm array or GNU parallel would.
-//   4. synthesis new walking and running from each model: AMC, BVH, filmstrips, realism
-//                (foot skating, ground penetration) beside the training clip and the
-//                linear model.
+//   4. synthesis new walking and running from each model, feet planted: AMC, BVH,
+//                filmstrips (training above, synthesis below), foot plots, realism
+//                (foot skating, penetration, contact fraction, skate ratio) and gait
+//                statistics beside the training clips and the linear model, raw and
+//                planted.
 //   5. report    results/report.md with every figure and table.
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -30,6 +33,7 @@
 #include "slds/gait/gait_pipeline.h"
 #include "experiments/common/program.h"
 #include "slds/gait/gait_synthesis.h"
+#include "slds/gait/foot_planting.h"
 #include "experiments/common/walker_experiment.h"
 #include "experiments/common/walker_figures.h"
 #include "slds/mocap/bvh.h"
@@ -219,11 +223,18 @@ int main(int argc, char** argv) {
   report << "## 6. Synthesis\n\nEach model generates " << FLAGS_synthesis_frames
          << " frames (seed " << FLAGS_random_seed << "): the modes in their cyclic order, each segment from an "
             "initial state drawn from the mode's bank, for a length drawn from the mode's statistics "
-            "(paper section 4); the linear model simulated from its start state for comparison. Realism on "
-            "the training clip's floor: foot skating (horizontal foot speed while in contact, m/s) and "
-            "ground penetration (m). Files: `synthesis/<gait>.amc`, `.bvh` (opens in Blender).\n\n"
-         << "| gait | motion | skating mean (m/s) | penetration mean (m) | skating / training | penetration / training |\n"
-         << "|---|---|---|---|---|---|\n";
+            "(paper section 4), the root moved by the modes' root outputs; the linear model simulated "
+            "from its start state for comparison. *Raw* is that motion, *planted* the same with the feet "
+            "planted (the switching model where its mode schedule says a foot stands, the linear model "
+            "where a foot is low and slow by thresholds learned from the training clips; the pose change "
+            "is RMS degrees over the 56 joint angles). Realism on the training clip's floor: foot skating "
+            "(horizontal speed of the lowest foot point while in contact), ground penetration, contact "
+            "fraction and the skate ratio of motion-generation papers (frames with a foot joint below 5 cm "
+            "moving faster than 0.5 m/s); the training row is the mean over the gait's clips. Files: "
+            "`synthesis/<gait>.amc`, `.bvh` (planted; opens in Blender).\n\n"
+         << "| gait | motion | skating (m/s) | penetration (mm) | contact fraction | skate ratio | "
+            "step time (s) | speed (m/s) | pose change (deg RMS) |\n"
+         << "|---|---|---|---|---|---|---|---|---|\n";
   slds::ExitIfError(slds::MakeDirectories(out + "/synthesis"));
   for (const auto& [gait, members] : by_gait) {
     slds::GaitModel model;
@@ -237,32 +248,76 @@ int main(int argc, char** argv) {
     const std::string base = out + "/synthesis/" + gait;
     slds::ExitIfError(slds::WriteAmc(base + ".amc", result.skeleton, result.motion));
     slds::ExitIfError(slds::WriteBvh(base + ".bvh", result.skeleton, result.motion));
-    auto filmstrip = [&](const slds::Motion& motion, const std::string& title, const std::string& png) {
+    const int step = static_cast<int>(std::lround(model.sample_rate_hz / 10.0));
+    auto frames = [&](const slds::Motion& motion, const std::string& title) {
       slds::FilmstripOptions options;
-      const int step = static_cast<int>(std::lround(model.sample_rate_hz / 10.0));
       for (int k = 0; k < 10 && k * step < motion.num_frames(); ++k) options.frames.push_back(k * step);
       options.title = title + " (every " + std::to_string(step) + " frames)";
-      slds::ExitIfError(slds::RenderFilmstrip(result.skeleton, motion, options, png));
+      return options;
+    };
+    auto filmstrip = [&](const slds::Motion& motion, const std::string& title, const std::string& png) {
+      slds::ExitIfError(slds::RenderFilmstrip(result.skeleton, motion, frames(motion, title), png));
     };
     filmstrip(result.motion, "Switching model: synthesized " + gait, base + "_switching_filmstrip.png");
     if (result.has_linear) filmstrip(result.linear_motion, "Linear model: synthesized " + gait, base + "_linear_filmstrip.png");
+    if (result.has_training) {
+      slds::Motion training;
+      slds::ExitIfError(slds::ReadAmc(result.training_amc, result.skeleton, &training));
+      training.sample_rate_hz = model.sample_rate_hz;
+      slds::ExitIfError(slds::RenderFilmstripComparison(
+          result.skeleton, training, frames(training, "Training clip " + slds::FileStem(result.training_amc)),
+          result.skeleton, result.motion, frames(result.motion, "Switching model: synthesized " + gait),
+          base + "_comparison_filmstrip.png"));
+      slds::FootPlotOptions feet;
+      feet.floor = result.realism.floor;
+      slds::ContactMask stance;
+      if (model.root_motion.present) {
+        slds::ExitIfError(slds::LowAndSlowContacts(result.skeleton, training, model.root_motion,
+                                                   slds::FootPlantingOptions(), &stance));
+      }
+      feet.title = "Training clip " + slds::FileStem(result.training_amc) + ": low-and-slow contact shaded";
+      slds::ExitIfError(slds::RenderFootPlot(result.skeleton, training, stance, feet, base + "_training_feet.png"));
+      feet.title = "Switching model synthesis (" + gait + "), planted: the schedule's stance shaded";
+      slds::ExitIfError(slds::RenderFootPlot(result.skeleton, result.motion, result.contacts, feet,
+                                             base + "_switching_feet.png"));
+    }
     nlohmann::json json = slds::GaitSynthesisJson(synthesis, result);
     summary["synthesis"][gait] = json;
     std::cout << "   " << gait << ": " << result.BriefReport() << std::endl;
-    auto row = [&](const std::string& label, const slds::RealismSummary& r, bool ratio) {
-      const slds::RealismSummary& t = result.training_realism;
+    auto row = [&](const std::string& label, const slds::RealismSummary& r, const slds::GaitStatistics* g,
+                   const slds::FootPlantingSummary* p) {
       report << "| " << gait << " | " << label << " | " << Fixed(r.skating_mean_mps, 3) << " | "
-             << Fixed(r.penetration_mean_m, 4) << " | "
-             << (ratio && result.has_training ? Fixed(r.skating_mean_mps / t.skating_mean_mps) : "-") << " | "
-             << (ratio && result.has_training ? Fixed(r.penetration_mean_m / t.penetration_mean_m) : "-") << " |\n";
+             << Fixed(1000 * r.penetration_mean_m, 1) << " | " << Fixed(r.contact_fraction, 2) << " | "
+             << Fixed(r.skate_ratio, 2) << " | "
+             << (g != nullptr && std::isfinite(g->step_time_s) ? Fixed(g->step_time_s, 3) : "-") << " | "
+             << (g != nullptr ? Fixed(g->speed_mps, 2) : "-") << " | "
+             << (p != nullptr ? Fixed(p->pose_change_rms_deg, 2) : "-") << " |\n";
     };
-    if (result.has_training) row("training clip " + slds::FileStem(result.training_amc), result.training_realism, false);
-    row("switching model", result.realism, true);
-    if (result.has_linear) row("linear model", result.linear_realism, true);
+    const bool stats = result.has_statistics;
+    const slds::FootPlantingSummary* planting = result.planted ? &result.planting : nullptr;
+    const slds::FootPlantingSummary* linear_planting = result.planted ? &result.linear_planting : nullptr;
+    if (stats) {
+      row("training clips (mean of " + std::to_string(result.training_clips) + ")",
+          result.training_mean_realism, &result.training_statistics, nullptr);
+    } else if (result.has_training) {
+      row("training clip " + slds::FileStem(result.training_amc), result.training_realism, nullptr, nullptr);
+    }
+    row("switching model, raw", result.raw_realism, stats ? &result.raw_statistics : nullptr, nullptr);
+    if (result.planted) row("switching model, planted", result.realism, stats ? &result.statistics : nullptr, planting);
+    if (result.has_linear) {
+      row("linear model, raw", result.linear_raw_realism, stats ? &result.linear_raw_statistics : nullptr, nullptr);
+      if (result.planted) {
+        row("linear model, planted", result.linear_realism, stats ? &result.linear_statistics : nullptr,
+            linear_planting);
+      }
+    }
+    if (!result.root_warning.empty()) report << "\n" << gait << ": " << result.root_warning << "\n\n";
   }
   report << "\n";
   for (const auto& [gait, members] : by_gait) {
-    report << "![" << gait << " switching](synthesis/" << gait << "_switching_filmstrip.png)\n\n";
+    report << "![" << gait << " training above, synthesis below](synthesis/" << gait << "_comparison_filmstrip.png)\n\n";
+    report << "![" << gait << " training feet](synthesis/" << gait << "_training_feet.png)\n\n";
+    report << "![" << gait << " synthesized feet](synthesis/" << gait << "_switching_feet.png)\n\n";
     report << "![" << gait << " linear](synthesis/" << gait << "_linear_filmstrip.png)\n\n";
   }
 

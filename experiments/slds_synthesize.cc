@@ -1,22 +1,27 @@
 // slds_synthesize: new motion from a gait model (paper section 4): the switching
-// model's seeded synthesis as AMC and BVH, a filmstrip PNG, and the realism metrics
-// (foot skating, ground penetration) beside the training clip's and the linear
-// model's (DESIGN.md section 3). Library: experiments/common/gait_synthesis.h.
+// model's seeded synthesis with its modelled root and planted feet as AMC and BVH,
+// filmstrips and foot plots, and the realism metrics (foot skating, ground
+// penetration, contact fraction, skate ratio) and gait statistics beside the training
+// clips' and the linear model's, raw and planted (DESIGN.md section 3). Library:
+// gait/gait_synthesis.h.
 //
 //   build/bin/slds_synthesize --model=walk_model.json --frames=600 --seed=3 \
 //       --amc_out=synth.amc --bvh_out=synth.bvh --filmstrip_png=synth.png \
-//       --summary_json=synth.json
+//       --comparison_filmstrip_png=compare.png --foot_plot_png=feet.png \
+//       --training_foot_plot_png=training_feet.png --summary_json=synth.json
 #include <iostream>
 #include <string>
 
 #include <gflags/gflags.h>
 
+#include "slds/gait/foot_planting.h"
 #include "slds/gait/gait_model.h"
 #include "slds/gait/gait_synthesis.h"
 #include "experiments/common/program.h"
 #include "slds/mocap/bvh.h"
 #include "slds/mocap/figures.h"
 #include "slds/mocap/motion.h"
+#include "slds/models/file_util.h"
 
 DEFINE_string(model, "", "Gait model JSON (slds_learn --model_out).");
 DEFINE_int32(frames, 600, "Frames to synthesize, >= 2.");
@@ -29,7 +34,20 @@ DEFINE_bool(compare_linear, true, "Also synthesize and score the single linear m
 DEFINE_bool(regress_root, true,
             "Root path, height and orientation from a least-squares map of the pose learned "
             "on the first training clip (false: the model's straight constant-speed line).");
+DEFINE_bool(plant_feet, true,
+            "Plant the feet where the mode schedule says a foot stands (version-2 models).");
+DEFINE_bool(write_raw, false,
+            "Write --amc_out, --bvh_out and --linear_amc_out from the raw synthesis instead of "
+            "the planted one.");
 DEFINE_string(amc_out, "", "Synthesized motion as AMC (on the training skeleton).");
+DEFINE_string(raw_amc_out, "", "The raw (unplanted) synthesis as AMC (optional).");
+DEFINE_string(comparison_filmstrip_png, "",
+              "Filmstrips of the first training clip (above) and the synthesis (below).");
+DEFINE_string(foot_plot_png, "",
+              "Foot height and horizontal speed of the synthesis against time, planted frames "
+              "shaded.");
+DEFINE_string(training_foot_plot_png, "",
+              "The same for the first training clip, its low-and-slow contact frames shaded.");
 DEFINE_string(bvh_out, "", "Synthesized motion as BVH (metres).");
 DEFINE_string(linear_amc_out, "", "The linear model's motion as AMC (optional).");
 DEFINE_string(filmstrip_png, "", "Stick-figure filmstrip of the synthesized motion.");
@@ -62,6 +80,7 @@ int Run() {
   options.add_innovations = FLAGS_add_innovations;
   options.compare_linear = FLAGS_compare_linear;
   options.regress_root = FLAGS_regress_root;
+  options.plant_feet = FLAGS_plant_feet;
   std::string error;
   if (!options.IsValid(&error)) {
     ExitWithFlagError(error.substr(0, error.find(' ')), error);
@@ -73,14 +92,19 @@ int Run() {
   const Status status = SynthesizeGait(model, DirectoryOf(FLAGS_model), options, &result);
   if (!status.ok()) ExitWithInputError(FLAGS_model + ": " + status.message());
 
+  const Motion& written = FLAGS_write_raw ? result.raw_motion : result.motion;
   if (!FLAGS_amc_out.empty()) {
-    ExitIfError(WriteAmc(FLAGS_amc_out, result.skeleton, result.motion));
+    ExitIfError(WriteAmc(FLAGS_amc_out, result.skeleton, written));
+  }
+  if (!FLAGS_raw_amc_out.empty()) {
+    ExitIfError(WriteAmc(FLAGS_raw_amc_out, result.skeleton, result.raw_motion));
   }
   if (!FLAGS_linear_amc_out.empty() && result.has_linear) {
-    ExitIfError(WriteAmc(FLAGS_linear_amc_out, result.skeleton, result.linear_motion));
+    ExitIfError(WriteAmc(FLAGS_linear_amc_out, result.skeleton,
+                         FLAGS_write_raw ? result.linear_raw_motion : result.linear_motion));
   }
   if (!FLAGS_bvh_out.empty()) {
-    ExitIfError(WriteBvh(FLAGS_bvh_out, result.skeleton, result.motion));
+    ExitIfError(WriteBvh(FLAGS_bvh_out, result.skeleton, written));
   }
   const auto filmstrip = [&result](const Motion& motion, const std::string& title,
                                    const std::string& png) {
@@ -99,14 +123,51 @@ int Run() {
   if (result.has_linear) {
     filmstrip(result.linear_motion, "Linear model synthesis", FLAGS_linear_filmstrip_png);
   }
-  if (!FLAGS_training_filmstrip_png.empty() && result.has_training) {
-    Motion training;
+  const bool training_figures = !FLAGS_training_filmstrip_png.empty() ||
+                                !FLAGS_comparison_filmstrip_png.empty() ||
+                                !FLAGS_training_foot_plot_png.empty();
+  Motion training;
+  if (training_figures && result.has_training) {
     ExitIfError(ReadAmc(result.training_amc, result.skeleton, &training));
+    training.sample_rate_hz = model.sample_rate_hz;
     filmstrip(training, "Training clip " + result.training_amc, FLAGS_training_filmstrip_png);
+  }
+  if (!FLAGS_comparison_filmstrip_png.empty() && result.has_training) {
+    FilmstripOptions top, bottom;
+    for (int k = 0; k < FLAGS_filmstrip_frames; ++k) {
+      const int frame = k * FLAGS_filmstrip_step;
+      if (frame < training.num_frames()) top.frames.push_back(frame);
+      if (frame < result.motion.num_frames()) bottom.frames.push_back(frame);
+    }
+    top.title = "Training clip " + FileStem(result.training_amc) + " (every " +
+                std::to_string(FLAGS_filmstrip_step) + " frames)";
+    bottom.title = std::string("Switching model synthesis, seed ") + std::to_string(FLAGS_seed) +
+                   (result.planted && !FLAGS_write_raw ? ", planted" : ", raw");
+    ExitIfError(RenderFilmstripComparison(result.skeleton, training, top, result.skeleton,
+                                          FLAGS_write_raw ? result.raw_motion : result.motion,
+                                          bottom, FLAGS_comparison_filmstrip_png));
+  }
+  FootPlotOptions feet;
+  feet.floor = result.realism.floor;
+  if (!FLAGS_foot_plot_png.empty()) {
+    feet.title = std::string("Switching model synthesis, seed ") + std::to_string(FLAGS_seed) +
+                 (result.planted ? ": planted feet, schedule's stance shaded" : ": raw");
+    ExitIfError(RenderFootPlot(result.skeleton, result.motion, result.contacts, feet,
+                               FLAGS_foot_plot_png));
+  }
+  if (!FLAGS_training_foot_plot_png.empty() && result.has_training) {
+    ContactMask stance;
+    if (model.root_motion.present) {
+      ExitIfError(LowAndSlowContacts(result.skeleton, training, model.root_motion,
+                                     FootPlantingOptions(), &stance));
+    }
+    feet.title = "Training clip " + FileStem(result.training_amc) + ": low-and-slow contact shaded";
+    ExitIfError(RenderFootPlot(result.skeleton, training, stance, feet, FLAGS_training_foot_plot_png));
   }
   nlohmann::json summary = GaitSynthesisJson(options, result);
   summary["model"] = FLAGS_model;
   WriteSummaryOrExit(FLAGS_summary_json, summary);
+  if (!result.root_warning.empty()) std::cerr << "warning: " << result.root_warning << "\n";
   std::cout << result.BriefReport() << "\n";
   return 0;
 }

@@ -1,5 +1,7 @@
 #include "slds/gait/gait_model.h"
 
+#include <cmath>
+
 #include <glog/logging.h>
 #include <nlohmann/json.hpp>
 
@@ -10,6 +12,8 @@ namespace slds {
 namespace {
 
 constexpr char kFormat[] = "slds.gait_model";
+// Version 2 adds "root_motion" (root outputs of the modes, contact schedule).
+constexpr int kGaitModelFormatVersion = 2;
 
 Status ReadVector3(const nlohmann::json& json, const std::string& field, Eigen::Vector3d* out) {
   Eigen::VectorXd vector;
@@ -17,6 +21,138 @@ Status ReadVector3(const nlohmann::json& json, const std::string& field, Eigen::
   if (vector.size() != 3) return Status::Error("field " + field + ": expected 3 numbers");
   *out = vector;
   return Status::Ok();
+}
+
+nlohmann::json RootOutputMapToJson(const RootOutputMap& map) {
+  nlohmann::json json = {{"C", MatrixToJson(map.C)}, {"d", VectorToJson(map.d)}};
+  if (map.phase_mean.size() > 0) json["phase_mean"] = MatrixToJson(map.phase_mean);
+  return json;
+}
+
+Status RootOutputMapFromJson(const nlohmann::json& json, const std::string& field,
+                             RootOutputMap* map) {
+  if (!json.is_object() || !json.contains("C") || !json.contains("d")) {
+    return Status::Error("field " + field + ": expected an object with C and d");
+  }
+  SLDS_RETURN_IF_ERROR(MatrixFromJson(json["C"], field + ".C", &map->C));
+  SLDS_RETURN_IF_ERROR(VectorFromJson(json["d"], field + ".d", &map->d));
+  if (json.contains("phase_mean")) {
+    SLDS_RETURN_IF_ERROR(MatrixFromJson(json["phase_mean"], field + ".phase_mean", &map->phase_mean));
+  }
+  return Status::Ok();
+}
+
+nlohmann::json RootModelToJson(const GaitRootModel& root) {
+  nlohmann::json modes = nlohmann::json::array(), phases = nlohmann::json::array();
+  for (const RootOutputMap& map : root.modes) modes.push_back(RootOutputMapToJson(map));
+  for (const Eigen::MatrixXd& phase : root.contact_phase) phases.push_back(MatrixToJson(phase));
+  return {{"kind", root.kind},
+          {"modes", modes},
+          {"linear", RootOutputMapToJson(root.linear)},
+          {"start_position", VectorToJson(root.start_position)},
+          {"start_heading_deg", root.start_heading_deg},
+          {"floor", VectorToJson(root.floor)},
+          {"contact_height_m", root.contact_height_m},
+          {"contact_speed_mps", root.contact_speed_mps},
+          {"stance_height_m", VectorToJson(root.stance_height_m)},
+          {"swing_clearance_m", root.swing_clearance_m},
+          {"contact_phase", phases}};
+}
+
+Status RootModelFromJson(const nlohmann::json& json, GaitRootModel* root) {
+  for (const char* key : {"kind", "modes", "linear", "start_position", "start_heading_deg",
+                          "floor", "contact_height_m", "contact_speed_mps", "stance_height_m",
+                          "swing_clearance_m", "contact_phase"}) {
+    if (!json.contains(key)) return Status::Error(std::string("field root_motion.") + key + ": missing");
+  }
+  GaitRootModel result;
+  result.present = true;
+  try {
+    result.kind = json["kind"].get<std::string>();
+    result.start_heading_deg = json["start_heading_deg"].get<double>();
+    result.contact_height_m = json["contact_height_m"].get<double>();
+    result.contact_speed_mps = json["contact_speed_mps"].get<double>();
+    result.swing_clearance_m = json["swing_clearance_m"].get<double>();
+  } catch (const nlohmann::json::exception& e) {
+    return Status::Error(std::string("root_motion: bad field type: ") + e.what());
+  }
+  if (!json["modes"].is_array() || !json["contact_phase"].is_array()) {
+    return Status::Error("field root_motion.modes and .contact_phase: expected arrays");
+  }
+  for (size_t l = 0; l < json["modes"].size(); ++l) {
+    RootOutputMap map;
+    SLDS_RETURN_IF_ERROR(RootOutputMapFromJson(json["modes"][l],
+                                               "root_motion.modes[" + std::to_string(l) + "]", &map));
+    result.modes.push_back(std::move(map));
+  }
+  SLDS_RETURN_IF_ERROR(RootOutputMapFromJson(json["linear"], "root_motion.linear", &result.linear));
+  for (size_t l = 0; l < json["contact_phase"].size(); ++l) {
+    Eigen::MatrixXd phase;
+    SLDS_RETURN_IF_ERROR(MatrixFromJson(json["contact_phase"][l],
+                                        "root_motion.contact_phase[" + std::to_string(l) + "]", &phase));
+    result.contact_phase.push_back(std::move(phase));
+  }
+  SLDS_RETURN_IF_ERROR(ReadVector3(json["start_position"], "root_motion.start_position", &result.start_position));
+  SLDS_RETURN_IF_ERROR(ReadVector3(json["floor"], "root_motion.floor", &result.floor));
+  Eigen::VectorXd stance;
+  SLDS_RETURN_IF_ERROR(VectorFromJson(json["stance_height_m"], "root_motion.stance_height_m", &stance));
+  if (stance.size() != 2) return Status::Error("field root_motion.stance_height_m: expected 2 numbers");
+  result.stance_height_m = stance;
+  *root = std::move(result);
+  return Status::Ok();
+}
+
+bool RootOutputMapIsValid(const RootOutputMap& map, int n, bool needs_phase, std::string* error) {
+  if (map.C.rows() != 6 || map.C.cols() != n || map.d.size() != 6 || !map.C.allFinite() ||
+      !map.d.allFinite()) {
+    *error = "C must be 6 x " + std::to_string(n) + " and d 6 finite numbers";
+    return false;
+  }
+  if ((needs_phase && (map.phase_mean.rows() != 6 || map.phase_mean.cols() < 1)) ||
+      !map.phase_mean.allFinite()) {
+    *error = "phase_mean must be 6 x bins (bins >= 1), finite";
+    return false;
+  }
+  return true;
+}
+
+bool RootModelIsValid(const GaitModel& model, std::string* error) {
+  const GaitRootModel& root = model.root_motion;
+  if (root.kind != "state" && root.kind != "phase") {
+    *error = "root_motion.kind must be \"state\" or \"phase\", got \"" + root.kind + "\"";
+    return false;
+  }
+  const int L = model.switching.num_modes();
+  if (static_cast<int>(root.modes.size()) != L || static_cast<int>(root.contact_phase.size()) != L) {
+    *error = "root_motion: modes and contact_phase need one entry per mode (" + std::to_string(L) + ")";
+    return false;
+  }
+  for (int l = 0; l < L; ++l) {
+    if (!RootOutputMapIsValid(root.modes[l], model.switching.modes[l].model.state_dim(), true, error)) {
+      *error = "root_motion.modes[" + std::to_string(l) + "]: " + *error;
+      return false;
+    }
+    const Eigen::MatrixXd& phase = root.contact_phase[l];
+    if (phase.rows() != 2 || phase.cols() != root.phase_bins() || phase.cols() < 1 ||
+        !phase.allFinite() || phase.minCoeff() < 0.0 || phase.maxCoeff() > 1.0) {
+      *error = "root_motion.contact_phase[" + std::to_string(l) +
+               "]: expected 2 x bins shares in [0, 1], the same bins in every mode";
+      return false;
+    }
+  }
+  if (!RootOutputMapIsValid(root.linear, model.linear.state_dim(), false, error)) {
+    *error = "root_motion.linear: " + *error;
+    return false;
+  }
+  if (!root.start_position.allFinite() || !std::isfinite(root.start_heading_deg) ||
+      !root.floor.allFinite() || !root.stance_height_m.allFinite() ||
+      !std::isfinite(root.swing_clearance_m) ||
+      !(root.contact_height_m > 0.0) || !(root.contact_speed_mps > 0.0)) {
+    *error = "root_motion: start, floor and stance heights must be finite and contact "
+             "thresholds > 0";
+    return false;
+  }
+  return true;
 }
 
 }  // namespace
@@ -77,6 +213,7 @@ bool GaitModel::IsValid(std::string* error) const {
     *error = "gait model: switch_latency must be >= 0 and sample_rate_hz > 0";
     return false;
   }
+  if (root_motion.present && !RootModelIsValid(*this, error)) return false;
   return true;
 }
 
@@ -85,7 +222,7 @@ Status WriteGaitModel(const GaitModel& model, const std::string& path) {
   if (!model.IsValid(&error)) return Status::Error(path + ": " + error);
   nlohmann::json json;
   json["format"] = kFormat;
-  json["format_version"] = kModelFormatVersion;
+  json["format_version"] = model.root_motion.present ? kGaitModelFormatVersion : 1;
   json["channels"] = model.channels;
   json["pca_mean"] = VectorToJson(model.pca_mean);
   json["pca_basis"] = MatrixToJson(model.pca_basis);
@@ -103,6 +240,7 @@ Status WriteGaitModel(const GaitModel& model, const std::string& path) {
   json["root"] = {{"velocity", VectorToJson(model.root_velocity)},
                   {"mean_position", VectorToJson(model.root_mean_position)},
                   {"mean_orientation", VectorToJson(model.root_mean_orientation)}};
+  if (model.root_motion.present) json["root_motion"] = RootModelToJson(model.root_motion);
   return WriteFileAtomically(path, json.dump(1) + "\n");
 }
 
@@ -154,6 +292,27 @@ Status ReadGaitModel(const std::string& path, GaitModel* model) {
     if (status.ok()) status = ReadVector3(json["root"]["mean_orientation"], "root.mean_orientation", &result.root_mean_orientation);
   } else if (status.ok()) {
     status = Status::Error("field root: expected an object");
+  }
+  int version = 1;
+  if (status.ok() && json.contains("format_version")) {
+    if (!json["format_version"].is_number_integer()) {
+      status = Status::Error("field format_version: expected an integer");
+    } else {
+      version = json["format_version"].get<int>();
+      if (version < 1 || version > kGaitModelFormatVersion) {
+        status = Status::Error("field format_version: " + std::to_string(version) +
+                               " is not supported (1 or " +
+                               std::to_string(kGaitModelFormatVersion) + ")");
+      }
+    }
+  }
+  if (status.ok() && json.contains("root_motion")) {
+    status = RootModelFromJson(json["root_motion"], &result.root_motion);
+  } else if (status.ok()) {
+    result.root_warning = "format_version " + std::to_string(version) +
+                          " model without root_motion: synthesis uses the old root rule "
+                          "(root from the first training clip, no planted feet); "
+                          "relearn with slds_learn for modelled root motion";
   }
   if (!status.ok()) return status.WithContext(path);
   std::string error;

@@ -10,14 +10,16 @@
 //   var        the plain VAR(p) baseline with a constant (as an AffineStateSpace).
 // The file also keeps how the clips were segmented, so evaluation segments new clips
 // the same way, and the root motion needed to put synthesized angles back on a
-// walking body (mean root velocity, height and orientation).
+// walking body: since format_version 2 the modes' root outputs and contact schedule
+// (GaitRootModel, gait/root_motion.h); version-1 files keep only the mean root
+// velocity, height and orientation of the first clip (the old root rule).
 //
-// File: JSON {"format": "slds.gait_model", "format_version": 1, "channels": [...],
+// File: JSON {"format": "slds.gait_model", "format_version": 2, "channels": [...],
 // "pca_mean": [...], "pca_basis": [[...]], "switching": {slds.switching_system},
 // "linear": {slds.affine_state_space}, "linear_x0": [...], "var": {...},
 // "var_order": 2, "segmentation": "robust", "mode_events": ["heel_strike:left", ...],
 // "switch_latency": 10, "sample_rate_hz": 120, "training_amc": [...],
-// "training_asf": [...], "root": {...}}.
+// "training_asf": [...], "root": {...}, "root_motion": {...}}.
 #ifndef SLDS_GAIT_GAIT_MODEL_H_
 #define SLDS_GAIT_GAIT_MODEL_H_
 
@@ -31,6 +33,41 @@
 #include "slds/models/switching_system.h"
 
 namespace slds {
+
+// Root outputs of one model (a switching mode or the linear model): the six root
+// features r[t] (gait/root_motion.h: forward and lateral step in the heading frame,
+// height, yaw rate, pitch, roll; ASF length units per frame and degrees) as
+//   state map:  r[t] = C x[t] + d               (C 6 x n, d 6)
+//   phase map:  r[t] = phase_mean(:, bin(t))    (6 x bins over the segment's phase)
+struct RootOutputMap {
+  Eigen::MatrixXd C;
+  Eigen::VectorXd d;
+  Eigen::MatrixXd phase_mean;  // empty for the linear model (no segments)
+};
+
+// What synthesis needs to move and plant the body (format_version 2).
+struct GaitRootModel {
+  bool present = false;             // false: a version-1 file (old root rule)
+  std::string kind = "state";       // the map synthesis uses: "state" or "phase"
+  std::vector<RootOutputMap> modes; // one per switching mode
+  RootOutputMap linear;
+  Eigen::Vector3d start_position = Eigen::Vector3d::Zero();  // root.t* at frame 0
+  double start_heading_deg = 0.0;
+  Eigen::Vector3d floor = Eigen::Vector3d::Zero();  // first clip's floor (realism.h)
+  // Low-and-slow contact of a foot's ball point, thresholds learned from the clips.
+  double contact_height_m = 0.0;    // above the floor
+  double contact_speed_mps = 0.0;   // horizontal
+  Eigen::Vector2d stance_height_m = Eigen::Vector2d::Zero();  // left, right ball
+  // Median over the training swings of the lowest height (toe tip or ball) a swinging
+  // foot reaches: where synthesis holds a swinging foot that would go lower.
+  double swing_clearance_m = 0.0;
+  // Per mode, 2 x bins: the share of training segments with the foot (row 0 left,
+  // row 1 right) in contact in each phase bin of the segment.
+  std::vector<Eigen::MatrixXd> contact_phase;
+  int phase_bins() const {
+    return contact_phase.empty() ? 0 : static_cast<int>(contact_phase[0].cols());
+  }
+};
 
 struct GaitModel {
   std::vector<std::string> channels;  // modelled joint-angle channels (degrees)
@@ -59,6 +96,11 @@ struct GaitModel {
   Eigen::Vector3d root_velocity = Eigen::Vector3d::Zero();
   Eigen::Vector3d root_mean_position = Eigen::Vector3d::Zero();
   Eigen::Vector3d root_mean_orientation = Eigen::Vector3d::Zero();
+
+  // Root outputs and contact schedule (absent in version-1 files).
+  GaitRootModel root_motion;
+  // Set by ReadGaitModel for files without root_motion (why synthesis uses the old rule).
+  std::string root_warning;
 
   int components() const { return static_cast<int>(pca_basis.cols()); }
 

@@ -18,6 +18,7 @@
 #include "slds/estimation/prediction_error.h"
 #include "slds/estimation/subspace_identification.h"
 #include "slds/estimation/switching_refinement.h"
+#include "slds/gait/root_motion.h"
 #include "slds/models/file_util.h"
 #include "slds/models/sequence.h"
 #include "slds/models/switching_predictor.h"
@@ -636,28 +637,11 @@ Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions
     learned.training_amc.push_back(clip.spec.amc_path);
     learned.training_asf.push_back(clip.spec.asf_path);
   }
-  // Root motion of the first clip (clips may walk in different directions, so an
-  // average velocity could cancel): least-squares line of the position, mean angles.
-  const Motion& motion = clips[0].motion;
-  const char* const position_names[3] = {"root.tx", "root.ty", "root.tz"};
-  const char* const orientation_names[3] = {"root.rx", "root.ry", "root.rz"};
-  const int T0 = motion.num_frames();
-  const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(T0, 0.0, T0 - 1.0);
-  for (int k = 0; k < 3; ++k) {
-    const auto p = std::find(motion.channel_names.begin(), motion.channel_names.end(), position_names[k]);
-    if (p != motion.channel_names.end() && T0 >= 2) {
-      const Eigen::VectorXd v = motion.values.row(p - motion.channel_names.begin()).transpose();
-      const double t_mean = t.mean();
-      const double slope = (t.array() - t_mean).matrix().dot((v.array() - v.mean()).matrix()) /
-                           (t.array() - t_mean).matrix().squaredNorm();
-      learned.root_velocity(k) = slope;
-      learned.root_mean_position(k) = v.mean() - slope * t_mean;
-    }
-    const auto o = std::find(motion.channel_names.begin(), motion.channel_names.end(), orientation_names[k]);
-    if (o != motion.channel_names.end()) {
-      learned.root_mean_orientation(k) = motion.values.row(o - motion.channel_names.begin()).mean();
-    }
-  }
+  // Root outputs of the modes and the contact schedule, from every clip.
+  RootMotionSummary root_summary;
+  SLDS_RETURN_IF_ERROR(LearnRootMotion(clips, result.segmentations, RootMotionOptions(),
+                                       &learned, &root_summary)
+                           .WithContext("root motion"));
   if (!learned.IsValid(&error)) return Status::Error("learned model invalid: " + error);
   result.seconds = Seconds(start);
   *model = std::move(learned);

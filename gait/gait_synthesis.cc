@@ -1,5 +1,6 @@
 #include "slds/gait/gait_synthesis.h"
 
+#include <cmath>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -7,6 +8,7 @@
 #include <Eigen/QR>
 #include <glog/logging.h>
 
+#include "slds/gait/root_motion.h"
 #include "slds/models/switching_system.h"
 
 namespace slds {
@@ -31,12 +33,54 @@ nlohmann::json RealismJson(const RealismSummary& r) {
           {"penetration_max_m", r.penetration_max_m},
           {"contact_frames", r.contact_frames},
           {"frames", r.frames},
+          {"contact_fraction", r.contact_fraction},
+          {"skate_ratio", r.skate_ratio},
           {"floor", {r.floor[0], r.floor[1], r.floor[2]}}};
 }
 
 // a / b, null when b is 0 (a ratio to a perfect clip is undefined).
 nlohmann::json Ratio(double a, double b) {
   return b > 0.0 ? nlohmann::json(a / b) : nlohmann::json(nullptr);
+}
+
+nlohmann::json Finite(double value) {
+  return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
+}
+
+// Gait statistics, and against the training clips' means: step time, length and speed
+// ratios, the mean absolute difference of the channel means and the mean ratio of the
+// channel ranges.
+nlohmann::json StatisticsJson(const GaitStatistics& g, const GaitStatistics& training) {
+  nlohmann::json json = {{"heel_strikes", g.heel_strikes},
+                         {"step_time_s", Finite(g.step_time_s)},
+                         {"step_length_m", Finite(g.step_length_m)},
+                         {"speed_mps", Finite(g.speed_mps)}};
+  if (g.channel_mean.size() == training.channel_mean.size() && g.channel_mean.size() > 0) {
+    json["channel_mean_difference_deg"] = (g.channel_mean - training.channel_mean).cwiseAbs().mean();
+    double ratio = 0.0;
+    int count = 0;
+    for (Eigen::Index k = 0; k < g.channel_range.size(); ++k) {
+      if (training.channel_range[k] > 0) {
+        ratio += g.channel_range[k] / training.channel_range[k];
+        ++count;
+      }
+    }
+    json["channel_range_ratio"] = count > 0 ? nlohmann::json(ratio / count) : nlohmann::json(nullptr);
+    json["step_time_ratio"] = Finite(g.step_time_s / training.step_time_s);
+    json["step_length_ratio"] = Finite(g.step_length_m / training.step_length_m);
+    json["speed_ratio"] = Finite(g.speed_mps / training.speed_mps);
+  }
+  return json;
+}
+
+nlohmann::json PlantingJson(const FootPlantingSummary& p) {
+  return {{"plants", p.plants},
+          {"planted_frames", p.planted_frames},
+          {"pose_change_rms_deg", p.pose_change_rms_deg},
+          {"pose_change_max_deg", p.pose_change_max_deg},
+          {"root_change_rms_m", p.root_change_rms_m},
+          {"max_constraint_error_m", p.max_constraint_error_m},
+          {"unconverged_frames", p.unconverged_frames}};
 }
 
 std::string Short(double value) {
@@ -73,7 +117,12 @@ std::string GaitSynthesisResult::BriefReport() const {
     text << "; linear model: " << Short(linear_realism.skating_mean_mps) << " m/s, "
          << Short(linear_realism.penetration_mean_m) << " m";
   }
+  if (planted) {
+    text << "; raw synthesis " << Short(raw_realism.skating_mean_mps) << " m/s; planting "
+         << Short(planting.pose_change_rms_deg) << " deg RMS";
+  }
   text << "; floor " << floor_source << ", root " << root_source;
+  if (!root_warning.empty()) text << " (" << root_warning << ")";
   return text.str();
 }
 
@@ -183,6 +232,121 @@ Status ComponentsToMotion(const GaitModel& model, const Skeleton& skeleton,
   return Status::Ok();
 }
 
+namespace {
+
+// Root rows of a motion from a 6 x T block (tx, ty, tz, rx, ry, rz).
+void SetRootChannels(const Eigen::MatrixXd& root, Motion* motion) {
+  for (int a = 0; a < 6; ++a) {
+    const int row = ChannelRow(motion->channel_names, kRootChannels[a]);
+    if (row >= 0) motion->values.row(row) = root.row(a);
+  }
+}
+
+// The modelled root (root_motion) of a synthesis from its root features.
+Status ModelledRoot(const GaitModel& model, const Skeleton& skeleton,
+                    const Eigen::MatrixXd& features, Motion* motion) {
+  Eigen::MatrixXd root;
+  SLDS_RETURN_IF_ERROR(IntegrateRootFeatures(skeleton, features, model.root_motion.start_position,
+                                             model.root_motion.start_heading_deg, &root));
+  SetRootChannels(root, motion);
+  return Status::Ok();
+}
+
+// Realism and gait statistics averaged over every training clip.
+Status TrainingMeans(const GaitModel& model, const std::string& model_dir,
+                     const RealismOptions& options, GaitSynthesisResult* out) {
+  RealismSummary mean;
+  GaitStatistics statistics;
+  const int count = static_cast<int>(model.training_amc.size());
+  for (int i = 0; i < count; ++i) {
+    Skeleton skeleton;
+    Motion motion;
+    SLDS_RETURN_IF_ERROR(ReadAsf(ResolveTrainingPath(model.training_asf[i], model_dir), &skeleton));
+    SLDS_RETURN_IF_ERROR(ReadAmc(ResolveTrainingPath(model.training_amc[i], model_dir), skeleton, &motion));
+    motion.sample_rate_hz = model.sample_rate_hz;
+    RealismOptions own = options;
+    own.fit_floor = true;
+    RealismSummary r;
+    SLDS_RETURN_IF_ERROR(ComputeRealism(skeleton, motion, own, &r));
+    GaitStatistics g;
+    SLDS_RETURN_IF_ERROR(ComputeGaitStatistics(skeleton, motion, &g));
+    const double w = 1.0 / count;
+    mean.frames += r.frames;
+    mean.contact_frames += r.contact_frames;
+    mean.skating_mean_mps += w * r.skating_mean_mps;
+    mean.skating_p95_mps += w * r.skating_p95_mps;
+    mean.penetration_mean_m += w * r.penetration_mean_m;
+    mean.penetration_max_m = std::max(mean.penetration_max_m, r.penetration_max_m);
+    mean.contact_fraction += w * r.contact_fraction;
+    mean.skate_ratio += w * r.skate_ratio;
+    if (i == 0) {
+      statistics = g;
+      statistics.step_time_s = statistics.step_length_m = statistics.speed_mps = 0.0;
+      statistics.channel_mean.setZero();
+      statistics.channel_range.setZero();
+      statistics.heel_strikes = 0;
+    }
+    if (g.channel_mean.size() != statistics.channel_mean.size()) {
+      return Status::Error(model.training_amc[i] + ": channels differ from the first training clip's");
+    }
+    statistics.heel_strikes += g.heel_strikes;
+    statistics.step_time_s += w * g.step_time_s;
+    statistics.step_length_m += w * g.step_length_m;
+    statistics.speed_mps += w * g.speed_mps;
+    statistics.channel_mean += w * g.channel_mean;
+    statistics.channel_range += w * g.channel_range;
+  }
+  out->training_mean_realism = mean;
+  out->training_statistics = statistics;
+  out->training_clips = count;
+  return Status::Ok();
+}
+
+// Realism (and statistics) of one synthesized motion on the given floor settings.
+Status Score(const Skeleton& skeleton, const Motion& motion, const RealismOptions& realism,
+             bool statistics, RealismSummary* summary, GaitStatistics* gait) {
+  SLDS_RETURN_IF_ERROR(ComputeRealism(skeleton, motion, realism, summary));
+  if (statistics) SLDS_RETURN_IF_ERROR(ComputeGaitStatistics(skeleton, motion, gait));
+  return Status::Ok();
+}
+
+// The linear model's synthesis: raw, then planted where its feet are low and slow.
+Status SynthesizeLinear(const GaitModel& model, const GaitSynthesisOptions& options,
+                        const RootMap* root, const RealismOptions& realism,
+                        GaitSynthesisResult* out) {
+  if (model.linear_x0.size() != model.linear.state_dim()) {
+    return Status::Error("gait model: linear_x0 has " + std::to_string(model.linear_x0.size()) +
+                         " entries, the linear model's state " +
+                         std::to_string(model.linear.state_dim()));
+  }
+  Eigen::MatrixXd states;
+  const Eigen::MatrixXd linear =
+      Simulate(model.linear, model.linear_x0, options.frames, Eigen::MatrixXd(), &states);
+  SLDS_RETURN_IF_ERROR(
+      ComponentsToMotion(model, out->skeleton, linear, root, &out->linear_raw_motion, nullptr));
+  if (out->root_source == "modelled") {
+    const RootOutputMap& map = model.root_motion.linear;
+    const Eigen::MatrixXd features = (map.C * states).colwise() + map.d;
+    SLDS_RETURN_IF_ERROR(ModelledRoot(model, out->skeleton, features, &out->linear_raw_motion));
+  }
+  out->linear_motion = out->linear_raw_motion;
+  if (out->planted) {
+    SLDS_RETURN_IF_ERROR(LowAndSlowContacts(out->skeleton, out->linear_raw_motion, model.root_motion,
+                                            options.planting, &out->linear_contacts));
+    SLDS_RETURN_IF_ERROR(PlantFeet(out->skeleton, out->linear_raw_motion, out->linear_contacts,
+                                   model.root_motion.floor, model.root_motion.stance_height_m,
+                                   options.planting, &out->linear_motion, &out->linear_planting));
+  }
+  SLDS_RETURN_IF_ERROR(Score(out->skeleton, out->linear_motion, realism, out->has_statistics,
+                             &out->linear_realism, &out->linear_statistics));
+  SLDS_RETURN_IF_ERROR(Score(out->skeleton, out->linear_raw_motion, realism, out->has_statistics,
+                             &out->linear_raw_realism, &out->linear_raw_statistics));
+  out->has_linear = true;
+  return Status::Ok();
+}
+
+}  // namespace
+
 Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
                       const GaitSynthesisOptions& options, GaitSynthesisResult* result) {
   CHECK(result != nullptr);
@@ -211,9 +375,12 @@ Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
   out.components = trajectory.outputs;
   out.switches = trajectory.Switches();
   out.modes = trajectory.modes;
+  const bool modelled = model.root_motion.present && options.regress_root;
+  out.root_warning = model.root_warning;
   Motion training;
   bool has_training_motion = false;
-  if ((options.compare_training || options.regress_root) && !model.training_amc.empty()) {
+  if ((options.compare_training || (options.regress_root && !modelled)) &&
+      !model.training_amc.empty()) {
     out.training_amc = ResolveTrainingPath(model.training_amc[0], model_dir);
     SLDS_RETURN_IF_ERROR(ReadAmc(out.training_amc, out.skeleton, &training));
     training.sample_rate_hz = model.sample_rate_hz;
@@ -221,14 +388,34 @@ Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
   }
   RootMap root_map;
   const RootMap* root = nullptr;
-  out.root_source = "line";
-  if (options.regress_root && has_training_motion) {
+  out.root_source = modelled ? "modelled" : "line";
+  if (options.regress_root && !modelled && has_training_motion) {
     SLDS_RETURN_IF_ERROR(FitRootMap(model, training, &root_map));
     root = &root_map;
     out.root_source = "regressed";
   }
   SLDS_RETURN_IF_ERROR(ComponentsToMotion(model, out.skeleton, out.components, root,
-                                          &out.motion, &out.missing_channels));
+                                          &out.raw_motion, &out.missing_channels));
+  if (modelled) {
+    std::vector<Eigen::VectorXd> x0;
+    for (size_t s = 0; s < trajectory.modes.size(); ++s) {
+      x0.push_back(model.switching.modes[trajectory.modes[s]]
+                       .initial_states[trajectory.initial_state_indices[s]]);
+    }
+    const Eigen::MatrixXd features = SwitchingRootFeatures(
+        model, trajectory.segment_starts, trajectory.modes, x0, options.frames);
+    SLDS_RETURN_IF_ERROR(ModelledRoot(model, out.skeleton, features, &out.raw_motion));
+  }
+  out.motion = out.raw_motion;
+  out.planted = options.plant_feet && model.root_motion.present;
+  GaitSynthesisOptions planting_options = options;
+  planting_options.planting.swing_clearance_m = model.root_motion.swing_clearance_m;
+  if (out.planted) {
+    out.contacts = ScheduleContacts(model, trajectory.segment_starts, trajectory.modes, options.frames);
+    SLDS_RETURN_IF_ERROR(PlantFeet(out.skeleton, out.raw_motion, out.contacts, model.root_motion.floor,
+                                   model.root_motion.stance_height_m, planting_options.planting,
+                                   &out.motion, &out.planting));
+  }
 
   RealismOptions realism = options.realism;
   realism.fit_floor = true;
@@ -239,20 +426,17 @@ Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
     realism.fit_floor = false;
     realism.floor = out.training_realism.floor;
     out.floor_source = "training";
-  }
-  SLDS_RETURN_IF_ERROR(ComputeRealism(out.skeleton, out.motion, realism, &out.realism));
-  if (options.compare_linear) {
-    if (model.linear_x0.size() != model.linear.state_dim()) {
-      return Status::Error("gait model: linear_x0 has " + std::to_string(model.linear_x0.size()) +
-                           " entries, the linear model's state " +
-                           std::to_string(model.linear.state_dim()));
+    if (options.compare_all_training) {
+      SLDS_RETURN_IF_ERROR(TrainingMeans(model, model_dir, options.realism, &out));
+      out.has_statistics = true;
     }
-    const Eigen::MatrixXd linear = Simulate(model.linear, model.linear_x0, options.frames);
-    SLDS_RETURN_IF_ERROR(
-        ComponentsToMotion(model, out.skeleton, linear, root, &out.linear_motion, nullptr));
-    SLDS_RETURN_IF_ERROR(
-        ComputeRealism(out.skeleton, out.linear_motion, realism, &out.linear_realism));
-    out.has_linear = true;
+  }
+  SLDS_RETURN_IF_ERROR(Score(out.skeleton, out.motion, realism, out.has_statistics, &out.realism,
+                             &out.statistics));
+  SLDS_RETURN_IF_ERROR(Score(out.skeleton, out.raw_motion, realism, out.has_statistics,
+                             &out.raw_realism, &out.raw_statistics));
+  if (options.compare_linear) {
+    SLDS_RETURN_IF_ERROR(SynthesizeLinear(model, planting_options, root, realism, &out));
   }
   *result = std::move(out);
   return Status::Ok();
@@ -272,7 +456,30 @@ nlohmann::json GaitSynthesisJson(const GaitSynthesisOptions& options,
                          {"skating_mean_mps", result.realism.skating_mean_mps},
                          {"penetration_mean_m", result.realism.penetration_mean_m},
                          {"penetration_max_m", result.realism.penetration_max_m}};
-  if (result.has_linear) realism["linear"] = RealismJson(result.linear_realism);
+  realism["switching_raw"] = RealismJson(result.raw_realism);
+  json["planted"] = result.planted;
+  if (!result.root_warning.empty()) json["root_warning"] = result.root_warning;
+  if (result.planted) {
+    json["planting"] = {{"switching", PlantingJson(result.planting)}};
+    if (result.has_linear) json["planting"]["linear"] = PlantingJson(result.linear_planting);
+  }
+  if (result.has_linear) {
+    realism["linear"] = RealismJson(result.linear_realism);
+    realism["linear_raw"] = RealismJson(result.linear_raw_realism);
+  }
+  if (result.has_statistics) {
+    realism["training_mean"] = RealismJson(result.training_mean_realism);
+    realism["training_mean"]["clips"] = result.training_clips;
+    const GaitStatistics& t = result.training_statistics;
+    nlohmann::json statistics = {{"training_mean", StatisticsJson(t, t)},
+                                 {"switching", StatisticsJson(result.statistics, t)},
+                                 {"switching_raw", StatisticsJson(result.raw_statistics, t)}};
+    if (result.has_linear) {
+      statistics["linear"] = StatisticsJson(result.linear_statistics, t);
+      statistics["linear_raw"] = StatisticsJson(result.linear_raw_statistics, t);
+    }
+    json["gait_statistics"] = statistics;
+  }
   if (result.has_training) {
     realism["training"] = RealismJson(result.training_realism);
     json["training_amc"] = result.training_amc;

@@ -24,10 +24,24 @@
 // channels that the model does not have (other
 // than the root) are held at 0 and counted.
 //
-// Realism (mocap/realism.h): foot skating while in contact (m/s) and ground
-// penetration (m) of both syntheses and of the first training clip, on the training
-// clip's fitted floor (so a synthesized motion cannot lower its own floor); without a
-// readable training clip each motion's floor is fitted to itself.
+// Format-version-2 models (model.root_motion present, gait/root_motion.h) replace that
+// rule: the modes' root outputs give the root features of every synthesized frame
+// (state map from the simulated states, or the phase map), integrated from the first
+// training clip's start into a world path (root_source "modelled"). Then, by default
+// (plant_feet), the feet are planted (gait/foot_planting.h): the switching synthesis
+// where its schedule says a foot stands (ScheduleContacts), the linear model, which has
+// no schedule, where its foot is low and slow by the learned thresholds
+// (LowAndSlowContacts). result.motion and linear_motion are the planted motions,
+// raw_motion and linear_raw_motion the raw ones. A version-1 model is synthesized
+// with the old rule, unplanted, and result.root_warning says so.
+//
+// Realism (mocap/realism.h): foot skating while in contact (m/s), ground penetration
+// (m), contact fraction and skate ratio of both syntheses (raw and planted) and of the
+// first training clip, on the training clip's fitted floor (so a synthesized motion
+// cannot lower its own floor); without a readable training clip each motion's floor is
+// fitted to itself. With compare_all_training also the mean over every training clip
+// (each on its own floor) and gait statistics (step time, step length, speed,
+// per-channel mean and range) of the training clips and of the syntheses.
 //
 // Training files (training_asf[0], training_amc[0]) are found as given, or else
 // relative to the folder of the model file (model_dir).
@@ -49,6 +63,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "slds/gait/foot_planting.h"
 #include "slds/gait/gait_model.h"
 #include "slds/mocap/motion.h"
 #include "slds/mocap/realism.h"
@@ -64,7 +79,11 @@ struct GaitSynthesisOptions {
   bool add_innovations = false;  // the paper's synthesis is deterministic per segment
   bool compare_training = true;  // realism of the first training clip (when readable)
   bool compare_linear = true;    // synthesize and score the linear model too
-  bool regress_root = true;      // root from the pose (above); false: the straight line
+  bool regress_root = true;      // root from the model (above); false: the straight line
+  bool plant_feet = true;        // version-2 models: plant the feet (above)
+  FootPlantingOptions planting;
+  // Realism and gait statistics of every training clip (their mean), not just the first.
+  bool compare_all_training = true;
   RealismOptions realism;        // fit_floor is managed as described above
 
   bool IsValid(std::string* error) const;
@@ -72,20 +91,36 @@ struct GaitSynthesisOptions {
 
 struct GaitSynthesisResult {
   Skeleton skeleton;                 // training_asf[0]
-  Motion motion;                     // the switching model's synthesis
+  Motion motion;                     // the switching model's synthesis (planted if planted)
+  Motion raw_motion;                 // before planting
   Eigen::MatrixXd components;        // q x T, its PCA components
   std::vector<int> switches;         // first frame of every new segment
   std::vector<int> modes;            // mode of every segment
-  Motion linear_motion;              // when compare_linear
+  Motion linear_motion;              // when compare_linear (planted if planted)
+  Motion linear_raw_motion;
   int missing_channels = 0;          // skeleton channels held at 0
-  RealismSummary realism;
+  bool planted = false;
+  ContactMask contacts;              // planted frames per foot (switching: the schedule)
+  ContactMask linear_contacts;       // low and slow frames of the linear model
+  FootPlantingSummary planting;
+  FootPlantingSummary linear_planting;
+  RealismSummary realism;            // of motion
+  RealismSummary raw_realism;        // of raw_motion
   RealismSummary linear_realism;
-  RealismSummary training_realism;
+  RealismSummary linear_raw_realism;
+  RealismSummary training_realism;   // the first training clip
+  // Mean over the training clips (compare_all_training), each on its own floor.
+  RealismSummary training_mean_realism;
+  GaitStatistics statistics, raw_statistics, linear_statistics, linear_raw_statistics;
+  GaitStatistics training_statistics;  // means over the training clips
+  int training_clips = 0;
   bool has_linear = false;
   bool has_training = false;
+  bool has_statistics = false;
   std::string training_amc;          // the clip compared (resolved path)
   std::string floor_source;          // "training" or "fitted"
-  std::string root_source;           // "regressed" or "line"
+  std::string root_source;           // "modelled", "regressed" or "line"
+  std::string root_warning;          // why a version-1 model was synthesized the old way
 
   // "600 frames, 9 switches; skating 0.10 m/s (training 0.08, linear 0.4), ..."
   std::string BriefReport() const;
@@ -107,8 +142,10 @@ Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
                       const GaitSynthesisOptions& options, GaitSynthesisResult* result);
 
 // The summary object: frames, switches, modes, seed, realism {switching, linear,
-// training} (each skating_mean_mps, skating_p95_mps, penetration_mean_m,
-// penetration_max_m, contact_frames, frames), ratios to the training clip, floor.
+// training, switching_raw, linear_raw, training_mean} (each skating_mean_mps,
+// skating_p95_mps, penetration_mean_m, penetration_max_m, contact_frames, frames,
+// contact_fraction, skate_ratio), ratios to the training clip, floor, planting
+// {switching, linear} (pose_change_rms_deg, ...), gait_statistics {...}, root_warning.
 nlohmann::json GaitSynthesisJson(const GaitSynthesisOptions& options,
                                  const GaitSynthesisResult& result);
 

@@ -49,8 +49,13 @@ bool ChannelPlotOptions::IsValid(std::string* error) const {
   return true;
 }
 
-Status RenderFilmstrip(const Skeleton& skeleton, const Motion& motion,
-                       const FilmstripOptions& options, const std::string& png_path) {
+namespace {
+
+// The gnuplot commands of one filmstrip panel (data blocks named with `prefix`); the
+// panel's x and y ranges in *x_range, *y_range.
+Status FilmstripPanel(const Skeleton& skeleton, const Motion& motion,
+                      const FilmstripOptions& options, const std::string& prefix,
+                      std::string* script, Eigen::Vector2d* x_range, Eigen::Vector2d* y_range) {
   std::string error;
   if (!options.IsValid(&error)) return Status::Error("FilmstripOptions: " + error);
   JointPositions joints;
@@ -93,30 +98,137 @@ Status RenderFilmstrip(const Skeleton& skeleton, const Motion& motion,
       max_y = std::max({max_y, a[1], e[1]});
     }
   }
-  std::string script;
+  std::string text;
   const char* names[3] = {"left", "right", "trunk"};
   for (int i = 0; i < 3; ++i) {
-    script += "$" + std::string(names[i]) + " << EOD\n" + blocks[i] + "EOD\n";
+    text += "$" + prefix + names[i] + " << EOD\n" + blocks[i] + "EOD\n";
   }
   const double x_min = -0.5 * options.spacing_m - 0.3;
   const double x_max = (frames.size() - 0.5) * options.spacing_m + 0.3;
   const double y_min = min_y - 0.05, y_max = max_y + 0.1;
-  if (!options.title.empty()) script += "set title " + GnuplotQuote(options.title) + "\n";
-  script += "set size ratio -1\nunset key\nunset ytics\nset xtics format ''\n";
-  script += "set xrange [" + Number(x_min) + ":" + Number(x_max) + "]\n";
-  script += "set yrange [" + Number(y_min) + ":" + Number(y_max) + "]\n";
-  script += "set arrow from " + Number(x_min) + ",0 to " + Number(x_max) +
-            ",0 nohead lc rgb 'gray50'\n";
+  text += options.title.empty() ? "unset title\n" : "set title " + GnuplotQuote(options.title) + "\n";
+  text += "set size ratio -1\nunset key\nunset ytics\nset xtics format ''\nunset label\nunset arrow\n";
+  text += "set xrange [" + Number(x_min) + ":" + Number(x_max) + "]\n";
+  text += "set yrange [" + Number(y_min) + ":" + Number(y_max) + "]\n";
+  text += "set arrow from " + Number(x_min) + ",0 to " + Number(x_max) +
+          ",0 nohead lc rgb 'gray50'\n";
   for (size_t k = 0; k < frames.size(); ++k) {
-    script += "set label " + GnuplotQuote(std::to_string(frames[k])) + " at " +
-              Number(k * options.spacing_m) + "," + Number(y_min + 0.02) + " center\n";
+    text += "set label " + GnuplotQuote(std::to_string(frames[k])) + " at " +
+            Number(k * options.spacing_m) + "," + Number(y_min + 0.02) + " center\n";
   }
-  script += "plot $trunk with lines lw 3 lc rgb 'black', $left with lines lw 3 lc rgb '#1f5fbf', "
-            "$right with lines lw 3 lc rgb '#d62728'\n";
+  text += "plot $" + prefix + "trunk with lines lw 3 lc rgb 'black', $" + prefix +
+          "left with lines lw 3 lc rgb '#1f5fbf', $" + prefix +
+          "right with lines lw 3 lc rgb '#d62728'\n";
+  *script = text;
+  *x_range = Eigen::Vector2d(x_min, x_max);
+  *y_range = Eigen::Vector2d(y_min, y_max);
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status RenderFilmstrip(const Skeleton& skeleton, const Motion& motion,
+                       const FilmstripOptions& options, const std::string& png_path) {
+  std::string script;
+  Eigen::Vector2d x, y;
+  SLDS_RETURN_IF_ERROR(FilmstripPanel(skeleton, motion, options, "", &script, &x, &y));
   PlotOptions plot;
   plot.height = options.height_pixels;
-  const double aspect = (x_max - x_min) / (y_max - y_min);
+  const double aspect = (x[1] - x[0]) / (y[1] - y[0]);
   plot.width = std::max(200, std::min(8000, static_cast<int>(options.height_pixels * aspect)));
+  return RenderGnuplotPng(script, png_path, plot);
+}
+
+Status RenderFilmstripComparison(const Skeleton& top_skeleton, const Motion& top,
+                                 const FilmstripOptions& top_options,
+                                 const Skeleton& bottom_skeleton, const Motion& bottom,
+                                 const FilmstripOptions& bottom_options,
+                                 const std::string& png_path) {
+  std::string upper, lower;
+  Eigen::Vector2d x0, y0, x1, y1;
+  SLDS_RETURN_IF_ERROR(FilmstripPanel(top_skeleton, top, top_options, "top", &upper, &x0, &y0));
+  SLDS_RETURN_IF_ERROR(FilmstripPanel(bottom_skeleton, bottom, bottom_options, "bottom", &lower, &x1, &y1));
+  PlotOptions plot;
+  plot.height = 2 * top_options.height_pixels;
+  const double aspect = std::max(x0[1] - x0[0], x1[1] - x1[0]) / std::max(y0[1] - y0[0], y1[1] - y1[0]);
+  plot.width = std::max(200, std::min(8000, static_cast<int>(top_options.height_pixels * aspect)));
+  return RenderGnuplotPng("set multiplot layout 2,1\n" + upper + lower + "unset multiplot\n",
+                          png_path, plot);
+}
+
+bool FootPlotOptions::IsValid(std::string* error) const {
+  if (left_ball_bone.empty() || right_ball_bone.empty()) {
+    *error = "ball bones must be named";
+    return false;
+  }
+  if (width < 100 || height < 100 || width > 8000 || height > 8000) {
+    *error = "width and height must be in [100, 8000]";
+    return false;
+  }
+  return floor.allFinite() ? true : (*error = "floor must be finite", false);
+}
+
+Status RenderFootPlot(const Skeleton& skeleton, const Motion& motion,
+                      const Eigen::Matrix<bool, 2, Eigen::Dynamic>& stance,
+                      const FootPlotOptions& options, const std::string& png_path) {
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("FootPlotOptions: " + error);
+  JointPositions joints;
+  SLDS_RETURN_IF_ERROR(ComputeJointPositions(skeleton, motion, &joints));
+  const int n = joints.num_frames();
+  if (n < 3) return Status::Error("foot plot: expected at least 3 frames");
+  if (stance.cols() != 0 && stance.cols() != n) {
+    return Status::Error("foot plot: the stance mask has " + std::to_string(stance.cols()) +
+                         " frames, the motion " + std::to_string(n));
+  }
+  const double rate = motion.sample_rate_hz;
+  std::vector<Eigen::VectorXd> columns = {Eigen::VectorXd::LinSpaced(n, 0.0, (n - 1) / rate)};
+  const std::string* balls[2] = {&options.left_ball_bone, &options.right_ball_bone};
+  for (int f = 0; f < 2; ++f) {
+    const int b = skeleton.BoneIndex(*balls[f]);
+    if (b < 0) return Status::Error("foot plot: the skeleton has no bone '" + *balls[f] + "'");
+    const Eigen::Matrix3Xd& p = joints.positions[b];
+    Eigen::VectorXd height(n), speed(n);
+    for (int t = 0; t < n; ++t) {
+      height[t] = p(1, t) - (options.floor[0] + options.floor[1] * p(0, t) + options.floor[2] * p(2, t));
+      const int a = std::max(0, t - 1), c = std::min(n - 1, t + 1);
+      speed[t] = Eigen::Vector2d(p(0, c) - p(0, a), p(2, c) - p(2, a)).norm() * rate / (c - a);
+    }
+    columns.push_back(height);
+    columns.push_back(speed);
+  }
+  std::string script = GnuplotDataBlock("feet", columns);
+  std::string shading;
+  int object = 1;
+  for (int f = 0; f < static_cast<int>(stance.rows()) && stance.cols() == n; ++f) {
+    const std::string color = f == 0 ? "'#1f5fbf'" : "'#d62728'";
+    for (int t = 0; t < n;) {
+      if (!stance(f, t)) {
+        ++t;
+        continue;
+      }
+      int e = t;
+      while (e < n && stance(f, e)) ++e;
+      // Left stance in the lower half of each panel, right in the upper half.
+      shading += "set object " + std::to_string(object++) + " rect from " + Number(t / rate) +
+                 ", graph " + (f == 0 ? "0" : "0.5") + " to " + Number((e - 1) / rate) +
+                 ", graph " + (f == 0 ? "0.5" : "1") + " fc rgb " + color +
+                 " fs transparent solid 0.15 noborder behind\n";
+      t = e;
+    }
+  }
+  script += "set multiplot layout 2,1 title " + GnuplotQuote(options.title) + "\n";
+  script += shading + "set grid\nset key outside right\nset ylabel 'ball height (m)'\n";
+  script += "set xrange [0:" + Number((n - 1) / rate) + "]\n";
+  script += "plot $feet using 1:2 with lines lw 2 lc rgb '#1f5fbf' title 'left', "
+            "$feet using 1:4 with lines lw 2 lc rgb '#d62728' title 'right'\n";
+  script += "set xlabel 'time (s), stance shaded (left lower, right upper half)'\n";
+  script += "set ylabel 'horizontal speed (m/s)'\n";
+  script += "plot $feet using 1:3 with lines lw 2 lc rgb '#1f5fbf' title 'left', "
+            "$feet using 1:5 with lines lw 2 lc rgb '#d62728' title 'right'\nunset multiplot\n";
+  PlotOptions plot;
+  plot.width = options.width;
+  plot.height = options.height;
   return RenderGnuplotPng(script, png_path, plot);
 }
 

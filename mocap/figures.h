@@ -20,6 +20,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "slds/mocap/contact_reference.h"
 #include "slds/mocap/motion.h"
 #include "slds/mocap/skeleton.h"
@@ -40,6 +42,31 @@ struct FilmstripOptions {
 
 Status RenderFilmstrip(const Skeleton& skeleton, const Motion& motion,
                        const FilmstripOptions& options, const std::string& png_path);
+
+// Two filmstrips stacked in one PNG: top (e.g. a training clip) above bottom (e.g. a
+// synthesis), each with its own options (frames, title).
+Status RenderFilmstripComparison(const Skeleton& top_skeleton, const Motion& top,
+                                 const FilmstripOptions& top_options,
+                                 const Skeleton& bottom_skeleton, const Motion& bottom,
+                                 const FilmstripOptions& bottom_options,
+                                 const std::string& png_path);
+
+// Foot plot: the height above the floor plane y = f0 + f1 x + f2 z and the horizontal
+// speed (central differences) of each foot's ball point against time, two panels,
+// with stance frames (a 2 x T mask, row 0 left; may be empty) shaded.
+struct FootPlotOptions {
+  std::string left_ball_bone = "lfoot";
+  std::string right_ball_bone = "rfoot";
+  Eigen::Vector3d floor = Eigen::Vector3d::Zero();
+  int width = 1000;
+  int height = 600;
+  std::string title;
+  bool IsValid(std::string* error) const;
+};
+
+Status RenderFootPlot(const Skeleton& skeleton, const Motion& motion,
+                      const Eigen::Matrix<bool, 2, Eigen::Dynamic>& stance,
+                      const FootPlotOptions& options, const std::string& png_path);
 
 struct ChannelPlotOptions {
   std::vector<std::string> channels = {"lfemur.rx", "rfemur.rx", "ltibia.rx", "rtibia.rx"};

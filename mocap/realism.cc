@@ -3,10 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
+#include <glog/logging.h>
+
+#include "slds/mocap/contact_reference.h"
 
 namespace slds {
 
@@ -22,6 +26,11 @@ bool RealismOptions::IsValid(std::string* error) const {
   }
   if (!(min_floor_span_m > 0.0)) {
     *error = "min_floor_span_m must be > 0";
+    return false;
+  }
+  if (!(skate_height_m > 0.0) || !(skate_speed_mps > 0.0) || left_ankle_bone.empty() ||
+      right_ankle_bone.empty()) {
+    *error = "skate_height_m and skate_speed_mps must be > 0 and ankle bones named";
     return false;
   }
   if (!(floor_speed_mps > 0.0) || !(contact_height_m > 0.0)) {
@@ -139,6 +148,27 @@ Status ComputeRealism(const Skeleton& skeleton, const JointPositions& joints,
   }
   result.penetration_mean_m = penetration_sum / n;
   result.contact_frames = static_cast<int>(skating.size());
+  result.contact_fraction = static_cast<double>(result.contact_frames) / n;
+  // Skate ratio over ankles and toe tips.
+  const std::string* skate_names[4] = {&options.left_ankle_bone, &options.left_toe_bone,
+                                       &options.right_ankle_bone, &options.right_toe_bone};
+  const Eigen::Matrix3Xd* skate_points[4];
+  for (int i = 0; i < 4; ++i) {
+    const int b = skeleton.BoneIndex(*skate_names[i]);
+    if (b < 0) return Status::Error("realism: the skeleton has no bone '" + *skate_names[i] + "'");
+    skate_points[i] = &joints.positions[b];
+  }
+  int skating_frames = 0;
+  for (int t = 0; t < n; ++t) {
+    bool skid = false;
+    for (int i = 0; i < 4 && !skid; ++i) {
+      const Eigen::Vector3d p = skate_points[i]->col(t);
+      skid = p[1] - floor_at(p) < options.skate_height_m &&
+             speed(*skate_points[i], t, true) > options.skate_speed_mps;
+    }
+    skating_frames += skid ? 1 : 0;
+  }
+  result.skate_ratio = static_cast<double>(skating_frames) / n;
   if (!skating.empty()) {
     double sum = 0.0;
     for (const double s : skating) sum += s;
@@ -148,6 +178,64 @@ Status ComputeRealism(const Skeleton& skeleton, const JointPositions& joints,
     result.skating_p95_mps = skating[k];
   }
   *summary = result;
+  return Status::Ok();
+}
+
+std::string GaitStatistics::BriefReport() const {
+  char buffer[160];
+  std::snprintf(buffer, sizeof(buffer), "%d heel strikes: step %.3f s, %.3f m, speed %.3f m/s",
+                heel_strikes, step_time_s, step_length_m, speed_mps);
+  return buffer;
+}
+
+Status ComputeGaitStatistics(const Skeleton& skeleton, const Motion& motion,
+                             GaitStatistics* statistics) {
+  CHECK(statistics != nullptr);
+  JointPositions joints;
+  SLDS_RETURN_IF_ERROR(ComputeJointPositions(skeleton, motion, &joints));
+  const ContactReferenceOptions options;
+  ContactReference reference;
+  SLDS_RETURN_IF_ERROR(ComputeContactReference(skeleton, joints, motion.sample_rate_hz, options, &reference));
+  const int left = skeleton.BoneIndex(options.left_ankle_bone);
+  const int right = skeleton.BoneIndex(options.right_ankle_bone);
+  const int root = skeleton.BoneIndex(options.pelvis_bone);
+  if (left < 0 || right < 0 || root < 0) return Status::Error("gait statistics: no ankle or root bone");
+  GaitStatistics result;
+  const std::vector<int> strikes = reference.Frames(ContactKind::kHeelStrike);
+  result.heel_strikes = static_cast<int>(strikes.size());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  result.step_time_s = strikes.size() >= 2
+                           ? (strikes.back() - strikes.front()) / (motion.sample_rate_hz * (strikes.size() - 1))
+                           : nan;
+  double length = 0.0;
+  for (const int t : strikes) {
+    Eigen::Vector3d d = joints.positions[left].col(t) - joints.positions[right].col(t);
+    d[1] = 0.0;
+    length += d.norm();
+  }
+  result.step_length_m = strikes.empty() ? nan : length / strikes.size();
+  const int T = joints.num_frames();
+  double path = 0.0;
+  for (int t = 1; t < T; ++t) {
+    Eigen::Vector3d d = joints.positions[root].col(t) - joints.positions[root].col(t - 1);
+    d[1] = 0.0;
+    path += d.norm();
+  }
+  result.speed_mps = T > 1 ? path * motion.sample_rate_hz / (T - 1) : 0.0;
+  std::vector<int> rows;
+  for (int c = 0; c < motion.num_channels(); ++c) {
+    if (motion.channel_names[c].rfind("root.", 0) == 0) continue;
+    rows.push_back(c);
+    result.channel_names.push_back(motion.channel_names[c]);
+  }
+  result.channel_mean.resize(rows.size());
+  result.channel_range.resize(rows.size());
+  for (size_t k = 0; k < rows.size(); ++k) {
+    const Eigen::VectorXd v = motion.values.row(rows[k]).transpose();
+    result.channel_mean[k] = v.mean();
+    result.channel_range[k] = v.maxCoeff() - v.minCoeff();
+  }
+  *statistics = std::move(result);
   return Status::Ok();
 }
 

@@ -16,6 +16,20 @@
 //   penetration: per frame, depth of the support point below the floor,
 //                max(0, floor(x, z) - y); mean over all frames and max, m
 //
+//   contact fraction: contact frames / frames
+//   skate ratio:  the share of frames in which some foot joint (ankle = end of the
+//                tibia, toe tip = end of the toes, either foot) is below skate_height_m
+//                above the floor and moves horizontally faster than skate_speed_mps:
+//                the foot-skating ratio of motion-generation papers (Karunratanakul et
+//                al. 2023, "Guided Motion Diffusion", ICCV: a foot below 5 cm that
+//                slides more than 2.5 cm per frame at 20 fps, i.e. 0.5 m/s)
+//
+// Gait statistics (ComputeGaitStatistics): heel strikes of the kinematic contact
+// reference (mocap/contact_reference.h, both feet); step time = mean time between
+// consecutive heel strikes, step length = mean horizontal distance between the two
+// ankles at a heel strike, speed = the root's horizontal path length over the
+// duration; per channel (every non-root channel) the mean and range (max - min).
+//
 // Only the lowest point counts because a swinging toe passes 1-2 cm above the floor
 // (subject 35 in 35_01), as low as a standing one: a height threshold per foot would
 // call mid-swing a contact and report 4 m/s of skating on captured walking.
@@ -28,6 +42,7 @@
 #define SLDS_MOCAP_REALISM_H_
 
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -50,6 +65,11 @@ struct RealismOptions {
   // a standard deviation of at least this (m); across a straight walk it stays level.
   double min_floor_span_m = 0.25;
   double contact_height_m = 0.02;
+  // Skate ratio (above).
+  double skate_height_m = 0.05;
+  double skate_speed_mps = 0.5;
+  std::string left_ankle_bone = "ltibia";
+  std::string right_ankle_bone = "rtibia";
   bool IsValid(std::string* error) const;
 };
 
@@ -61,6 +81,8 @@ struct RealismSummary {
   double skating_p95_mps = 0.0;
   double penetration_mean_m = 0.0;
   double penetration_max_m = 0.0;
+  double contact_fraction = 0.0;     // contact_frames / frames
+  double skate_ratio = 0.0;          // share of frames with a skating foot joint
   // "skating 0.051 m/s (p95 0.160), penetration mean 0.0012 m max 0.0100 m, 310 contact
   // frames of 316"
   std::string BriefReport() const;
@@ -71,6 +93,21 @@ Status ComputeRealism(const Skeleton& skeleton, const JointPositions& joints,
                       RealismSummary* summary);
 Status ComputeRealism(const Skeleton& skeleton, const Motion& motion,
                       const RealismOptions& options, RealismSummary* summary);
+
+struct GaitStatistics {
+  int heel_strikes = 0;
+  double step_time_s = 0.0;     // NaN with fewer than 2 heel strikes
+  double step_length_m = 0.0;   // NaN without heel strikes
+  double speed_mps = 0.0;
+  std::vector<std::string> channel_names;  // non-root channels
+  Eigen::VectorXd channel_mean;            // degrees
+  Eigen::VectorXd channel_range;
+  // "6 heel strikes: step 0.55 s, 0.68 m, speed 1.24 m/s"
+  std::string BriefReport() const;
+};
+
+Status ComputeGaitStatistics(const Skeleton& skeleton, const Motion& motion,
+                             GaitStatistics* statistics);
 
 }  // namespace slds
 

@@ -39,6 +39,80 @@ GaitModel SmallModel() {
   return model;
 }
 
+// SmallModel with root outputs and a contact schedule (format version 2).
+GaitModel SmallModelWithRoot() {
+  GaitModel model = SmallModel();
+  GaitRootModel& root = model.root_motion;
+  root.present = true;
+  root.kind = "phase";
+  for (int l = 0; l < 2; ++l) {
+    RootOutputMap map;
+    map.C = Eigen::MatrixXd::Constant(6, 3, 0.1 * (l + 1));
+    map.d = Eigen::VectorXd::LinSpaced(6, 1.0, 6.0);
+    map.phase_mean = Eigen::MatrixXd::Constant(6, 4, l);
+    root.modes.push_back(map);
+    root.contact_phase.push_back(Eigen::MatrixXd::Constant(2, 4, 0.25 * (l + 1)));
+  }
+  root.linear.C = Eigen::MatrixXd::Constant(6, 3, -0.5);
+  root.linear.d = Eigen::VectorXd::Constant(6, 2.0);
+  root.start_position = Eigen::Vector3d(1, 2, 3);
+  root.start_heading_deg = -170.0;
+  root.floor = Eigen::Vector3d(0.01, 0.001, 0.0);
+  root.contact_height_m = 0.04;
+  root.contact_speed_mps = 0.45;
+  root.stance_height_m = Eigen::Vector2d(0.03, 0.032);
+  return model;
+}
+
+TEST(GaitModelTest, RootMotionRoundTripsAsVersionTwo) {
+  const GaitModel model = SmallModelWithRoot();
+  const std::string path = testing::TempPath("gait_model_v2.json");
+  ASSERT_TRUE(WriteGaitModel(model, path).ok());
+  nlohmann::json json;
+  ASSERT_TRUE(ReadJsonFile(path, &json).ok());
+  EXPECT_EQ(json["format_version"].get<int>(), 2);
+  GaitModel loaded;
+  const Status status = ReadGaitModel(path, &loaded);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_TRUE(loaded.root_warning.empty());
+  const GaitRootModel& root = loaded.root_motion;
+  ASSERT_TRUE(root.present);
+  EXPECT_EQ(root.kind, "phase");
+  EXPECT_EQ(root.modes[1].C, model.root_motion.modes[1].C);
+  EXPECT_EQ(root.modes[0].phase_mean, model.root_motion.modes[0].phase_mean);
+  EXPECT_EQ(root.linear.d, model.root_motion.linear.d);
+  EXPECT_EQ(root.contact_phase[1], model.root_motion.contact_phase[1]);
+  EXPECT_EQ(root.start_heading_deg, -170.0);
+  EXPECT_EQ(root.stance_height_m, model.root_motion.stance_height_m);
+  EXPECT_EQ(root.floor, model.root_motion.floor);
+
+  // Bad root outputs name the field.
+  json["root_motion"]["modes"][0]["C"] = {{1.0}};
+  ASSERT_TRUE(WriteFileAtomically(path, json.dump()).ok());
+  Status bad = ReadGaitModel(path, &loaded);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("root_motion.modes[0]"), std::string::npos) << bad.message();
+  json["format_version"] = 7;
+  ASSERT_TRUE(WriteFileAtomically(path, json.dump()).ok());
+  bad = ReadGaitModel(path, &loaded);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("format_version: 7 is not supported"), std::string::npos)
+      << bad.message();
+}
+
+TEST(GaitModelTest, VersionOneFileIsReadWithTheOldRootRuleAndAWarning) {
+  const GaitModel model = SmallModel();
+  const std::string path = testing::TempPath("gait_model_v1.json");
+  ASSERT_TRUE(WriteGaitModel(model, path).ok());
+  nlohmann::json json;
+  ASSERT_TRUE(ReadJsonFile(path, &json).ok());
+  EXPECT_EQ(json["format_version"].get<int>(), 1);
+  GaitModel loaded;
+  ASSERT_TRUE(ReadGaitModel(path, &loaded).ok());
+  EXPECT_FALSE(loaded.root_motion.present);
+  EXPECT_NE(loaded.root_warning.find("old root rule"), std::string::npos) << loaded.root_warning;
+}
+
 TEST(GaitModelTest, ProjectAndReconstructInvertOnTheBasis) {
   const GaitModel model = SmallModel();
   Eigen::MatrixXd angles(3, 2);

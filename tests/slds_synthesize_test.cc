@@ -108,9 +108,147 @@ class SldsSynthesizeTest : public ::testing::Test {
         output);
   }
 
+  // Format version 2: every mode moves the root forward by kStep units per frame at a
+  // 30-degree heading (C = 0, d constant) and stands on its own foot (mode 0 left).
+  static constexpr double kStep = 0.4;
+  void AddRootMotion(GaitModel* model) {
+    GaitRootModel& root = model->root_motion;
+    root.present = true;
+    root.kind = "state";
+    Eigen::VectorXd d(6);
+    d << kStep, 0.0, 17.0, 0.0, 2.0, -1.0;
+    RootOutputMap map;
+    map.C = Eigen::MatrixXd::Zero(6, 2);
+    map.d = d;
+    map.phase_mean = d.replicate(1, 20);
+    root.modes = {map, map};
+    root.linear = map;
+    root.linear.phase_mean.resize(0, 0);
+    root.start_position = Eigen::Vector3d(1.0, 17.0, -2.0);
+    root.start_heading_deg = 30.0;
+    root.floor = Eigen::Vector3d(0.0, 0.0, 0.0);
+    root.contact_height_m = 0.05;
+    root.contact_speed_mps = 0.5;
+    root.stance_height_m = Eigen::Vector2d(0.03, 0.03);
+    root.contact_phase = {Eigen::MatrixXd::Zero(2, 20), Eigen::MatrixXd::Zero(2, 20)};
+    root.contact_phase[0].row(0).setOnes();
+    root.contact_phase[1].row(1).setOnes();
+  }
+
   std::string asf_, amc_, model_path_;
   GaitModel model_;
 };
+
+int Row(const Motion& motion, const std::string& name) {
+  for (int c = 0; c < motion.num_channels(); ++c) {
+    if (motion.channel_names[c] == name) return c;
+  }
+  return -1;
+}
+
+TEST_F(SldsSynthesizeTest, ModelledRootIsIntegratedAndStanceFeetArePlanted) {
+  AddRootMotion(&model_);
+  std::string error;
+  ASSERT_TRUE(model_.IsValid(&error)) << error;
+  GaitSynthesisOptions options;
+  options.frames = 201;
+  options.seed = 5;
+  GaitSynthesisResult result;
+  const Status status = SynthesizeGait(model_, "", options, &result);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_EQ(result.root_source, "modelled");
+  ASSERT_TRUE(result.planted);
+  // Raw root: the straight line p[t] = p[0] + t kStep (sin 30, cos 30) at height 17.
+  const double h = 30.0 * kPi / 180.0;
+  const int tx = Row(result.raw_motion, "root.tx"), ty = Row(result.raw_motion, "root.ty"),
+            tz = Row(result.raw_motion, "root.tz");
+  for (int t = 0; t < 201; ++t) {
+    EXPECT_NEAR(result.raw_motion.values(tx, t), 1.0 + t * kStep * std::sin(h), 1e-9);
+    EXPECT_NEAR(result.raw_motion.values(tz, t), -2.0 + t * kStep * std::cos(h), 1e-9);
+    EXPECT_DOUBLE_EQ(result.raw_motion.values(ty, t), 17.0);
+  }
+  // Each segment's stance foot (mode l: foot l) is planted for the whole segment, its
+  // ball fixed to 1e-9 and at the stance height on the floor (y = 0).
+  JointPositions joints;
+  ASSERT_TRUE(ComputeJointPositions(result.skeleton, result.motion, &joints).ok());
+  std::vector<int> starts = {0};
+  for (int s : result.switches) starts.push_back(s);
+  starts.push_back(201);
+  const int balls[2] = {result.skeleton.BoneIndex("lfoot"), result.skeleton.BoneIndex("rfoot")};
+  for (size_t s = 0; s + 1 < starts.size(); ++s) {
+    const int foot = result.modes[s];
+    const Eigen::Matrix3Xd& ball = joints.positions[balls[foot]];
+    for (int t = starts[s]; t < starts[s + 1]; ++t) {
+      EXPECT_TRUE(result.contacts(foot, t));
+      EXPECT_FALSE(result.contacts(1 - foot, t));
+      EXPECT_LT((ball.col(t) - ball.col(starts[s])).cwiseAbs().maxCoeff(), 1e-9) << t;
+      EXPECT_NEAR(ball(1, t), 0.03, 1e-9);
+    }
+  }
+  EXPECT_EQ(result.planting.unconverged_frames, 0);
+  EXPECT_GT(result.planting.pose_change_rms_deg, 0.0);
+  // The raw feet skate (the root slides at 0.4 units per frame); planted ones do not.
+  EXPECT_LT(result.realism.skating_mean_mps, result.raw_realism.skating_mean_mps);
+  EXPECT_TRUE(result.has_statistics);
+}
+
+TEST_F(SldsSynthesizeTest, ProgramWritesThePlantedMotionAndItsFigures) {
+  AddRootMotion(&model_);
+  const std::string path = testing::TempPath("slds_synthesize_model_v2.json");
+  ASSERT_TRUE(WriteGaitModel(model_, path).ok());
+  const std::string stem = testing::TempPath("synth_v2");
+  const std::string command = testing::ProgramPath("slds_synthesize") + " --model=" + path +
+                              " --frames=180 --seed=2 --amc_out=" + stem + ".amc --raw_amc_out=" +
+                              stem + "_raw.amc --comparison_filmstrip_png=" + stem +
+                              "_compare.png --foot_plot_png=" + stem + "_feet.png" +
+                              " --training_foot_plot_png=" + stem + "_training_feet.png" +
+                              " --summary_json=" + stem + ".json";
+  std::string output;
+  ASSERT_EQ(testing::RunCommand(command, &output), 0) << output;
+  GaitSynthesisOptions options;
+  options.frames = 180;
+  options.seed = 2;
+  GaitSynthesisResult result;
+  ASSERT_TRUE(SynthesizeGait(model_, "", options, &result).ok());
+  Motion planted, raw;
+  ASSERT_TRUE(ReadAmc(stem + ".amc", result.skeleton, &planted).ok());
+  ASSERT_TRUE(ReadAmc(stem + "_raw.amc", result.skeleton, &raw).ok());
+  EXPECT_LT((planted.values - result.motion.values).cwiseAbs().maxCoeff(), 1e-4);
+  EXPECT_LT((raw.values - result.raw_motion.values).cwiseAbs().maxCoeff(), 1e-4);
+  EXPECT_GT((planted.values - raw.values).cwiseAbs().maxCoeff(), 1e-3);
+  for (const char* png : {"_compare.png", "_feet.png", "_training_feet.png"}) {
+    std::ifstream file(stem + png, std::ios::binary | std::ios::ate);
+    EXPECT_GT(static_cast<long>(file.tellg()), 0) << png;
+  }
+  const nlohmann::json json = testing::ReadJsonOrFail(stem + ".json");
+  EXPECT_TRUE(json["planted"].get<bool>());
+  EXPECT_NEAR(json["planting"]["switching"]["pose_change_rms_deg"].get<double>(),
+              result.planting.pose_change_rms_deg, 1e-12);
+  for (const char* which : {"switching", "switching_raw", "linear", "linear_raw", "training_mean"}) {
+    ASSERT_TRUE(json["realism"].contains(which)) << which;
+    EXPECT_TRUE(json["realism"][which].contains("skate_ratio")) << which;
+    EXPECT_TRUE(json["realism"][which].contains("contact_fraction")) << which;
+  }
+  EXPECT_TRUE(json["gait_statistics"]["switching"].contains("step_time_s"));
+  // --write_raw writes the raw motion to --amc_out.
+  ASSERT_EQ(testing::RunCommand(testing::ProgramPath("slds_synthesize") + " --model=" + path +
+                                    " --frames=180 --seed=2 --write_raw --amc_out=" + stem +
+                                    "_written_raw.amc",
+                                &output),
+            0)
+      << output;
+  EXPECT_EQ(ReadText(stem + "_written_raw.amc"), ReadText(stem + "_raw.amc"));
+}
+
+TEST_F(SldsSynthesizeTest, VersionOneModelUsesTheOldRootRuleAndSaysSo) {
+  std::string output;
+  ASSERT_EQ(RunProgram("synth_v1", 3, 120, &output), 0) << output;
+  EXPECT_NE(output.find("old root rule"), std::string::npos) << output;
+  const nlohmann::json json = testing::ReadJsonOrFail(testing::TempPath("synth_v1.json"));
+  EXPECT_FALSE(json["planted"].get<bool>());
+  EXPECT_NE(json["root_warning"].get<std::string>().find("format_version 1"), std::string::npos);
+  EXPECT_EQ(json["root_source"], "regressed");
+}
 
 TEST_F(SldsSynthesizeTest, MotionIsThePcaReconstructionOnTheRootPath) {
   GaitSynthesisOptions options;

@@ -1,0 +1,127 @@
+// Tests of gait/foot_planting on the shipped skeleton data/cmu/35.asf and walk 35_01.
+#include "slds/gait/foot_planting.h"
+
+#include <cmath>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "slds/mocap/kinematics.h"
+#include "slds/mocap/motion.h"
+#include "tests/testing/test_util.h"
+
+namespace slds {
+namespace {
+
+class FootPlantingTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string dir = testing::RepoCmuDir();
+    if (!std::ifstream(dir + "/35.asf").good() || !std::ifstream(dir + "/35_01.amc").good()) {
+      GTEST_SKIP() << "data/cmu/35.asf or 35_01.amc missing from the repository";
+    }
+    ASSERT_TRUE(ReadAsfAmc(dir + "/35.asf", dir + "/35_01.amc", &skeleton_, &motion_).ok());
+    ball_[0] = skeleton_.BoneIndex("lfoot");
+    ball_[1] = skeleton_.BoneIndex("rfoot");
+    ASSERT_GE(ball_[0], 0);
+    ASSERT_GE(ball_[1], 0);
+  }
+  Eigen::Matrix3Xd Ball(const Motion& motion, int foot) const {
+    JointPositions joints;
+    EXPECT_TRUE(ComputeJointPositions(skeleton_, motion, &joints).ok());
+    return joints.positions[ball_[foot]];
+  }
+  Skeleton skeleton_;
+  Motion motion_;
+  int ball_[2] = {-1, -1};
+};
+
+TEST_F(FootPlantingTest, APlantedBallStaysOnItsTargetAndFramesBeforeItAreUntouched) {
+  // The captured walk with its root dragged forward: a skating foot.
+  Motion raw = motion_;
+  const int tx = 0;  // root.tx is the first channel of a CMU skeleton
+  ASSERT_EQ(raw.channel_names[tx], "root.tx");
+  for (int t = 0; t < raw.num_frames(); ++t) raw.values(tx, t) += 0.05 * t;
+  const int T = raw.num_frames();
+  ContactMask contacts = ContactMask::Constant(2, T, false);
+  const int begin = 60, end = 110;
+  contacts.row(0).segment(begin, end - begin).setConstant(true);
+  contacts.row(1).segment(begin + 20, 15).setConstant(true);  // double support inside
+  const Eigen::Vector3d floor(0.01, 0.0, 0.0);
+  const Eigen::Vector2d stance(0.03, 0.035);
+  FootPlantingOptions options;
+  Motion planted;
+  FootPlantingSummary summary;
+  const Status status = PlantFeet(skeleton_, raw, contacts, floor, stance, options, &planted, &summary);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_EQ(summary.plants, 2);
+  EXPECT_EQ(summary.unconverged_frames, 0);
+  EXPECT_LT(summary.max_constraint_error_m, 1e-9);
+  const Eigen::Matrix3Xd left = Ball(planted, 0), right = Ball(planted, 1);
+  const Eigen::Matrix3Xd raw_left = Ball(raw, 0);
+  for (int t = begin; t < end; ++t) {
+    EXPECT_LT((left.col(t) - left.col(begin)).cwiseAbs().maxCoeff(), 1e-9) << t;
+  }
+  // On the floor at the stance height, horizontally where the raw ball touched down
+  // (no correction before the plant).
+  EXPECT_NEAR(left(1, begin), floor[0] + stance[0], 1e-9);
+  EXPECT_NEAR(left(0, begin), raw_left(0, begin), 1e-9);
+  EXPECT_NEAR(left(2, begin), raw_left(2, begin), 1e-9);
+  for (int t = begin + 20; t < begin + 35; ++t) {
+    EXPECT_LT((right.col(t) - right.col(begin + 20)).cwiseAbs().maxCoeff(), 1e-9) << t;
+    EXPECT_NEAR(right(1, t), floor[0] + stance[1], 1e-9);
+  }
+  // Before the first blend window nothing changes.
+  for (int t = 0; t < begin - options.blend_frames; ++t) {
+    EXPECT_LT((planted.values.col(t) - raw.values.col(t)).cwiseAbs().maxCoeff(), 1e-12) << t;
+  }
+  // The pose change is the RMS of the non-root channels' differences.
+  double sum = 0;
+  int count = 0;
+  for (int c = 0; c < raw.num_channels(); ++c) {
+    if (raw.channel_names[c].rfind("root.", 0) == 0) continue;
+    sum += (planted.values.row(c) - raw.values.row(c)).squaredNorm();
+    count += T;
+  }
+  EXPECT_NEAR(summary.pose_change_rms_deg, std::sqrt(sum / count), 1e-12);
+  EXPECT_GT(summary.pose_change_rms_deg, 0.0);
+}
+
+TEST_F(FootPlantingTest, AFootAlreadyStandingOnItsTargetIsNotMoved) {
+  // One frame held still: the ball does not move; put the floor at its stance height.
+  const int T = 40;
+  Motion still = motion_;
+  still.values = motion_.values.col(30).replicate(1, T);
+  const Eigen::Matrix3Xd ball = Ball(still, 0);
+  const Eigen::Vector2d stance(0.02, 0.02);
+  const Eigen::Vector3d floor(ball(1, 0) - stance[0], 0.0, 0.0);
+  ContactMask contacts = ContactMask::Constant(2, T, false);
+  contacts.row(0).segment(10, 20).setConstant(true);
+  Motion planted;
+  FootPlantingSummary summary;
+  ASSERT_TRUE(PlantFeet(skeleton_, still, contacts, floor, stance, FootPlantingOptions(), &planted,
+                        &summary).ok());
+  EXPECT_LT((planted.values - still.values).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT(summary.pose_change_rms_deg, 1e-9);
+  EXPECT_EQ(summary.planted_frames, 20);
+}
+
+TEST_F(FootPlantingTest, BadInputGetsAClearError) {
+  Motion planted;
+  FootPlantingSummary summary;
+  ContactMask contacts = ContactMask::Constant(2, 3, false);
+  Status status = PlantFeet(skeleton_, motion_, contacts, Eigen::Vector3d::Zero(),
+                            Eigen::Vector2d::Zero(), FootPlantingOptions(), &planted, &summary);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("contact mask has 3 frames"), std::string::npos) << status.message();
+  FootPlantingOptions options;
+  options.left_leg_bones = {"no_such_bone"};
+  contacts = ContactMask::Constant(2, motion_.num_frames(), false);
+  status = PlantFeet(skeleton_, motion_, contacts, Eigen::Vector3d::Zero(), Eigen::Vector2d::Zero(),
+                     options, &planted, &summary);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("no_such_bone"), std::string::npos) << status.message();
+}
+
+}  // namespace
+}  // namespace slds
