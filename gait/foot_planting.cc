@@ -409,15 +409,6 @@ Status PlantFeet(const Skeleton& skeleton, const Motion& raw, const ContactMask&
   // Second pass: the smoothed root correction, the legs alone meet the plants and keep
   // the other foot points above the floor.
   const Eigen::MatrixXd smooth = SmoothRows(corrections, options.root_smoothing_frames);
-  // Frames from foot f's nearest plant-weighted frame (0 inside plants and blends).
-  Eigen::MatrixXi free_frames = Eigen::MatrixXi::Constant(2, T, T);
-  for (int t = 0; t < T; ++t) {
-    for (const ActivePlant& plant : frames[t]) free_frames(plant.foot, t) = 0;
-  }
-  for (int f = 0; f < 2; ++f) {
-    for (int t = 1; t < T; ++t) free_frames(f, t) = std::min(free_frames(f, t), free_frames(f, t - 1) + 1);
-    for (int t = T - 2; t >= 0; --t) free_frames(f, t) = std::min(free_frames(f, t), free_frames(f, t + 1) + 1);
-  }
   Motion out = raw;
   for (int t = 0; t < T; ++t) {
     Eigen::VectorXd reference = raw.values.col(t);
@@ -425,13 +416,10 @@ Status PlantFeet(const Skeleton& skeleton, const Motion& raw, const ContactMask&
     std::vector<Constraint> constraints = PlantConstraints(skeleton, unknowns, frames[t], reference);
     Eigen::VectorXd channels = reference;
     double residual = SolveFrame(skeleton, unknowns, constraints, false, options, &channels);
-    // The swing clearance ramps in over blend_frames after a plant ends and out before
-    // the next begins (a foot lifting off or landing is on the floor).
-    double clearance[2];
-    for (int f = 0; f < 2; ++f) {
-      clearance[f] = options.swing_clearance_m *
-                     SmoothStep(static_cast<double>(free_frames(f, t)) / (options.blend_frames + 1));
-    }
+    // The swing clearance scales with 1 - w_f: it ramps in as a plant blends out and
+    // out as the next blends in (a foot lifting off or landing is on the floor).
+    double clearance[2] = {options.swing_clearance_m, options.swing_clearance_m};
+    for (const ActivePlant& plant : frames[t]) clearance[plant.foot] *= 1.0 - plant.weight;
     for (int round = 0; options.keep_above_floor && round < 3 &&
                         AddFloorConstraints(skeleton, unknowns, floor, clearance, channels,
                                             &constraints);

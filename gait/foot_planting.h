@@ -70,7 +70,7 @@ struct FootPlantingOptions {
   // Hold toe tips, and the balls of feet that are not planted, on the floor where the
   // pose would put them below it.
   bool keep_above_floor = true;
-  // A swinging foot (no plant weight) is held this high above the floor instead
+  // A swinging foot is held this high above the floor instead, times 1 - its plant weight
   // (synthesis sets the model's learned GaitRootModel::swing_clearance_m).
   double swing_clearance_m = 0.0;
   int min_plant_frames = 3;

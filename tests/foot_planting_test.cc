@@ -1,6 +1,7 @@
 // Tests of gait/foot_planting on the shipped skeleton data/cmu/35.asf and walk 35_01.
 #include "slds/gait/foot_planting.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 
@@ -31,6 +32,11 @@ class FootPlantingTest : public ::testing::Test {
     EXPECT_TRUE(ComputeJointPositions(skeleton_, motion, &joints).ok());
     return joints.positions[ball_[foot]];
   }
+  Eigen::Matrix3Xd Toe(const Motion& motion, int foot) const {
+    JointPositions joints;
+    EXPECT_TRUE(ComputeJointPositions(skeleton_, motion, &joints).ok());
+    return joints.positions[skeleton_.BoneIndex(foot == 0 ? "ltoes" : "rtoes")];
+  }
   Skeleton skeleton_;
   Motion motion_;
   int ball_[2] = {-1, -1};
@@ -47,7 +53,13 @@ TEST_F(FootPlantingTest, APlantedBallStaysOnItsTargetAndFramesBeforeItAreUntouch
   const int begin = 60, end = 110;
   contacts.row(0).segment(begin, end - begin).setConstant(true);
   contacts.row(1).segment(begin + 20, 15).setConstant(true);  // double support inside
-  const Eigen::Vector3d floor(0.01, 0.0, 0.0);
+  // A level floor 5 mm below every foot point of the clip, so that no point needs
+  // holding above it; the plants lift the balls 3 and 3.5 cm above it.
+  double lowest = 1e9;
+  for (int f = 0; f < 2; ++f) {
+    lowest = std::min({lowest, Ball(raw, f).row(1).minCoeff(), Toe(raw, f).row(1).minCoeff()});
+  }
+  const Eigen::Vector3d floor(lowest - 0.005, 0.0, 0.0);
   const Eigen::Vector2d stance(0.03, 0.035);
   FootPlantingOptions options;
   Motion planted;
@@ -71,8 +83,11 @@ TEST_F(FootPlantingTest, APlantedBallStaysOnItsTargetAndFramesBeforeItAreUntouch
     EXPECT_LT((right.col(t) - right.col(begin + 20)).cwiseAbs().maxCoeff(), 1e-9) << t;
     EXPECT_NEAR(right(1, t), floor[0] + stance[1], 1e-9);
   }
-  // Before the first blend window nothing changes.
-  for (int t = 0; t < begin - options.blend_frames; ++t) {
+  // Before the first blend window and the reach of the root smoothing (3 sigma)
+  // nothing changes.
+  const int untouched = begin - options.blend_frames - static_cast<int>(std::ceil(3 * options.root_smoothing_frames));
+  ASSERT_GT(untouched, 10);
+  for (int t = 0; t < untouched; ++t) {
     EXPECT_LT((planted.values.col(t) - raw.values.col(t)).cwiseAbs().maxCoeff(), 1e-12) << t;
   }
   // The pose change is the RMS of the non-root channels' differences.
@@ -93,8 +108,13 @@ TEST_F(FootPlantingTest, AFootAlreadyStandingOnItsTargetIsNotMoved) {
   Motion still = motion_;
   still.values = motion_.values.col(30).replicate(1, T);
   const Eigen::Matrix3Xd ball = Ball(still, 0);
-  const Eigen::Vector2d stance(0.02, 0.02);
-  const Eigen::Vector3d floor(ball(1, 0) - stance[0], 0.0, 0.0);
+  // The floor 1 mm below the lowest foot point, the stance height the ball's height.
+  double lowest = 1e9;
+  for (int f = 0; f < 2; ++f) {
+    lowest = std::min({lowest, Ball(still, f)(1, 0), Toe(still, f)(1, 0)});
+  }
+  const Eigen::Vector3d floor(lowest - 0.001, 0.0, 0.0);
+  const Eigen::Vector2d stance(ball(1, 0) - floor[0], 0.02);
   ContactMask contacts = ContactMask::Constant(2, T, false);
   contacts.row(0).segment(10, 20).setConstant(true);
   Motion planted;

@@ -61,7 +61,9 @@ class RootMotionDataTest : public ::testing::Test {
 
 TEST_F(RootMotionDataTest, IntegrationOfAConstantHeadingVelocityFollowsTheCircle) {
   const int T = 240;
-  const double v = 0.9, lateral = 0.1, omega = 0.25, psi0 = 30.0;
+  // The heading turns from -30 to 30 degrees: away from the gimbal lock of the XYZ root
+  // angles at ry = 90, where rx and rz would change fast.
+  const double v = 0.9, lateral = 0.1, omega = 0.25, psi0 = -30.0;
   Eigen::MatrixXd features(6, T);
   for (int t = 0; t < T; ++t) features.col(t) << v, lateral, 17.0, omega, 4.0, -2.0;
   Eigen::MatrixXd root;
@@ -84,8 +86,7 @@ TEST_F(RootMotionDataTest, IntegrationOfAConstantHeadingVelocityFollowsTheCircle
     x += v * std::sin(psi) + lateral * std::cos(psi);
     z += v * std::cos(psi) - lateral * std::sin(psi);
   }
-  // The heading turned by (T - 1) omega: a full circle of radius v / omega (radians) is
-  // not closed yet, but the straight case is a line: omega = 0 gives t v h(psi0).
+  // Without turning the path is the line p[t] = t (v h(psi0) + lateral h_perp(psi0)).
   features.row(3).setZero();
   ASSERT_TRUE(IntegrateRootFeatures(skeleton_, features, Eigen::Vector3d::Zero(), psi0, &root).ok());
   const double h = psi0 / kDegrees;

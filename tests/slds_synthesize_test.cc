@@ -185,7 +185,7 @@ TEST_F(SldsSynthesizeTest, ModelledRootIsIntegratedAndStanceFeetArePlanted) {
       EXPECT_NEAR(ball(1, t), 0.03, 1e-9);
     }
   }
-  EXPECT_EQ(result.planting.unconverged_frames, 0);
+  EXPECT_LT(result.planting.max_constraint_error_m, 1e-9);
   EXPECT_GT(result.planting.pose_change_rms_deg, 0.0);
   // The raw feet skate (the root slides at 0.4 units per frame); planted ones do not.
   EXPECT_LT(result.realism.skating_mean_mps, result.raw_realism.skating_mean_mps);
