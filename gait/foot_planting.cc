@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include <Eigen/Geometry>
 #include <Eigen/QR>
 #include <glog/logging.h>
 
@@ -57,6 +58,8 @@ double FloorAt(const Eigen::Vector3d& floor, const Eigen::Vector3d& p) {
 struct Unknowns {
   std::vector<int> channels;   // root tx, ty, tz first, then leg rotation dofs
   std::vector<int> leg;        // per unknown: -1 root, 0 left leg, 1 right leg
+  std::vector<int> bone;       // per unknown: its bone and the dof's place in the bone
+  std::vector<int> dof;
   Eigen::VectorXd weights;
   int ball[2] = {-1, -1};
   int toe[2] = {-1, -1};
@@ -76,6 +79,8 @@ Status FindUnknowns(const Skeleton& skeleton, const FootPlantingOptions& options
       if (!IsRotation(root.dofs[i]) && DofAxis(root.dofs[i]) == axis) {
         result.channels.push_back(offsets[0] + static_cast<int>(i));
         result.leg.push_back(-1);
+        result.bone.push_back(0);
+        result.dof.push_back(static_cast<int>(i));
       }
     }
   }
@@ -90,6 +95,8 @@ Status FindUnknowns(const Skeleton& skeleton, const FootPlantingOptions& options
         if (!IsRotation(skeleton.bones[b].dofs[i])) continue;
         result.channels.push_back(offsets[b] + static_cast<int>(i));
         result.leg.push_back(f);
+        result.bone.push_back(b);
+        result.dof.push_back(static_cast<int>(i));
         weights.push_back(1.0);
       }
     }
@@ -146,6 +153,30 @@ Eigen::VectorXd Evaluate(const Skeleton& skeleton, const Eigen::VectorXd& channe
   return g;
 }
 
+// d(end of bone `point`) / d(dof `i` of bone b) in metres per degree, at the pose:
+// w x (p - start_b) with w = R_parent C (R_last ... R_{i+1}) e_axis(i) the dof's world
+// axis (the dofs after it in the bone's order act before it in the world), zero when
+// the point is not below b.
+Eigen::Vector3d RotationColumn(const Skeleton& skeleton, const Pose& pose,
+                               const Eigen::VectorXd& channels, int b, int i, int first_channel,
+                               int point) {
+  int up = point;
+  while (up >= 0 && up != b) up = skeleton.bones[up].parent;
+  if (up != b) return Eigen::Vector3d::Zero();
+  const Bone& bone = skeleton.bones[b];
+  Eigen::Matrix3d after = Eigen::Matrix3d::Identity();
+  for (size_t j = i + 1; j < bone.dofs.size(); ++j) {
+    if (IsRotation(bone.dofs[j])) {
+      after = AxisRotation(DofAxis(bone.dofs[j]), channels[first_channel + j] * M_PI / 180.0) * after;
+    }
+  }
+  const Eigen::Matrix3d parent = bone.parent < 0 ? Eigen::Matrix3d::Identity() : pose.rotation[bone.parent];
+  const Eigen::Vector3d start = bone.parent < 0 ? pose.end[b] : pose.end[bone.parent];
+  const Eigen::Vector3d w = parent * EulerRotation(bone.axis, bone.axis_order) * after *
+                            Eigen::Vector3d::Unit(DofAxis(bone.dofs[i]));
+  return (M_PI / 180.0) * w.cross(pose.end[point] - start);
+}
+
 // Solves one frame (see the header): the weighted least change of the free unknowns
 // (the root only when free_root; a leg only when one of its foot points is
 // constrained) that meets the constraints. Returns the final constraint error.
@@ -167,7 +198,7 @@ double SolveFrame(const Skeleton& skeleton, const Unknowns& unknowns,
     inverse_weight[i] = 1.0 / unknowns.weights[free[i]];
   }
   Eigen::VectorXd z = z_ref, q;
-  Pose pose;
+  Pose pose, moved_pose;
   Eigen::VectorXd g = Evaluate(skeleton, *channels, constraints, &pose, &q);
   const double scale = skeleton.MetresPerUnit();
   const double step = 1e-6;
@@ -176,8 +207,9 @@ double SolveFrame(const Skeleton& skeleton, const Unknowns& unknowns,
   Eigen::VectorXd best = z;
   Eigen::MatrixXd J(g.size(), k);
   for (int iteration = 0; error > options.tolerance_m && iteration < options.max_iterations; ++iteration) {
-    // The root translation moves every point by scale per unit; the leg angles by
-    // forward differences.
+    // The root translation moves every point by scale per unit; the leg angles turn
+    // the points below them about their world axes (or, analytic_jacobian false, by
+    // forward differences).
     for (int i = 0; i < k; ++i) {
       const int j = free[i];
       if (unknowns.leg[j] < 0) {
@@ -193,9 +225,24 @@ double SolveFrame(const Skeleton& skeleton, const Unknowns& unknowns,
         }
         continue;
       }
-      Eigen::VectorXd moved = *channels;
-      moved[unknowns.channels[j]] += step;
-      J.col(i) = (Evaluate(skeleton, moved, constraints, &pose, nullptr) - g) / step;
+      if (!options.analytic_jacobian) {
+        Eigen::VectorXd moved = *channels;
+        moved[unknowns.channels[j]] += step;
+        J.col(i) = (Evaluate(skeleton, moved, constraints, &moved_pose, nullptr) - g) / step;
+        continue;
+      }
+      int row = 0;
+      for (const Constraint& c : constraints) {
+        const Eigen::Vector3d column =
+            RotationColumn(skeleton, pose, *channels, unknowns.bone[j], unknowns.dof[j],
+                           unknowns.channels[j] - unknowns.dof[j], c.bone);
+        if (c.vertical) {
+          J(row++, i) = column[1];
+        } else {
+          J.block<3, 1>(row, i) = column;
+          row += 3;
+        }
+      }
     }
     const Eigen::MatrixXd A = J * inverse_weight.asDiagonal();
     const Eigen::VectorXd r = q - g + J * (z - z_ref);

@@ -76,6 +76,8 @@ struct FootPlantingOptions {
   int min_plant_frames = 3;
   int max_iterations = 30;
   double max_step_deg = 10.0;  // largest change of an unknown per iteration
+  // Leg Jacobians from the dofs' world axes (false: forward differences, the check).
+  bool analytic_jacobian = true;
   double tolerance_m = 1e-11;
   bool IsValid(std::string* error) const;
 };

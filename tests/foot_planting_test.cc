@@ -102,6 +102,29 @@ TEST_F(FootPlantingTest, APlantedBallStaysOnItsTargetAndFramesBeforeItAreUntouch
   EXPECT_GT(summary.pose_change_rms_deg, 0.0);
 }
 
+// The analytic leg Jacobian (world axes of the dofs) against forward differences: the
+// same plants solved either way give the same motion.
+TEST_F(FootPlantingTest, AnalyticJacobianAgreesWithNumericDerivatives) {
+  Motion raw = motion_;
+  for (int t = 0; t < raw.num_frames(); ++t) raw.values(0, t) += 0.05 * t;
+  ContactMask contacts = ContactMask::Constant(2, raw.num_frames(), false);
+  contacts.row(0).segment(40, 40).setConstant(true);
+  contacts.row(1).segment(70, 30).setConstant(true);
+  const Eigen::Vector3d floor(Ball(raw, 0).row(1).minCoeff() - 0.02, 0.0, 0.0);
+  FootPlantingOptions analytic, numeric;
+  numeric.analytic_jacobian = false;
+  Motion a, n;
+  FootPlantingSummary sa, sn;
+  ASSERT_TRUE(PlantFeet(skeleton_, raw, contacts, floor, Eigen::Vector2d(0.02, 0.02), analytic, &a, &sa).ok());
+  ASSERT_TRUE(PlantFeet(skeleton_, raw, contacts, floor, Eigen::Vector2d(0.02, 0.02), numeric, &n, &sn).ok());
+  EXPECT_LT(sa.max_constraint_error_m, 1e-9);
+  EXPECT_LT(sn.max_constraint_error_m, 1e-9);
+  // Both meet the same constraints with the least weighted change; they differ only
+  // through the finite-difference error of the numeric steps (about 1e-6 degrees).
+  EXPECT_LT((a.values - n.values).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_NEAR(sa.pose_change_rms_deg, sn.pose_change_rms_deg, 1e-4);
+}
+
 TEST_F(FootPlantingTest, AFootAlreadyStandingOnItsTargetIsNotMoved) {
   // One frame held still: the ball does not move; put the floor at its stance height.
   const int T = 40;
