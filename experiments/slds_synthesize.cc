@@ -36,6 +36,7 @@ DEFINE_bool(regress_root, true,
             "on the first training clip (false: the model's straight constant-speed line).");
 DEFINE_bool(plant_feet, true,
             "Plant the feet where the mode schedule says a foot stands (version-2 models).");
+DEFINE_int32(blend_frames, 6, "Frames over which each plant blends in and out, >= 0.");
 DEFINE_bool(write_raw, false,
             "Write --amc_out, --bvh_out and --linear_amc_out from the raw synthesis instead of "
             "the planted one.");
@@ -74,6 +75,7 @@ int Run() {
   }
   if (FLAGS_filmstrip_step < 1) ExitWithFlagError("filmstrip_step", "expected an integer >= 1");
   GaitSynthesisOptions options;
+  std::string error;
   options.frames = FLAGS_frames;
   options.seed = FLAGS_seed;
   options.first_mode = FLAGS_first_mode;
@@ -81,7 +83,8 @@ int Run() {
   options.compare_linear = FLAGS_compare_linear;
   options.regress_root = FLAGS_regress_root;
   options.plant_feet = FLAGS_plant_feet;
-  std::string error;
+  options.planting.blend_frames = FLAGS_blend_frames;
+  if (!options.planting.IsValid(&error)) ExitWithFlagError("blend_frames", error);
   if (!options.IsValid(&error)) {
     ExitWithFlagError(error.substr(0, error.find(' ')), error);
   }

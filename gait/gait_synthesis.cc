@@ -101,6 +101,10 @@ bool GaitSynthesisOptions::IsValid(std::string* error) const {
     *error = "first_mode must be >= 0, got " + std::to_string(first_mode);
     return false;
   }
+  if (!planting.IsValid(error)) {
+    *error = "planting: " + *error;
+    return false;
+  }
   return realism.IsValid(error);
 }
 

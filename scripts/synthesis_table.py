@@ -29,6 +29,7 @@ def main():
     parser.add_argument("--out", default="/tmp/synthesis_table")
     parser.add_argument("--seeds", default="1,2,3,4,5")
     parser.add_argument("--frames", type=int, default=600)
+    parser.add_argument("--extra", default="", help="more slds_synthesize flags, e.g. --blend_frames=12")
     args = parser.parse_args()
     os.makedirs(args.out, exist_ok=True)
     seeds = [int(s) for s in args.seeds.split(",")]
@@ -46,7 +47,8 @@ def main():
             stem = os.path.join(args.out, "%s_seed%d" % (gait, seed))
             run([os.path.join(args.bin, "slds_synthesize"), "--model=" + model,
                  "--frames=%d" % args.frames, "--seed=%d" % seed, "--amc_out=" + stem + ".amc",
-                 "--raw_amc_out=" + stem + "_raw.amc", "--summary_json=" + stem + ".json"])
+                 "--raw_amc_out=" + stem + "_raw.amc", "--summary_json=" + stem + ".json"] +
+                args.extra.split())
             with open(stem + ".json") as f:
                 summary = json.load(f)
             for key, realism, stats, planting in [
