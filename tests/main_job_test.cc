@@ -27,7 +27,9 @@ TEST(MainJobTest, WritesTheReportWithEveryStage) {
                            "/ablation/ablation.md", "/ablation/figure5_walk.png",
                            "/ablation/ablation_horizons_run.png", "/walker/walker_figure1.png",
                            "/walker/walker_figure2.png", "/synthesis/walk.amc", "/synthesis/run.bvh",
-                           "/synthesis/walk_switching_filmstrip.png"}) {
+                           "/synthesis/walk_switching_filmstrip.png",
+                           "/synthesis/walk_comparison_filmstrip.png", "/synthesis/walk_training_feet.png",
+                           "/synthesis/run_switching_feet.png"}) {
     EXPECT_TRUE(std::ifstream(dir + file).good()) << file;
   }
   nlohmann::json summary;
@@ -40,6 +42,9 @@ TEST(MainJobTest, WritesTheReportWithEveryStage) {
   EXPECT_EQ(summary["ablation"]["training"].size(), 7u);
   EXPECT_EQ(summary["synthesis"]["walk"]["frames"].get<int>(), 600);
   EXPECT_TRUE(summary["synthesis"]["walk"].contains("switches"));
+  // Version-2 models: the feet are planted and the pose change reported.
+  EXPECT_TRUE(summary["synthesis"]["walk"]["planted"].get<bool>());
+  EXPECT_TRUE(summary["synthesis"]["run"]["planting"]["switching"].contains("pose_change_rms_deg"));
   std::ifstream report(dir + "/report.md");
   std::stringstream text;
   text << report.rdbuf();
