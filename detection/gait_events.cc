@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include <glog/logging.h>
@@ -28,29 +29,11 @@ std::vector<int> Extrema(const Eigen::VectorXd& x, double sign, int half_width,
   return result;
 }
 
-double WeightedMedian(std::vector<std::pair<double, double>> values) {
-  CHECK(!values.empty());
-  std::sort(values.begin(), values.end());
-  double total = 0.0;
-  for (const auto& v : values) total += v.second;
-  double running = 0.0;
-  for (size_t k = 0; k < values.size(); ++k) {
-    running += values[k].second;
-    if (running >= 0.5 * total - 1e-12) {
-      // Exactly half: average with the next value (an even split).
-      if (std::abs(running - 0.5 * total) < 1e-12 && k + 1 < values.size()) {
-        return 0.5 * (values[k].first + values[k + 1].first);
-      }
-      return values[k].first;
-    }
-  }
-  return values.back().first;
-}
-
 struct CueAnalysis {
   double stride = 0.0;
   double step = 0.0;
   std::array<std::array<std::vector<int>, kNumGaitCues>, 2> cue_frames;
+  std::array<Eigen::VectorXd, 2> hip, knee;  // smoothed
 };
 
 Status AnalyzeCues(const Eigen::Ref<const Eigen::MatrixXd>& angles, double sample_rate_hz,
@@ -81,12 +64,13 @@ Status AnalyzeCues(const Eigen::Ref<const Eigen::MatrixXd>& angles, double sampl
       }
     }
   }
-  std::array<Eigen::VectorXd, 2> hip, shank;
+  std::array<Eigen::VectorXd, 2>& hip = analysis->hip;
+  std::array<Eigen::VectorXd, 2> shank;
   for (int side = 0; side < 2; ++side) {
     hip[side] = MovingAverage(angles.row(side).transpose(), options.smoothing_width);
-    const Eigen::VectorXd knee =
+    analysis->knee[side] =
         MovingAverage(angles.row(2 + side).transpose(), options.smoothing_width);
-    shank[side] = hip[side] + knee;
+    shank[side] = hip[side] + analysis->knee[side];
   }
   const Eigen::VectorXd difference = hip[kLeft] - hip[kRight];
   const double stride = EstimatePeriod(difference, min_lag, std::min(max_lag, (3 * T) / 4));
@@ -164,7 +148,176 @@ GaitEventOptions::GaitEventOptions() {
   set(Gait::kRun, kCueShankForward, -1.0, 1.48, true);
   set(Gait::kRun, kCueContralateralHip, 5.0, 1.48, true);
   set(Gait::kRun, kCueToeOffHip, 9.0, 1.48, true);
-  run_step_seconds = 0.453;
+  decision = GaitDecision();
+}
+
+const char* GaitFeatureName(int feature) {
+  switch (feature) {
+    case kFeatureSupportPhase: return "support_phase";
+    case kFeatureStanceKneeFlexion: return "stance_knee_flexion";
+    case kFeatureKneeRange: return "knee_range";
+    case kFeatureHipRange: return "hip_range";
+    case kFeatureStepSeconds: return "step_seconds";
+  }
+  return "unknown";
+}
+
+std::string GaitFeatures::BriefReport() const {
+  std::ostringstream out;
+  for (int f = 0; f < kNumGaitFeatures; ++f) {
+    out << (f ? ", " : "") << GaitFeatureName(f) << " " << values[f];
+  }
+  return out.str();
+}
+
+bool GaitDecision::IsValid(std::string* error) const {
+  if (feature < 0 || feature >= kNumGaitFeatures) {
+    *error = "decision feature must be one of the " + std::to_string(kNumGaitFeatures) +
+             " gait features";
+    return false;
+  }
+  if (!std::isfinite(threshold) || !(direction == 1.0 || direction == -1.0) ||
+      !(scale > 0.0) || !(fallback_step_seconds > 0.0)) {
+    *error = "decision needs a finite threshold, direction +-1, positive scale and "
+             "fallback step time";
+    return false;
+  }
+  return true;
+}
+
+Gait DecideGait(const GaitFeatures& features, const GaitDecision& decision, double* margin) {
+  const double value = features.values[decision.feature];
+  if (std::isfinite(value)) {
+    const double m = decision.direction * (value - decision.threshold) / decision.scale;
+    if (margin != nullptr) *margin = m;
+    return m > 0.0 ? Gait::kRun : Gait::kWalk;
+  }
+  if (margin != nullptr) *margin = std::numeric_limits<double>::quiet_NaN();
+  const double step = features.values[kFeatureStepSeconds];
+  return std::isfinite(step) && step < decision.fallback_step_seconds ? Gait::kRun
+                                                                       : Gait::kWalk;
+}
+
+GaitFeatures ComputeGaitFeatures(
+    const std::array<Eigen::VectorXd, 2>& hip, const std::array<Eigen::VectorXd, 2>& knee,
+    const std::array<std::array<std::vector<int>, kNumGaitCues>, 2>& cue_frames,
+    double stride_frames, double sample_rate_hz) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  GaitFeatures features;
+  features.values.fill(nan);
+  if (!(stride_frames > 0.0)) return features;
+  const int T = static_cast<int>(hip[0].size());
+  features.values[kFeatureStepSeconds] = 0.5 * stride_frames / sample_rate_hz;
+  std::vector<double> phases, yields;
+  const int stance = std::max(1, static_cast<int>(std::lround(0.25 * stride_frames)));
+  for (int side = 0; side < 2; ++side) {
+    for (int f : cue_frames[side][kCueShankForward]) {
+      // The other hip's peak extension nearest this heel strike (within half a stride).
+      double best = 1e18;
+      for (int g : cue_frames[side][kCueContralateralHip]) {
+        if (std::abs(g - f) < std::abs(best)) best = g - f;
+      }
+      if (std::abs(best) < 0.5 * stride_frames) phases.push_back(best / stride_frames);
+      if (f >= 0 && f + stance < T) {
+        yields.push_back(knee[side].segment(f, stance + 1).maxCoeff() - knee[side](f));
+      }
+    }
+  }
+  features.support_pairs = static_cast<int>(phases.size());
+  if (!phases.empty()) features.values[kFeatureSupportPhase] = Median(phases);
+  if (!yields.empty()) features.values[kFeatureStanceKneeFlexion] = Median(yields);
+  if (T > 0) {
+    double knee_range = 0.0, hip_range = 0.0;
+    for (int side = 0; side < 2; ++side) {
+      knee_range += 0.5 * (knee[side].maxCoeff() - knee[side].minCoeff());
+      hip_range += 0.5 * (hip[side].maxCoeff() - hip[side].minCoeff());
+    }
+    features.values[kFeatureKneeRange] = knee_range;
+    features.values[kFeatureHipRange] = hip_range;
+  }
+  return features;
+}
+
+Status ComputeClipGaitFeatures(const Eigen::Ref<const Eigen::MatrixXd>& angles,
+                               double sample_rate_hz, const GaitEventOptions& options,
+                               GaitFeatures* features) {
+  CHECK(features != nullptr);
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("gait features: " + error);
+  CueAnalysis analysis;
+  SLDS_RETURN_IF_ERROR(AnalyzeCues(angles, sample_rate_hz, options, &analysis));
+  *features = ComputeGaitFeatures(analysis.hip, analysis.knee, analysis.cue_frames,
+                                  analysis.stride, sample_rate_hz);
+  return Status::Ok();
+}
+
+std::string GaitDecisionSummary::BriefReport() const {
+  std::ostringstream out;
+  for (int f = 0; f < kNumGaitFeatures; ++f) {
+    out << (f ? ", " : "") << GaitFeatureName(f) << " gap/spread " << separation[f];
+  }
+  return out.str();
+}
+
+Status LearnGaitDecision(const std::vector<GaitFeatures>& features,
+                         const std::vector<Gait>& labels, GaitDecision* decision,
+                         GaitDecisionSummary* summary) {
+  CHECK(decision != nullptr);
+  CHECK(summary != nullptr);
+  if (features.size() != labels.size()) {
+    return Status::Error("gait decision: " + std::to_string(features.size()) +
+                         " feature vectors but " + std::to_string(labels.size()) + " labels");
+  }
+  GaitDecisionSummary result;
+  result.separation.fill(std::numeric_limits<double>::quiet_NaN());
+  auto robust_spread = [](const std::vector<double>& v) {
+    const double median = Median(v);
+    std::vector<double> deviations;
+    for (double x : v) deviations.push_back(std::abs(x - median));
+    return 1.4826 * Median(deviations);
+  };
+  int best = -1;
+  GaitDecision chosen = *decision;
+  double shortest_walk = 1e18, longest_run = 0.0;
+  for (int f = 0; f < kNumGaitFeatures; ++f) {
+    std::vector<double> walk, run;
+    bool complete = true;
+    for (size_t k = 0; k < features.size(); ++k) {
+      const double v = features[k].values[f];
+      if (!std::isfinite(v)) complete = false;
+      (labels[k] == Gait::kRun ? run : walk).push_back(v);
+    }
+    if (f == kFeatureStepSeconds) {
+      for (double v : walk) if (std::isfinite(v)) shortest_walk = std::min(shortest_walk, v);
+      for (double v : run) if (std::isfinite(v)) longest_run = std::max(longest_run, v);
+    }
+    if (!complete || walk.empty() || run.empty()) continue;
+    const double direction = Median(run) > Median(walk) ? 1.0 : -1.0;
+    double lowest_run = 1e18, highest_walk = -1e18, low = 1e18, high = -1e18;
+    for (double v : run) lowest_run = std::min(lowest_run, direction * v);
+    for (double v : walk) highest_walk = std::max(highest_walk, direction * v);
+    for (double v : run) low = std::min(low, v), high = std::max(high, v);
+    for (double v : walk) low = std::min(low, v), high = std::max(high, v);
+    const double scale = std::max({0.5 * (robust_spread(walk) + robust_spread(run)),
+                                   1e-3 * (high - low), 1e-12});
+    result.separation[f] = (lowest_run - highest_walk) / scale;
+    if (best < 0 || result.separation[f] > result.separation[best]) {
+      best = f;
+      chosen.feature = f;
+      chosen.direction = direction;
+      chosen.scale = scale;
+      chosen.threshold = direction * 0.5 * (lowest_run + highest_walk);
+    }
+  }
+  if (best < 0) {
+    return Status::Error("gait decision: needs walks and runs with measurable features");
+  }
+  if (shortest_walk < 1e18 && longest_run > 0.0) {
+    chosen.fallback_step_seconds = 0.5 * (shortest_walk + longest_run);
+  }
+  *decision = chosen;
+  *summary = std::move(result);
+  return Status::Ok();
 }
 
 bool GaitEventOptions::IsValid(std::string* error) const {
@@ -180,10 +333,7 @@ bool GaitEventOptions::IsValid(std::string* error) const {
     *error = "stride search range must satisfy 0 < min_stride_seconds < max_stride_seconds";
     return false;
   }
-  if (!(run_step_seconds > 0.0)) {
-    *error = "run_step_seconds must be positive";
-    return false;
-  }
+  if (!decision.IsValid(error)) return false;
   if (!(fusion_window > 0.0 && fusion_window <= 1.0)) {
     *error = "fusion_window must be in (0, 1]";
     return false;
@@ -257,11 +407,13 @@ Status DetectGaitEvents(const Eigen::Ref<const Eigen::MatrixXd>& angles,
   result.stride_frames = analysis.stride;
   result.step_frames = analysis.step;
   result.cue_frames = analysis.cue_frames;
+  result.features = ComputeGaitFeatures(analysis.hip, analysis.knee, analysis.cue_frames,
+                                        analysis.stride, sample_rate_hz);
   if (options.force_gait >= 0) {
     result.gait = static_cast<Gait>(options.force_gait);
+    result.gait_margin = std::numeric_limits<double>::quiet_NaN();
   } else {
-    result.gait = analysis.step / sample_rate_hz < options.run_step_seconds ? Gait::kRun
-                                                                           : Gait::kWalk;
+    result.gait = DecideGait(result.features, options.decision, &result.gait_margin);
   }
   const auto& calibration = options.calibration[static_cast<int>(result.gait)];
   const double step = analysis.step;
@@ -366,8 +518,7 @@ std::string GaitCalibrationSummary::BriefReport() const {
           << offsets[gait][cue].size() << " pairs; ";
     }
   }
-  out << "walk steps from " << min_walk_step_seconds << " s, run steps up to "
-      << max_run_step_seconds << " s";
+  out << decision.BriefReport();
   return out.str();
 }
 
@@ -379,20 +530,17 @@ Status LearnGaitCalibration(const std::vector<GaitTrainingClip>& clips,
   if (!options->IsValid(&error)) return Status::Error("gait calibration: " + error);
   if (clips.empty()) return Status::Error("gait calibration: no training clips");
   GaitCalibrationSummary result;
-  result.min_walk_step_seconds = 1e9;
-  result.max_run_step_seconds = 0.0;
+  std::vector<Gait> labels;
   for (size_t k = 0; k < clips.size(); ++k) {
     const GaitTrainingClip& clip = clips[k];
     CueAnalysis analysis;
     SLDS_RETURN_IF_ERROR(AnalyzeCues(clip.angles, clip.sample_rate_hz, *options, &analysis)
                              .WithContext("training clip " + std::to_string(k)));
     const int gait = static_cast<int>(clip.gait);
-    const double step_seconds = analysis.step / clip.sample_rate_hz;
-    if (clip.gait == Gait::kWalk) {
-      result.min_walk_step_seconds = std::min(result.min_walk_step_seconds, step_seconds);
-    } else {
-      result.max_run_step_seconds = std::max(result.max_run_step_seconds, step_seconds);
-    }
+    result.features.push_back(ComputeGaitFeatures(analysis.hip, analysis.knee,
+                                                  analysis.cue_frames, analysis.stride,
+                                                  clip.sample_rate_hz));
+    labels.push_back(clip.gait);
     for (int side = 0; side < 2; ++side) {
       for (int cue = 0; cue < kNumGaitCues; ++cue) {
         const std::vector<int>& reference =
@@ -428,9 +576,11 @@ Status LearnGaitCalibration(const std::vector<GaitTrainingClip>& clips,
       calibration.use = calibration.spread <= 2.5 * best_spread;
     }
   }
-  if (result.min_walk_step_seconds < 1e9 && result.max_run_step_seconds > 0.0) {
-    options->run_step_seconds =
-        0.5 * (result.min_walk_step_seconds + result.max_run_step_seconds);
+  bool both = false;
+  for (Gait g : labels) both |= g != labels[0];
+  if (both) {
+    SLDS_RETURN_IF_ERROR(
+        LearnGaitDecision(result.features, labels, &options->decision, &result.decision));
   }
   *summary = std::move(result);
   return Status::Ok();

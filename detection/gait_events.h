@@ -22,8 +22,23 @@
 // "maxima of femur.rx, shifted by a fixed lag"). The robust method fuses the cues of one
 // stride by a weighted median (weights 1 / spread^2 learned with the lags), so one
 // misleading cue does not move the estimate, then keeps left/right alternation and a
-// minimum step time. The gait (walk or run) is classified from the step period
-// (autocorrelation of h_L - h_R) against a learned threshold, so no label is needed.
+// minimum step time. The gait (walk or run) is decided from features that define the
+// gaits (GaitFeatures), so no label is needed:
+//
+//   support_phase = median (t(max h_Y) - t(min s_X)) / stride over pairs within half a
+//                   stride. The shank is furthest forward at X's heel strike, the other
+//                   hip's peak extension comes just before Y's toe-off: positive means
+//                   Y leaves the ground after X lands (double support: walking),
+//                   negative that Y left before (flight: running).
+//   stance_knee_flexion = median (max k_X over [t, t + stride / 4] - k_X(t)), t = min s_X
+//                   (the knee yields under load; much more in a run).
+//   knee_range, hip_range = max - min of k_X, h_X (mean of the sides, degrees).
+//   step_seconds  = stride / 2 / rate (the former rule: a threshold on the step time).
+//
+// One feature and a threshold (GaitDecision) are chosen by LearnGaitDecision on labelled
+// clips: the feature whose classes are separated by the largest gap in units of their
+// spread; the margin of a clip is its signed distance from the threshold in those
+// units (positive = run).
 //
 //   slds::GaitEventOptions options;          // defaults learned on the shared clips
 //   slds::GaitEvents events;
@@ -74,6 +89,40 @@ struct CueCalibration {
   bool use = true;      // fused into the robust heel-strike estimate
 };
 
+// Walk/run features of a clip or window (see the top of this file).
+enum GaitFeature {
+  kFeatureSupportPhase = 0,
+  kFeatureStanceKneeFlexion = 1,
+  kFeatureKneeRange = 2,
+  kFeatureHipRange = 3,
+  kFeatureStepSeconds = 4,
+  kNumGaitFeatures = 5
+};
+const char* GaitFeatureName(int feature);  // "support_phase", ...
+
+struct GaitFeatures {
+  std::array<double, kNumGaitFeatures> values{};  // NaN where not measurable
+  int support_pairs = 0;                          // heel strike / hip extension pairs used
+  std::string BriefReport() const;
+};
+
+// The decision: run iff direction * (value[feature] - threshold) > 0; margin =
+// direction * (value - threshold) / scale (spread units, positive = run).
+struct GaitDecision {
+  int feature = kFeatureSupportPhase;
+  double threshold = 0.0;
+  double direction = -1.0;  // +1: larger values are runs
+  double scale = 1.0;       // pooled robust spread of the feature
+  // When the feature is not measurable (too few extrema): step times below this are
+  // runs (learned as the midpoint of the training walks' shortest and runs' longest).
+  double fallback_step_seconds = 0.453;
+  bool IsValid(std::string* error) const;
+};
+
+// The gait and the margin; a feature that is not measurable (NaN) gives walk with
+// the step-time fallback, margin NaN.
+Gait DecideGait(const GaitFeatures& features, const GaitDecision& decision, double* margin);
+
 struct GaitEventOptions {
   // Moving-average width for the angles (frames, odd).
   int smoothing_width = 5;
@@ -82,8 +131,8 @@ struct GaitEventOptions {
   // Stride period search range in seconds (autocorrelation of h_L - h_R).
   double min_stride_seconds = 0.4;
   double max_stride_seconds = 2.0;
-  // Step periods (half a stride) below this many seconds are classified as running.
-  double run_step_seconds = 0.453;
+  // The walk/run decision (defaults learned on the shared clips, see docs).
+  GaitDecision decision;
   // A heel strike estimate joins a stride's fusion only within this fraction of a step
   // period of the cue median.
   double fusion_window = 0.3;
@@ -106,6 +155,8 @@ struct GaitEvents {
   std::vector<int> heel_strikes;  // every heel strike, increasing
   std::vector<GaitEvent> events;  // heel strikes and toe-offs, increasing frame
   Gait gait = Gait::kWalk;
+  GaitFeatures features;          // what decided the gait
+  double gait_margin = 0.0;       // DecideGait's margin (positive = run; NaN if forced)
   double stride_frames = 0.0;     // estimated stride period (frames)
   double step_frames = 0.0;       // stride / 2
   // Raw cue extrema per side (for learning lags): cue_frames[side][cue].
@@ -126,6 +177,33 @@ Status DetectGaitEvents(const Eigen::Ref<const Eigen::MatrixXd>& angles,
 // no positive autocorrelation peak exists.
 double EstimatePeriod(const Eigen::Ref<const Eigen::VectorXd>& x, int min_lag, int max_lag);
 
+// Features of one stretch of smoothed angles: hip, knee (per side, same length), the cue
+// extrema inside it (frames relative to its start, cue_frames[side][cue] as in
+// GaitEvents) and the stride (frames).
+GaitFeatures ComputeGaitFeatures(const std::array<Eigen::VectorXd, 2>& hip,
+                                 const std::array<Eigen::VectorXd, 2>& knee,
+                                 const std::array<std::array<std::vector<int>, kNumGaitCues>, 2>& cue_frames,
+                                 double stride_frames, double sample_rate_hz);
+
+// Features of a whole clip (angles 4 x T as for DetectGaitEvents).
+Status ComputeClipGaitFeatures(const Eigen::Ref<const Eigen::MatrixXd>& angles,
+                               double sample_rate_hz, const GaitEventOptions& options,
+                               GaitFeatures* features);
+
+// Chooses the decision from labelled feature vectors (both gaits needed): for each
+// feature with values for every clip, direction from the class medians, gap = the
+// smallest run value minus the largest walk value (in the direction), scale = mean of
+// the two classes' 1.4826 MAD (at least 1e-3 of the feature's range); the feature with
+// the largest gap / scale wins, threshold at the middle of the gap. separation
+// receives gap / scale per feature (NaN if unusable).
+struct GaitDecisionSummary {
+  std::array<double, kNumGaitFeatures> separation{};
+  std::string BriefReport() const;
+};
+Status LearnGaitDecision(const std::vector<GaitFeatures>& features,
+                         const std::vector<Gait>& labels, GaitDecision* decision,
+                         GaitDecisionSummary* summary);
+
 // Learning the calibration from training clips with reference events.
 struct GaitTrainingClip {
   Eigen::MatrixXd angles;  // 4 x T as above
@@ -138,14 +216,14 @@ struct GaitCalibrationSummary {
   // offsets[gait][cue]: reference event - cue frame for every cue extremum paired with
   // its nearest reference event of the matching side within half a step.
   std::array<std::array<std::vector<double>, kNumGaitCues>, 2> offsets;
-  double min_walk_step_seconds = 0.0;
-  double max_run_step_seconds = 0.0;
+  std::vector<GaitFeatures> features;  // per clip
+  GaitDecisionSummary decision;
   std::string BriefReport() const;
 };
 // Fits every cue's lag (median offset) and spread (1.4826 MAD, at least 0.5 frame or
-// its fraction) per gait, with the given lag unit, and the run/walk step threshold
-// (midpoint between the shortest training walk step and the longest run step).
-// options->calibration and run_step_seconds are overwritten; other fields kept.
+// its fraction) per gait, with the given lag unit, and the walk/run decision
+// (LearnGaitDecision, when both gaits are present). options->calibration and decision
+// are overwritten; other fields kept.
 Status LearnGaitCalibration(const std::vector<GaitTrainingClip>& clips,
                             GaitEventOptions* options, GaitCalibrationSummary* summary);
 

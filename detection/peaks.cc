@@ -94,4 +94,23 @@ Eigen::VectorXd MovingAverage(const Eigen::Ref<const Eigen::VectorXd>& x, int wi
   return y;
 }
 
+double WeightedMedian(std::vector<std::pair<double, double>> values) {
+  CHECK(!values.empty());
+  std::sort(values.begin(), values.end());
+  double total = 0.0;
+  for (const auto& v : values) total += v.second;
+  double running = 0.0;
+  for (size_t k = 0; k < values.size(); ++k) {
+    running += values[k].second;
+    if (running >= 0.5 * total - 1e-12) {
+      // Exactly half: average with the next value (an even split).
+      if (std::abs(running - 0.5 * total) < 1e-12 && k + 1 < values.size()) {
+        return 0.5 * (values[k].first + values[k + 1].first);
+      }
+      return values[k].first;
+    }
+  }
+  return values.back().first;
+}
+
 }  // namespace slds

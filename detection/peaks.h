@@ -20,6 +20,7 @@
 #define SLDS_DETECTION_PEAKS_H_
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -43,6 +44,11 @@ double RobustThreshold(const Eigen::Ref<const Eigen::VectorXd>& signal, double k
 
 // Median of the values (empty -> 0). Copies.
 double Median(std::vector<double> values);
+
+// Weighted median of (value, weight) pairs (non-empty, weights > 0): the smallest value
+// at which the cumulative weight reaches half the total; an exact half split averages
+// the two middle values.
+double WeightedMedian(std::vector<std::pair<double, double>> values);
 
 // Centered moving average of odd width w (edges use the samples available).
 Eigen::VectorXd MovingAverage(const Eigen::Ref<const Eigen::VectorXd>& x, int width);

@@ -1,0 +1,377 @@
+#include "slds/detection/online_gait_events.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <glog/logging.h>
+
+#include "slds/detection/peaks.h"
+
+namespace slds {
+namespace {
+
+// Smoothed channels in the ring: h_L, h_R, k_L, k_R, s_L, s_R.
+constexpr int kHip = 0;
+constexpr int kKnee = 2;
+constexpr int kShank = 4;
+// Detectors: hip min L/R, shank min L/R, hip max L/R.
+constexpr int kHipMin = 0;
+constexpr int kShankMin = 2;
+constexpr int kHipMax = 4;
+
+double MedianOf(const std::deque<double>& values) {
+  return Median(std::vector<double>(values.begin(), values.end()));
+}
+
+}  // namespace
+
+bool OnlineGaitOptions::IsValid(std::string* error) const {
+  if (latency < 1) {
+    *error = "latency must be >= 1 frame, got " + std::to_string(latency);
+    return false;
+  }
+  if (!(sample_rate_hz > 0.0)) {
+    *error = "sample rate must be positive";
+    return false;
+  }
+  if (!(initial_stride_seconds >= gait.min_stride_seconds &&
+        initial_stride_seconds <= gait.max_stride_seconds)) {
+    *error = "initial_stride_seconds must lie in the stride search range";
+    return false;
+  }
+  if (stride_history < 1 || feature_window < 1) {
+    *error = "stride_history and feature_window must be >= 1";
+    return false;
+  }
+  return gait.IsValid(error);
+}
+
+int OnlineGaitDetector::WarmUpFrames(const OnlineGaitOptions& options) {
+  const int min_lag =
+      std::max(2, static_cast<int>(options.gait.min_stride_seconds * options.sample_rate_hz));
+  return static_cast<int>(1.5 * min_lag) + options.gait.smoothing_width;
+}
+
+Status OnlineGaitDetector::Reset(const OnlineGaitOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("online gait events: " + error);
+  *this = OnlineGaitDetector();
+  options_ = options;
+  half_ = options.gait.smoothing_width / 2;
+  const int needed = static_cast<int>(options.gait.max_stride_seconds * options.sample_rate_hz) +
+                     options.latency + options.gait.smoothing_width + 8;
+  capacity_ = 64;
+  while (capacity_ < needed) capacity_ *= 2;
+  raw_.assign(capacity_, Eigen::Vector4d::Zero());
+  smooth_.assign(capacity_, {});
+  for (int d = 0; d < 6; ++d) extrema_[d].sign = d < kHipMax ? -1.0 : 1.0;
+  last_extremum_.fill(-1);
+  last_shank_min_.fill(-1000000);
+  last_hip_max_.fill(-1000000);
+  last_strike_side_.fill(-1000000);
+  stride_ = options.initial_stride_seconds * options.sample_rate_hz;
+  ready_ = true;
+  Decide(0);
+  return Status::Ok();
+}
+
+int OnlineGaitDetector::BackWindow() const {
+  return std::max(1, static_cast<int>(
+                         std::lround(0.5 * options_.gait.min_extremum_spacing * stride_)));
+}
+
+double OnlineGaitDetector::CueLag(int cue) const {
+  const CueCalibration& c = options_.gait.calibration[static_cast<int>(gait_)][cue];
+  return options_.gait.lag_unit == LagUnit::kFrames ? c.lag : c.lag * 0.5 * stride_;
+}
+
+double OnlineGaitDetector::CueWeight(int cue) const {
+  const CueCalibration& c = options_.gait.calibration[static_cast<int>(gait_)][cue];
+  const double spread =
+      options_.gait.lag_unit == LagUnit::kFrames ? c.spread : c.spread * 0.5 * stride_;
+  return 1.0 / std::max(1e-6, spread * spread);
+}
+
+int OnlineGaitDetector::UsedHeelStrikeCues() const {
+  int used = 0;
+  for (int cue = 0; cue < kNumGaitCues; ++cue) {
+    if (cue != kCueToeOffHip && options_.gait.calibration[static_cast<int>(gait_)][cue].use) {
+      ++used;
+    }
+  }
+  return used;
+}
+
+// The forward window of a detector: confirmed at f + F + h, its event at f + lag is due
+// at f + lag + L, so F = L - h + the smallest lag of the cues it feeds in either gait.
+int OnlineGaitDetector::ForwardWindow(int detector) const {
+  std::vector<int> cues;
+  if (detector < kShankMin) cues = {kCueHipFlexion};
+  else if (detector < kHipMax) cues = {kCueShankForward};
+  else cues = {kCueToeOffHip, kCueContralateralHip};
+  double min_lag = std::numeric_limits<double>::infinity();
+  for (int gait = 0; gait < 2; ++gait) {
+    for (int cue : cues) {
+      const CueCalibration& c = options_.gait.calibration[gait][cue];
+      if (!c.use && cue != kCueToeOffHip) continue;
+      const double lag =
+          options_.gait.lag_unit == LagUnit::kFrames ? c.lag : c.lag * 0.5 * stride_;
+      min_lag = std::min(min_lag, lag);
+    }
+  }
+  const int B = BackWindow();
+  if (!std::isfinite(min_lag)) return B;
+  const int F = options_.latency - half_ + static_cast<int>(std::floor(min_lag));
+  return std::max(1, std::min(B, F));
+}
+
+bool OnlineGaitDetector::PushExtremum(Extremum* detector, int s, double value, int forward,
+                                      int* confirmed) {
+  const double v = detector->sign * value;
+  auto& window = detector->window;
+  // Strictly smaller values leave; equal ones stay, so the front is the first of a
+  // plateau (as WindowMaxima).
+  while (!window.empty() && window.back().second < v) window.pop_back();
+  window.emplace_back(s, v);
+  const int f = s - forward;
+  const int edge = std::max(2, options_.gait.smoothing_width / 2 + 1);
+  if (f < edge) return false;
+  const int B = BackWindow();
+  while (!window.empty() && window.front().first < f - B) window.pop_front();
+  if (window.empty() || window.front().first != f || f <= detector->last) return false;
+  detector->last = f;
+  *confirmed = f;
+  return true;
+}
+
+double OnlineGaitDetector::Smoothed(int which, int side, int sample) const {
+  return smooth_[sample & (capacity_ - 1)][which + side];
+}
+
+void OnlineGaitDetector::AddStrideInterval(int side, int kind, int sample) {
+  const int k = 2 * kind + side;
+  if (last_extremum_[k] >= 0) {
+    const double d = sample - last_extremum_[k];
+    const double rate = options_.sample_rate_hz;
+    if (d >= options_.gait.min_stride_seconds * rate &&
+        d <= options_.gait.max_stride_seconds * rate) {
+      std::vector<int>& list = stride_intervals_[k];
+      list.push_back(static_cast<int>(d));
+      if (static_cast<int>(list.size()) > options_.stride_history) list.erase(list.begin());
+      std::vector<double> all;
+      for (const auto& l : stride_intervals_) all.insert(all.end(), l.begin(), l.end());
+      stride_ = Median(all);
+      AddObservation(kFeatureStepSeconds, 0.5 * stride_ / rate);
+    }
+  }
+  last_extremum_[k] = sample;
+}
+
+void OnlineGaitDetector::AddObservation(int feature, double value) {
+  std::deque<double>& list = observations_[feature];
+  list.push_back(value);
+  if (static_cast<int>(list.size()) > options_.feature_window) list.pop_front();
+}
+
+// One observation per heel strike (side, sample): a nearer pair replaces its value.
+void OnlineGaitDetector::AddSupportPhase(int side, int sample, double value) {
+  const long long key = 2LL * sample + side;
+  for (auto& entry : support_) {
+    if (entry.first == key) {
+      entry.second = value;
+      return;
+    }
+  }
+  support_.emplace_back(key, value);
+  if (static_cast<int>(support_.size()) > options_.feature_window) support_.pop_front();
+}
+
+void OnlineGaitDetector::Decide(int frame) {
+  GaitFeatures features;
+  features.values.fill(std::numeric_limits<double>::quiet_NaN());
+  for (int f = 0; f < kNumGaitFeatures; ++f) {
+    if (!observations_[f].empty()) features.values[f] = MedianOf(observations_[f]);
+  }
+  if (!support_.empty()) {
+    std::vector<double> values;
+    for (const auto& entry : support_) values.push_back(entry.second);
+    features.values[kFeatureSupportPhase] = Median(values);
+  }
+  Gait gait = options_.gait.force_gait >= 0 ? static_cast<Gait>(options_.gait.force_gait)
+                                            : DecideGait(features, options_.gait.decision, &margin_);
+  if (decisions_.empty() || gait != gait_) decisions_.push_back({frame, gait, margin_});
+  gait_ = gait;
+}
+
+void OnlineGaitDetector::OnCue(int side, int cue, int sample,
+                               std::vector<OnlineGaitEvent>* reported) {
+  const int now = frames_ - 1;
+  const EventSide event_side = side == 0 ? EventSide::kLeft : EventSide::kRight;
+  if (cue == kCueToeOffHip) {
+    int frame = static_cast<int>(std::lround(sample + CueLag(cue)));
+    frame = std::max(frame, now - options_.latency);
+    reported->push_back({{frame, EventKind::kToeOff, event_side}, now, gait_});
+    return;
+  }
+  if (!options_.gait.calibration[static_cast<int>(gait_)][cue].use) return;
+  const double estimate = sample + CueLag(cue);
+  const double window = options_.gait.fusion_window * 0.5 * stride_;
+  for (Cluster& cluster : clusters_) {
+    if (cluster.side != side) continue;
+    if (std::abs(estimate - WeightedMedian(cluster.cues)) <= window) {
+      cluster.cues.emplace_back(estimate, CueWeight(cue));
+      cluster.kinds.push_back(cue);
+      return;
+    }
+  }
+  // A late cue of a strike already reported.
+  if (std::abs(estimate - last_strike_side_[side]) <= window) return;
+  clusters_.push_back({side, {{estimate, CueWeight(cue)}}, {cue}});
+}
+
+void OnlineGaitDetector::EmitDue(int frame, bool flush, std::vector<OnlineGaitEvent>* reported) {
+  const double step = 0.5 * stride_;
+  const int used = UsedHeelStrikeCues();
+  std::sort(clusters_.begin(), clusters_.end(), [](const Cluster& a, const Cluster& b) {
+    return WeightedMedian(a.cues) < WeightedMedian(b.cues);
+  });
+  auto weight = [](const Cluster& c) {
+    double w = 0.0;
+    for (const auto& cue : c.cues) w += cue.second;
+    return w;
+  };
+  for (size_t k = 0; k < clusters_.size();) {
+    const Cluster& cluster = clusters_[k];
+    const double estimate = WeightedMedian(cluster.cues);
+    const bool complete = static_cast<int>(cluster.cues.size()) >= used;
+    const bool due = frame >= estimate + options_.latency - 1e-9;
+    if (!(flush || complete || due)) {
+      ++k;
+      continue;
+    }
+    // A better supported pending cluster within the minimum step wins (offline pruning).
+    bool beaten = false;
+    for (size_t l = 0; l < clusters_.size(); ++l) {
+      if (l == k) continue;
+      if (std::abs(WeightedMedian(clusters_[l].cues) - estimate) <
+              options_.gait.min_step_fraction * step &&
+          weight(clusters_[l]) > weight(cluster)) {
+        beaten = true;
+      }
+    }
+    if (!beaten && (complete || due || flush)) {
+      int event_frame = static_cast<int>(std::lround(estimate));
+      event_frame = std::max(event_frame, frame - options_.latency);
+      if (event_frame - last_strike_ >= options_.gait.min_step_fraction * step) {
+        reported->push_back({{event_frame, EventKind::kHeelStrike,
+                              cluster.side == 0 ? EventSide::kLeft : EventSide::kRight},
+                             frame, gait_});
+        last_strike_ = event_frame;
+        last_strike_side_[cluster.side] = event_frame;
+      }
+    }
+    clusters_.erase(clusters_.begin() + k);
+  }
+}
+
+Status OnlineGaitDetector::AddFrame(const Eigen::Ref<const Eigen::Vector4d>& angles,
+                                    std::vector<OnlineGaitEvent>* reported) {
+  CHECK(reported != nullptr);
+  if (!ready_) return Status::Error("online gait events: Reset() was not called");
+  for (int c = 0; c < 4; ++c) {
+    if (!std::isfinite(angles(c))) {
+      return Status::Error("online gait events: angle channel " + std::to_string(c) +
+                           " at frame " + std::to_string(frames_) + " is not a finite number");
+    }
+  }
+  const int t = frames_++;
+  const int width = 2 * half_ + 1;
+  raw_[t & (capacity_ - 1)] = angles;
+  raw_sum_ += angles;
+  if (t - width >= 0) raw_sum_ -= raw_[(t - width) & (capacity_ - 1)];
+  const int s = t - half_;  // the sample whose centred average is now complete
+  if (s >= 0) {
+    const Eigen::Vector4d mean = raw_sum_ / std::min(t + 1, width);
+    std::array<double, 6>& row = smooth_[s & (capacity_ - 1)];
+    for (int c = 0; c < 4; ++c) row[c] = mean(c);
+    row[kShank] = mean(0) + mean(2);
+    row[kShank + 1] = mean(1) + mean(3);
+    // Stance knee flexion of the heel strikes whose stance window is now complete.
+    const int stance = std::max(1, static_cast<int>(std::lround(0.25 * stride_)));
+    for (int side = 0; side < 2; ++side) {
+      std::vector<int>& pending = pending_yield_[side];
+      for (size_t k = 0; k < pending.size();) {
+        const int f = pending[k];
+        if (s < f + stance) {
+          ++k;
+          continue;
+        }
+        double peak = -std::numeric_limits<double>::infinity();
+        for (int u = f; u <= f + stance && u <= s; ++u) peak = std::max(peak, Smoothed(kKnee, side, u));
+        AddObservation(kFeatureStanceKneeFlexion, peak - Smoothed(kKnee, side, f));
+        pending.erase(pending.begin() + k);
+        Decide(t);
+      }
+    }
+    const int rows[6] = {kHip, kHip + 1, kShank, kShank + 1, kHip, kHip + 1};
+    for (int d = 0; d < 6; ++d) {
+      int f = 0;
+      if (!PushExtremum(&extrema_[d], s, row[rows[d]], ForwardWindow(d), &f)) continue;
+      const int side = d % 2;
+      if (d < kShankMin) {
+        AddStrideInterval(side, 0, f);
+        OnCue(side, kCueHipFlexion, f, reported);
+      } else if (d < kHipMax) {
+        last_shank_min_[side] = f;
+        // Support phase against the other hip's last peak extension (earlier).
+        const int g = last_hip_max_[1 - side];
+        last_phase_distance_[side] = 1e18;
+        if (f - g < 0.5 * stride_) {
+          AddSupportPhase(side, f, (g - f) / stride_);
+          last_phase_distance_[side] = f - g;
+          Decide(t);
+        }
+        pending_yield_[side].push_back(f);
+        OnCue(side, kCueShankForward, f, reported);
+      } else {
+        AddStrideInterval(side, 1, f);
+        last_hip_max_[side] = f;
+        // Pair with the other leg's last shank minimum when nearer than its own pair.
+        const int other = 1 - side;
+        const int h = last_shank_min_[other];
+        if (f - h < 0.5 * stride_ && f - h < last_phase_distance_[other]) {
+          AddSupportPhase(other, h, (f - h) / stride_);
+          last_phase_distance_[other] = f - h;
+          Decide(t);
+        }
+        // Ranges over the last stride.
+        const int P = static_cast<int>(std::lround(stride_));
+        if (f - P >= 0 && P < capacity_ - width - options_.latency) {
+          double knee_low = 1e300, knee_high = -1e300, hip_low = 1e300, hip_high = -1e300;
+          for (int u = f - P; u <= f; ++u) {
+            knee_low = std::min(knee_low, Smoothed(kKnee, side, u));
+            knee_high = std::max(knee_high, Smoothed(kKnee, side, u));
+            hip_low = std::min(hip_low, Smoothed(kHip, side, u));
+            hip_high = std::max(hip_high, Smoothed(kHip, side, u));
+          }
+          AddObservation(kFeatureKneeRange, knee_high - knee_low);
+          AddObservation(kFeatureHipRange, hip_high - hip_low);
+          Decide(t);
+        }
+        OnCue(side, kCueToeOffHip, f, reported);
+        OnCue(other, kCueContralateralHip, f, reported);
+      }
+    }
+  }
+  EmitDue(t, false, reported);
+  return Status::Ok();
+}
+
+void OnlineGaitDetector::Finish(std::vector<OnlineGaitEvent>* reported) {
+  CHECK(reported != nullptr);
+  if (!ready_ || frames_ == 0) return;
+  EmitDue(frames_ - 1, true, reported);
+}
+
+}  // namespace slds
