@@ -135,9 +135,13 @@ int main(int argc, char** argv) {
                         << Fixed(fold_b.calibration[gait][cue].lag) << " |\n";
     }
   }
-  calibration_table << "\nrun/walk step threshold: all " << Fixed(all_options.run_step_seconds, 3)
-                    << " s, fit 07+09 " << Fixed(fold_a.run_step_seconds, 3) << " s, fit 35 "
-                    << Fixed(fold_b.run_step_seconds, 3) << " s\n";
+  auto decision_text = [](const slds::GaitDecision& d) {
+    return std::string(slds::GaitFeatureName(d.feature)) + (d.direction > 0 ? " > " : " < ") +
+           Fixed(d.threshold, 3);
+  };
+  calibration_table << "\nwalk/run decision (run if): all " << decision_text(all_options.decision)
+                    << ", fit 07+09 " << decision_text(fold_a.decision) << ", fit 35 "
+                    << decision_text(fold_b.decision) << "\n";
 
   // Per-clip table.
   std::ostringstream clip_table;
