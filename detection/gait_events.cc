@@ -16,14 +16,21 @@ constexpr int kLeft = 0;
 constexpr int kRight = 1;
 
 // Extrema (maxima of sign * x) at least spacing apart, away from the clip edges where
-// a monotone signal would fake one.
+// a monotone signal would fake one, and prominent: sign * (x(s) - x) reaches
+// min_prominence of the signal's range somewhere in the window (standing still, or
+// the wiggles of a stop, are not a stride's extremum).
 std::vector<int> Extrema(const Eigen::VectorXd& x, double sign, int half_width,
-                         int edge) {
+                         int edge, double min_prominence, double min_swing) {
   const Eigen::VectorXd signed_x = sign * x;
   std::vector<int> result;
   const int T = static_cast<int>(x.size());
+  const double range = T > 0 ? x.maxCoeff() - x.minCoeff() : 0.0;
   for (int s : WindowMaxima(signed_x, half_width)) {
     if (s < edge || s >= T - edge) continue;
+    const int a = std::max(0, s - half_width);
+    const int b = std::min(T - 1, s + half_width);
+    const double prominence = signed_x(s) - signed_x.segment(a, b - a + 1).minCoeff();
+    if (prominence < std::max(min_prominence * range, min_swing)) continue;
     result.push_back(s);
   }
   return result;
@@ -89,10 +96,16 @@ Status AnalyzeCues(const Eigen::Ref<const Eigen::MatrixXd>& angles, double sampl
   const int edge = std::max(2, options.smoothing_width / 2 + 1);
   for (int side = 0; side < 2; ++side) {
     const int other = 1 - side;
-    analysis->cue_frames[side][kCueHipFlexion] = Extrema(hip[side], -1.0, half_width, edge);
-    analysis->cue_frames[side][kCueShankForward] = Extrema(shank[side], -1.0, half_width, edge);
-    analysis->cue_frames[side][kCueContralateralHip] = Extrema(hip[other], 1.0, half_width, edge);
-    analysis->cue_frames[side][kCueToeOffHip] = Extrema(hip[side], 1.0, half_width, edge);
+    const double p = options.min_prominence;
+    const double w = options.min_swing_degrees;
+    analysis->cue_frames[side][kCueHipFlexion] =
+        Extrema(hip[side], -1.0, half_width, edge, p, w);
+    analysis->cue_frames[side][kCueShankForward] =
+        Extrema(shank[side], -1.0, half_width, edge, p, w);
+    analysis->cue_frames[side][kCueContralateralHip] =
+        Extrema(hip[other], 1.0, half_width, edge, p, w);
+    analysis->cue_frames[side][kCueToeOffHip] =
+        Extrema(hip[side], 1.0, half_width, edge, p, w);
   }
   return Status::Ok();
 }
@@ -301,6 +314,9 @@ Status LearnGaitDecision(const std::vector<GaitFeatures>& features,
     const double scale = std::max({0.5 * (robust_spread(walk) + robust_spread(run)),
                                    1e-3 * (high - low), 1e-12});
     result.separation[f] = (lowest_run - highest_walk) / scale;
+    // The step time is reported but not a candidate: it measures speed, not gait (a
+    // brisk walk and a slow run overlap in it); it only decides when nothing else can.
+    if (f == kFeatureStepSeconds) continue;
     if (best < 0 || result.separation[f] > result.separation[best]) {
       best = f;
       chosen.feature = f;
@@ -334,6 +350,10 @@ bool GaitEventOptions::IsValid(std::string* error) const {
     return false;
   }
   if (!decision.IsValid(error)) return false;
+  if (!(min_prominence >= 0.0 && min_prominence < 1.0) || !(min_swing_degrees >= 0.0)) {
+    *error = "min_prominence must be in [0, 1) and min_swing_degrees >= 0";
+    return false;
+  }
   if (!(fusion_window > 0.0 && fusion_window <= 1.0)) {
     *error = "fusion_window must be in (0, 1]";
     return false;

@@ -36,8 +36,9 @@
 //   step_seconds  = stride / 2 / rate (the former rule: a threshold on the step time).
 //
 // One feature and a threshold (GaitDecision) are chosen by LearnGaitDecision on labelled
-// clips: the feature whose classes are separated by the largest gap in units of their
-// spread; the margin of a clip is its signed distance from the threshold in those
+// clips among the features that define the gaits (not the step time, which measures
+// speed: brisk walks and slow runs overlap in it): the feature whose classes are
+// separated by the largest gap in units of their spread; the margin of a clip is its signed distance from the threshold in those
 // units (positive = run).
 //
 //   slds::GaitEventOptions options;          // defaults learned on the shared clips
@@ -128,6 +129,13 @@ struct GaitEventOptions {
   int smoothing_width = 5;
   // Extrema of a cue closer than this fraction of the stride period are one extremum.
   double min_extremum_spacing = 0.6;
+  // An extremum must stand out of its window by this fraction of the signal's range
+  // (the clip's; online: the last frames held): a stride swings the leg through most of
+  // it, standing still or stopping only wiggles.
+  double min_prominence = 0.2;
+  // ... and by at least this many degrees (a hip or shank swings through tens of degrees
+  // in any gait; a clip that starts standing has only a range of wiggles at first).
+  double min_swing_degrees = 5.0;
   // Stride period search range in seconds (autocorrelation of h_L - h_R).
   double min_stride_seconds = 0.4;
   double max_stride_seconds = 2.0;
@@ -193,8 +201,9 @@ Status ComputeClipGaitFeatures(const Eigen::Ref<const Eigen::MatrixXd>& angles,
 // Chooses the decision from labelled feature vectors (both gaits needed): for each
 // feature with values for every clip, direction from the class medians, gap = the
 // smallest run value minus the largest walk value (in the direction), scale = mean of
-// the two classes' 1.4826 MAD (at least 1e-3 of the feature's range); the feature with
-// the largest gap / scale wins, threshold at the middle of the gap. separation
+// the two classes' 1.4826 MAD (at least 1e-3 of the feature's range); of the features
+// other than the step time, the one with the largest gap / scale wins, threshold at the
+// middle of the gap; the step time gives the fallback threshold. separation
 // receives gap / scale per feature (NaN if unusable).
 struct GaitDecisionSummary {
   std::array<double, kNumGaitFeatures> separation{};

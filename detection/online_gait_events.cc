@@ -145,6 +145,23 @@ bool OnlineGaitDetector::PushExtremum(Extremum* detector, int s, double value, i
   return true;
 }
 
+// Prominence (as offline): sign * (x(f) - x) over [f - B, s] reaches min_prominence of
+// the range over the samples held (about a stride and more).
+bool OnlineGaitDetector::Prominent(int which, double sign, int f, int s) const {
+  const int B = BackWindow();
+  const int oldest = std::max(0, s - capacity_ + 2 * half_ + 2 + options_.latency);
+  double low = 1e300, high = -1e300, window_low = 1e300;
+  for (int u = oldest; u <= s; ++u) {
+    const double x = smooth_[u & (capacity_ - 1)][which];
+    low = std::min(low, x);
+    high = std::max(high, x);
+    if (u >= f - B) window_low = std::min(window_low, sign * x);
+  }
+  const double x_f = sign * smooth_[f & (capacity_ - 1)][which];
+  return x_f - window_low >= std::max(options_.gait.min_prominence * (high - low),
+                                      options_.gait.min_swing_degrees);
+}
+
 double OnlineGaitDetector::Smoothed(int which, int side, int sample) const {
   return smooth_[sample & (capacity_ - 1)][which + side];
 }
@@ -260,7 +277,8 @@ void OnlineGaitDetector::EmitDue(int frame, bool flush, std::vector<OnlineGaitEv
         beaten = true;
       }
     }
-    if (!beaten && (complete || due || flush)) {
+    // At the end of the stream a strike predicted past the last frame is not reported.
+    if (!beaten && !(flush && estimate > frame)) {
       int event_frame = static_cast<int>(std::lround(estimate));
       event_frame = std::max(event_frame, frame - options_.latency);
       if (event_frame - last_strike_ >= options_.gait.min_step_fraction * step) {
@@ -272,6 +290,55 @@ void OnlineGaitDetector::EmitDue(int frame, bool flush, std::vector<OnlineGaitEv
       }
     }
     clusters_.erase(clusters_.begin() + k);
+  }
+}
+
+// A confirmed extremum of detector d at sample f: stride, features, cues.
+void OnlineGaitDetector::OnExtremum(int d, int f, std::vector<OnlineGaitEvent>* reported) {
+  const int width = 2 * half_ + 1;
+  const int side = d % 2;
+  if (d < kShankMin) {
+    AddStrideInterval(side, 0, f);
+    OnCue(side, kCueHipFlexion, f, reported);
+  } else if (d < kHipMax) {
+    last_shank_min_[side] = f;
+    // Support phase against the other hip's last peak extension (earlier).
+    const int g = last_hip_max_[1 - side];
+    last_phase_distance_[side] = 1e18;
+    if (f - g < 0.5 * stride_) {
+      AddSupportPhase(side, f, (g - f) / stride_);
+      last_phase_distance_[side] = f - g;
+      Decide(frames_ - 1);
+    }
+    pending_yield_[side].push_back(f);
+    OnCue(side, kCueShankForward, f, reported);
+  } else {
+    AddStrideInterval(side, 1, f);
+    last_hip_max_[side] = f;
+    // Pair with the other leg's last shank minimum when nearer than its own pair.
+    const int other = 1 - side;
+    const int h = last_shank_min_[other];
+    if (f - h < 0.5 * stride_ && f - h < last_phase_distance_[other]) {
+      AddSupportPhase(other, h, (f - h) / stride_);
+      last_phase_distance_[other] = f - h;
+      Decide(frames_ - 1);
+    }
+    // Ranges over the last stride.
+    const int P = static_cast<int>(std::lround(stride_));
+    if (f - P >= 0 && P < capacity_ - width - options_.latency) {
+      double knee_low = 1e300, knee_high = -1e300, hip_low = 1e300, hip_high = -1e300;
+      for (int u = f - P; u <= f; ++u) {
+        knee_low = std::min(knee_low, Smoothed(kKnee, side, u));
+        knee_high = std::max(knee_high, Smoothed(kKnee, side, u));
+        hip_low = std::min(hip_low, Smoothed(kHip, side, u));
+        hip_high = std::max(hip_high, Smoothed(kHip, side, u));
+      }
+      AddObservation(kFeatureKneeRange, knee_high - knee_low);
+      AddObservation(kFeatureHipRange, hip_high - hip_low);
+      Decide(frames_ - 1);
+    }
+    OnCue(side, kCueToeOffHip, f, reported);
+    OnCue(other, kCueContralateralHip, f, reported);
   }
 }
 
@@ -317,50 +384,9 @@ Status OnlineGaitDetector::AddFrame(const Eigen::Ref<const Eigen::Vector4d>& ang
     const int rows[6] = {kHip, kHip + 1, kShank, kShank + 1, kHip, kHip + 1};
     for (int d = 0; d < 6; ++d) {
       int f = 0;
-      if (!PushExtremum(&extrema_[d], s, row[rows[d]], ForwardWindow(d), &f)) continue;
-      const int side = d % 2;
-      if (d < kShankMin) {
-        AddStrideInterval(side, 0, f);
-        OnCue(side, kCueHipFlexion, f, reported);
-      } else if (d < kHipMax) {
-        last_shank_min_[side] = f;
-        // Support phase against the other hip's last peak extension (earlier).
-        const int g = last_hip_max_[1 - side];
-        last_phase_distance_[side] = 1e18;
-        if (f - g < 0.5 * stride_) {
-          AddSupportPhase(side, f, (g - f) / stride_);
-          last_phase_distance_[side] = f - g;
-          Decide(t);
-        }
-        pending_yield_[side].push_back(f);
-        OnCue(side, kCueShankForward, f, reported);
-      } else {
-        AddStrideInterval(side, 1, f);
-        last_hip_max_[side] = f;
-        // Pair with the other leg's last shank minimum when nearer than its own pair.
-        const int other = 1 - side;
-        const int h = last_shank_min_[other];
-        if (f - h < 0.5 * stride_ && f - h < last_phase_distance_[other]) {
-          AddSupportPhase(other, h, (f - h) / stride_);
-          last_phase_distance_[other] = f - h;
-          Decide(t);
-        }
-        // Ranges over the last stride.
-        const int P = static_cast<int>(std::lround(stride_));
-        if (f - P >= 0 && P < capacity_ - width - options_.latency) {
-          double knee_low = 1e300, knee_high = -1e300, hip_low = 1e300, hip_high = -1e300;
-          for (int u = f - P; u <= f; ++u) {
-            knee_low = std::min(knee_low, Smoothed(kKnee, side, u));
-            knee_high = std::max(knee_high, Smoothed(kKnee, side, u));
-            hip_low = std::min(hip_low, Smoothed(kHip, side, u));
-            hip_high = std::max(hip_high, Smoothed(kHip, side, u));
-          }
-          AddObservation(kFeatureKneeRange, knee_high - knee_low);
-          AddObservation(kFeatureHipRange, hip_high - hip_low);
-          Decide(t);
-        }
-        OnCue(side, kCueToeOffHip, f, reported);
-        OnCue(other, kCueContralateralHip, f, reported);
+      if (PushExtremum(&extrema_[d], s, row[rows[d]], ForwardWindow(d), &f) &&
+          Prominent(rows[d], extrema_[d].sign, f, s)) {
+        OnExtremum(d, f, reported);
       }
     }
   }
@@ -371,6 +397,29 @@ Status OnlineGaitDetector::AddFrame(const Eigen::Ref<const Eigen::Vector4d>& ang
 void OnlineGaitDetector::Finish(std::vector<OnlineGaitEvent>* reported) {
   CHECK(reported != nullptr);
   if (!ready_ || frames_ == 0) return;
+  // No more frames: the forward windows end with the stream (as the offline window ends
+  // with the clip). A deque entry is larger than every later sample, so it is an
+  // extremum when no earlier entry lies within B before it; the last edge samples
+  // (one-sided smoothing) do not count, as offline.
+  const int last = frames_ - 1 - half_;
+  const int edge = std::max(2, options_.gait.smoothing_width / 2 + 1);
+  std::vector<std::pair<int, int>> found;  // (sample, detector)
+  for (int d = 0; d < 6; ++d) {
+    const auto& window = extrema_[d].window;
+    const int B = BackWindow();
+    for (size_t k = 0; k < window.size(); ++k) {
+      const int f = window[k].first;
+      if (f <= extrema_[d].last || f < edge || f > last + 1 - edge) continue;
+      if (k > 0 && window[k - 1].first >= f - B) continue;
+      found.emplace_back(f, d);
+    }
+  }
+  std::sort(found.begin(), found.end());
+  const int rows[6] = {kHip, kHip + 1, kShank, kShank + 1, kHip, kHip + 1};
+  for (const auto& [f, d] : found) {
+    extrema_[d].last = f;
+    if (Prominent(rows[d], extrema_[d].sign, f, last)) OnExtremum(d, f, reported);
+  }
   EmitDue(frames_ - 1, true, reported);
 }
 

@@ -9,7 +9,8 @@
 //
 //   x(f) is the extremum of x over [f - B, f + F],   B = round(0.5 min_extremum_spacing P)
 //
-// (the offline detector's window is [f - B, f + B]); P is the stride, the median of the
+// (the offline detector's window is [f - B, f + B]) and stands out of it by
+// min_prominence of the range of the frames held; P is the stride, the median of the
 // last intervals between one leg's hip extrema (initial_stride_seconds before one is
 // measured). F is as long as the deadline allows: a cue with lag lambda (event c =
 // f + lambda) is confirmed at frame f + F + h <= c + L, so F = L - h + min lambda over
@@ -82,7 +83,8 @@ class OnlineGaitDetector {
   // Fails on a non-finite angle (naming channel and frame) or before Reset.
   Status AddFrame(const Eigen::Ref<const Eigen::Vector4d>& angles,
                   std::vector<OnlineGaitEvent>* reported);
-  // End of stream: pending heel-strike clusters are reported at the last frame.
+  // End of stream: extrema whose forward window the stream cut short are confirmed on
+  // what there is, and pending heel-strike clusters are reported, at the last frame.
   void Finish(std::vector<OnlineGaitEvent>* reported);
 
   int frames() const { return frames_; }
@@ -109,6 +111,8 @@ class OnlineGaitDetector {
   // Returns true and the sample when an extremum is confirmed at sample s.
   bool PushExtremum(Extremum* detector, int s, double value, int forward, int* confirmed);
   void OnCue(int side, int cue, int sample, std::vector<OnlineGaitEvent>* reported);
+  void OnExtremum(int detector, int sample, std::vector<OnlineGaitEvent>* reported);
+  bool Prominent(int which, double sign, int f, int s) const;
   void EmitDue(int frame, bool flush, std::vector<OnlineGaitEvent>* reported);
   void AddStrideInterval(int side, int kind, int sample);
   void AddObservation(int feature, double value);

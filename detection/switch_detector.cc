@@ -230,6 +230,24 @@ Status RobustResidualSwitches(const Eigen::MatrixXd& y, const SwitchDetectorOpti
                  switches.end());
   std::sort(switches.begin(), switches.end());
   switches.erase(std::unique(switches.begin(), switches.end()), switches.end());
+  // Graceful under noise: when the impulse test finds much less than the paper's peak
+  // picking on the plain residual, the noise has buried the impulses' structure (no
+  // cadence, nothing above the robust threshold); the paper's low threshold still hits
+  // switches, so its peaks are reported instead, and the detection says so.
+  if (!exact && options.fallback_fraction > 0.0) {
+    PeakOptions paper_options;
+    paper_options.window = options.window;
+    paper_options.threshold = RobustThreshold(detection->residual.signal, options.paper_mad_k, 0.0);
+    std::vector<int> paper = FindWindowPeaks(detection->residual.signal, paper_options);
+    if (static_cast<double>(switches.size()) < options.fallback_fraction * paper.size()) {
+      detection->note = "robust impulse test found " + std::to_string(switches.size()) +
+                        " switches, the paper's peak picking " + std::to_string(paper.size()) +
+                        ": fell back to the paper's peaks (noise too strong for the refit)";
+      detection->fell_back = true;
+      detection->threshold = paper_options.threshold;
+      switches = std::move(paper);
+    }
+  }
   detection->residual = std::move(current);
   detection->switches = switches;
   return Status::Ok();
@@ -291,6 +309,10 @@ bool SwitchDetectorOptions::IsValid(std::string* error) const {
     *error = "cadence_window must be >= 16 samples";
     return false;
   }
+  if (!(fallback_fraction >= 0.0 && fallback_fraction <= 1.0)) {
+    *error = "fallback_fraction must be in [0, 1]";
+    return false;
+  }
   if (min_separation < 0) {
     *error = "min_separation must be >= 0 (0 = 2 i)";
     return false;
@@ -302,6 +324,7 @@ std::string SwitchDetection::BriefReport() const {
   std::ostringstream out;
   out << switches.size() << " switches, " << events.size() << " events; "
       << residual.BriefReport();
+  if (!note.empty()) out << "; " << note;
   if (used_gait_cues) out << "; " << gait.BriefReport();
   return out.str();
 }

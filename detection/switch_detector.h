@@ -38,6 +38,8 @@
 //                     the residual's maximum within +-i. Otherwise as in 2, at the peak.
 //                  Switches nearer the ends than 2i samples are not reported (their
 //                  impulse is not complete in the record).
+//                  4. Too little found (fewer than fallback_fraction of the paper's
+//                     peaks on noisy data): the paper's peaks are reported, with a note.
 //
 //  kHipExtremum  baseline: each hip's femur.rx maxima (5-frame moving average, one per
 //                stride) shifted by one learned lag per gait -> the other foot's heel
@@ -113,6 +115,10 @@ struct SwitchDetectorOptions {
   // Where a chained switch is placed: at the energy maximum (the matched filter of the
   // impulse) or at the residual's largest sample within +-i of it.
   CadenceLocalization cadence_localization = CadenceLocalization::kEnergy;
+  // Noisy data: if the robust path finds fewer than this fraction of the switches the
+  // paper's peak picking finds on the plain residual, the paper's peaks are reported
+  // (SwitchDetection::fell_back and note say so). 0 disables.
+  double fallback_fraction = 0.5;
   // Gait cues (robust and hip_extremum on gait data).
   GaitEventOptions gait;
   // Robust only: use the gait path when the gait channels are present.
@@ -129,6 +135,8 @@ struct SwitchDetection {
   bool used_gait_cues = false;
   GaitEvents gait;                 // when used_gait_cues
   std::vector<std::string> channels;  // the channels the residual used
+  bool fell_back = false;          // robust path reported the paper's peaks (noise)
+  std::string note;                // why, when it did
   std::string BriefReport() const;
 };
 

@@ -7,7 +7,11 @@
 // Input: .amc (with --asf; default channels lfemur.rx,rfemur.rx,ltibia.rx,rtibia.rx)
 // or .csv with a header row (default: every column). Summary keys: switches (heel
 // strikes, or every switch for data without a gait), events ({frame, kind, side}),
-// block_rows, frames, threshold, method, channels.
+// block_rows, frames, threshold, method, channels. --online --latency=L runs the
+// streaming detector (detection/online_gait_events.h) on the four leg angles: each event
+// carries "reported_at" (<= frame + L), and the summary adds "latency", "gait" (the final
+// decision) and "gait_decisions" (every revision).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -17,6 +21,7 @@
 #include <gflags/gflags.h>
 
 #include "slds/detection/detection_figure.h"
+#include "slds/detection/online_gait_events.h"
 #include "slds/detection/switch_detector.h"
 #include "slds/detection/switch_scoring.h"
 #include "slds/gait/detection_input.h"
@@ -40,7 +45,60 @@ DEFINE_string(reference, "", "Optional comma list of reference switch frames to 
 DEFINE_int32(tolerance, 4, "Scoring tolerance in frames for the reference (summary only).");
 DEFINE_string(residual_csv, "", "Writes sample,residual (aligned: a peak at s = switch at s).");
 DEFINE_string(figure_png, "", "Writes a figure like the paper's Figures 2-3.");
+DEFINE_bool(online, false, "Streaming detection: each event reported within --latency frames.");
+DEFINE_int32(latency, 10, "Online only: frames after an event by which it is reported (>= 1).");
 DEFINE_string(summary_json, "", "Writes the summary JSON here.");
+
+namespace {
+
+// The online path: the four gait channels streamed frame by frame.
+nlohmann::json DetectOnline(const slds::DetectionInput& input,
+                            const slds::SwitchDetectorOptions& options,
+                            std::vector<int>* heel_strikes) {
+  slds::Sequence angles;
+  slds::Status status = input.sequence.SelectChannels(options.gait_channels, &angles);
+  if (!status.ok()) {
+    slds::ExitWithInputError(FLAGS_input + ": --online needs the gait channels lfemur.rx, "
+                             "rfemur.rx, ltibia.rx, rtibia.rx (" + status.message() + ")");
+  }
+  slds::OnlineGaitOptions online;
+  online.latency = FLAGS_latency;
+  online.sample_rate_hz = input.sequence.sample_rate_hz;
+  online.gait = options.gait;
+  const int warm_up = slds::OnlineGaitDetector::WarmUpFrames(online);
+  if (angles.num_frames() < warm_up) {
+    slds::ExitWithInputError(FLAGS_input + ": " + std::to_string(angles.num_frames()) +
+                             " frames; the online detector needs at least " +
+                             std::to_string(warm_up) + " (its warm-up)");
+  }
+  slds::OnlineGaitDetector detector;
+  slds::ExitIfError(detector.Reset(online));
+  std::vector<slds::OnlineGaitEvent> reported;
+  for (int t = 0; t < angles.num_frames(); ++t) {
+    slds::ExitIfError(detector.AddFrame(angles.samples.col(t), &reported).WithContext(FLAGS_input));
+  }
+  detector.Finish(&reported);
+  std::stable_sort(reported.begin(), reported.end(),
+                   [](const slds::OnlineGaitEvent& a, const slds::OnlineGaitEvent& b) {
+                     return a.event.frame < b.event.frame;
+                   });
+  nlohmann::json events = nlohmann::json::array();
+  for (const slds::OnlineGaitEvent& e : reported) {
+    events.push_back({{"frame", e.event.frame}, {"kind", slds::EventKindName(e.event.kind)},
+                      {"side", slds::EventSideName(e.event.side)}, {"reported_at", e.reported_at},
+                      {"gait", slds::GaitName(e.gait)}});
+    if (e.event.kind == slds::EventKind::kHeelStrike) heel_strikes->push_back(e.event.frame);
+  }
+  nlohmann::json decisions = nlohmann::json::array();
+  for (const slds::OnlineGaitDecision& d : detector.decisions()) {
+    decisions.push_back({{"frame", d.frame}, {"gait", slds::GaitName(d.gait)}, {"margin", d.margin}});
+  }
+  return {{"events", events}, {"gait", slds::GaitName(detector.gait())},
+          {"gait_margin", detector.gait_margin()}, {"gait_decisions", decisions},
+          {"stride_frames", detector.stride_frames()}};
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   slds::ParseFlagsOrExit("Detects contact switches in a motion.", &argc, &argv);
@@ -62,6 +120,11 @@ int main(int argc, char** argv) {
     slds::ExitWithFlagError("sample_rate_hz", "expected a positive number");
   }
   if (FLAGS_tolerance < 0) slds::ExitWithFlagError("tolerance", "expected an integer >= 0");
+  if (FLAGS_latency < 1) slds::ExitWithFlagError("latency", "expected an integer >= 1");
+  if (FLAGS_online && FLAGS_method != "robust") {
+    slds::ExitWithFlagError("online", "streams the robust gait detector only (got --method=" +
+                                          FLAGS_method + ")");
+  }
   if (FLAGS_threshold != "auto") {
     char* end = nullptr;
     const double value = std::strtod(FLAGS_threshold.c_str(), &end);
@@ -88,6 +151,33 @@ int main(int argc, char** argv) {
   if (options.channels.empty()) options.channels = input.default_channels;
   if (reference.empty()) reference = input.reference_heel_strikes;
 
+  if (FLAGS_online) {
+    std::vector<int> strikes;
+    nlohmann::json summary = DetectOnline(input, options, &strikes);
+    summary["input"] = FLAGS_input;
+    summary["method"] = "robust";
+    summary["online"] = true;
+    summary["latency"] = FLAGS_latency;
+    summary["switches"] = strikes;
+    summary["block_rows"] = FLAGS_block_rows;
+    summary["frames"] = input.sequence.num_frames();
+    summary["threshold"] = 0.0;
+    summary["channels"] = options.gait_channels;
+    summary["used_gait_cues"] = true;
+    if (!reference.empty()) {
+      slds::SwitchScoreOptions score_options;
+      score_options.tolerance = FLAGS_tolerance;
+      const slds::SwitchScore score = slds::ScoreSwitches(strikes, reference, score_options);
+      summary["reference"] = reference;
+      summary["score"] = {{"tolerance", FLAGS_tolerance}, {"precision", score.precision},
+                          {"recall", score.recall}, {"f1", score.f1},
+                          {"offset_mean", score.offset_mean}, {"offset_sd", score.offset_sd}};
+    }
+    slds::WriteSummaryOrExit(FLAGS_summary_json, summary);
+    std::cout << strikes.size() << " heel strikes online (latency " << FLAGS_latency
+              << "), gait " << summary["gait"].get<std::string>() << "\n";
+    return 0;
+  }
   slds::SwitchDetection detection;
   slds::ExitIfError(slds::DetectSwitches(input.sequence, options, &detection)
                         .WithContext(FLAGS_input));
@@ -113,6 +203,8 @@ int main(int argc, char** argv) {
   summary["used_gait_cues"] = detection.used_gait_cues;
   if (detection.used_gait_cues) {
     summary["gait"] = slds::GaitName(detection.gait.gait);
+    summary["gait_margin"] = detection.gait.gait_margin;
+    summary["gait_feature"] = slds::GaitFeatureName(options.gait.decision.feature);
     summary["stride_frames"] = detection.gait.stride_frames;
     nlohmann::json cues;
     for (int side = 0; side < 2; ++side) {
