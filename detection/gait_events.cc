@@ -161,7 +161,13 @@ GaitEventOptions::GaitEventOptions() {
   set(Gait::kRun, kCueShankForward, -1.0, 1.48, true);
   set(Gait::kRun, kCueContralateralHip, 5.0, 1.48, true);
   set(Gait::kRun, kCueToeOffHip, 9.0, 1.48, true);
-  decision = GaitDecision();
+  // LearnGaitDecision on all 25 clips (shared and cmu_more); leave-one-subject-out every
+  // fold chose the same feature with a threshold of 0.020-0.023 (docs/detection.md).
+  decision.feature = kFeatureSupportPhase;
+  decision.threshold = 0.0200;
+  decision.direction = -1.0;
+  decision.scale = 0.0241;
+  decision.fallback_step_seconds = 0.453;
 }
 
 const char* GaitFeatureName(int feature) {

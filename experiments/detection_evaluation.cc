@@ -24,6 +24,7 @@
 #include "slds/detection/switch_detector.h"
 #include "slds/detection/switch_scoring.h"
 #include "slds/gait/detection_input.h"
+#include "experiments/common/gait_scoring.h"
 #include "experiments/common/program.h"
 #include "slds/models/file_util.h"
 
@@ -53,21 +54,14 @@ slds::GaitTrainingClip TrainingClip(const Clip& clip) {
   return training;
 }
 
-int Tolerance(slds::Gait gait) { return gait == slds::Gait::kWalk ? 4 : 6; }
+int Tolerance(slds::Gait gait) { return slds::HeelStrikeTolerance(gait); }
 
 slds::SwitchScore Score(const Clip& clip, const std::vector<int>& detected) {
-  slds::SwitchScoreOptions options;
-  options.tolerance = Tolerance(clip.gait);
-  options.begin = options.tolerance;
-  options.end = clip.input.sequence.num_frames() - options.tolerance;
-  return slds::ScoreSwitches(detected, clip.input.reference_heel_strikes, options);
+  return slds::ScoreHeelStrikes(detected, clip.input.reference_heel_strikes, clip.gait,
+                                clip.input.sequence.num_frames());
 }
 
-std::string Fixed(double value, int digits = 2) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.*f", digits, value);
-  return buffer;
-}
+std::string Fixed(double value, int digits = 2) { return slds::FixedDigits(value, digits); }
 
 }  // namespace
 

@@ -27,6 +27,7 @@
 #include "slds/detection/online_gait_events.h"
 #include "slds/detection/switch_scoring.h"
 #include "slds/gait/detection_input.h"
+#include "experiments/common/gait_scoring.h"
 #include "experiments/common/program.h"
 #include "slds/models/file_util.h"
 
@@ -47,21 +48,13 @@ struct Clip {
   Eigen::MatrixXd angles;
 };
 
-int Tolerance(slds::Gait gait) { return gait == slds::Gait::kWalk ? 4 : 6; }
 
 slds::SwitchScore Score(const Clip& clip, const std::vector<int>& detected) {
-  slds::SwitchScoreOptions options;
-  options.tolerance = Tolerance(clip.gait);
-  options.begin = options.tolerance;
-  options.end = clip.input.sequence.num_frames() - options.tolerance;
-  return slds::ScoreSwitches(detected, clip.input.reference_heel_strikes, options);
+  return slds::ScoreHeelStrikes(detected, clip.input.reference_heel_strikes, clip.gait,
+                                clip.input.sequence.num_frames());
 }
 
-std::string Fixed(double value, int digits = 2) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.*f", digits, value);
-  return buffer;
-}
+std::string Fixed(double value, int digits = 2) { return slds::FixedDigits(value, digits); }
 
 std::string Group(const Clip& clip) {
   return std::string(clip.shared ? "shared" : "new") + "/" + slds::GaitName(clip.gait);
@@ -150,6 +143,21 @@ int main(int argc, char** argv) {
     folds[held_out] = options;
   }
 
+  // The decision on every clip (what the library defaults hold).
+  slds::GaitDecision all_decision;
+  {
+    std::vector<slds::GaitFeatures> features;
+    std::vector<slds::Gait> labels;
+    for (const Clip& clip : clips) {
+      slds::GaitFeatures f;
+      slds::ExitIfError(slds::ComputeClipGaitFeatures(
+          clip.angles, clip.input.sequence.sample_rate_hz, slds::GaitEventOptions(), &f));
+      features.push_back(f);
+      labels.push_back(clip.gait);
+    }
+    slds::GaitDecisionSummary summary;
+    slds::ExitIfError(slds::LearnGaitDecision(features, labels, &all_decision, &summary));
+  }
   std::ostringstream clip_table, fold_table;
   clip_table << "| clip | gait | decided | margin | support phase | stance knee | knee range "
                 "| hip range | step s | offline F1 |";
@@ -244,7 +252,10 @@ int main(int argc, char** argv) {
       std::to_string(decisions_correct) + " of " + std::to_string(clips.size()) +
       ", online (L = 10, final) " + std::to_string(online_decisions_correct) + " of " +
       std::to_string(clips.size()) + "\n\n## Per clip\n\n" + clip_table.str() +
-      "\n## Decision per fold\n\n" + fold_table.str();
+      "\n## Decision per fold\n\n" + fold_table.str() + "\nall clips: " +
+      slds::GaitFeatureName(all_decision.feature) + (all_decision.direction > 0 ? " > " : " < ") +
+      Fixed(all_decision.threshold, 4) + ", scale " + Fixed(all_decision.scale, 4) +
+      ", fallback step " + Fixed(all_decision.fallback_step_seconds, 3) + " s\n";
   slds::ExitIfError(slds::WriteFileAtomically(FLAGS_output_dir + "/gait_detection.md", report));
   std::cout << report;
   slds::WriteSummaryOrExit(FLAGS_summary_json,

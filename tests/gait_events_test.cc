@@ -7,25 +7,14 @@
 #include "slds/detection/switch_detector.h"
 #include "slds/detection/switch_scoring.h"
 #include "slds/gait/detection_input.h"
+#include "tests/testing/synthetic_gait.h"
 #include "tests/testing/test_util.h"
 
 namespace slds {
 namespace {
 
-// Synthetic gait: hip h = -30 sin(w t) (flexion negative), knee k peaks in swing; the
-// right leg half a stride later. The shank h + k is most forward (minimum) once per
-// stride.
 Eigen::MatrixXd SyntheticAngles(int T, double stride) {
-  Eigen::MatrixXd angles(4, T);
-  const double w = 2.0 * M_PI / stride;
-  for (int t = 0; t < T; ++t) {
-    for (int side = 0; side < 2; ++side) {
-      const double phase = w * t + side * M_PI;
-      angles(side, t) = -30.0 * std::sin(phase);
-      angles(2 + side, t) = 30.0 + 30.0 * std::cos(phase + 0.3);
-    }
-  }
-  return angles;
+  return testing::SyntheticGaitAngles(T, stride);
 }
 
 TEST(GaitEventsTest, PeriodFromAutocorrelation) {
@@ -126,6 +115,86 @@ TEST(GaitEventsTest, SharedCmuWalk0701MatchesKinematicReference) {
 TEST(GaitEventsTest, SharedCmuRun0901MatchesKinematicReference) {
   SLDS_SKIP_IF_EMPTY(testing::SharedCmuDir(), "../shared/data/cmu");
   CheckClip("09_01", "09", 6, 0.95, 0.95);
+}
+
+// A brisk walk and a slow run: the shared 07_01 walk played 1.3 times faster (step
+// 0.40 s, shorter than any training run's step) and the 09_01 run 1.5 times slower
+// (step 0.53 s, a walk's). Time scaling leaves the support phase (a fraction of the
+// stride) unchanged, so the decision does not flip, while a step-time threshold would.
+Eigen::MatrixXd Resample(const Eigen::MatrixXd& x, double speed) {
+  const int T = static_cast<int>((x.cols() - 1) / speed);
+  Eigen::MatrixXd y(x.rows(), T);
+  for (int t = 0; t < T; ++t) {
+    const double u = t * speed;
+    const int k = std::min(static_cast<int>(u), static_cast<int>(x.cols()) - 2);
+    const double a = u - k;
+    y.col(t) = (1.0 - a) * x.col(k) + a * x.col(k + 1);
+  }
+  return y;
+}
+
+void CheckTimeScaled(const std::string& clip, const std::string& subject, double speed,
+                     Gait expected) {
+  const std::string dir = testing::SharedCmuDir();
+  DetectionInputOptions input_options;
+  input_options.input = dir + "/" + clip + ".amc";
+  input_options.asf = dir + "/" + subject + ".asf";
+  DetectionInput input;
+  ASSERT_TRUE(ReadDetectionInput(input_options, &input).ok());
+  Sequence legs;
+  ASSERT_TRUE(input.sequence.SelectChannels(input.default_channels, &legs).ok());
+  GaitEventOptions options;
+  GaitEvents original, scaled;
+  ASSERT_TRUE(DetectGaitEvents(legs.samples, 120.0, GaitMethod::kRobust, options, &original).ok());
+  ASSERT_TRUE(DetectGaitEvents(Resample(legs.samples, speed), 120.0, GaitMethod::kRobust, options,
+                               &scaled).ok());
+  EXPECT_EQ(original.gait, expected) << clip;
+  EXPECT_EQ(scaled.gait, expected) << clip << " x" << speed << ": " << scaled.features.BriefReport();
+  const double step = scaled.features.values[kFeatureStepSeconds];
+  EXPECT_NEAR(step, original.features.values[kFeatureStepSeconds] / speed, 0.02);
+  // The step-time rule would have flipped.
+  EXPECT_EQ(step < options.decision.fallback_step_seconds, expected == Gait::kWalk) << step;
+  EXPECT_NEAR(scaled.features.values[kFeatureSupportPhase],
+              original.features.values[kFeatureSupportPhase], 0.02);
+}
+
+TEST(GaitEventsTest, BriskWalkAndSlowRunKeepTheirGait) {
+  SLDS_SKIP_IF_EMPTY(testing::SharedCmuDir(), "../shared/data/cmu");
+  CheckTimeScaled("07_01", "07", 1.3, Gait::kWalk);
+  CheckTimeScaled("09_01", "09", 1.0 / 1.5, Gait::kRun);
+}
+
+TEST(GaitEventsTest, DecisionPicksTheSeparatingFeatureNotTheStepTime) {
+  // Two features separate; the step time separates best but is never chosen.
+  std::vector<GaitFeatures> features(4);
+  const double support[4] = {0.08, 0.06, -0.05, -0.07};
+  const double step[4] = {0.60, 0.58, 0.30, 0.31};
+  for (int k = 0; k < 4; ++k) {
+    features[k].values.fill(1.0);
+    features[k].values[kFeatureSupportPhase] = support[k];
+    features[k].values[kFeatureStepSeconds] = step[k];
+    features[k].values[kFeatureKneeRange] = k;  // overlaps nothing: 0, 1 | 2, 3
+  }
+  const std::vector<Gait> labels = {Gait::kWalk, Gait::kWalk, Gait::kRun, Gait::kRun};
+  GaitDecision decision;
+  GaitDecisionSummary summary;
+  ASSERT_TRUE(LearnGaitDecision(features, labels, &decision, &summary).ok());
+  // support: gap 0.11, spread (0.01 + 0.01) / 2 * 1.4826 -> 7.42; knee range: gap 1,
+  // spread 0.7413 -> 1.35.
+  EXPECT_EQ(decision.feature, kFeatureSupportPhase);
+  EXPECT_DOUBLE_EQ(decision.direction, -1.0);
+  EXPECT_NEAR(decision.threshold, 0.005, 1e-12);
+  EXPECT_NEAR(summary.separation[kFeatureSupportPhase], 0.11 / (1.4826 * 0.01), 1e-9);
+  EXPECT_NEAR(summary.separation[kFeatureKneeRange], 1.0 / (1.4826 * 0.5), 1e-9);
+  EXPECT_NEAR(decision.fallback_step_seconds, 0.5 * (0.58 + 0.31), 1e-12);
+  double margin = 0.0;
+  EXPECT_EQ(DecideGait(features[2], decision, &margin), Gait::kRun);
+  EXPECT_NEAR(margin, (0.005 + 0.05) / decision.scale, 1e-9);
+  GaitFeatures unknown;
+  unknown.values.fill(std::nan(""));
+  unknown.values[kFeatureStepSeconds] = 0.3;
+  EXPECT_EQ(DecideGait(unknown, decision, &margin), Gait::kRun);
+  EXPECT_TRUE(std::isnan(margin));
 }
 
 }  // namespace

@@ -91,5 +91,49 @@ TEST(SldsDetectTest, AmcInputWritesEventsAndFigure) {
   EXPECT_TRUE(figure.good());
 }
 
+TEST(SldsDetectTest, OnlineSummaryReportsEveryEventWithinTheLatency) {
+  const std::string dir = testing::RepoCmuDir();
+  const std::string json = testing::TempPath("slds_detect_online_35_01.json");
+  std::string output;
+  const int rc = testing::RunCommand(testing::ProgramPath("slds_detect") + " --input=" + dir +
+                                         "/35_01.amc --asf=" + dir + "/35.asf --online --latency=10" +
+                                         " --summary_json=" + json,
+                                     &output);
+  ASSERT_EQ(rc, 0) << output;
+  const nlohmann::json summary = testing::ReadJsonOrFail(json);
+  for (const char* key : {"switches", "events", "block_rows", "frames", "threshold", "latency",
+                          "gait", "gait_decisions"}) {
+    EXPECT_TRUE(summary.contains(key)) << key;
+  }
+  EXPECT_EQ(summary["latency"], 10);
+  EXPECT_EQ(summary["gait"], "walk");
+  ASSERT_GE(summary["events"].size(), 8u);
+  for (const auto& event : summary["events"]) {
+    EXPECT_LE(event["reported_at"].get<int>(), event["frame"].get<int>() + 10);
+  }
+  EXPECT_GE(summary["score"]["f1"].get<double>(), 0.9);
+}
+
+TEST(SldsDetectTest, OnlineBadInputExitsWithCode2) {
+  const std::string program = testing::ProgramPath("slds_detect");
+  const std::string csv = WriteStepCsv();
+  std::string output;
+  // Channels missing: a CSV without the four leg angles.
+  EXPECT_EQ(testing::RunCommand(program + " --input=" + csv + " --online", &output), 2);
+  EXPECT_NE(output.find("--online needs the gait channels"), std::string::npos) << output;
+  EXPECT_EQ(testing::RunCommand(program + " --input=" + csv + " --online --latency=0", &output), 2);
+  EXPECT_NE(output.find("--latency: expected an integer >= 1"), std::string::npos) << output;
+  EXPECT_EQ(testing::RunCommand(program + " --input=" + csv + " --online --method=paper", &output), 2);
+  // Shorter than the warm-up: 40 frames of the four channels.
+  Sequence short_clip;
+  short_clip.samples = Eigen::MatrixXd::Zero(4, 40);
+  short_clip.channel_names = {"lfemur.rx", "rfemur.rx", "ltibia.rx", "rtibia.rx"};
+  const std::string short_csv = testing::TempPath("slds_detect_short.csv");
+  ASSERT_TRUE(WriteSequenceCsv(short_clip, short_csv).ok());
+  EXPECT_EQ(testing::RunCommand(program + " --input=" + short_csv + " --online", &output), 2);
+  EXPECT_NE(output.find(short_csv + ": 40 frames; the online detector needs at least 77 (its warm-up)"),
+            std::string::npos) << output;
+}
+
 }  // namespace
 }  // namespace slds
