@@ -46,6 +46,8 @@ DEFINE_int32(block_rows, 3, "i, block rows of the residual.");
 DEFINE_int32(linearized_block_rows, 4,
              "i for the linearized walker (at least; the two modes span 2 x 4 states and "
              "the constant, so i m + 1 >= 9).");
+DEFINE_double(cadence_slack, 0.4, "Robust detector: spacing slack of the cadence chain (periods).");
+DEFINE_double(chain_end_fraction, 0.5, "Robust detector: weak chain ends dropped below this.");
 DEFINE_string(summary_json, "", "Writes the summary JSON here.");
 
 namespace {
@@ -82,6 +84,8 @@ slds::SwitchDetection Detect(const slds::Sequence& sequence, slds::DetectionMeth
   slds::SwitchDetectorOptions options;
   options.method = method;
   options.residual.block_rows = block_rows;
+  options.cadence_slack = FLAGS_cadence_slack;
+  options.chain_end_fraction = FLAGS_chain_end_fraction;
   slds::SwitchDetection detection;
   slds::ExitIfError(slds::DetectSwitches(sequence, options, &detection));
   return detection;
