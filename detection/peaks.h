@@ -21,6 +21,7 @@
 #define SLDS_DETECTION_PEAKS_H_
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -45,6 +46,11 @@ Status FindWindowPeaks(const Eigen::Ref<const Eigen::VectorXd>& signal,
 // times the maximum.
 double RobustThreshold(const Eigen::Ref<const Eigen::VectorXd>& signal, double k,
                        double relative_floor);
+
+// Weighted median of (value, weight) pairs (non-empty, weights > 0): the smallest value
+// at which the cumulative weight reaches half the total; an exact half split averages
+// the two middle values. (The plain median is slds::Median in slds/models/numerics.h.)
+double WeightedMedian(std::vector<std::pair<double, double>> values);
 
 // Centered moving average of odd width w (edges use the samples available).
 Eigen::VectorXd MovingAverage(const Eigen::Ref<const Eigen::VectorXd>& x, int width);

@@ -24,6 +24,7 @@
 #include "slds/detection/switch_detector.h"
 #include "slds/detection/switch_scoring.h"
 #include "slds/gait/detection_input.h"
+#include "experiments/common/gait_scoring.h"
 #include "experiments/common/program.h"
 #include "slds/models/file_util.h"
 
@@ -59,24 +60,14 @@ slds::GaitTrainingClip TrainingClip(const Clip& clip) {
   return training;
 }
 
-int Tolerance(slds::Gait gait) { return gait == slds::Gait::kWalk ? 4 : 6; }
+int Tolerance(slds::Gait gait) { return slds::HeelStrikeTolerance(gait); }
 
 slds::SwitchScore Score(const Clip& clip, const std::vector<int>& detected) {
-  slds::SwitchScoreOptions options;
-  options.tolerance = Tolerance(clip.gait);
-  options.begin = options.tolerance;
-  options.end = clip.input.sequence.num_frames() - options.tolerance;
-  slds::SwitchScore score;
-  slds::ExitIfError(
-      slds::ScoreSwitches(detected, clip.input.reference_heel_strikes, options, &score));
-  return score;
+  return slds::ScoreHeelStrikes(detected, clip.input.reference_heel_strikes, clip.gait,
+                                clip.input.sequence.num_frames());
 }
 
-std::string Fixed(double value, int digits = 2) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.*f", digits, value);
-  return buffer;
-}
+std::string Fixed(double value, int digits = 2) { return slds::FixedDigits(value, digits); }
 
 // The shared CMU clips of the evaluation, with their four leg angles.
 std::vector<Clip> LoadClips() {
@@ -124,9 +115,13 @@ std::string CalibrationTable(const slds::GaitEventOptions& all_options,
                         << Fixed(fold_b.calibration[gait][cue].lag) << " |\n";
     }
   }
-  calibration_table << "\nrun/walk step threshold: all " << Fixed(all_options.run_step_seconds, 3)
-                    << " s, fit 07+09 " << Fixed(fold_a.run_step_seconds, 3) << " s, fit 35 "
-                    << Fixed(fold_b.run_step_seconds, 3) << " s\n";
+  auto decision_text = [](const slds::GaitDecision& d) {
+    return std::string(slds::GaitFeatureName(d.feature)) + (d.direction > 0 ? " > " : " < ") +
+           Fixed(d.threshold, 3);
+  };
+  calibration_table << "\nwalk/run decision (run if): all " << decision_text(all_options.decision)
+                    << ", fit 07+09 " << decision_text(fold_a.decision) << ", fit 35 "
+                    << decision_text(fold_b.decision) << "\n";
 
   return calibration_table.str();
 }
