@@ -11,12 +11,22 @@
 // writes DIR/CLIP_h<k>_<switching|linear>.csv. Sharding: --shard_index/--num_shards
 // select clips i with i mod num_shards = shard_index; slds_merge combines the shard
 // summaries ("errors" holds exact sums of squares).
+//
+// Uncertainty (docs/uncertainty.md): with --intervals each switching and linear
+// prediction carries a predictive standard deviation per angle; horizons[] gains
+// coverage50 / coverage95 (share of (frame, angle) truths inside the 50 % / 95 %
+// Gaussian intervals), log_likelihood (mean nats per angle) and
+// switching_minus_linear_ci / switching_minus_var_ci (95 % paired bootstrap over the
+// clips, two-stage over subjects when there are several; degrees). --predictions_out
+// then also writes CLIP_h<k>_<switching|linear>_sd.csv.
 #include <iostream>
 
 #include <gflags/gflags.h>
 
 #include "slds/gait/gait_data.h"
 #include "slds/gait/gait_pipeline.h"
+#include "slds/gait/paired_bootstrap.h"
+#include "slds/gait/predictive_intervals.h"
 #include "experiments/common/program.h"
 
 DEFINE_string(model, "", "Gait model JSON from slds_learn (required).");
@@ -30,6 +40,11 @@ DEFINE_bool(predict_switches, true,
             "Switching predictor assumes a contact at the mean segment length (false: only "
             "detected contacts).");
 DEFINE_string(predictions_out, "", "Folder for CLIP_h<k>_<switching|linear>.csv (optional).");
+DEFINE_bool(intervals, true,
+            "Predictive intervals of the switching and linear predictions: coverage, "
+            "log-likelihood, _sd.csv companions.");
+DEFINE_int32(bootstrap_replicates, 2000, "Paired bootstrap replicates for the *_ci keys.");
+DEFINE_uint64(bootstrap_seed, 1, "Seed of the paired bootstrap.");
 DEFINE_int32(shard_index, 0, "This shard's index in [0, num_shards).");
 DEFINE_int32(num_shards, 1, "Number of shards the clip list is split into.");
 DEFINE_string(summary_json, "", "Summary JSON.");
@@ -46,8 +61,13 @@ int main(int argc, char** argv) {
   options.near_radius = FLAGS_near_radius;
   options.first_frame = FLAGS_first_frame;
   options.predict_switches = FLAGS_predict_switches;
+  options.predictive_sds = FLAGS_intervals;
+  slds::PairedBootstrapOptions bootstrap;
+  bootstrap.replicates = FLAGS_bootstrap_replicates;
+  bootstrap.seed = FLAGS_bootstrap_seed;
   std::string error;
   if (!options.IsValid(&error)) slds::ExitWithFlagError("horizons/near_radius/first_frame", error);
+  if (!bootstrap.IsValid(&error)) slds::ExitWithFlagError("bootstrap_replicates", error);
   slds::GaitModel model;
   slds::ExitIfError(slds::ReadGaitModel(FLAGS_model, &model));
   std::vector<slds::ClipSpec> specs;
@@ -56,18 +76,34 @@ int main(int argc, char** argv) {
   specs = slds::SelectShard(specs, FLAGS_shard_index, FLAGS_num_shards);
 
   slds::PredictionErrors total;
+  slds::IntervalScores interval_scores;
+  std::vector<slds::PredictionErrors> clip_errors;
+  std::vector<std::string> clip_subjects;
   nlohmann::json clips = nlohmann::json::array();
   for (const slds::ClipSpec& spec : specs) {
     slds::GaitClip clip;
     slds::ExitIfError(slds::LoadGaitClip(spec, &clip));
     slds::PredictionErrors errors;
     slds::ClipPredictions predictions;
+    const bool keep = !FLAGS_predictions_out.empty() || FLAGS_intervals;
     slds::ExitIfError(slds::EvaluateGaitClip(model, clip, options, &errors,
-                                             FLAGS_predictions_out.empty() ? nullptr : &predictions));
-    if (!FLAGS_predictions_out.empty()) {
-      slds::ExitIfError(slds::WritePredictionCsvs(clip, predictions, options.horizons,
-                                                  {"switching", "linear"}, FLAGS_predictions_out));
+                                             keep ? &predictions : nullptr));
+    std::vector<std::string> written = {"switching", "linear"};
+    if (FLAGS_intervals) {
+      written.insert(written.end(), {"switching_sd", "linear_sd"});
+      for (const std::string name : {"switching", "linear"}) {
+        for (size_t h = 0; h < options.horizons.size(); ++h) {
+          interval_scores.Add(name, options.horizons[h], predictions[name][h],
+                              predictions[name + "_sd"][h], clip.angles, options.first_frame);
+        }
+      }
     }
+    if (!FLAGS_predictions_out.empty()) {
+      slds::ExitIfError(slds::WritePredictionCsvs(clip, predictions, options.horizons, written,
+                                                  FLAGS_predictions_out));
+    }
+    clip_errors.push_back(errors);
+    clip_subjects.push_back(clip.name().substr(0, clip.name().find('_')));
     std::cout << "== " << clip.name() << ": " << clip.num_frames() << " frames; RMS degrees";
     for (int k : options.horizons) {
       std::cout << "  k=" << k << " switching " << errors.Rms("switching", k, false) << " linear "
@@ -80,9 +116,24 @@ int main(int argc, char** argv) {
                      {"horizons_near_switches", slds::HorizonTable(errors, true)}});
     total.Merge(errors);
   }
+  nlohmann::json horizons = slds::HorizonTable(total, false);
+  slds::AddIntervalColumns(interval_scores, &horizons);
+  for (nlohmann::json& entry : horizons) {
+    const int k = entry["frames"].get<int>();
+    for (const std::string other : {"linear", "var"}) {
+      const std::vector<slds::PairedUnit> units = slds::PairedUnitsFromClips(
+          clip_errors, clip_subjects, "switching", other, k, false);
+      if (units.empty()) continue;
+      slds::BootstrapInterval ci;
+      slds::ExitIfError(slds::PairedBootstrapRmsDifference(units, bootstrap, &ci));
+      entry["switching_minus_" + other + "_ci"] = {ci.lo, ci.hi};
+      entry["switching_minus_" + other] = ci.estimate;
+    }
+  }
   slds::WriteSummaryOrExit(FLAGS_summary_json,
                            {{"model", FLAGS_model},
-                            {"horizons", slds::HorizonTable(total, false)},
+                            {"horizons", horizons},
+                            {"intervals", interval_scores.ToJson()},
                             {"horizons_near_switches", slds::HorizonTable(total, true)},
                             {"clips", clips},
                             {"errors", total.ToJson()},

@@ -40,6 +40,13 @@ bool GaitModel::IsValid(std::string* error) const {
              std::to_string(channel_count) + " channels)";
     return false;
   }
+  if (pca_residual_variance.size() != 0 &&
+      (pca_residual_variance.size() != channel_count || !pca_residual_variance.allFinite() ||
+       pca_residual_variance.minCoeff() < 0.0)) {
+    *error = "gait model: pca_residual_variance must be empty or hold one finite value >= 0 "
+             "per channel";
+    return false;
+  }
   if (!switching.IsValid(error)) {
     *error = "gait model switching: " + *error;
     return false;
@@ -89,6 +96,9 @@ Status WriteGaitModel(const GaitModel& model, const std::string& path) {
   json["channels"] = model.channels;
   json["pca_mean"] = VectorToJson(model.pca_mean);
   json["pca_basis"] = MatrixToJson(model.pca_basis);
+  if (model.pca_residual_variance.size() > 0) {
+    json["pca_residual_variance"] = VectorToJson(model.pca_residual_variance);
+  }
   json["switching"] = SwitchingSystemToJson(model.switching);
   json["linear"] = AffineStateSpaceToJson(model.linear);
   json["linear_x0"] = VectorToJson(model.linear_x0);
@@ -138,6 +148,10 @@ Status ReadGaitModel(const std::string& path, GaitModel* model) {
   }
   Status status = VectorFromJson(json["pca_mean"], "pca_mean", &result.pca_mean);
   if (status.ok()) status = MatrixFromJson(json["pca_basis"], "pca_basis", &result.pca_basis);
+  if (status.ok() && json.contains("pca_residual_variance")) {
+    status = VectorFromJson(json["pca_residual_variance"], "pca_residual_variance",
+                            &result.pca_residual_variance);
+  }
   if (status.ok()) status = SwitchingSystemFromJson(json["switching"], "switching", &result.switching);
   if (status.ok()) status = AffineStateSpaceFromJson(json["linear"], "linear", &result.linear);
   if (status.ok()) status = VectorFromJson(json["linear_x0"], "linear_x0", &result.linear_x0);

@@ -15,7 +15,7 @@
 // File: JSON {"format": "slds.gait_model", "format_version": 1, "channels": [...],
 // "pca_mean": [...], "pca_basis": [[...]], "switching": {slds.switching_system},
 // "linear": {slds.affine_state_space}, "linear_x0": [...], "var": {...},
-// "var_order": 2, "segmentation": "robust", "mode_events": ["heel_strike:left", ...],
+// "var_order": 2, "pca_residual_variance": [...] (optional), "segmentation": "robust", "mode_events": ["heel_strike:left", ...],
 // "switch_latency": 10, "sample_rate_hz": 120, "training_amc": [...],
 // "training_asf": [...], "root": {...}}.
 #ifndef SLDS_GAIT_GAIT_MODEL_H_
@@ -36,6 +36,10 @@ struct GaitModel {
   std::vector<std::string> channels;  // modelled joint-angle channels (degrees)
   Eigen::VectorXd pca_mean;           // channels
   Eigen::MatrixXd pca_basis;          // channels x q, orthonormal columns
+  // Per-channel variance (degrees^2) of what the q components cannot represent, on
+  // clips left out of the PCA (gait/predictive_intervals.h); empty in model files
+  // written before it existed (predictive intervals then leave the floor out).
+  Eigen::VectorXd pca_residual_variance;
 
   SwitchingSystem switching;
   AffineStateSpace linear;

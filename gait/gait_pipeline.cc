@@ -18,6 +18,7 @@
 #include "slds/estimation/prediction_error.h"
 #include "slds/estimation/subspace_identification.h"
 #include "slds/estimation/switching_refinement.h"
+#include "slds/gait/predictive_intervals.h"
 #include "slds/models/file_util.h"
 #include "slds/models/sequence.h"
 #include "slds/models/switching_predictor.h"
@@ -623,6 +624,7 @@ Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions
   learned.channels = clips[0].angle_names;
   learned.pca_mean = pca.mean;
   learned.pca_basis = pca.basis;
+  SLDS_RETURN_IF_ERROR(LeaveOneClipOutPcaResidualVariance(angles, q, &learned.pca_residual_variance));
   learned.switching = std::move(system);
   learned.linear = linear_models[0];
   learned.linear_x0 = mean_x0;
@@ -804,6 +806,12 @@ Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
     for (size_t h = 0; h < horizons.size(); ++h) {
       errors->Add(name, horizons[h], list[h], angles, options.first_frame, near);
     }
+  }
+  if (options.predictive_sds) {
+    // Added after the errors: "switching_sd" and "linear_sd" are not predictions.
+    SLDS_RETURN_IF_ERROR(PredictiveSds(model, y, segmentation.switches, segmentation.segment_modes,
+                                       horizons, switching_options, &all)
+                             .WithContext(clip.name()));
   }
   if (predictions != nullptr) *predictions = std::move(all);
   return Status::Ok();

@@ -174,12 +174,16 @@ struct GaitEvaluateOptions {
   // The switching predictor assumes a contact where a segment reaches its mean length
   // (false: it stays in the current mode until a detected contact is known).
   bool predict_switches = true;
+  // Also the predictive standard deviations of the switching and linear predictions
+  // (gait/predictive_intervals.h), as "switching_sd" and "linear_sd" in the predictions.
+  bool predictive_sds = false;
   bool IsValid(std::string* error) const;
 };
 
 // Predictions of one clip in joint-angle degrees, per predictor name ("switching",
 // "linear", "var", "zero_velocity", "previous_stride", "pca_floor"), one 56 x T matrix
-// per horizon (column t predicts frame t + k; NaN where not predicted).
+// per horizon (column t predicts frame t + k; NaN where not predicted); with
+// predictive_sds also "switching_sd" and "linear_sd" (degrees, same layout).
 using ClipPredictions = std::map<std::string, std::vector<Eigen::MatrixXd>>;
 
 // Adds the clip's errors to *errors; predictions (optional) receives them.

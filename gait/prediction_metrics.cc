@@ -137,6 +137,12 @@ PredictionErrors PredictionErrors::Renamed(
   return renamed;
 }
 
+const PredictionErrors::Sums* PredictionErrors::Find(const std::string& predictor,
+                                                     int horizon) const {
+  const auto it = sums_.find({predictor, horizon});
+  return it == sums_.end() ? nullptr : &it->second;
+}
+
 nlohmann::json PredictionErrors::ToJson() const {
   nlohmann::json entries = nlohmann::json::array();
   for (const auto& [key, sums] : sums_) {

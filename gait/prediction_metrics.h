@@ -73,6 +73,8 @@ class PredictionErrors {
 
   std::vector<std::string> Predictors() const;
   std::vector<int> Horizons() const;
+  // The sums of (predictor, horizon), nullptr when nothing was added.
+  const Sums* Find(const std::string& predictor, int horizon) const;
 
  private:
   std::map<std::pair<std::string, int>, Sums> sums_;

@@ -9,30 +9,7 @@
 namespace slds {
 namespace {
 
-// The filter's position: mode, state xhat[frame|frame-1] in that mode's coordinates,
-// and the first frame of the current segment.
-struct FilterState {
-  int mode = 0;
-  Eigen::VectorXd x;
-  int segment_start = 0;
-};
-
-int MeanLength(const SwitchingMode& mode) {
-  return std::max(1, static_cast<int>(std::lround(mode.length_mean)));
-}
-
-// Crosses a contact: x is the state one step past the old segment (x_end).
-void Switch(const SwitchingSystem& system, int frame, FilterState* state) {
-  const SwitchingMode& current = system.modes[state->mode];
-  const int next = (state->mode + 1) % system.num_modes();
-  if (current.has_reset_map()) {
-    state->x = current.reset_matrix * state->x + current.reset_offset;
-  } else {
-    state->x = system.modes[next].MeanInitialState();
-  }
-  state->mode = next;
-  state->segment_start = frame;
-}
+using FilterState = SwitchingFilterState;
 
 // One filter step with measurement y_k at frame k: state becomes xhat[k+1|k].
 void FilterStep(const SwitchingSystem& system, const Eigen::VectorXd& y_k,
@@ -42,28 +19,10 @@ void FilterStep(const SwitchingSystem& system, const Eigen::VectorXd& y_k,
   state->x = model.A * state->x + model.b + model.K * e;
 }
 
-}  // namespace
-
-bool SwitchingPredictorOptions::IsValid(std::string* error) const {
-  CHECK(error != nullptr);
-  if (switch_latency < 0) {
-    *error = "switch_latency must be >= 0";
-    return false;
-  }
-  if (first_mode < 0) {
-    *error = "first_mode must be >= 0";
-    return false;
-  }
-  return true;
-}
-
-Status PredictAheadSwitching(const SwitchingSystem& system, const Eigen::MatrixXd& y,
-                             const std::vector<int>& switches,
-                             const std::vector<int>& segment_modes,
-                             const std::vector<int>& horizons,
-                             const SwitchingPredictorOptions& options,
-                             std::vector<Eigen::MatrixXd>* predictions) {
-  CHECK(predictions != nullptr);
+Status CheckPredictorInputs(const SwitchingSystem& system, const Eigen::MatrixXd& y,
+                            const std::vector<int>& switches,
+                            const std::vector<int>& segment_modes,
+                            const SwitchingPredictorOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) return Status::Error(error);
   if (!system.IsValid(&error)) return Status::Error(error);
@@ -97,9 +56,48 @@ Status PredictAheadSwitching(const SwitchingSystem& system, const Eigen::MatrixX
     return Status::Error("first_mode " + std::to_string(options.first_mode) +
                          " does not exist");
   }
-  for (int k : horizons) {
-    if (k < 1) return Status::Error("horizons must be >= 1, got " + std::to_string(k));
+  return Status::Ok();
+}
+
+}  // namespace
+
+int AssumedSegmentLength(const SwitchingMode& mode) {
+  return std::max(1, static_cast<int>(std::lround(mode.length_mean)));
+}
+
+void CrossContact(const SwitchingSystem& system, int frame, SwitchingFilterState* state) {
+  const SwitchingMode& current = system.modes[state->mode];
+  const int next = (state->mode + 1) % system.num_modes();
+  if (current.has_reset_map()) {
+    state->x = current.reset_matrix * state->x + current.reset_offset;
+  } else {
+    state->x = system.modes[next].MeanInitialState();
   }
+  state->mode = next;
+  state->segment_start = frame;
+}
+
+bool SwitchingPredictorOptions::IsValid(std::string* error) const {
+  CHECK(error != nullptr);
+  if (switch_latency < 0) {
+    *error = "switch_latency must be >= 0";
+    return false;
+  }
+  if (first_mode < 0) {
+    *error = "first_mode must be >= 0";
+    return false;
+  }
+  return true;
+}
+
+Status FilterSwitchingCausally(const SwitchingSystem& system, const Eigen::MatrixXd& y,
+                               const std::vector<int>& switches,
+                               const std::vector<int>& segment_modes,
+                               const SwitchingPredictorOptions& options,
+                               std::vector<SwitchingFilterState>* states) {
+  CHECK(states != nullptr);
+  SLDS_RETURN_IF_ERROR(CheckPredictorInputs(system, y, switches, segment_modes, options));
+  const int T = static_cast<int>(y.cols());
   auto mode_of_segment = [&](int segment) {
     return segment_modes.empty() ? (options.first_mode + segment) % system.num_modes()
                                  : segment_modes[segment];
@@ -121,7 +119,7 @@ Status PredictAheadSwitching(const SwitchingSystem& system, const Eigen::MatrixX
     // detector missed a contact).
     const int target = mode_of_segment(static_cast<int>(j));
     if ((state.mode + 1) % system.num_modes() == target) {
-      Switch(system, switches[j - 1], &state);
+      CrossContact(system, switches[j - 1], &state);
     } else {
       state.mode = target;
       state.x = system.modes[target].MeanInitialState();
@@ -130,10 +128,8 @@ Status PredictAheadSwitching(const SwitchingSystem& system, const Eigen::MatrixX
     committed[j] = state;
   }
 
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  predictions->assign(horizons.size(), Eigen::MatrixXd::Constant(y.rows(), T, nan));
-  const int max_horizon = horizons.empty() ? 0 : *std::max_element(horizons.begin(),
-                                                                     horizons.end());
+  states->clear();
+  states->reserve(std::max(0, T - 1));
   int known = 0;  // number of known switches
   FilterState running = committed[0];
   int running_frame = 0;  // running holds xhat[running_frame | running_frame - 1]
@@ -147,20 +143,45 @@ Status PredictAheadSwitching(const SwitchingSystem& system, const Eigen::MatrixX
     // Filter through frame t, assuming switches at mean lengths when none is known.
     while (running_frame <= t) {
       if (options.predict_switches &&
-          running_frame - running.segment_start >= MeanLength(system.modes[running.mode])) {
-        Switch(system, running_frame, &running);
+          running_frame - running.segment_start >=
+              AssumedSegmentLength(system.modes[running.mode])) {
+        CrossContact(system, running_frame, &running);
         continue;
       }
       FilterStep(system, y.col(running_frame), &running);
       ++running_frame;
     }
+    states->push_back(running);
+  }
+  return Status::Ok();
+}
+
+Status PredictAheadSwitching(const SwitchingSystem& system, const Eigen::MatrixXd& y,
+                             const std::vector<int>& switches,
+                             const std::vector<int>& segment_modes,
+                             const std::vector<int>& horizons,
+                             const SwitchingPredictorOptions& options,
+                             std::vector<Eigen::MatrixXd>* predictions) {
+  CHECK(predictions != nullptr);
+  for (int k : horizons) {
+    if (k < 1) return Status::Error("horizons must be >= 1, got " + std::to_string(k));
+  }
+  std::vector<FilterState> states;
+  SLDS_RETURN_IF_ERROR(FilterSwitchingCausally(system, y, switches, segment_modes, options,
+                                               &states));
+  const int T = static_cast<int>(y.cols());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  predictions->assign(horizons.size(), Eigen::MatrixXd::Constant(y.rows(), T, nan));
+  const int max_horizon = horizons.empty() ? 0 : *std::max_element(horizons.begin(),
+                                                                     horizons.end());
+  for (int t = 0; t + 1 < T; ++t) {
     // Open loop from xhat[t+1|t].
-    FilterState ahead = running;
+    FilterState ahead = states[t];
     for (int step = 1; step <= max_horizon && t + step < T; ++step) {
       const int frame = t + step;
       if (options.predict_switches &&
-          frame - ahead.segment_start >= MeanLength(system.modes[ahead.mode])) {
-        Switch(system, frame, &ahead);
+          frame - ahead.segment_start >= AssumedSegmentLength(system.modes[ahead.mode])) {
+        CrossContact(system, frame, &ahead);
       }
       const AffineStateSpace& model = system.modes[ahead.mode].model;
       for (size_t h = 0; h < horizons.size(); ++h) {

@@ -49,6 +49,28 @@ struct SwitchingPredictorOptions {
   bool IsValid(std::string* error) const;
 };
 
+// The causal filter behind PredictAheadSwitching, for callers that predict more than
+// the point forecast (models/predictive_covariance.h): (*states)[t] is the filter after
+// y[0..t] (t = 0 .. T - 2): its mode, xhat[t+1|t] in that mode's coordinates and the
+// first frame of the segment it is in (known or assumed at the mean length).
+struct SwitchingFilterState {
+  int mode = 0;
+  Eigen::VectorXd x;
+  int segment_start = 0;
+};
+Status FilterSwitchingCausally(const SwitchingSystem& system, const Eigen::MatrixXd& y,
+                               const std::vector<int>& switches,
+                               const std::vector<int>& segment_modes,
+                               const SwitchingPredictorOptions& options,
+                               std::vector<SwitchingFilterState>* states);
+
+// Crosses a contact at frame: state->x is the state one step past the old segment;
+// the next mode's segment starts from the reset map (or its bank mean without one).
+void CrossContact(const SwitchingSystem& system, int frame, SwitchingFilterState* state);
+
+// The segment length the predictors assume for a mode: round(mu_l), at least 1.
+int AssumedSegmentLength(const SwitchingMode& mode);
+
 Status PredictAheadSwitching(const SwitchingSystem& system, const Eigen::MatrixXd& y,
                              const std::vector<int>& switches,
                              const std::vector<int>& segment_modes,

@@ -1,0 +1,71 @@
+// Paired bootstrap interval of the difference of two RMS errors scored on the same
+// units (clips): how sure is "model a beats model b by x degrees"?
+//
+// Unit u carries the sums of squared errors of both predictors on the same (frame,
+// angle) terms, S_a(u), S_b(u), and their number N(u). The statistic over a set of
+// units is
+//   D = sqrt(sum_u S_a(u) / sum_u N(u)) - sqrt(sum_u S_b(u) / sum_u N(u)),
+// i.e. exactly the difference of the pooled RMS errors a report states. A replicate
+// draws units with replacement (paired: a unit brings both predictors' sums), and with
+// more than one group (subject) it draws in two stages: groups with replacement, then
+// units with replacement inside each drawn group, so that the interval also covers
+// the variation between people. The interval is the percentile interval of the
+// replicates at the given confidence; draws come from models/random.h, so a seed gives
+// the same interval everywhere. "Significant" means the interval excludes 0.
+//
+//   std::vector<slds::PairedUnit> units = {{s_a, s_b, count, "35"}, ...};
+//   slds::BootstrapInterval interval;
+//   SLDS_RETURN_IF_ERROR(slds::PairedBootstrapRmsDifference(units, {}, &interval));
+//   // interval.estimate, interval.lo, interval.hi; interval.Significant()
+#ifndef SLDS_GAIT_PAIRED_BOOTSTRAP_H_
+#define SLDS_GAIT_PAIRED_BOOTSTRAP_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "slds/gait/prediction_metrics.h"
+#include "slds/models/status.h"
+
+namespace slds {
+
+struct PairedUnit {
+  double squared_error_a = 0.0;
+  double squared_error_b = 0.0;
+  double count = 0.0;  // terms in both sums
+  std::string group;   // e.g. the subject; "" everywhere: one group
+};
+
+struct PairedBootstrapOptions {
+  int replicates = 2000;
+  uint64_t seed = 1;
+  double confidence = 0.95;  // in (0, 1)
+  bool IsValid(std::string* error) const;
+};
+
+struct BootstrapInterval {
+  double estimate = 0.0;  // D on all units
+  double lo = 0.0;
+  double hi = 0.0;
+  int units = 0;
+  int groups = 0;
+  bool Significant() const { return lo > 0.0 || hi < 0.0; }
+};
+
+// Fails on no units, a unit with a negative or non-finite sum or a count <= 0.
+Status PairedBootstrapRmsDifference(const std::vector<PairedUnit>& units,
+                                    const PairedBootstrapOptions& options,
+                                    BootstrapInterval* interval);
+
+// One unit per clip from per-clip errors (gait/prediction_metrics.h): predictors a and
+// b at the horizon, over all frames or those near switches. Clips where either has no
+// terms, or the two were scored on different numbers of terms, are left out (not paired).
+// groups[c] (may be empty) names clip c's group.
+std::vector<PairedUnit> PairedUnitsFromClips(const std::vector<PredictionErrors>& clips,
+                                             const std::vector<std::string>& groups,
+                                             const std::string& a, const std::string& b,
+                                             int horizon, bool near_switches);
+
+}  // namespace slds
+
+#endif  // SLDS_GAIT_PAIRED_BOOTSTRAP_H_
