@@ -11,32 +11,41 @@
 
 namespace slds {
 
+Eigen::VectorXcd MatchedEigenvalues(const Eigen::MatrixXd& A, const Eigen::VectorXcd& reference) {
+  const Eigen::VectorXcd eigenvalues = Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues();
+  const int n = static_cast<int>(reference.size());
+  CHECK_EQ(eigenvalues.size(), n);
+  Eigen::VectorXcd matched(n);
+  std::vector<bool> used_ref(n, false), used_eig(n, false);
+  for (int pair = 0; pair < n; ++pair) {
+    double best = std::numeric_limits<double>::infinity();
+    int bi = 0, bj = 0;
+    for (int i = 0; i < n; ++i) {
+      if (used_ref[i]) continue;
+      for (int j = 0; j < n; ++j) {
+        if (used_eig[j]) continue;
+        const double d = std::abs(reference(i) - eigenvalues(j));
+        if (d < best) {
+          best = d;
+          bi = i;
+          bj = j;
+        }
+      }
+    }
+    used_ref[bi] = used_eig[bj] = true;
+    matched(bi) = eigenvalues(bj);
+  }
+  return matched;
+}
+
 double MaxRelativeEigenvalueError(const Eigen::MatrixXd& A_true,
                                   const Eigen::MatrixXd& A_estimate) {
   CHECK_EQ(A_true.rows(), A_estimate.rows());
   const Eigen::VectorXcd truth = Eigen::EigenSolver<Eigen::MatrixXd>(A_true, false).eigenvalues();
-  const Eigen::VectorXcd estimate =
-      Eigen::EigenSolver<Eigen::MatrixXd>(A_estimate, false).eigenvalues();
-  const int n = static_cast<int>(truth.size());
-  std::vector<bool> used_true(n, false), used_estimate(n, false);
+  const Eigen::VectorXcd estimate = MatchedEigenvalues(A_estimate, truth);
   double worst = 0.0;
-  for (int pair = 0; pair < n; ++pair) {
-    double best = std::numeric_limits<double>::infinity();
-    int bt = -1, be = -1;
-    for (int a = 0; a < n; ++a) {
-      if (used_true[a]) continue;
-      for (int c = 0; c < n; ++c) {
-        if (used_estimate[c]) continue;
-        const double distance = std::abs(truth(a) - estimate(c));
-        if (distance < best) {
-          best = distance;
-          bt = a;
-          be = c;
-        }
-      }
-    }
-    used_true[bt] = used_estimate[be] = true;
-    worst = std::max(worst, best / std::max(1e-3, std::abs(truth(bt))));
+  for (int i = 0; i < truth.size(); ++i) {
+    worst = std::max(worst, std::abs(truth(i) - estimate(i)) / std::max(1e-3, std::abs(truth(i))));
   }
   return worst;
 }

@@ -18,6 +18,10 @@
 
 namespace slds {
 
+// Eigenvalues of A matched to reference eigenvalues (same count), nearest pair first:
+// entry i is the eigenvalue paired with reference(i).
+Eigen::VectorXcd MatchedEigenvalues(const Eigen::MatrixXd& A, const Eigen::VectorXcd& reference);
+
 // Eigenvalues matched nearest pair first; max over pairs of |l_est - l_true| / |l_true|
 // (|l_true| floored at 1e-3). Both matrices must have the same size.
 double MaxRelativeEigenvalueError(const Eigen::MatrixXd& A_true,

@@ -77,8 +77,8 @@ int main(int argc, char** argv) {
 
   slds::PredictionErrors total;
   slds::IntervalScores interval_scores;
-  std::vector<slds::PredictionErrors> clip_errors;
-  std::vector<std::string> clip_subjects;
+  slds::PredictionErrors by_clip;  // "PREDICTOR|CLIP": the bootstrap's units
+  std::vector<std::string> clip_names, clip_subjects;
   nlohmann::json clips = nlohmann::json::array();
   for (const slds::ClipSpec& spec : specs) {
     slds::GaitClip clip;
@@ -102,7 +102,8 @@ int main(int argc, char** argv) {
       slds::ExitIfError(slds::WritePredictionCsvs(clip, predictions, options.horizons, written,
                                                   FLAGS_predictions_out));
     }
-    clip_errors.push_back(errors);
+    by_clip.Merge(errors.Renamed([&](const std::string& p) { return p + "|" + clip.name(); }));
+    clip_names.push_back(clip.name());
     clip_subjects.push_back(clip.name().substr(0, clip.name().find('_')));
     std::cout << "== " << clip.name() << ": " << clip.num_frames() << " frames; RMS degrees";
     for (int k : options.horizons) {
@@ -121,8 +122,11 @@ int main(int argc, char** argv) {
   for (nlohmann::json& entry : horizons) {
     const int k = entry["frames"].get<int>();
     for (const std::string other : {"linear", "var"}) {
-      const std::vector<slds::PairedUnit> units = slds::PairedUnitsFromClips(
-          clip_errors, clip_subjects, "switching", other, k, false);
+      std::vector<slds::PairedNames> pairs;
+      for (size_t c = 0; c < clip_names.size(); ++c) {
+        pairs.push_back({"switching|" + clip_names[c], other + "|" + clip_names[c], clip_subjects[c]});
+      }
+      const std::vector<slds::PairedUnit> units = slds::PairedUnits(by_clip, pairs, k, false);
       if (units.empty()) continue;
       slds::BootstrapInterval ci;
       slds::ExitIfError(slds::PairedBootstrapRmsDifference(units, bootstrap, &ci));

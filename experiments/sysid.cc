@@ -11,8 +11,16 @@
 // separately. Fit = 100 (1 - |y - yhat| / |y - mean(y)|) per output, averaged. Row
 // ranges a:b are half-open (rows a..b-1, 0-based). --segment_length cuts the estimation
 // rows into independent segments identified together (each with its own x0).
+//
+// Uncertainty (with --pem; docs/uncertainty.md): standard deviations of the eigenvalues
+// of A and of the validation fits from the estimate's gauge-fixed Fisher covariance
+// (estimation/parameter_covariance.h): keys "eigenvalues" ([{re, im, abs, re_sd, im_sd,
+// abs_sd}]), "fit_simulation_sd", "fit_one_step_sd". --bootstrap_replicates=N checks
+// them against a parametric bootstrap (simulate from the estimate, identify again):
+// key "bootstrap" with the same standard deviations.
 #include <chrono>
 #include <iostream>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -21,6 +29,7 @@
 #include <nlohmann/json.hpp>
 
 #include "slds/estimation/initial_state.h"
+#include "slds/estimation/parameter_covariance.h"
 #include "slds/estimation/prediction_error.h"
 #include "slds/estimation/subspace_identification.h"
 #include "experiments/common/program.h"
@@ -43,6 +52,10 @@ DEFINE_bool(remove_means, true, "Remove the estimation means from inputs and out
 DEFINE_bool(enforce_stability, false, "Re-estimate A to be stable if it is not.");
 DEFINE_bool(pem, false, "Refine by prediction-error minimization (Ceres) after N4SID.");
 DEFINE_int32(pem_iterations, 100, "Maximum Ceres iterations with --pem, >= 1.");
+DEFINE_bool(uncertainty, true, "With --pem: standard deviations of the eigenvalues and fits.");
+DEFINE_int32(bootstrap_replicates, 0, "With --pem: parametric bootstrap replicates checking "
+             "the standard deviations (0: none).");
+DEFINE_uint64(bootstrap_seed, 1, "Seed of the parametric bootstrap.");
 DEFINE_string(model_out, "", "JSON model (models/model_io.h): A, B, C, D, K, b, R as nested "
               "row-major arrays.");
 DEFINE_string(summary_json, "", "Summary JSON (order, fit_simulation, fit_one_step, seconds).");
@@ -101,6 +114,42 @@ Fits ComputeFits(const AffineStateSpace& model, const Eigen::MatrixXd& y,
   return {FitPercent(y, simulation.outputs), FitPercent(y, one_step.outputs)};
 }
 
+// Eigenvalues of A (and C A^k K, k < 3) plus the two validation fits, as one
+// gauge-invariant function of the model.
+InvariantFunction SysidInvariants(const AffineStateSpace& model, const Eigen::MatrixXd& y_val,
+                                  const Eigen::MatrixXd& u_val) {
+  InvariantFunction standard = StandardInvariants({model}, 3);
+  InvariantFunction f;
+  f.names = standard.names;
+  f.names.push_back("fit_simulation");
+  f.names.push_back("fit_one_step");
+  f.evaluate = [standard, y_val, u_val](const std::vector<AffineStateSpace>& models) {
+    const Eigen::VectorXd base = standard.evaluate(models);
+    Eigen::VectorXd out(base.size() + 2);
+    out << base, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN();
+    InitialStateResult simulation, one_step;
+    if (EstimateInitialState(models[0], y_val, u_val, false, &simulation).ok() &&
+        EstimateInitialState(models[0], y_val, u_val, true, &one_step).ok()) {
+      out(base.size()) = FitPercent(y_val, simulation.outputs).mean();
+      out(base.size() + 1) = FitPercent(y_val, one_step.outputs).mean();
+    }
+    return out;
+  };
+  return f;
+}
+
+// The summary keys of the uncertainty: eigenvalues with standard deviations, fit sds.
+nlohmann::json UncertaintyJson(const InvariantFunction& f, const Eigen::VectorXd& values,
+                               const Eigen::VectorXd& sd, int n) {
+  nlohmann::json eigenvalues = nlohmann::json::array();
+  for (int i = 0; i < n; ++i) {
+    eigenvalues.push_back({{"re", values(3 * i)}, {"im", values(3 * i + 1)}, {"abs", values(3 * i + 2)},
+                           {"re_sd", sd(3 * i)}, {"im_sd", sd(3 * i + 1)}, {"abs_sd", sd(3 * i + 2)}});
+  }
+  const int last = static_cast<int>(f.names.size()) - 1;
+  return {{"eigenvalues", eigenvalues}, {"fit_simulation_sd", sd(last - 1)}, {"fit_one_step_sd", sd(last)}};
+}
+
 int Run() {
   const auto start = std::chrono::steady_clock::now();
   if (FLAGS_input.empty()) ExitWithFlagError("input", "required (a numeric matrix file)");
@@ -110,6 +159,9 @@ int Run() {
   if (FLAGS_max_order < 0) ExitWithFlagError("max_order", "expected an integer >= 0");
   if (FLAGS_segment_length < 0) ExitWithFlagError("segment_length", "expected an integer >= 0");
   if (FLAGS_pem_iterations < 1) ExitWithFlagError("pem_iterations", "expected an integer >= 1");
+  if (FLAGS_bootstrap_replicates < 0 || FLAGS_bootstrap_replicates == 1) {
+    ExitWithFlagError("bootstrap_replicates", "expected 0 or an integer >= 2");
+  }
   SubspaceOptions options;
   if (!ParseSubspaceWeighting(FLAGS_weighting, &options.weighting)) {
     ExitWithFlagError("weighting", "expected n4sid, moesp or cva, got '" + FLAGS_weighting + "'");
@@ -196,6 +248,44 @@ int Run() {
     summary["pem_cost_final"] = pem_summary.final_cost;
     summary["pem_iterations"] = pem_summary.iterations;
     summary["pem_termination"] = pem_summary.termination;
+    if (FLAGS_uncertainty) {
+      const InvariantFunction f = SysidInvariants(model, y_val, u_val);
+      ParameterCovarianceOptions covariance_options;
+      covariance_options.estimate_b = false;
+      InvariantCovariance covariance;
+      ExitIfError(EstimateInvariantCovariance(segments, models, x0, f, covariance_options, &covariance)
+                      .WithContext(FLAGS_input));
+      summary.update(UncertaintyJson(f, covariance.values, covariance.sd, model.state_dim()));
+      summary["uncertainty_seconds"] = covariance.seconds;
+      if (FLAGS_bootstrap_replicates > 0) {
+        BootstrapOptions bootstrap_options;
+        bootstrap_options.replicates = FLAGS_bootstrap_replicates;
+        bootstrap_options.seed = FLAGS_bootstrap_seed;
+        const IdentifyFunction identify = [&](const std::vector<PemSegment>& simulated,
+                                              std::vector<AffineStateSpace>* estimate) {
+          std::vector<Eigen::MatrixXd> sim_y, sim_u;
+          for (const PemSegment& segment : simulated) {
+            sim_y.push_back(segment.y);
+            if (!u_cols.empty()) sim_u.push_back(segment.u);
+          }
+          SubspaceResult start;
+          SLDS_RETURN_IF_ERROR(IdentifySubspace(sim_y, sim_u, options, &start));
+          *estimate = {start.model};
+          std::vector<Eigen::VectorXd> sim_x0;
+          PredictionErrorOptions quiet = pem_options;
+          quiet.log_progress = false;
+          PredictionErrorSummary ignored;
+          return RefinePredictionError(simulated, quiet, estimate, &sim_x0, &ignored);
+        };
+        BootstrapResult bootstrap;
+        ExitIfError(ParametricBootstrap(segments, models, x0, f, identify, bootstrap_options, &bootstrap)
+                        .WithContext("bootstrap"));
+        nlohmann::json json = UncertaintyJson(f, bootstrap.mean, bootstrap.sd, model.state_dim());
+        json["replicates"] = FLAGS_bootstrap_replicates - bootstrap.failed;
+        json["failed"] = bootstrap.failed;
+        summary["bootstrap"] = json;
+      }
+    }
   }
   if (!FLAGS_model_out.empty()) {
     // The shared model format: A, B, C, D, K (and b = 0, R) as nested row-major arrays.

@@ -93,15 +93,13 @@ Status PairedBootstrapRmsDifference(const std::vector<PairedUnit>& units,
   return Status::Ok();
 }
 
-std::vector<PairedUnit> PairedUnitsFromClips(const std::vector<PredictionErrors>& clips,
-                                             const std::vector<std::string>& groups,
-                                             const std::string& a, const std::string& b,
-                                             int horizon, bool near_switches) {
-  CHECK(groups.empty() || groups.size() == clips.size());
+std::vector<PairedUnit> PairedUnits(const PredictionErrors& errors,
+                                    const std::vector<PairedNames>& pairs, int horizon,
+                                    bool near_switches) {
   std::vector<PairedUnit> units;
-  for (size_t c = 0; c < clips.size(); ++c) {
-    const PredictionErrors::Sums* sa = clips[c].Find(a, horizon);
-    const PredictionErrors::Sums* sb = clips[c].Find(b, horizon);
+  for (const PairedNames& names : pairs) {
+    const PredictionErrors::Sums* sa = errors.Find(names.a, horizon);
+    const PredictionErrors::Sums* sb = errors.Find(names.b, horizon);
     if (sa == nullptr || sb == nullptr) continue;
     const double na = near_switches ? sa->near_count : sa->count;
     const double nb = near_switches ? sb->near_count : sb->count;
@@ -110,7 +108,7 @@ std::vector<PairedUnit> PairedUnitsFromClips(const std::vector<PredictionErrors>
     unit.squared_error_a = near_switches ? sa->near_squared_error : sa->squared_error;
     unit.squared_error_b = near_switches ? sb->near_squared_error : sb->squared_error;
     unit.count = na;
-    unit.group = groups.empty() ? "" : groups[c];
+    unit.group = names.group;
     units.push_back(unit);
   }
   return units;

@@ -57,14 +57,17 @@ Status PairedBootstrapRmsDifference(const std::vector<PairedUnit>& units,
                                     const PairedBootstrapOptions& options,
                                     BootstrapInterval* interval);
 
-// One unit per clip from per-clip errors (gait/prediction_metrics.h): predictors a and
-// b at the horizon, over all frames or those near switches. Clips where either has no
-// terms, or the two were scored on different numbers of terms, are left out (not paired).
-// groups[c] (may be empty) names clip c's group.
-std::vector<PairedUnit> PairedUnitsFromClips(const std::vector<PredictionErrors>& clips,
-                                             const std::vector<std::string>& groups,
-                                             const std::string& a, const std::string& b,
-                                             int horizon, bool near_switches);
+// The units of a comparison from kept sums (gait/prediction_metrics.h): unit u pairs
+// the sums of predictor names a and b (e.g. "switching|CLIP" and "linear|CLIP") at the
+// horizon, over all frames or those near switches. Pairs where either has no terms,
+// or the two were scored on different numbers of terms, are left out (not paired).
+struct PairedNames {
+  std::string a, b;
+  std::string group;
+};
+std::vector<PairedUnit> PairedUnits(const PredictionErrors& errors,
+                                    const std::vector<PairedNames>& pairs, int horizon,
+                                    bool near_switches);
 
 }  // namespace slds
 

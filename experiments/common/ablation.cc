@@ -11,6 +11,7 @@
 
 #include <glog/logging.h>
 
+#include "slds/gait/paired_bootstrap.h"
 #include "slds/mocap/kinematics.h"
 #include "slds/models/file_util.h"
 #include "slds/models/gnuplot.h"
@@ -44,6 +45,67 @@ struct Job {
   std::string variant;      // or kFigure5
   int held_out = -1;        // clip index, -1 for figure5
 };
+
+// The differences the report states, each with a 95 % paired-bootstrap interval over
+// the held-out clips (two-stage over subjects when the gait has several): per variant,
+// switching minus linear and switching minus the lead variant's VAR; each variant's
+// switching minus the lead variant's. Degrees; "n.s." where the interval contains 0.
+Status ComparisonIntervals(const PredictionErrors& errors, const std::string& gait,
+                           const std::vector<std::string>& variants, const std::string& lead,
+                           const std::vector<int>& horizons, const nlohmann::json& clips,
+                           std::ostringstream* md, nlohmann::json* out) {
+  std::vector<std::string> names, subjects;
+  for (const nlohmann::json& clip : clips) {
+    if (clip["gait"] != gait) continue;
+    names.push_back(clip["clip"].get<std::string>());
+    subjects.push_back(names.back().substr(0, names.back().find('_')));
+  }
+  struct Comparison {
+    std::string variant, label, a, b;
+  };
+  std::vector<Comparison> comparisons;
+  for (const std::string& variant : variants) {
+    comparisons.push_back({variant, "switching - linear", Key(variant, gait, "switching"),
+                           Key(variant, gait, "linear")});
+    comparisons.push_back({variant, "switching - var (" + lead + ")", Key(variant, gait, "switching"),
+                           Key(lead, gait, "var")});
+    if (variant != lead) {
+      comparisons.push_back({variant, "switching - switching (" + lead + ")",
+                             Key(variant, gait, "switching"), Key(lead, gait, "switching")});
+    }
+  }
+  *md << "Differences of RMS errors (degrees) with 95 % paired-bootstrap intervals over the "
+         "held-out clips (clips drawn within subjects drawn, when there are several; 2000 "
+         "replicates); n.s.: the interval contains 0.\n\n| variant | difference |";
+  for (int k : horizons) *md << " k=" << k << " |";
+  *md << "\n|---|---|";
+  for (size_t h = 0; h < horizons.size(); ++h) *md << "---|";
+  *md << "\n";
+  for (const Comparison& c : comparisons) {
+    *md << "| " << c.variant << " | " << c.label << " |";
+    for (int k : horizons) {
+      std::vector<PairedNames> pairs;
+      for (size_t i = 0; i < names.size(); ++i) {
+        pairs.push_back({c.a + "|" + names[i], c.b + "|" + names[i], subjects[i]});
+      }
+      const std::vector<PairedUnit> units = PairedUnits(errors, pairs, k, false);
+      if (units.size() < 2) {
+        *md << " - |";
+        continue;
+      }
+      BootstrapInterval ci;
+      SLDS_RETURN_IF_ERROR(PairedBootstrapRmsDifference(units, PairedBootstrapOptions(), &ci));
+      *md << " " << Format(ci.estimate) << " [" << Format(ci.lo) << ", " << Format(ci.hi) << "]"
+          << (ci.Significant() ? "" : " n.s.") << " |";
+      out->push_back({{"gait", gait}, {"variant", c.variant}, {"difference", c.label},
+                      {"frames", k}, {"estimate", ci.estimate}, {"ci", {ci.lo, ci.hi}},
+                      {"clips", ci.units}, {"subjects", ci.groups}, {"significant", ci.Significant()}});
+    }
+    *md << "\n";
+  }
+  *md << "\n";
+  return Status::Ok();
+}
 
 }  // namespace
 
@@ -284,6 +346,7 @@ Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
   }
   SLDS_RETURN_IF_ERROR(WriteFileAtomically(directory + "/ablation.csv", csv));
 
+  nlohmann::json comparison_intervals = nlohmann::json::array();
   std::ostringstream md;
   md << "# Linear vs switching: ablation\n\n"
      << "Leave-one-clip-out within each gait: every variant learns from the other clips of "
@@ -330,6 +393,14 @@ Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
       };
       md << "| " << c << " | " << pair(1, false) << " | " << pair(10, false) << " | " << pair(40, false)
          << " | " << pair(1, true) << " |\n";
+    }
+    std::vector<std::string> present;
+    for (const std::string& variant : variant_order) {
+      if (predictors_of.count(variant + "|" + gait)) present.push_back(variant);
+    }
+    if (!lead.empty()) {
+      SLDS_RETURN_IF_ERROR(ComparisonIntervals(errors, gait, present, lead, horizons, clips, &md,
+                                               &comparison_intervals));
     }
     md << "\n![horizons](ablation_horizons_" << gait << ".png)\n\n![variants](ablation_variants_" << gait
        << ".png)\n\n";
@@ -440,7 +511,8 @@ Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
   SLDS_RETURN_IF_ERROR(WriteFileAtomically(directory + "/ablation.md", md.str()));
   if (merged_out) {
     *merged_out = {{"errors", errors.ToJson()}, {"training", training}, {"clips", clips},
-                   {"learn_seconds", learn_seconds}, {"failures", failures}};
+                   {"learn_seconds", learn_seconds}, {"failures", failures},
+                   {"comparison_intervals", comparison_intervals}};
   }
   return Status::Ok();
 }
