@@ -389,6 +389,7 @@ Status ParametricBootstrap(const std::vector<PemSegment>& segments,
   const Eigen::MatrixXd centred = out.replicates.colwise() - out.mean;
   out.sd = (centred.array().square().rowwise().sum() / (values.size() - 1.0)).sqrt().matrix();
   out.robust_sd.resize(out.mean.size());
+  Eigen::VectorXd median(out.mean.size());
   for (int i = 0; i < out.mean.size(); ++i) {
     std::vector<double> row;
     for (int r = 0; r < out.replicates.cols(); ++r) row.push_back(out.replicates(i, r));
@@ -400,6 +401,21 @@ Status ParametricBootstrap(const std::vector<PemSegment>& segments,
       return row[below] + (position - below) * (row[above] - row[below]);
     };
     out.robust_sd(i) = (quantile(0.75) - quantile(0.25)) / 1.3489795003921634;
+    median(i) = quantile(0.5);
+  }
+  std::vector<int> inliers;
+  for (int r = 0; r < out.replicates.cols(); ++r) {
+    const Eigen::ArrayXd distance = (out.replicates.col(r) - median).array().abs();
+    const bool outlier = (distance > 5.0 * out.robust_sd.array() && out.robust_sd.array() > 0.0).any();
+    if (outlier) ++out.outliers;
+    else inliers.push_back(r);
+  }
+  out.inlier_sd = out.sd;
+  if (inliers.size() >= 2) {
+    Eigen::MatrixXd kept(out.replicates.rows(), inliers.size());
+    for (size_t r = 0; r < inliers.size(); ++r) kept.col(r) = out.replicates.col(inliers[r]);
+    const Eigen::MatrixXd centred_kept = kept.colwise() - kept.rowwise().mean();
+    out.inlier_sd = (centred_kept.array().square().rowwise().sum() / (inliers.size() - 1.0)).sqrt().matrix();
   }
   *result = std::move(out);
   return Status::Ok();

@@ -109,6 +109,10 @@ struct BootstrapResult {
   // Interquartile range / 1.349 (the sd if the replicates are normal), insensitive to
   // the few replicates where the re-identification ends in another local minimum.
   Eigen::VectorXd robust_sd;
+  // The sd over the replicates that are not identification failures: a replicate is
+  // one when any of its values lies more than 5 robust_sd from that value's median.
+  Eigen::VectorXd inlier_sd;
+  int outliers = 0;
   Eigen::MatrixXd replicates;  // values x replicates
   int failed = 0;              // replicates whose identification failed (left out)
 };

@@ -18,7 +18,10 @@
 // Gaussian intervals), log_likelihood (mean nats per angle) and
 // switching_minus_linear_ci / switching_minus_var_ci (95 % paired bootstrap over the
 // clips, two-stage over subjects when there are several; degrees). --predictions_out
-// then also writes CLIP_h<k>_<switching|linear>_sd.csv.
+// then also writes CLIP_h<k>_<switching|linear>_sd.csv. --figures_out=DIR draws
+// DIR/bands.png (first clip, --band_horizon, a hip and a knee channel, both models) and
+// DIR/calibration.png (nominal vs empirical coverage per horizon).
+#include <algorithm>
 #include <iostream>
 
 #include <gflags/gflags.h>
@@ -27,7 +30,9 @@
 #include "slds/gait/gait_pipeline.h"
 #include "slds/gait/paired_bootstrap.h"
 #include "slds/gait/predictive_intervals.h"
+#include "slds/models/file_util.h"
 #include "experiments/common/program.h"
+#include "experiments/common/uncertainty_figures.h"
 
 DEFINE_string(model, "", "Gait model JSON from slds_learn (required).");
 DEFINE_string(inputs, "", "Comma-separated AMC clips to evaluate on.");
@@ -45,6 +50,9 @@ DEFINE_bool(intervals, true,
             "log-likelihood, _sd.csv companions.");
 DEFINE_int32(bootstrap_replicates, 2000, "Paired bootstrap replicates for the *_ci keys.");
 DEFINE_uint64(bootstrap_seed, 1, "Seed of the paired bootstrap.");
+DEFINE_string(figures_out, "", "Folder for bands.png and calibration.png (needs --intervals).");
+DEFINE_int32(band_horizon, 10, "Horizon (one of --horizons) of the band figure.");
+DEFINE_string(band_channels, "lfemur.rx,ltibia.rx", "Channels of the band figure.");
 DEFINE_int32(shard_index, 0, "This shard's index in [0, num_shards).");
 DEFINE_int32(num_shards, 1, "Number of shards the clip list is split into.");
 DEFINE_string(summary_json, "", "Summary JSON.");
@@ -68,6 +76,13 @@ int main(int argc, char** argv) {
   std::string error;
   if (!options.IsValid(&error)) slds::ExitWithFlagError("horizons/near_radius/first_frame", error);
   if (!bootstrap.IsValid(&error)) slds::ExitWithFlagError("bootstrap_replicates", error);
+  const auto band_index = std::find(options.horizons.begin(), options.horizons.end(), FLAGS_band_horizon);
+  if (!FLAGS_figures_out.empty()) {
+    if (!FLAGS_intervals) slds::ExitWithFlagError("figures_out", "needs --intervals");
+    if (band_index == options.horizons.end()) {
+      slds::ExitWithFlagError("band_horizon", "expected one of --horizons");
+    }
+  }
   slds::GaitModel model;
   slds::ExitIfError(slds::ReadGaitModel(FLAGS_model, &model));
   std::vector<slds::ClipSpec> specs;
@@ -98,6 +113,12 @@ int main(int argc, char** argv) {
         }
       }
     }
+    if (!FLAGS_figures_out.empty() && clip_names.empty()) {
+      slds::ExitIfError(slds::MakeDirectories(FLAGS_figures_out));
+      slds::ExitIfError(slds::WriteBandFigure(
+          clip, predictions, options.horizons, static_cast<int>(band_index - options.horizons.begin()),
+          slds::ParseStringListOrExit("band_channels", FLAGS_band_channels), FLAGS_figures_out + "/bands.png"));
+    }
     if (!FLAGS_predictions_out.empty()) {
       slds::ExitIfError(slds::WritePredictionCsvs(clip, predictions, options.horizons, written,
                                                   FLAGS_predictions_out));
@@ -116,6 +137,9 @@ int main(int argc, char** argv) {
                      {"horizons", slds::HorizonTable(errors, false)},
                      {"horizons_near_switches", slds::HorizonTable(errors, true)}});
     total.Merge(errors);
+  }
+  if (!FLAGS_figures_out.empty()) {
+    slds::ExitIfError(slds::WriteCalibrationFigure(interval_scores, FLAGS_figures_out + "/calibration.png"));
   }
   nlohmann::json horizons = slds::HorizonTable(total, false);
   slds::AddIntervalColumns(interval_scores, &horizons);

@@ -280,9 +280,13 @@ int Run() {
         BootstrapResult bootstrap;
         ExitIfError(ParametricBootstrap(segments, models, x0, f, identify, bootstrap_options, &bootstrap)
                         .WithContext("bootstrap"));
-        nlohmann::json json = UncertaintyJson(f, bootstrap.mean, bootstrap.sd, model.state_dim());
+        // Standard deviations over the replicates that are not identification failures
+        // (estimation/parameter_covariance.h); "all_replicates" keeps every one.
+        nlohmann::json json = UncertaintyJson(f, bootstrap.mean, bootstrap.inlier_sd, model.state_dim());
+        json["all_replicates"] = UncertaintyJson(f, bootstrap.mean, bootstrap.sd, model.state_dim());
         json["replicates"] = FLAGS_bootstrap_replicates - bootstrap.failed;
         json["failed"] = bootstrap.failed;
+        json["outliers"] = bootstrap.outliers;
         summary["bootstrap"] = json;
       }
     }

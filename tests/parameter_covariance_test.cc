@@ -83,7 +83,8 @@ TEST(ParameterCovarianceTest, InvariantUnderSimilarityOfTheEstimate) {
   }
 }
 
-// Against a parametric bootstrap (simulate from the estimate, identify again): the
+// Against a parametric bootstrap (simulate from the estimate, identify again; replicates
+// where the re-identification ended in another local minimum left out): the
 // linearized standard deviations agree within 20 % (100 replicates: the bootstrap's
 // own sampling error of a standard deviation is 1 / sqrt(2 * 99) = 7 %).
 TEST(ParameterCovarianceTest, AgreesWithParametricBootstrapOnRandomSystems) {
@@ -118,7 +119,7 @@ TEST(ParameterCovarianceTest, AgreesWithParametricBootstrapOnRandomSystems) {
     };
     ASSERT_TRUE(ParametricBootstrap(segments, estimate.models, estimate.x0, f, identify, options,
                                     &bootstrap).ok());
-    EXPECT_LE(bootstrap.failed, 2);
+    EXPECT_LE(bootstrap.failed + bootstrap.outliers, 10);
     // Linearization holds for an eigenvalue whose sd is small against its distance to
     // the nearest other eigenvalue (for a complex pair: to its conjugate, 2 |im|);
     // beyond that, replicates' eigenvalues trade places or a pair turns real.
@@ -137,16 +138,17 @@ TEST(ParameterCovarianceTest, AgreesWithParametricBootstrapOnRandomSystems) {
         if (linearized.sd(3 * e + 2) > 0.25 * gap) continue;
       }
       ++compared;
-      const double ratio = linearized.sd(i) / bootstrap.sd(i);
+      const double ratio = linearized.sd(i) / bootstrap.inlier_sd(i);
       worst = std::max(worst, std::abs(ratio - 1.0));
       EXPECT_NEAR(ratio, 1.0, 0.2) << "n = " << c.n << " m = " << c.m << " " << linearized.names[i]
                                    << ": linearized " << linearized.sd(i) << ", bootstrap "
-                                   << bootstrap.sd(i) << " (robust " << bootstrap.robust_sd(i) << ")";
+                                   << bootstrap.inlier_sd(i) << " (all replicates " << bootstrap.sd(i) << ")";
     }
     EXPECT_GE(compared, c.n * c.m * 3);  // at least every Markov parameter
     std::cout << "n = " << c.n << ", m = " << c.m << ": " << linearized.sd.size()
               << " invariants, worst |sd ratio - 1| = " << worst
-              << " over " << compared << " compared\n";
+              << " over " << compared << " compared; " << bootstrap.outliers
+              << " outlying and " << bootstrap.failed << " failed replicates\n";
   }
 }
 

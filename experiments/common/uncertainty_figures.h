@@ -1,0 +1,35 @@
+// Figures of the predictive intervals (docs/uncertainty.md), drawn with gnuplot
+// (models/gnuplot.h):
+//   bands: the true angle and the k-step prediction of the switching and the linear
+//          model side by side, with their 50 % and 95 % Gaussian bands, for two
+//          channels (a hip and a knee) over one held-out clip;
+//   calibration: empirical coverage of the central intervals against their nominal
+//          level, one curve per (model, horizon), with the diagonal.
+//
+//   SLDS_RETURN_IF_ERROR(slds::WriteBandFigure(clip, predictions, horizons, 1, {"lfemur.rx",
+//                                              "ltibia.rx"}, "out/bands.png"));
+//   SLDS_RETURN_IF_ERROR(slds::WriteCalibrationFigure(scores, "out/calibration.png"));
+#ifndef SLDS_EXPERIMENTS_COMMON_UNCERTAINTY_FIGURES_H_
+#define SLDS_EXPERIMENTS_COMMON_UNCERTAINTY_FIGURES_H_
+
+#include <string>
+#include <vector>
+
+#include "slds/gait/gait_data.h"
+#include "slds/gait/gait_pipeline.h"
+#include "slds/gait/predictive_intervals.h"
+#include "slds/models/status.h"
+
+namespace slds {
+
+// predictions must hold "switching", "linear", "switching_sd" and "linear_sd" for the
+// horizons; horizon_index selects the horizon drawn. Fails naming an unknown channel.
+Status WriteBandFigure(const GaitClip& clip, const ClipPredictions& predictions,
+                       const std::vector<int>& horizons, int horizon_index,
+                       const std::vector<std::string>& channels, const std::string& png_path);
+
+Status WriteCalibrationFigure(const IntervalScores& scores, const std::string& png_path);
+
+}  // namespace slds
+
+#endif  // SLDS_EXPERIMENTS_COMMON_UNCERTAINTY_FIGURES_H_
