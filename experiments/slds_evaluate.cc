@@ -117,7 +117,8 @@ int main(int argc, char** argv) {
       slds::ExitIfError(slds::MakeDirectories(FLAGS_figures_out));
       slds::ExitIfError(slds::WriteBandFigure(
           clip, predictions, options.horizons, static_cast<int>(band_index - options.horizons.begin()),
-          slds::ParseStringListOrExit("band_channels", FLAGS_band_channels), FLAGS_figures_out + "/bands.png"));
+          slds::ParseStringListOrExit("band_channels", FLAGS_band_channels), options.first_frame,
+          FLAGS_figures_out + "/bands.png"));
     }
     if (!FLAGS_predictions_out.empty()) {
       slds::ExitIfError(slds::WritePredictionCsvs(clip, predictions, options.horizons, written,

@@ -43,21 +43,41 @@ Eigen::MatrixXd BankCovariance(const SwitchingMode& mode) {
 
 // Output covariances at the horizons for a prediction that starts in `mode` with
 // P = 0 and crosses its first contact at step first_switch (later contacts at the
-// assumed lengths); first_switch > max horizon: no contact. Cached per (mode, step):
-// the table does not depend on the data.
+// assumed lengths); first_switch > max horizon: no contact. The data do not enter, and
+// the recursion is linear in P, so it is precomputed once:
+//   before the contact (mode l, steps 1..s): P_j, P_1 = 0, P_{j+1} = A P_j A' + K R K';
+//   at the contact X = G P_s G' (or the next mode's bank covariance);
+//   j steps after it (the schedule after a contact is fixed: mean lengths), with the
+//   transition Phi_j (products of A and contact maps) and accumulated noise N_j,
+//   P = Phi_j X Phi_j' + N_j, so Sigma = (C Phi_j) X (C Phi_j)' + C N_j C' + R.
+// Entries are cached per (mode, step of the first contact).
 class CovarianceTable {
  public:
   CovarianceTable(const SwitchingSystem& system, const std::vector<int>& horizons,
                   bool predict_switches)
       : system_(system), horizons_(horizons), predict_switches_(predict_switches) {
     max_horizon_ = *std::max_element(horizons.begin(), horizons.end());
+    const int L = system.num_modes();
     for (const SwitchingMode& mode : system.modes) {
       bank_.push_back(BankCovariance(mode));
       KRK_.push_back(mode.model.K * mode.model.R * mode.model.K.transpose());
     }
+    before_.resize(L);
+    after_.resize(L);
+    for (int l = 0; l < L; ++l) {
+      const AffineStateSpace& model = system.modes[l].model;
+      Eigen::MatrixXd P = Eigen::MatrixXd::Zero(model.state_dim(), model.state_dim());
+      before_[l].push_back(P);  // index 0 unused: steps start at 1
+      for (int step = 1; step <= max_horizon_; ++step) {
+        before_[l].push_back(P);
+        P = model.A * P * model.A.transpose() + KRK_[l];
+      }
+      BuildAfter(l, &after_[l]);
+    }
   }
 
   const std::vector<Eigen::MatrixXd>& Get(int mode, int first_switch) {
+    if (!predict_switches_) first_switch = max_horizon_ + 1;
     first_switch = std::min(first_switch, max_horizon_ + 1);
     const auto key = std::make_pair(mode, first_switch);
     auto it = cache_.find(key);
@@ -66,26 +86,61 @@ class CovarianceTable {
   }
 
  private:
-  std::vector<Eigen::MatrixXd> Compute(int mode, int first_switch) const {
-    std::vector<Eigen::MatrixXd> out(horizons_.size());
-    const int n = system_.modes[mode].model.state_dim();
-    Eigen::MatrixXd P = Eigen::MatrixXd::Zero(n, n);
-    int next_switch = predict_switches_ ? first_switch : max_horizon_ + 1;
-    for (int step = 1; step <= max_horizon_; ++step) {
-      if (step == next_switch) {
+  // j steps after a contact into mode `entered`: mode, C Phi_j and C N_j C' + R.
+  struct After {
+    std::vector<int> mode;
+    std::vector<Eigen::MatrixXd> CPhi, CNC;
+  };
+
+  void BuildAfter(int entered, After* after) const {
+    int mode = entered;
+    const int n = system_.modes[entered].model.state_dim();
+    Eigen::MatrixXd Phi = Eigen::MatrixXd::Identity(n, n), N = Eigen::MatrixXd::Zero(n, n);
+    int next_switch = AssumedSegmentLength(system_.modes[mode]);
+    for (int j = 0; j < max_horizon_; ++j) {
+      if (j > 0 && predict_switches_ && j == next_switch) {
         const SwitchingMode& current = system_.modes[mode];
         const int next = (mode + 1) % system_.num_modes();
-        P = current.has_reset_map()
-                ? Eigen::MatrixXd(current.reset_matrix * P * current.reset_matrix.transpose())
-                : bank_[next];
+        if (current.has_reset_map()) {
+          Phi = current.reset_matrix * Phi;
+          N = current.reset_matrix * N * current.reset_matrix.transpose();
+        } else {
+          Phi = Eigen::MatrixXd::Zero(system_.modes[next].model.state_dim(), n);
+          N = bank_[next];
+        }
         mode = next;
-        next_switch = step + AssumedSegmentLength(system_.modes[mode]);
+        next_switch = j + AssumedSegmentLength(system_.modes[mode]);
       }
       const AffineStateSpace& model = system_.modes[mode].model;
-      for (size_t h = 0; h < horizons_.size(); ++h) {
-        if (horizons_[h] == step) out[h] = model.C * P * model.C.transpose() + model.R;
+      after->mode.push_back(mode);
+      after->CPhi.push_back(model.C * Phi);
+      after->CNC.push_back(model.C * N * model.C.transpose() + model.R);
+      Phi = model.A * Phi;
+      N = model.A * N * model.A.transpose() + KRK_[mode];
+    }
+  }
+
+  std::vector<Eigen::MatrixXd> Compute(int mode, int first_switch) const {
+    std::vector<Eigen::MatrixXd> out(horizons_.size());
+    const AffineStateSpace& model = system_.modes[mode].model;
+    Eigen::MatrixXd X;
+    if (first_switch <= max_horizon_) {
+      const SwitchingMode& current = system_.modes[mode];
+      const int next = (mode + 1) % system_.num_modes();
+      const Eigen::MatrixXd& P = before_[mode][first_switch];
+      X = current.has_reset_map()
+              ? Eigen::MatrixXd(current.reset_matrix * P * current.reset_matrix.transpose())
+              : bank_[next];
+    }
+    for (size_t h = 0; h < horizons_.size(); ++h) {
+      const int step = horizons_[h];
+      if (step < first_switch) {
+        out[h] = model.C * before_[mode][step] * model.C.transpose() + model.R;
+      } else {
+        const After& after = after_[(mode + 1) % system_.num_modes()];
+        const int j = step - first_switch;
+        out[h] = after.CPhi[j] * X * after.CPhi[j].transpose() + after.CNC[j];
       }
-      P = model.A * P * model.A.transpose() + KRK_[mode];
     }
     return out;
   }
@@ -95,6 +150,8 @@ class CovarianceTable {
   const bool predict_switches_;
   int max_horizon_ = 0;
   std::vector<Eigen::MatrixXd> bank_, KRK_;
+  std::vector<std::vector<Eigen::MatrixXd>> before_;
+  std::vector<After> after_;
   std::map<std::pair<int, int>, std::vector<Eigen::MatrixXd>> cache_;
 };
 
@@ -190,7 +247,9 @@ Status PredictSwitchingMoments(const SwitchingSystem& system, const Eigen::Matri
                                 : std::max(1, static_cast<int>(std::lround(
                                                   mode.length_mean + z[j] * mode.length_stddev)));
       first_switch[j] = std::max(1, state.segment_start + length - t);
-      if (j > 0 && first_switch[j] == first_switch[0]) {
+      // Same contact time, or both beyond the horizon: the same prediction.
+      if (j > 0 && (first_switch[j] == first_switch[0] ||
+                    std::min(first_switch[j], first_switch[0]) > steps)) {
         node_means[j] = node_means[0];  // same contact time: same prediction
       } else {
         OpenLoopMeans(system, state, t, first_switch[j], predict_switches, horizons, steps,

@@ -1,5 +1,6 @@
 #include "slds/estimation/parameter_covariance.h"
 
+#include <algorithm>
 #include <complex>
 #include <limits>
 #include <random>
@@ -85,8 +86,10 @@ TEST(ParameterCovarianceTest, InvariantUnderSimilarityOfTheEstimate) {
 
 // Against a parametric bootstrap (simulate from the estimate, identify again; replicates
 // where the re-identification ended in another local minimum left out): the
-// linearized standard deviations agree within 20 % (100 replicates: the bootstrap's
-// own sampling error of a standard deviation is 1 / sqrt(2 * 99) = 7 %).
+// linearized standard deviations agree within 20 % in the median invariant and within
+// 30 % in every one (100 replicates: the bootstrap's own sampling error of a standard
+// deviation is 1 / sqrt(2 * 99) = 7 %, so 20 % is 3 sampling sds for one invariant;
+// the worst of 20-40 invariants needs more room).
 TEST(ParameterCovarianceTest, AgreesWithParametricBootstrapOnRandomSystems) {
   struct Case { int n, m, seed; };
   for (const Case& c : {Case{2, 1, 11}, Case{3, 2, 12}, Case{4, 2, 13}, Case{4, 3, 14}}) {
@@ -125,6 +128,7 @@ TEST(ParameterCovarianceTest, AgreesWithParametricBootstrapOnRandomSystems) {
     // beyond that, replicates' eigenvalues trade places or a pair turns real.
     double worst = 0.0;
     int compared = 0;
+    std::vector<double> deviations;
     for (int i = 0; i < linearized.sd.size(); ++i) {
       if (bootstrap.sd(i) < 1e-9) continue;  // the imaginary part of a real eigenvalue
       if (i < 3 * c.n) {
@@ -140,11 +144,14 @@ TEST(ParameterCovarianceTest, AgreesWithParametricBootstrapOnRandomSystems) {
       ++compared;
       const double ratio = linearized.sd(i) / bootstrap.inlier_sd(i);
       worst = std::max(worst, std::abs(ratio - 1.0));
-      EXPECT_NEAR(ratio, 1.0, 0.2) << "n = " << c.n << " m = " << c.m << " " << linearized.names[i]
+      deviations.push_back(std::abs(ratio - 1.0));
+      EXPECT_NEAR(ratio, 1.0, 0.3) << "n = " << c.n << " m = " << c.m << " " << linearized.names[i]
                                    << ": linearized " << linearized.sd(i) << ", bootstrap "
                                    << bootstrap.inlier_sd(i) << " (all replicates " << bootstrap.sd(i) << ")";
     }
     EXPECT_GE(compared, c.n * c.m * 3);  // at least every Markov parameter
+    std::nth_element(deviations.begin(), deviations.begin() + deviations.size() / 2, deviations.end());
+    EXPECT_LT(deviations[deviations.size() / 2], 0.2);
     std::cout << "n = " << c.n << ", m = " << c.m << ": " << linearized.sd.size()
               << " invariants, worst |sd ratio - 1| = " << worst
               << " over " << compared << " compared; " << bootstrap.outliers

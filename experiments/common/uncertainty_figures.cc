@@ -10,7 +10,8 @@ namespace slds {
 
 Status WriteBandFigure(const GaitClip& clip, const ClipPredictions& predictions,
                        const std::vector<int>& horizons, int horizon_index,
-                       const std::vector<std::string>& channels, const std::string& png_path) {
+                       const std::vector<std::string>& channels, int first_frame,
+                       const std::string& png_path) {
   if (horizon_index < 0 || horizon_index >= static_cast<int>(horizons.size())) {
     return Status::Error("band figure: no horizon " + std::to_string(horizon_index));
   }
@@ -34,7 +35,7 @@ Status WriteBandFigure(const GaitClip& clip, const ClipPredictions& predictions,
       const Eigen::MatrixXd& mean = predictions.at(model)[horizon_index];
       const Eigen::MatrixXd& sd = predictions.at(model + "_sd")[horizon_index];
       std::vector<double> frame, truth, m, lo95, hi95, lo50, hi50;
-      for (int t = 0; t + k < clip.num_frames(); ++t) {
+      for (int t = first_frame; t + k < clip.num_frames(); ++t) {
         if (!std::isfinite(mean(c, t)) || !std::isfinite(sd(c, t))) continue;
         frame.push_back(t + k);
         truth.push_back(clip.angles(c, t + k));

@@ -7,7 +7,7 @@
 //          level, one curve per (model, horizon), with the diagonal.
 //
 //   SLDS_RETURN_IF_ERROR(slds::WriteBandFigure(clip, predictions, horizons, 1, {"lfemur.rx",
-//                                              "ltibia.rx"}, "out/bands.png"));
+//                                              "ltibia.rx"}, 10, "out/bands.png"));
 //   SLDS_RETURN_IF_ERROR(slds::WriteCalibrationFigure(scores, "out/calibration.png"));
 #ifndef SLDS_EXPERIMENTS_COMMON_UNCERTAINTY_FIGURES_H_
 #define SLDS_EXPERIMENTS_COMMON_UNCERTAINTY_FIGURES_H_
@@ -23,10 +23,12 @@
 namespace slds {
 
 // predictions must hold "switching", "linear", "switching_sd" and "linear_sd" for the
-// horizons; horizon_index selects the horizon drawn. Fails naming an unknown channel.
+// horizons; horizon_index selects the horizon drawn; start frames from first_frame on
+// (the filter's warm-up left out). Fails naming an unknown channel.
 Status WriteBandFigure(const GaitClip& clip, const ClipPredictions& predictions,
                        const std::vector<int>& horizons, int horizon_index,
-                       const std::vector<std::string>& channels, const std::string& png_path);
+                       const std::vector<std::string>& channels, int first_frame,
+                       const std::string& png_path);
 
 Status WriteCalibrationFigure(const IntervalScores& scores, const std::string& png_path);
 
