@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
   slds::PredictionErrors total;
   slds::IntervalScores interval_scores;
   slds::PredictionErrors by_clip;  // "PREDICTOR|CLIP": the bootstrap's units
-  std::vector<std::string> clip_names, clip_subjects;
+  std::vector<std::string> clip_names;
   nlohmann::json clips = nlohmann::json::array();
   for (const slds::ClipSpec& spec : specs) {
     slds::GaitClip clip;
@@ -126,7 +126,6 @@ int main(int argc, char** argv) {
     }
     by_clip.Merge(errors.Renamed([&](const std::string& p) { return p + "|" + clip.name(); }));
     clip_names.push_back(clip.name());
-    clip_subjects.push_back(clip.name().substr(0, clip.name().find('_')));
     std::cout << "== " << clip.name() << ": " << clip.num_frames() << " frames; RMS degrees";
     for (int k : options.horizons) {
       std::cout << "  k=" << k << " switching " << errors.Rms("switching", k, false) << " linear "
@@ -144,25 +143,14 @@ int main(int argc, char** argv) {
   }
   nlohmann::json horizons = slds::HorizonTable(total, false);
   slds::AddIntervalColumns(interval_scores, &horizons);
-  for (nlohmann::json& entry : horizons) {
-    const int k = entry["frames"].get<int>();
-    for (const std::string other : {"linear", "var"}) {
-      std::vector<slds::PairedNames> pairs;
-      for (size_t c = 0; c < clip_names.size(); ++c) {
-        pairs.push_back({"switching|" + clip_names[c], other + "|" + clip_names[c], clip_subjects[c]});
-      }
-      const std::vector<slds::PairedUnit> units = slds::PairedUnits(by_clip, pairs, k, false);
-      if (units.empty()) continue;
-      slds::BootstrapInterval ci;
-      slds::ExitIfError(slds::PairedBootstrapRmsDifference(units, bootstrap, &ci));
-      entry["switching_minus_" + other + "_ci"] = {ci.lo, ci.hi};
-      entry["switching_minus_" + other] = ci.estimate;
-    }
-  }
+  slds::ExitIfError(slds::AddComparisonIntervals(by_clip, {"linear", "var"}, bootstrap, &horizons));
   slds::WriteSummaryOrExit(FLAGS_summary_json,
                            {{"model", FLAGS_model},
                             {"horizons", horizons},
                             {"intervals", interval_scores.ToJson()},
+                            {"errors_by_clip", by_clip.ToJson()},
+                            {"bootstrap", {{"replicates", bootstrap.replicates},
+                                           {"seed", bootstrap.seed}}},
                             {"horizons_near_switches", slds::HorizonTable(total, true)},
                             {"clips", clips},
                             {"errors", total.ToJson()},

@@ -10,7 +10,9 @@
 
 #include <gflags/gflags.h>
 
+#include "slds/gait/paired_bootstrap.h"
 #include "slds/gait/prediction_metrics.h"
+#include "slds/gait/predictive_intervals.h"
 #include "experiments/common/program.h"
 #include "slds/models/model_io.h"
 
@@ -22,7 +24,9 @@ int main(int argc, char** argv) {
   const std::vector<std::string> inputs = slds::ParseStringListOrExit("inputs", FLAGS_inputs);
   if (inputs.empty()) slds::ExitWithFlagError("inputs", "expected at least one summary file");
   if (FLAGS_summary_json.empty()) slds::ExitWithFlagError("summary_json", "required");
-  slds::PredictionErrors errors;
+  slds::PredictionErrors errors, by_clip;
+  slds::IntervalScores intervals;
+  bool uncertainty = true;  // every shard carries interval counts and per-clip sums
   nlohmann::json clips = nlohmann::json::array();
   nlohmann::json merged;
   for (const std::string& path : inputs) {
@@ -35,6 +39,16 @@ int main(int argc, char** argv) {
     slds::ExitIfError(slds::PredictionErrors::FromJson(shard["errors"], &shard_errors)
                           .WithContext(path));
     errors.Merge(shard_errors);
+    if (shard.contains("intervals") && shard.contains("errors_by_clip")) {
+      slds::IntervalScores shard_intervals;
+      slds::PredictionErrors shard_by_clip;
+      slds::ExitIfError(slds::IntervalScores::FromJson(shard["intervals"], &shard_intervals).WithContext(path));
+      slds::ExitIfError(slds::PredictionErrors::FromJson(shard["errors_by_clip"], &shard_by_clip).WithContext(path));
+      intervals.Merge(shard_intervals);
+      by_clip.Merge(shard_by_clip);
+    } else {
+      uncertainty = false;
+    }
     if (shard.contains("clips") && shard["clips"].is_array()) {
       for (const nlohmann::json& clip : shard["clips"]) clips.push_back(clip);
     }
@@ -42,6 +56,7 @@ int main(int argc, char** argv) {
     for (const auto& item : shard.items()) {
       if (item.key() != "errors" && item.key() != "clips" && item.key() != "horizons" &&
           item.key() != "horizons_near_switches" && item.key() != "shard_index" &&
+          item.key() != "intervals" && item.key() != "errors_by_clip" &&
           item.key() != "seconds") {
         merged[item.key()] = item.value();
       }
@@ -50,7 +65,22 @@ int main(int argc, char** argv) {
   merged["num_shards_merged"] = inputs.size();
   merged["clips"] = clips;
   merged["errors"] = errors.ToJson();
-  merged["horizons"] = slds::HorizonTable(errors, false);
+  nlohmann::json horizons = slds::HorizonTable(errors, false);
+  if (uncertainty) {
+    // Coverage and the comparisons' intervals as one run over all clips gives them.
+    slds::PairedBootstrapOptions bootstrap;
+    if (merged.contains("bootstrap")) {
+      bootstrap.replicates = merged["bootstrap"].value("replicates", bootstrap.replicates);
+      bootstrap.seed = merged["bootstrap"].value("seed", bootstrap.seed);
+    }
+    std::string error;
+    if (!bootstrap.IsValid(&error)) slds::ExitWithInputError("bootstrap settings: " + error);
+    slds::AddIntervalColumns(intervals, &horizons);
+    slds::ExitIfError(slds::AddComparisonIntervals(by_clip, {"linear", "var"}, bootstrap, &horizons));
+    merged["intervals"] = intervals.ToJson();
+    merged["errors_by_clip"] = by_clip.ToJson();
+  }
+  merged["horizons"] = horizons;
   merged["horizons_near_switches"] = slds::HorizonTable(errors, true);
   slds::WriteSummaryOrExit(FLAGS_summary_json, merged);
   std::cout << "merged " << inputs.size() << " shards (" << clips.size() << " clips) into "

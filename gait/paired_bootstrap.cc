@@ -114,4 +114,30 @@ std::vector<PairedUnit> PairedUnits(const PredictionErrors& errors,
   return units;
 }
 
+Status AddComparisonIntervals(const PredictionErrors& by_clip, const std::vector<std::string>& others,
+                              const PairedBootstrapOptions& options, nlohmann::json* horizon_table) {
+  CHECK(horizon_table != nullptr);
+  const std::string prefix = "switching|";
+  std::vector<std::string> clips;
+  for (const std::string& name : by_clip.Predictors()) {
+    if (name.compare(0, prefix.size(), prefix) == 0) clips.push_back(name.substr(prefix.size()));
+  }
+  for (nlohmann::json& entry : *horizon_table) {
+    const int k = entry["frames"].get<int>();
+    for (const std::string& other : others) {
+      std::vector<PairedNames> pairs;
+      for (const std::string& clip : clips) {
+        pairs.push_back({prefix + clip, other + "|" + clip, clip.substr(0, clip.find('_'))});
+      }
+      const std::vector<PairedUnit> units = PairedUnits(by_clip, pairs, k, false);
+      if (units.empty()) continue;
+      BootstrapInterval ci;
+      SLDS_RETURN_IF_ERROR(PairedBootstrapRmsDifference(units, options, &ci));
+      entry["switching_minus_" + other + "_ci"] = {ci.lo, ci.hi};
+      entry["switching_minus_" + other] = ci.estimate;
+    }
+  }
+  return Status::Ok();
+}
+
 }  // namespace slds

@@ -24,6 +24,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "slds/gait/prediction_metrics.h"
 #include "slds/models/status.h"
 
@@ -68,6 +70,13 @@ struct PairedNames {
 std::vector<PairedUnit> PairedUnits(const PredictionErrors& errors,
                                     const std::vector<PairedNames>& pairs, int horizon,
                                     bool near_switches);
+
+// Adds "switching_minus_<other>_ci": [lo, hi] and "switching_minus_<other>" to every
+// entry of a HorizonTable list (gait/prediction_metrics.h), for each other predictor,
+// from per-clip sums named "PREDICTOR|CLIP" (the group of a clip: its name up to the
+// first '_', the CMU subject).
+Status AddComparisonIntervals(const PredictionErrors& by_clip, const std::vector<std::string>& others,
+                              const PairedBootstrapOptions& options, nlohmann::json* horizon_table);
 
 }  // namespace slds
 

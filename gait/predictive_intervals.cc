@@ -156,6 +156,28 @@ nlohmann::json IntervalScores::ToJson() const {
   return entries;
 }
 
+Status IntervalScores::FromJson(const nlohmann::json& json, IntervalScores* scores) {
+  CHECK(scores != nullptr);
+  if (!json.is_array()) return Status::Error("interval scores: expected an array");
+  IntervalScores result;
+  try {
+    for (const nlohmann::json& entry : json) {
+      Counts counts;
+      counts.inside = entry.at("inside").get<std::vector<double>>();
+      counts.count = entry.at("count").get<double>();
+      counts.log_likelihood = entry.at("log_likelihood").get<double>();
+      if (counts.inside.size() != Levels().size()) {
+        return Status::Error("interval scores: \"inside\" needs one count per level");
+      }
+      result.counts_[{entry.at("predictor").get<std::string>(), entry.at("frames").get<int>()}] = counts;
+    }
+  } catch (const nlohmann::json::exception& e) {
+    return Status::Error(std::string("interval scores: ") + e.what());
+  }
+  *scores = std::move(result);
+  return Status::Ok();
+}
+
 std::vector<std::string> IntervalScores::Predictors() const {
   std::set<std::string> names;
   for (const auto& entry : counts_) names.insert(entry.first.first);

@@ -76,6 +76,7 @@ class IntervalScores {
 
   void Merge(const IntervalScores& other);
   nlohmann::json ToJson() const;
+  static Status FromJson(const nlohmann::json& json, IntervalScores* scores);
   std::vector<std::string> Predictors() const;
   std::vector<int> Horizons() const;
 

@@ -72,9 +72,14 @@ TEST_F(GaitPrograms, LearnThenEvaluateWithShardsMergedExactly) {
     ASSERT_EQ(merged[list].size(), all[list].size());
     for (size_t h = 0; h < all[list].size(); ++h) {
       for (const auto& item : all[list][h].items()) {
-        EXPECT_NEAR(merged[list][h][item.key()].get<double>(), item.value().get<double>(),
-                    1e-9 * std::abs(item.value().get<double>()))
-            << list << " " << h << " " << item.key();
+        // Numbers, and the uncertainty columns: {"switching": x, ...} and [lo, hi].
+        nlohmann::json expected = item.value(), got = merged[list][h][item.key()];
+        if (expected.is_number()) expected = {expected}, got = {got};
+        ASSERT_EQ(got.size(), expected.size()) << list << " " << h << " " << item.key();
+        for (auto e = expected.begin(), g = got.begin(); e != expected.end(); ++e, ++g) {
+          EXPECT_NEAR(g->get<double>(), e->get<double>(), 1e-9 * std::abs(e->get<double>()))
+              << list << " " << h << " " << item.key();
+        }
       }
     }
   }
