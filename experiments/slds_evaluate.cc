@@ -11,6 +11,17 @@
 // writes DIR/CLIP_h<k>_<switching|linear>.csv. Sharding: --shard_index/--num_shards
 // select clips i with i mod num_shards = shard_index; slds_merge combines the shard
 // summaries ("errors" holds exact sums of squares).
+//
+// Uncertainty (docs/uncertainty.md): with --intervals each switching and linear
+// prediction carries a predictive standard deviation per angle; horizons[] gains
+// coverage50 / coverage95 (share of (frame, angle) truths inside the 50 % / 95 %
+// Gaussian intervals), log_likelihood (mean nats per angle) and
+// switching_minus_linear_ci / switching_minus_var_ci (95 % paired bootstrap over the
+// clips, two-stage over subjects when there are several; degrees). --predictions_out
+// then also writes CLIP_h<k>_<switching|linear>_sd.csv. --figures_out=DIR draws
+// DIR/bands.png (first clip, --band_horizon, a hip and a knee channel, both models) and
+// DIR/calibration.png (nominal vs empirical coverage per horizon).
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <sstream>
@@ -19,8 +30,12 @@
 
 #include "slds/gait/gait_data.h"
 #include "slds/gait/gait_pipeline.h"
+#include "slds/gait/paired_bootstrap.h"
+#include "slds/gait/predictive_intervals.h"
+#include "slds/models/file_util.h"
 #include "experiments/common/program.h"
 #include "experiments/common/shards.h"
+#include "experiments/common/uncertainty_figures.h"
 
 DEFINE_string(model, "", "Gait model JSON from slds_learn (required).");
 DEFINE_string(inputs, "", "Comma-separated AMC clips to evaluate on.");
@@ -33,6 +48,14 @@ DEFINE_bool(predict_switches, true,
             "Switching predictor assumes a contact at the mean segment length (false: only "
             "detected contacts).");
 DEFINE_string(predictions_out, "", "Folder for CLIP_h<k>_<switching|linear>.csv (optional).");
+DEFINE_bool(intervals, true,
+            "Predictive intervals of the switching and linear predictions: coverage, "
+            "log-likelihood, _sd.csv companions.");
+DEFINE_int32(bootstrap_replicates, 2000, "Paired bootstrap replicates for the *_ci keys.");
+DEFINE_uint64(bootstrap_seed, 1, "Seed of the paired bootstrap.");
+DEFINE_string(figures_out, "", "Folder for bands.png and calibration.png (needs --intervals).");
+DEFINE_int32(band_horizon, 10, "Horizon (one of --horizons) of the band figure.");
+DEFINE_string(band_channels, "lfemur.rx,ltibia.rx", "Channels of the band figure.");
 DEFINE_int32(shard_index, 0, "This shard's index in [0, num_shards).");
 DEFINE_int32(num_shards, 1, "Number of shards the clip list is split into.");
 DEFINE_string(summary_json, "", "Summary JSON.");
@@ -53,10 +76,23 @@ int main(int argc, char** argv) {
   options.near_radius = FLAGS_near_radius;
   options.first_frame = FLAGS_first_frame;
   options.predict_switches = FLAGS_predict_switches;
+  options.predictive_sds = FLAGS_intervals;
+  slds::PairedBootstrapOptions bootstrap;
+  bootstrap.replicates = FLAGS_bootstrap_replicates;
+  bootstrap.seed = FLAGS_bootstrap_seed;
   std::string error;
   if (!options.IsValid(&error)) slds::ExitWithFlagError("horizons/near_radius/first_frame", error);
+  if (!bootstrap.IsValid(&error)) slds::ExitWithFlagError("bootstrap_replicates", error);
+  const auto band_index = std::find(options.horizons.begin(), options.horizons.end(), FLAGS_band_horizon);
+  if (!FLAGS_figures_out.empty()) {
+    if (!FLAGS_intervals) slds::ExitWithFlagError("figures_out", "needs --intervals");
+    if (band_index == options.horizons.end()) {
+      slds::ExitWithFlagError("band_horizon", "expected one of --horizons");
+    }
+  }
   slds::Outputs outputs;
   outputs.DeclareFolder("predictions_out", FLAGS_predictions_out);
+  outputs.DeclareFolder("figures_out", FLAGS_figures_out);
   outputs.Declare("summary_json", FLAGS_summary_json);
   outputs.OpenOrExit();
   slds::GaitModel model;
@@ -68,18 +104,41 @@ int main(int argc, char** argv) {
   specs = slds::SelectShard(specs, FLAGS_shard_index, FLAGS_num_shards);
 
   slds::PredictionErrors total;
+  slds::IntervalScores interval_scores;
+  slds::PredictionErrors by_clip;  // "PREDICTOR|CLIP": the bootstrap's units
+  std::vector<std::string> clip_names;
   nlohmann::json clips = nlohmann::json::array();
   for (const slds::ClipSpec& spec : specs) {
     slds::GaitClip clip;
     slds::ExitIfError(slds::LoadGaitClip(spec, &clip));
     slds::PredictionErrors errors;
     slds::ClipPredictions predictions;
+    const bool keep = !FLAGS_predictions_out.empty() || FLAGS_intervals;
     slds::ExitIfError(slds::EvaluateGaitClip(model, clip, options, &errors,
-                                             FLAGS_predictions_out.empty() ? nullptr : &predictions));
-    if (!FLAGS_predictions_out.empty()) {
-      slds::ExitIfError(slds::WritePredictionCsvs(clip, predictions, options.horizons,
-                                                  {"switching", "linear"}, outputs.Path("predictions_out")));
+                                             keep ? &predictions : nullptr));
+    std::vector<std::string> written = {"switching", "linear"};
+    if (FLAGS_intervals) {
+      written.insert(written.end(), {"switching_sd", "linear_sd"});
+      for (const std::string name : {"switching", "linear"}) {
+        for (size_t h = 0; h < options.horizons.size(); ++h) {
+          interval_scores.Add(name, options.horizons[h], predictions[name][h],
+                              predictions[name + "_sd"][h], clip.angles, options.first_frame);
+        }
+      }
     }
+    if (!FLAGS_figures_out.empty() && clip_names.empty()) {
+      slds::ExitIfError(slds::MakeDirectories(outputs.Path("figures_out")));
+      slds::ExitIfError(slds::WriteBandFigure(
+          clip, predictions, options.horizons, static_cast<int>(band_index - options.horizons.begin()),
+          slds::ParseStringListOrExit("band_channels", FLAGS_band_channels), options.first_frame,
+          outputs.Path("figures_out") + "/bands.png"));
+    }
+    if (!FLAGS_predictions_out.empty()) {
+      slds::ExitIfError(slds::WritePredictionCsvs(clip, predictions, options.horizons, written,
+                                                  outputs.Path("predictions_out")));
+    }
+    by_clip.Merge(errors.Renamed([&](const std::string& p) { return p + "|" + clip.name(); }));
+    clip_names.push_back(clip.name());
     std::cout << "== " << clip.name() << ": " << clip.num_frames() << " frames; RMS degrees";
     for (int k : options.horizons) {
       // "-" where the clip is too short for the horizon (no error exists).
@@ -108,11 +167,21 @@ int main(int argc, char** argv) {
                                               " leaves no frame to score in any clip");
     }
   }
+  if (!FLAGS_figures_out.empty()) {
+    slds::ExitIfError(slds::WriteCalibrationFigure(interval_scores, outputs.Path("figures_out") + "/calibration.png"));
+  }
+  nlohmann::json horizons = slds::HorizonTable(total, false);
+  slds::AddIntervalColumns(interval_scores, &horizons);
+  slds::ExitIfError(slds::AddComparisonIntervals(by_clip, {"linear", "var"}, bootstrap, &horizons));
   slds::WriteSummaryOrExit(FLAGS_summary_json,
                            {{"model", FLAGS_model},
                             // Scored against the angles after the continuity repair.
                             {"truth", "angles after the continuity repair (mocap/angle_continuity.h)"},
-                            {"horizons", slds::HorizonTable(total, false)},
+                            {"horizons", horizons},
+                            {"intervals", interval_scores.ToJson()},
+                            {"errors_by_clip", by_clip.ToJson()},
+                            {"bootstrap", {{"replicates", bootstrap.replicates},
+                                           {"seed", bootstrap.seed}}},
                             {"horizons_near_switches", slds::HorizonTable(total, true)},
                             {"clips", clips},
                             {"errors", total.ToJson()},

@@ -21,6 +21,7 @@
 #include "slds/estimation/switching_refinement.h"
 #include "slds/gait/root_motion.h"
 #include "slds/models/cycle_stability.h"
+#include "slds/gait/predictive_intervals.h"
 #include "slds/models/file_util.h"
 #include "slds/models/sequence.h"
 #include "slds/models/switching_predictor.h"
@@ -922,6 +923,7 @@ Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions
   learned.channels = clips[0].angle_names;
   learned.pca_mean = pca.mean;
   learned.pca_basis = pca.basis;
+  SLDS_RETURN_IF_ERROR(LeaveOneClipOutPcaResidualVariance(angles, q, &learned.pca_residual_variance));
   learned.switching = std::move(system);
   learned.mode_family = ModeFamilyName(options.mode_family);
   learned.tie_weight = options.mode_family == ModeFamily::kAutoregressive ? result.tie_weight : 0.0;
@@ -1088,6 +1090,12 @@ Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
     for (size_t h = 0; h < horizons.size(); ++h) {
       errors->Add(name, horizons[h], list[h], angles, options.first_frame, near);
     }
+  }
+  if (options.predictive_sds) {
+    // Added after the errors: "switching_sd" and "linear_sd" are not predictions.
+    SLDS_RETURN_IF_ERROR(PredictiveSds(model, y, segmentation.switches, segmentation.segment_modes,
+                                       horizons, switching_options, &all)
+                             .WithContext(clip.name()));
   }
   if (predictions != nullptr) *predictions = std::move(all);
   return Status::Ok();
