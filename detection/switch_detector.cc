@@ -239,7 +239,8 @@ Status RobustResidualSwitches(const Eigen::MatrixXd& y, const SwitchDetectorOpti
     PeakOptions paper_options;
     paper_options.window = options.window;
     paper_options.threshold = RobustThreshold(detection->residual.signal, options.paper_mad_k, 0.0);
-    std::vector<int> paper = FindWindowPeaks(detection->residual.signal, paper_options);
+    std::vector<int> paper;
+    SLDS_RETURN_IF_ERROR(FindWindowPeaks(detection->residual.signal, paper_options, &paper));
     if (static_cast<double>(switches.size()) < options.fallback_fraction * paper.size()) {
       detection->note = "robust impulse test found " + std::to_string(switches.size()) +
                         " switches, the paper's peak picking " + std::to_string(paper.size()) +

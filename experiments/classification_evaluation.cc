@@ -34,7 +34,7 @@
 
 DEFINE_string(cmu_dir, "../shared/data/cmu", "Folder with the shared CMU clips.");
 DEFINE_string(more_dir, "../shared/data/cmu_more", "Folder with the cmu_more clips.");
-DEFINE_string(output_dir, "build/classification", "Tables, figures, JSON.");
+DEFINE_string(output_dir, "", "Tables, figures, JSON (required).");
 DEFINE_int32(pca_components, 8, "q of every learned model.");
 DEFINE_int32(state_dim, 12, "n of every learned model.");
 DEFINE_bool(refine, false, "Joint Ceres refinement when learning (slower).");
@@ -42,6 +42,10 @@ DEFINE_string(complement, "profile", "What the PCA basis leaves out: profile or 
 DEFINE_string(tasks, "walk_run_loco,walk_run_loso,subject_walks,subject_runs",
               "Comma list of tasks to run.");
 DEFINE_string(summary_json, "", "Summary JSON.");
+
+// The staged output folder of this run (renamed to --output_dir when it succeeds).
+static std::string g_output_dir;
+
 
 namespace {
 
@@ -142,7 +146,7 @@ nlohmann::json RunTask(const std::string& task, const std::vector<Case>& cases,
   const slds::RocCurve roc = slds::ComputeRoc(scores, positive);
   slds::ExitIfError(slds::RenderClassificationFigure(
       task + ": log-likelihood " + labels.front() + " minus " + labels.back(), names, scores,
-      positive, labels.front(), FLAGS_output_dir + "/" + task + ".png"));
+      positive, labels.front(), g_output_dir + "/" + task + ".png"));
   char line[160];
   std::snprintf(line, sizeof(line), "accuracy %.3f (%d of %zu), ROC AUC %.3f\n\n",
                 confusion.accuracy,
@@ -180,7 +184,13 @@ int main(int argc, char** argv) {
   std::string error;
   if (!g_learn.IsValid(&error)) slds::ExitWithFlagError("pca_components/state_dim", error);
   const std::vector<std::string> tasks = slds::ParseStringListOrExit("tasks", FLAGS_tasks);
-  slds::ExitIfError(slds::MakeDirectories(FLAGS_output_dir));
+  slds::RequireFlagsOrExit({"output_dir"});
+  slds::Outputs outputs;
+  outputs.DeclareFolder("output_dir", FLAGS_output_dir);
+  outputs.Declare("summary_json", FLAGS_summary_json);
+  outputs.OpenOrExit();
+  g_output_dir = outputs.Path("output_dir");
+  slds::ExitIfError(slds::MakeDirectories(g_output_dir));
   Load(FLAGS_cmu_dir, {"07_01", "07_02", "07_05", "07_09", "07_11", "35_01", "35_02", "35_03", "35_04"},
        "walk", true);
   Load(FLAGS_cmu_dir, {"09_01", "09_02", "09_04", "09_06", "09_08", "35_17", "35_18", "35_19",
@@ -229,12 +239,13 @@ int main(int argc, char** argv) {
   char timing[128];
   std::snprintf(timing, sizeof(timing), "%d models learned in %.1f s\n", g_learned, g_learn_seconds);
   markdown += timing;
-  slds::ExitIfError(slds::WriteFileAtomically(FLAGS_output_dir + "/classification.md", markdown));
+  slds::ExitIfError(slds::WriteFileAtomically(g_output_dir + "/classification.md", markdown));
   std::cout << timing;
   summary["models_learned"] = g_learned;
   summary["learn_seconds"] = g_learn_seconds;
   summary["refine"] = FLAGS_refine;
   summary["complement"] = FLAGS_complement;
   slds::WriteSummaryOrExit(FLAGS_summary_json, summary);
+  outputs.CommitOrExit();
   return 0;
 }

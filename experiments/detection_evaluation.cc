@@ -302,11 +302,10 @@ int main(int argc, char** argv) {
   const std::string report = tables + "\n## Per clip\n\n" + tallies.clip_table.str() +
                              "\n## Calibration\n\n" + calibration_table;
   slds::ExitIfError(
-      slds::WriteFileAtomically(output_dir + "/cmu_tables_" + FLAGS_lag_unit + ".md", report));
+      slds::WriteFileAtomically(OutputDir() + "/cmu_tables_" + FLAGS_lag_unit + ".md", report));
   std::cout << report;
   nlohmann::json summary = {{"means", mean_json}, {"clips", tallies.per_clip}, {"lag_unit", FLAGS_lag_unit}};
   slds::WriteSummaryOrExit(FLAGS_summary_json, summary);
-  outputs.CommitOrExit();
   outputs.CommitOrExit();
   return 0;
 }

@@ -34,8 +34,12 @@
 DEFINE_string(cmu_dir, "../shared/data/cmu", "Folder with the shared CMU clips.");
 DEFINE_string(more_dir, "../shared/data/cmu_more", "Folder with the cmu_more clips.");
 DEFINE_string(latencies, "5,10,15,20", "Online latencies L (frames).");
-DEFINE_string(output_dir, "build/gait_detection", "Tables and JSON.");
+DEFINE_string(output_dir, "", "Tables and JSON (required).");
 DEFINE_string(summary_json, "", "Writes the summary JSON here.");
+
+// The staged output folder of this run (renamed to --output_dir when it succeeds).
+static std::string g_output_dir;
+
 
 namespace {
 
@@ -111,7 +115,13 @@ int main(int argc, char** argv) {
   for (int L : latencies) {
     if (L < 1) slds::ExitWithFlagError("latencies", "expected integers >= 1");
   }
-  slds::ExitIfError(slds::MakeDirectories(FLAGS_output_dir));
+  slds::RequireFlagsOrExit({"output_dir"});
+  slds::Outputs outputs;
+  outputs.DeclareFolder("output_dir", FLAGS_output_dir);
+  outputs.Declare("summary_json", FLAGS_summary_json);
+  outputs.OpenOrExit();
+  g_output_dir = outputs.Path("output_dir");
+  slds::ExitIfError(slds::MakeDirectories(g_output_dir));
   std::vector<Clip> clips;
   LoadClips(FLAGS_cmu_dir, {"07_01", "07_02", "07_05", "07_09", "07_11", "35_01", "35_02",
                             "35_03", "35_04"}, slds::Gait::kWalk, true, &clips);
@@ -256,12 +266,13 @@ int main(int argc, char** argv) {
       slds::GaitFeatureName(all_decision.feature) + (all_decision.direction > 0 ? " > " : " < ") +
       Fixed(all_decision.threshold, 4) + ", scale " + Fixed(all_decision.scale, 4) +
       ", fallback step " + Fixed(all_decision.fallback_step_seconds, 3) + " s\n";
-  slds::ExitIfError(slds::WriteFileAtomically(FLAGS_output_dir + "/gait_detection.md", report));
+  slds::ExitIfError(slds::WriteFileAtomically(g_output_dir + "/gait_detection.md", report));
   std::cout << report;
   slds::WriteSummaryOrExit(FLAGS_summary_json,
                            {{"means", means}, {"clips", per_clip},
                             {"decisions_correct", decisions_correct},
                             {"online_decisions_correct", online_decisions_correct},
                             {"latency_violation", max_delay_all > 0}});
+  outputs.CommitOrExit();
   return 0;
 }

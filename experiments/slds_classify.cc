@@ -65,6 +65,10 @@ int main(int argc, char** argv) {
   if (!FLAGS_figure_png.empty() && (distinct.size() != 2 || truth.empty())) {
     slds::ExitWithFlagError("figure_png", "needs exactly two labels and --truth");
   }
+  slds::Outputs outputs;
+  outputs.Declare("figure_png", FLAGS_figure_png);
+  outputs.Declare("summary_json", FLAGS_summary_json);
+  outputs.OpenOrExit();
   std::vector<slds::GaitModel> models(model_paths.size());
   for (size_t k = 0; k < models.size(); ++k) {
     slds::ExitIfError(slds::ReadGaitModel(model_paths[k], &models[k]));
@@ -104,9 +108,10 @@ int main(int argc, char** argv) {
       for (const std::string& t : truth) positive.push_back(t == *distinct.begin());
       slds::ExitIfError(slds::RenderClassificationFigure(
           "log-likelihood " + *distinct.begin() + " minus " + *distinct.rbegin(), names, scores,
-          positive, *distinct.begin(), FLAGS_figure_png));
+          positive, *distinct.begin(), outputs.Path("figure_png")));
     }
   }
   slds::WriteSummaryOrExit(FLAGS_summary_json, summary);
+  outputs.CommitOrExit();
   return 0;
 }

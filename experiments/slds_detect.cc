@@ -177,7 +177,8 @@ int main(int argc, char** argv) {
     if (!reference.empty()) {
       slds::SwitchScoreOptions score_options;
       score_options.tolerance = FLAGS_tolerance;
-      const slds::SwitchScore score = slds::ScoreSwitches(strikes, reference, score_options);
+      slds::SwitchScore score;
+      slds::ExitIfError(slds::ScoreSwitches(strikes, reference, score_options, &score));
       summary["reference"] = reference;
       summary["score"] = {{"tolerance", FLAGS_tolerance}, {"precision", score.precision},
                           {"recall", score.recall}, {"f1", score.f1},
@@ -186,6 +187,7 @@ int main(int argc, char** argv) {
     slds::WriteSummaryOrExit(FLAGS_summary_json, summary);
     std::cout << strikes.size() << " heel strikes online (latency " << FLAGS_latency
               << "), gait " << summary["gait"].get<std::string>() << "\n";
+    outputs.CommitOrExit();
     return 0;
   }
   slds::SwitchDetection detection;

@@ -30,7 +30,7 @@ DEFINE_string(mode_start, "from_linear",
 DEFINE_string(mode_family, "var",
               "Dynamics of each contact phase: var (switching VAR modes tied to the shared VAR) "
               "or state_space (the paper's affine modes, refined with Ceres).");
-DEFINE_double(tie_weight, -1.0,
+DEFINE_double(tie_weight, 1.0,
               "var modes: tie to the shared VAR (0 free, large: shared); negative: chosen by "
               "nested cross-validation inside the training clips.");
 DEFINE_int32(var_order, 2, "Order p of the VAR baseline and of var modes.");

@@ -150,7 +150,6 @@ int Run() {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   WriteSummaryOrExit(FLAGS_summary_json, summary);
   outputs.CommitOrExit();
-  outputs.CommitOrExit();
   return 0;
 }
 

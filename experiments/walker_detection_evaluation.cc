@@ -302,10 +302,9 @@ int main(int argc, char** argv) {
   NoNoiseSection(slopes, &report, &summary);
   NoiseSection(snrs, &report, &summary);
   slds::ExitIfError(
-      slds::WriteFileAtomically(output_dir + "/walker_tables.md", report.str()));
+      slds::WriteFileAtomically(OutputDir() + "/walker_tables.md", report.str()));
   std::cout << report.str();
   slds::WriteSummaryOrExit(FLAGS_summary_json, summary);
-  outputs.CommitOrExit();
   outputs.CommitOrExit();
   return 0;
 }

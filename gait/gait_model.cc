@@ -358,7 +358,7 @@ Status GaitModelFromJson(const nlohmann::json& input, const std::string& path,
   if (!json.is_object() || !json.contains("format") || json["format"] != kFormat) {
     return fail(std::string("not a gait model (expected \"format\": \"") + kFormat + "\")");
   }
-  SLDS_RETURN_IF_ERROR(CheckTopLevelFormatVersion(json, path));
+  SLDS_RETURN_IF_ERROR(CheckTopLevelFormatVersion(json, path, kGaitModelFormatVersion));
   for (const char* key : {"var_order", "switch_latency"}) {
     if (json.contains(key) && (!json[key].is_number_integer() || json[key].get<int64_t>() < 0 ||
                                json[key].get<int64_t>() > 100000)) {

@@ -19,6 +19,7 @@
 #include "slds/estimation/subspace_identification.h"
 #include "slds/estimation/switching_autoregressive.h"
 #include "slds/estimation/switching_refinement.h"
+#include "slds/gait/online_segmentation.h"
 #include "slds/gait/root_motion.h"
 #include "slds/models/cycle_stability.h"
 #include "slds/gait/predictive_intervals.h"
@@ -1051,7 +1052,15 @@ Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
   const int T = clip.num_frames();
   const Eigen::MatrixXd y = model.Project(angles);
   ClipSegmentation segmentation;
-  SLDS_RETURN_IF_ERROR(SegmentWithModel(model, clip, &segmentation));
+  if (options.online_contacts && model.segmentation == "robust") {
+    std::vector<GaitEvent> events;
+    std::vector<int> reported_at;
+    SLDS_RETURN_IF_ERROR(DetectClipEventsOnline(clip, std::max(1, model.switch_latency), &events, &reported_at));
+    SLDS_RETURN_IF_ERROR(SegmentFromEvents(events, model.mode_events, clip.num_frames(), kMinSegmentFrames,
+                                           &segmentation));
+  } else {
+    SLDS_RETURN_IF_ERROR(SegmentWithModel(model, clip, &segmentation));
+  }
   const std::vector<int>& horizons = options.horizons;
   ClipPredictions all;
 

@@ -114,7 +114,14 @@ struct GaitLearnOptions {
   // chosen from tie_weight_grid by nested cross-validation inside the training clips
   // (leave-one-subject-out when they hold two or more subjects, else leave-one-clip-out),
   // on the k-step errors at cv_horizons relative to the shared VAR's.
-  double tie_weight = -1.0;
+  // Default 1 (the prior as strong as the data), from held-out trials of two subjects'
+  // walks (leave-one-clip-out, RMS degrees at k = 10 / 20 / 40 / 120 on 07_09 and 35_04):
+  // lambda 0.01 overfits (07_09 at k = 40: 11.2 against VAR(2) 6.0), lambda 100 is the
+  // shared VAR, lambda 1 is 5-13 % below VAR(2) on 35_04 and within 1-4 % of it on 07_09
+  // up to k = 40. The nested cross-validation prefers small weights (0.01 on the nine
+  // walks of 07 and 35) and does not carry over to clips of the training subjects, so it
+  // is an option (ablation variant var_cv), not the default.
+  double tie_weight = 1.0;
   std::vector<double> tie_weight_grid = {0.0, 0.001, 0.003, 0.01, 0.03, 0.1, 0.3, 1.0, 3.0};
   std::vector<int> cv_horizons = {1, 10, 20, 40, 120};
   // Every learned switching and linear model is made cycle-stable: the worst cycle
@@ -215,6 +222,13 @@ struct GaitEvaluateOptions {
   // The switching predictor assumes a contact where a segment reaches its mean length
   // (false: it stays in the current mode until a detected contact is known).
   bool predict_switches = true;
+  // Contacts for the causal switching predictor from the online detector
+  // (gait/online_segmentation.h: each event computed from frames up to the one it is
+  // reported at, at most switch_latency frames after it), used switch_latency frames
+  // after they happen. false: the offline detector's contacts of the whole clip, delayed
+  // by switch_latency (an ablation row; it sees a little of the future). Only the robust
+  // segmentation has an online detector; models segmented otherwise use the offline one.
+  bool online_contacts = true;
   // Also the predictive standard deviations of the switching and linear predictions
   // (gait/predictive_intervals.h), as "switching_sd" and "linear_sd" in the predictions.
   bool predictive_sds = false;

@@ -272,17 +272,18 @@ Status WriteAffineStateSpace(const AffineStateSpace& model, const std::string& p
   return WriteFileAtomically(path, AffineStateSpaceToJson(model).dump(1) + "\n");
 }
 
-Status CheckTopLevelFormatVersion(const nlohmann::json& json, const std::string& path) {
+Status CheckTopLevelFormatVersion(const nlohmann::json& json, const std::string& path,
+                                  int max_version) {
   if (!json.is_object()) return Status::Error(path + ": expected a JSON object");
   if (!json.contains("format_version")) {
     return Status::Error(path + ": field format_version: missing (expected an integer from 1 "
-                                "to " + std::to_string(kModelFormatVersion) + ")");
+                                "to " + std::to_string(max_version) + ")");
   }
   const nlohmann::json& version = json["format_version"];
   if (!version.is_number_integer() || version.get<int64_t>() < 1 ||
-      version.get<int64_t>() > kModelFormatVersion) {
+      version.get<int64_t>() > max_version) {
     return Status::Error(path + ": field format_version: expected an integer from 1 to " +
-                         std::to_string(kModelFormatVersion) + ", found " +
+                         std::to_string(max_version) + ", found " +
                          PrintableExcerpt(version.dump()));
   }
   return Status::Ok();

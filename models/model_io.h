@@ -67,7 +67,8 @@ Status ParseJson(const std::string& text, const std::string& path, nlohmann::jso
 
 // Model files must say which format version they are at the top level: a missing or
 // unknown "format_version" is refused ("PATH: field format_version: ...").
-Status CheckTopLevelFormatVersion(const nlohmann::json& json, const std::string& path);
+Status CheckTopLevelFormatVersion(const nlohmann::json& json, const std::string& path,
+                                  int max_version = kModelFormatVersion);
 
 }  // namespace slds
 

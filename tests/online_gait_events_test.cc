@@ -69,7 +69,8 @@ TEST(OnlineGaitEventsTest, HeelStrikesMatchTheOfflineDetectorOnSyntheticGait) {
   // (the first strike needs a stride of history for the spacing, hence one miss at most).
   SwitchScoreOptions score_options;
   score_options.tolerance = 0;
-  const SwitchScore score = ScoreSwitches(online, offline.heel_strikes, score_options);
+  SwitchScore score;
+  ASSERT_TRUE(ScoreSwitches(online, offline.heel_strikes, score_options, &score).ok());
   EXPECT_EQ(score.false_positives, 0) << score.BriefReport();
   EXPECT_LE(score.false_negatives, 1) << score.BriefReport();
 }
@@ -137,7 +138,8 @@ void CheckOnline(const std::string& name, int tolerance, double min_f1) {
   options.tolerance = tolerance;
   options.begin = tolerance;
   options.end = clip.num_frames() - tolerance;
-  const SwitchScore score = ScoreSwitches(strikes, ReferenceHeelStrikes(clip), options);
+  SwitchScore score;
+  ASSERT_TRUE(ScoreSwitches(strikes, ReferenceHeelStrikes(clip), options, &score).ok());
   EXPECT_GE(score.f1, min_f1) << name << ": " << score.BriefReport();
 }
 

@@ -342,7 +342,7 @@ TEST(PredictionErrorTest, AnalyticJacobianMatchesAutodiffAndNumericDifferences) 
 TEST(PredictionErrorTest, CompressedBlockHasTheSameNormalEquationsAndCost) {
   std::mt19937_64 generator(14);
   for (const int horizon : {1, 3}) {
-    const RandomSegment segment = MakeRandomSegment(3, 2, 0, 60, &generator);
+    const RandomSegment segment = MakeRandomSegment(3, 2, 0, 300, &generator);
     PredictionErrorOptions options = MultiStep(horizon, 2);
     options.jacobian = JacobianMethod::kAnalytic;
     std::unique_ptr<ceres::CostFunction> analytic(

@@ -43,8 +43,8 @@ TEST(SequenceIoTest, CsvErrorsNameFileAndLine) {
       {"a,b\n", "no data rows after the header"},
       {"1,2\n3,4\n", "line 1: expected a header row of channel names, found the number '1'"},
       {"a,b\n1,2\n3\n", "line 3: expected 2 values, found 1"},
-      {"a,b\n1,2\n3,x\n", "line 3: column 'b': expected a finite number, found 'x'"},
-      {"a,b\n1,nan\n", "line 2: column 'b': expected a finite number, found 'nan'"},
+      {"a,b\n1,2\n3,x\n", "line 3: column 'b': expected a finite number with |value| <= 1e12, found 'x'"},
+      {"a,b\n1,nan\n", "line 2: column 'b': expected a finite number with |value| <= 1e12, found 'nan'"},
       {"a,b\n1,inf\n", "found 'inf'"},
       {"a,a\n1,2\n", "'a' twice"},
       {"a,,b\n1,2,3\n", "line 1: empty column name"},
@@ -77,7 +77,7 @@ TEST(SequenceIoTest, NumericMatrixErrorsNameTheLine) {
   Status status = ReadNumericMatrix(WriteTemp("m1.dat", "1 2\n3\n"), &matrix);
   EXPECT_NE(status.message().find("line 2: expected 2 numbers, found 1"), std::string::npos);
   status = ReadNumericMatrix(WriteTemp("m2.dat", "1 2\n3 abc\n"), &matrix);
-  EXPECT_NE(status.message().find("line 2: expected a finite number, found 'abc'"),
+  EXPECT_NE(status.message().find("line 2: expected a finite number with |value| <= 1e12, found 'abc'"),
             std::string::npos);
   status = ReadNumericMatrix(WriteTemp("m3.dat", "# nothing\n"), &matrix);
   EXPECT_NE(status.message().find("no numeric rows"), std::string::npos);

@@ -119,19 +119,22 @@ std::vector<AblationVariant> StandardVariants(const GaitLearnOptions& base) {
   add("default", std::string("robust contacts, 2 modes, ") +
                      (base.mode_family == ModeFamily::kAutoregressive
                           ? "switching VAR(" + std::to_string(base.var_order) + ") modes, tie weight " +
-                                (base.tie_weight < 0 ? std::string("cross-validated") : std::to_string(base.tie_weight))
+                                (base.tie_weight < 0 ? std::string("cross-validated") : std::to_string(base.tie_weight).substr(0, 4))
                           : "state-space modes, n = " + std::to_string(base.state_dim) + ", PEM"),
       [](GaitLearnOptions*) {});
   add("var_free", "switching VAR modes fitted freely (tie weight 0)", [](GaitLearnOptions* o) {
     o->mode_family = ModeFamily::kAutoregressive;
     o->tie_weight = 0.0;
   });
-  add("var_tie1", "switching VAR modes, tie weight fixed at 1 (prior as strong as the data)",
+  variants.push_back({"offline_contacts",
+                      "the default model, evaluated with the offline detector's contacts (delayed)",
+                      base, true});
+  add("var_cv", "switching VAR modes, tie weight by nested leave-one-subject-out cross-validation",
       [](GaitLearnOptions* o) {
         o->mode_family = ModeFamily::kAutoregressive;
-        o->tie_weight = 1.0;
+        o->tie_weight = -1.0;
       });
-  add("var_unstable", "switching VAR modes, cross-validated tie, no stability projection",
+  add("var_unstable", "switching VAR modes without the stability projection",
       [](GaitLearnOptions* o) {
         o->mode_family = ModeFamily::kAutoregressive;
         o->enforce_stability = false;
@@ -264,9 +267,12 @@ Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions
       if (c != job.held_out) train.push_back(clips[c]);
     }
     GaitLearnOptions learn = options.base;
+    GaitEvaluateOptions evaluate = options.evaluate;
     if (job.variant != kFigure5) {
-      learn = std::find_if(variants.begin(), variants.end(),
-                           [&](const AblationVariant& v) { return v.name == job.variant; })->learn;
+      const AblationVariant& variant = *std::find_if(
+          variants.begin(), variants.end(), [&](const AblationVariant& v) { return v.name == job.variant; });
+      learn = variant.learn;
+      if (variant.offline_contacts) evaluate.online_contacts = false;
     }
     if (options.progress) {
       std::cout << "[ablation " << j + 1 << "/" << jobs.size() << "] " << job.gait << " "
@@ -312,8 +318,7 @@ Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions
       }
     } else {
       PredictionErrors clip_errors;
-      SLDS_RETURN_IF_ERROR(EvaluateGaitClip(model, clips[job.held_out], options.evaluate,
-                                            &clip_errors, nullptr));
+      SLDS_RETURN_IF_ERROR(EvaluateGaitClip(model, clips[job.held_out], evaluate, &clip_errors, nullptr));
       // Rename predictor p to VARIANT|GAIT|p (and per clip for the default).
       errors.Merge(clip_errors.Renamed([&](const std::string& p) { return Key(job.variant, job.gait, p); }));
       {

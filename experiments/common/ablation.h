@@ -37,9 +37,10 @@ struct AblationVariant {
   std::string name;
   std::string description;
   GaitLearnOptions learn;
+  bool offline_contacts = false;  // evaluate with the offline detector's contacts
 };
 
-// default, var_free, var_tie1, var_unstable, state_space, no_refine, switching_iters10, subspace_per_mode, no_reset_map, refine_switch_times, paper, hip_extremum, reference, four_modes,
+// default, offline_contacts, var_free, var_cv, var_unstable, state_space, no_refine, switching_iters10, subspace_per_mode, no_reset_map, refine_switch_times, paper, hip_extremum, reference, four_modes,
 // n4, n8, n16 - each from base (the default model's options).
 std::vector<AblationVariant> StandardVariants(const GaitLearnOptions& base);
 

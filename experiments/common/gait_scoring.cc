@@ -2,6 +2,8 @@
 
 #include <cstdio>
 
+#include <glog/logging.h>
+
 namespace slds {
 
 int HeelStrikeTolerance(Gait gait) { return gait == Gait::kWalk ? 4 : 6; }
@@ -12,7 +14,12 @@ SwitchScore ScoreHeelStrikes(const std::vector<int>& detected, const std::vector
   options.tolerance = HeelStrikeTolerance(gait);
   options.begin = options.tolerance;
   options.end = frames - options.tolerance;
-  return ScoreSwitches(detected, reference, options);
+  SwitchScore score;
+  // The options are built here from a known gait; only a clip shorter than twice the
+  // tolerance could make them invalid, and the detectors refuse such clips first.
+  const Status status = ScoreSwitches(detected, reference, options, &score);
+  CHECK(status.ok()) << status.message();
+  return score;
 }
 
 std::string FixedDigits(double value, int digits) {
