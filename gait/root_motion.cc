@@ -55,9 +55,19 @@ double Wrap180(double degrees) { return degrees - 360.0 * std::round(degrees / 3
 // The angle equivalent to `angle` (mod 360) nearest `previous`.
 double Nearest(double angle, double previous) { return previous + Wrap180(angle - previous); }
 
-// Least squares X b = Y by column-pivoting QR (X rows are samples).
+// Least squares X b = Y by column-pivoting QR (X rows are samples), with a tiny ridge
+// (1e-8 of each column's own weight) so that nearly collinear states stay bounded: the
+// state of switching VAR modes holds its own one-step prediction, a combination of the
+// lags (exact until the stability projection contracts it).
 Eigen::MatrixXd Solve(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y) {
-  return Eigen::ColPivHouseholderQR<Eigen::MatrixXd>(X).solve(Y);
+  const Eigen::Index d = X.cols();
+  Eigen::MatrixXd Xs(X.rows() + d, d);
+  Eigen::MatrixXd Ys = Eigen::MatrixXd::Zero(Y.rows() + d, Y.cols());
+  Xs.topRows(X.rows()) = X;
+  Ys.topRows(Y.rows()) = Y;
+  const Eigen::VectorXd weight = (1e-8 * X.colwise().squaredNorm().transpose()).cwiseSqrt();
+  Xs.bottomRows(d) = weight.asDiagonal();
+  return Eigen::ColPivHouseholderQR<Eigen::MatrixXd>(Xs).solve(Ys);
 }
 
 // Per-mode training data: regressors [x; 1] and features, with phase bins.

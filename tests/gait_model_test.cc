@@ -96,7 +96,7 @@ TEST(GaitModelTest, RootMotionRoundTripsAsVersionTwo) {
   ASSERT_TRUE(WriteFileAtomically(path, json.dump()).ok());
   bad = ReadGaitModel(path, &loaded);
   ASSERT_FALSE(bad.ok());
-  EXPECT_NE(bad.message().find("format_version: 7 is not supported"), std::string::npos)
+  EXPECT_NE(bad.message().find("format_version: expected an integer from 1 to 2, found 7"), std::string::npos)
       << bad.message();
 }
 

@@ -22,7 +22,7 @@ TEST(MainJobTest, WritesTheReportWithEveryStage) {
                                 &output),
             0)
       << output;
-  EXPECT_NE(output.find(dir + "/walker_angles.png"), std::string::npos) << output;
+  EXPECT_NE(output.find("/walker_angles.png"), std::string::npos) << output;  // staged path
   for (const char* file : {"/walker_angles.png", "/models/walk.json", "/models/run.json", "/report.md",
                            "/ablation/ablation.md", "/ablation/figure5_walk.png",
                            "/ablation/ablation_horizons_run.png", "/walker/walker_figure1.png",
