@@ -11,7 +11,10 @@
 //   2. PCA of all frames to q components: y_c = U' (a_c - mean).
 //   3. the single linear model (same n): subspace identification on whole clips, then
 //      prediction-error refinement.
-//   4. the switching model's start, one of
+//   4. the switching model: by default (ModeFamily::kAutoregressive) switching VAR(p)
+//      modes on the PCA components tied to the shared VAR by a ridge
+//      (estimation/switching_autoregressive.h), closed form; or (kStateSpace) the
+//      paper's affine state-space modes, whose start is one of
 //        kFromLinear (default): every mode starts as the refined linear model, and the
 //            joint refinement holds the output matrix C shared by all modes. The modes
 //            then live in one state space (y = C x in each), so the state carries over
@@ -26,8 +29,9 @@
 //      ridge weight chosen by leave-one-out. The ridge shrinks toward the identity map
 //      plus a mean jump when the modes share coordinates (kFromLinear), toward the
 //      bank mean (G = 0) when they do not.
-//   6. a VAR(p) with a constant on the same components, and the root motion for
-//      synthesis.
+//   6. every switching and linear model made cycle-stable (models/cycle_stability.h);
+//      a VAR(p) with a constant on the same components (the plain baseline, reported
+//      but not changed), and the root motion for synthesis (gait/root_motion.h).
 //
 // Evaluation (docs/design.md, "Scoring") on a clip: the model's own segmentation method finds
 // the contacts, the causal predictors (models/switching_predictor.h) use a contact only
