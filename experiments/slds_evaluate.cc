@@ -135,7 +135,7 @@ int main(int argc, char** argv) {
     }
     if (!FLAGS_predictions_out.empty()) {
       slds::ExitIfError(slds::WritePredictionCsvs(clip, predictions, options.horizons, written,
-                                                  outputs.Path("predictions_out")));
+                                                  outputs.Path("predictions_out"), options.first_frame));
     }
     by_clip.Merge(errors.Renamed([&](const std::string& p) { return p + "|" + clip.name(); }));
     clip_names.push_back(clip.name());

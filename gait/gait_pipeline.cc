@@ -1113,7 +1113,7 @@ Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
 Status WritePredictionCsvs(const GaitClip& clip, const ClipPredictions& predictions,
                            const std::vector<int>& horizons,
                            const std::vector<std::string>& predictors,
-                           const std::string& directory) {
+                           const std::string& directory, int first_frame) {
   SLDS_RETURN_IF_ERROR(MakeDirectories(directory));
   for (const std::string& predictor : predictors) {
     const auto it = predictions.find(predictor);
@@ -1125,7 +1125,7 @@ Status WritePredictionCsvs(const GaitClip& clip, const ClipPredictions& predicti
       text += "\n";
       char buffer[32];
       for (int t = 0; t < p.cols(); ++t) {
-        if (!p.col(t).allFinite()) continue;
+        if (t < first_frame || !p.col(t).allFinite()) continue;
         text += std::to_string(t);
         for (int c = 0; c < p.rows(); ++c) {
           std::snprintf(buffer, sizeof(buffer), ",%.9g", p(c, t));

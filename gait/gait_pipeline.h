@@ -251,10 +251,11 @@ Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
                         ClipPredictions* predictions);
 
 // DIR/CLIP_h<k>_<predictor>.csv for the given predictors (docs/design.md, "Programs").
+// Rows are the scored start frames only: t >= first_frame with a prediction.
 Status WritePredictionCsvs(const GaitClip& clip, const ClipPredictions& predictions,
                            const std::vector<int>& horizons,
                            const std::vector<std::string>& predictors,
-                           const std::string& directory);
+                           const std::string& directory, int first_frame = 0);
 
 }  // namespace slds
 
