@@ -186,11 +186,7 @@ int main(int argc, char** argv) {
   const std::vector<std::string> tasks = slds::ParseStringListOrExit("tasks", FLAGS_tasks);
   slds::RequireFlagsOrExit({"output_dir"});
   slds::Outputs outputs;
-  outputs.DeclareFolder("output_dir", FLAGS_output_dir);
-  outputs.Declare("summary_json", FLAGS_summary_json);
-  outputs.OpenOrExit();
-  g_output_dir = outputs.Path("output_dir");
-  slds::ExitIfError(slds::MakeDirectories(g_output_dir));
+  g_output_dir = outputs.OpenReportFolderOrExit(FLAGS_output_dir, FLAGS_summary_json);  // staged
   Load(FLAGS_cmu_dir, {"07_01", "07_02", "07_05", "07_09", "07_11", "35_01", "35_02", "35_03", "35_04"},
        "walk", true);
   Load(FLAGS_cmu_dir, {"09_01", "09_02", "09_04", "09_06", "09_08", "35_17", "35_18", "35_19",

@@ -262,11 +262,7 @@ int main(int argc, char** argv) {
     slds::ExitWithFlagError("lag_unit", "expected frames or step_fraction");
   }
   slds::Outputs outputs;
-  outputs.DeclareFolder("output_dir", FLAGS_output_dir);
-  outputs.Declare("summary_json", FLAGS_summary_json);
-  outputs.OpenOrExit();
-  OutputDir() = outputs.Path("output_dir");  // staged until the run succeeds
-  slds::ExitIfError(slds::MakeDirectories(OutputDir()));
+  OutputDir() = outputs.OpenReportFolderOrExit(FLAGS_output_dir, FLAGS_summary_json);  // staged
   const std::vector<Clip> clips = LoadClips();
   // Calibrations: all clips, and the two leave-one-subject-out folds.
   auto learn = [&](const std::vector<std::string>& subjects, slds::GaitEventOptions* options,

@@ -117,11 +117,7 @@ int main(int argc, char** argv) {
   }
   slds::RequireFlagsOrExit({"output_dir"});
   slds::Outputs outputs;
-  outputs.DeclareFolder("output_dir", FLAGS_output_dir);
-  outputs.Declare("summary_json", FLAGS_summary_json);
-  outputs.OpenOrExit();
-  g_output_dir = outputs.Path("output_dir");
-  slds::ExitIfError(slds::MakeDirectories(g_output_dir));
+  g_output_dir = outputs.OpenReportFolderOrExit(FLAGS_output_dir, FLAGS_summary_json);  // staged
   std::vector<Clip> clips;
   LoadClips(FLAGS_cmu_dir, {"07_01", "07_02", "07_05", "07_09", "07_11", "35_01", "35_02",
                             "35_03", "35_04"}, slds::Gait::kWalk, true, &clips);

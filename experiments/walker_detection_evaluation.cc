@@ -291,11 +291,7 @@ int main(int argc, char** argv) {
   const std::vector<double> slopes = slds::ParseDoubleListOrExit("slopes", FLAGS_slopes);
   const std::vector<double> snrs = slds::ParseDoubleListOrExit("snr_db", FLAGS_snr_db);
   slds::Outputs outputs;
-  outputs.DeclareFolder("output_dir", FLAGS_output_dir);
-  outputs.Declare("summary_json", FLAGS_summary_json);
-  outputs.OpenOrExit();
-  OutputDir() = outputs.Path("output_dir");  // staged until the run succeeds
-  slds::ExitIfError(slds::MakeDirectories(OutputDir()));
+  OutputDir() = outputs.OpenReportFolderOrExit(FLAGS_output_dir, FLAGS_summary_json);  // staged
   std::ostringstream report;
   nlohmann::json summary;
   LinearizedSection(slopes, &report, &summary);

@@ -325,6 +325,16 @@ void Outputs::OpenOrExit() {
   }
 }
 
+std::string Outputs::OpenReportFolderOrExit(const std::string& output_dir,
+                                            const std::string& summary_json) {
+  DeclareFolder("output_dir", output_dir);
+  Declare("summary_json", summary_json);
+  OpenOrExit();
+  const std::string staged = Path("output_dir");
+  ExitIfError(MakeDirectories(staged));
+  return staged;
+}
+
 std::string Outputs::Path(const std::string& flag) {
   OpenOrExit();
   for (const Entry& entry : entries_) {

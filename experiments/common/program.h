@@ -107,6 +107,11 @@ class Outputs {
   // text with staged paths replaced by final ones.
   std::string FinalPath(const std::string& text) const;
 
+  // The usual report program: declares --output_dir (a folder) and --summary_json, opens
+  // them, creates the staged folder and returns its path.
+  std::string OpenReportFolderOrExit(const std::string& output_dir,
+                                     const std::string& summary_json);
+
   // Moves every output into place (exit 2 on failure, nothing moved).
   void CommitOrExit();
   // Removes everything staged (called on every exit before the commit).
