@@ -1,7 +1,10 @@
 // ablation_linear_vs_switching: what switching buys over one linear model (the paper's
-// Figure 5, and more), leave-one-clip-out within each gait.
+// Figure 5, and more), leave-one-clip-out (or, --protocol=subject, leave-one-subject-out)
+// within each gait.
 //
 //   build/bin/ablation_linear_vs_switching --data_dir=data/cmu --output_dir=results/ablation
+//   build/bin/ablation_linear_vs_switching --protocol=subject \
+//       --data_dir=../shared/data/cmu,../shared/data/cmu_more --output_dir=results/ablation_loso
 //   build/bin/ablation_linear_vs_switching --flagfile=experiments/flags/ablation_segmentation.flags
 //
 // Variants (--variants, comma list; empty: all): default, no_refine, switching_iters10,
@@ -22,7 +25,10 @@
 #include "experiments/common/shards.h"
 #include "slds/models/model_io.h"
 
-DEFINE_string(data_dir, "data/cmu", "Folder of AMC clips (each with SUBJECT.asf).");
+DEFINE_string(data_dir, "data/cmu", "Folder (or comma list of folders) of AMC clips, each with SUBJECT.asf.");
+DEFINE_string(protocol, "clip",
+              "Held-out unit: clip (leave-one-clip-out within each gait) or subject "
+              "(leave-one-subject-out: learn from the other people, score each clip of the held-out one).");
 DEFINE_string(inputs, "", "Instead of --data_dir: comma-separated AMC clips.");
 DEFINE_string(asf, "", "ASF of every --inputs clip (empty: SUBJECT.asf next to each).");
 DEFINE_string(variants, "", "Comma-separated variants (empty: all).");
@@ -66,6 +72,9 @@ int main(int argc, char** argv) {
   options.variants = slds::ParseStringListOrExit("variants", FLAGS_variants);
   options.run_speed_mps = FLAGS_run_speed_mps;
   std::string error;
+  if (!slds::ParseAblationProtocol(FLAGS_protocol, &options.protocol).ok()) {
+    slds::ExitWithFlagError("protocol", "expected clip or subject, got \"" + FLAGS_protocol + "\"");
+  }
   if (!options.IsValid(&error)) slds::ExitWithFlagError("variants/state_dim/horizons", error);
   if (FLAGS_num_shards < 1) slds::ExitWithFlagError("num_shards", "expected an integer >= 1");
   if (FLAGS_shard_index < 0 || FLAGS_shard_index >= FLAGS_num_shards) {

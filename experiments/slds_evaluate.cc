@@ -40,7 +40,7 @@
 DEFINE_string(model, "", "Gait model JSON from slds_learn (required).");
 DEFINE_string(inputs, "", "Comma-separated AMC clips to evaluate on.");
 DEFINE_string(asf, "", "ASF skeleton of every clip (empty: SUBJECT.asf next to each clip).");
-DEFINE_string(data_dir, "", "Instead of --inputs: every .amc in this folder.");
+DEFINE_string(data_dir, "", "Instead of --inputs: every .amc in this folder (or comma list of folders).");
 DEFINE_string(horizons, "1,10,20,40,48,120", "Prediction horizons in frames.");
 DEFINE_int32(near_radius, 5, "Frames around reference heel strikes scored separately.");
 DEFINE_int32(first_frame, 10, "First start frame scored (filter warm-up).");

@@ -18,7 +18,7 @@
 
 DEFINE_string(inputs, "", "Comma-separated AMC clips to learn from.");
 DEFINE_string(asf, "", "ASF skeleton of every clip (empty: SUBJECT.asf next to each clip).");
-DEFINE_string(data_dir, "", "Instead of --inputs: every .amc in this folder.");
+DEFINE_string(data_dir, "", "Instead of --inputs: every .amc in this folder (or comma list of folders).");
 DEFINE_int32(modes, 2, "Modes: 2 (left/right stance) or 4 (double and single support).");
 DEFINE_int32(pca_components, 8, "PCA components the models see.");
 DEFINE_int32(state_dim, 12, "State dimension n of each mode and of the linear model.");

@@ -46,15 +46,21 @@ Status ResolveClipSpecs(const std::string& inputs, const std::string& asf,
   }
   std::vector<std::string> amc_paths;
   if (!data_dir.empty()) {
-    std::error_code error;
-    if (!std::filesystem::is_directory(data_dir, error)) {
-      return Status::Error(data_dir + ": not a directory (--data_dir)");
+    // One folder or a comma-separated list of folders, each read in sorted order.
+    for (const std::string& folder : SplitCommas(data_dir)) {
+      std::error_code error;
+      if (!std::filesystem::is_directory(folder, error)) {
+        return Status::Error(folder + ": not a directory (--data_dir)");
+      }
+      std::vector<std::string> in_folder;
+      for (const auto& entry : std::filesystem::directory_iterator(folder, error)) {
+        if (entry.path().extension() == ".amc") in_folder.push_back(entry.path().string());
+      }
+      std::sort(in_folder.begin(), in_folder.end());
+      if (in_folder.empty()) return Status::Error(folder + ": no .amc files (--data_dir)");
+      amc_paths.insert(amc_paths.end(), in_folder.begin(), in_folder.end());
     }
-    for (const auto& entry : std::filesystem::directory_iterator(data_dir, error)) {
-      if (entry.path().extension() == ".amc") amc_paths.push_back(entry.path().string());
-    }
-    std::sort(amc_paths.begin(), amc_paths.end());
-    if (amc_paths.empty()) return Status::Error(data_dir + ": no .amc files (--data_dir)");
+    if (amc_paths.empty()) return Status::Error("no folders given (--data_dir)");
   } else {
     amc_paths = SplitCommas(inputs);
     if (amc_paths.empty()) return Status::Error("no clips given (--inputs or --data_dir)");

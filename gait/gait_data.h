@@ -4,7 +4,8 @@
 // A clip is an AMC trial with its ASF skeleton. Programs name clips by --inputs (a
 // comma list of .amc files) with --asf (one skeleton for all; empty: SUBJECT.asf next
 // to each trial, SUBJECT being the part of the file name before the first '_'), or by
-// --data_dir (every *.amc in the folder, sorted, each with its subject's ASF).
+// --data_dir (every *.amc in the folder, sorted, each with its subject's ASF; a comma
+// list of folders reads each in turn, e.g. "../shared/data/cmu,../shared/data/cmu_more").
 //
 // Loading repairs impossible joint-angle jumps (mocap/angle_continuity.h) and keeps what
 // it did in GaitClip::continuity; every stage, scoring included, sees the repaired angles.

@@ -196,6 +196,12 @@ bool GaitModel::IsValid(std::string* error) const {
              " != PCA components " + std::to_string(pca_basis.cols());
     return false;
   }
+  if (!phase_template.empty() &&
+      (phase_template.components() != pca_basis.cols() ||
+       phase_template.num_modes() != switching.num_modes())) {
+    *error = "gait model: phase_template must have one template per mode of the PCA components";
+    return false;
+  }
   if (!linear.IsValid(error)) {
     *error = "gait model linear: " + *error;
     return false;
@@ -320,6 +326,7 @@ Status WriteGaitModel(const GaitModel& model, const std::string& path) {
                   {"mean_position", VectorToJson(model.root_mean_position)},
                   {"mean_orientation", VectorToJson(model.root_mean_orientation)}};
   if (model.root_motion.present) json["root_motion"] = RootModelToJson(model.root_motion);
+  if (!model.phase_template.empty()) json["phase_template"] = model.phase_template.ToJson();
   if (HasNonFiniteNumber(json)) {
     return Status::Error(path + ": the learned model holds a non-finite number (the "
                                 "training data are out of range); nothing written");
@@ -429,6 +436,9 @@ Status GaitModelFromJson(const nlohmann::json& input, const std::string& path,
                                std::to_string(kGaitModelFormatVersion) + ")");
       }
     }
+  }
+  if (status.ok() && json.contains("phase_template")) {
+    status = PhaseTemplate::FromJson(json["phase_template"], "field phase_template", &result.phase_template);
   }
   if (status.ok() && json.contains("root_motion")) {
     status = RootModelFromJson(json["root_motion"], &result.root_motion);

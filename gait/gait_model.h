@@ -19,7 +19,8 @@
 // "linear": {slds.affine_state_space}, "linear_x0": [...], "var": {...},
 // "var_order": 2, "pca_residual_variance": [...] (optional), "segmentation": "robust", "mode_events": ["heel_strike:left", ...],
 // "switch_latency": 10, "sample_rate_hz": 120, "training_amc": [...],
-// "training_asf": [...], "root": {...}, "root_motion": {...}}.
+// "training_asf": [...], "root": {...}, "root_motion": {...},
+// "phase_template": {...} (optional, gait/phase_template.h)}.
 #ifndef SLDS_GAIT_GAIT_MODEL_H_
 #define SLDS_GAIT_GAIT_MODEL_H_
 
@@ -29,8 +30,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
-#include <nlohmann/json.hpp>
-
+#include "slds/gait/phase_template.h"
 #include "slds/models/affine_state_space.h"
 #include "slds/models/cycle_stability.h"
 #include "slds/models/status.h"
@@ -91,6 +91,9 @@ struct GaitModel {
   Eigen::VectorXd linear_x0;          // start state of the linear predictor on new data
   AffineStateSpace var;
   int var_order = 2;
+  // The contact-phase template predictor (a comparison beside the dynamics; empty in
+  // files written before it existed or when the clips had too few contacts).
+  PhaseTemplate phase_template;
 
   // How segments were found and which event starts each mode's segment
   // ("heel_strike:left" starts mode 0 ...); empty entries: cyclic order only.

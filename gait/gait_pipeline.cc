@@ -551,6 +551,8 @@ nlohmann::json GaitLearnSummary::ToJson() const {
           {"tie_weight_scores", tie_weight_scores},
           {"switching_contraction", switching_contraction},
           {"linear_contraction", linear_contraction},
+          {"phase_template_contacts", phase_template_contacts},
+          {"phase_template_error", phase_template_error},
           {"seconds", seconds}};
 }
 
@@ -940,6 +942,23 @@ Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions
     learned.training_amc.push_back(clip.spec.amc_path);
     learned.training_asf.push_back(clip.spec.asf_path);
   }
+  // The contact-phase template, a comparison predictor: too few contacts leave it out
+  // (said in the summary), they do not stop the learning.
+  {
+    std::vector<std::vector<int>> switches, modes;
+    for (const ClipSegmentation& s : result.segmentations) {
+      switches.push_back(s.switches);
+      modes.push_back(s.segment_modes);
+    }
+    PhaseTemplateSummary fitted;
+    const Status phase = FitPhaseTemplate(y, switches, modes, L, options.switch_latency,
+                                          PhaseTemplateOptions(), &learned.phase_template, &fitted);
+    if (phase.ok()) {
+      result.phase_template_contacts = fitted.contacts;
+    } else {
+      result.phase_template_error = phase.message();
+    }
+  }
   // Root outputs of the modes and the contact schedule, from every clip.
   RootMotionSummary root_summary;
   SLDS_RETURN_IF_ERROR(LearnRootMotion(clips, result.segmentations, RootMotionOptions(),
@@ -1079,8 +1098,18 @@ Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
                            .WithContext(clip.name()));
   all["switching"] = reconstruct(switching);
   all["linear"] = reconstruct(PredictAheadLinear(model.linear, y, model.linear_x0, horizons));
-  all["var"] = reconstruct(PredictAheadLinear(
-      model.var, y, AutoregressiveInitialState(model.var, y, model.var_order), horizons));
+  const std::vector<Eigen::MatrixXd> var =
+      PredictAheadLinear(model.var, y, AutoregressiveInitialState(model.var, y, model.var_order), horizons);
+  all["var"] = reconstruct(var);
+  if (!model.phase_template.empty()) {
+    // Before the clip's first known contact it has no phase and predicts as the VAR.
+    std::vector<Eigen::MatrixXd> phase;
+    SLDS_RETURN_IF_ERROR(PredictAheadPhaseTemplate(model.phase_template, y, segmentation.switches,
+                                                   segmentation.segment_modes, horizons,
+                                                   model.switch_latency, var, &phase)
+                             .WithContext(clip.name()));
+    all["phase_template"] = reconstruct(phase);
+  }
   all["zero_velocity"] = ZeroVelocityPredictions(angles, horizons);
   const int min_period = static_cast<int>(std::lround(options.min_stride_seconds * clip.sample_rate_hz));
   const int max_period = static_cast<int>(std::lround(options.max_stride_seconds * clip.sample_rate_hz));

@@ -181,6 +181,10 @@ struct GaitLearnSummary {
   // The stability projection's factors (1: the learned model was already stable).
   double switching_contraction = 1.0;
   double linear_contraction = 1.0;
+  // The contact-phase template (gait/phase_template.h): contacts averaged per mode, or
+  // why it could not be learned (the model then has none and evaluation omits it).
+  std::vector<int> phase_template_contacts;
+  std::string phase_template_error;
   std::string BriefReport() const;
   nlohmann::json ToJson() const;
 };

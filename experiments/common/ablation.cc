@@ -42,9 +42,13 @@ std::string Format(double value, int precision = 3) {
 
 struct Job {
   std::string gait;
-  std::string variant;      // or kFigure5
-  int held_out = -1;        // clip index, -1 for figure5
+  std::string variant;        // or kFigure5
+  std::vector<int> held_out;  // clip indices (one clip, or every clip of a subject); empty for figure5
+  std::string label;          // the held-out clip or subject ("" for figure5)
 };
+
+// The subject of a CMU clip name ("07_01" -> "07").
+std::string SubjectOf(const std::string& clip) { return clip.substr(0, clip.find('_')); }
 
 // The differences the report states, each with a 95 % paired-bootstrap interval over
 // the held-out clips (two-stage over subjects when the gait has several): per variant,
@@ -58,7 +62,7 @@ Status ComparisonIntervals(const PredictionErrors& errors, const std::string& ga
   for (const nlohmann::json& clip : clips) {
     if (clip["gait"] != gait) continue;
     names.push_back(clip["clip"].get<std::string>());
-    subjects.push_back(names.back().substr(0, names.back().find('_')));
+    subjects.push_back(SubjectOf(names.back()));
   }
   struct Comparison {
     std::string variant, label, a, b;
@@ -109,6 +113,22 @@ Status ComparisonIntervals(const PredictionErrors& errors, const std::string& ga
 
 }  // namespace
 
+const char* AblationProtocolName(AblationProtocol protocol) {
+  return protocol == AblationProtocol::kLeaveOneSubjectOut ? "subject" : "clip";
+}
+
+Status ParseAblationProtocol(const std::string& name, AblationProtocol* protocol) {
+  CHECK(protocol != nullptr);
+  if (name == "clip") {
+    *protocol = AblationProtocol::kLeaveOneClipOut;
+  } else if (name == "subject") {
+    *protocol = AblationProtocol::kLeaveOneSubjectOut;
+  } else {
+    return Status::Error("protocol \"" + name + "\": expected clip or subject");
+  }
+  return Status::Ok();
+}
+
 std::vector<AblationVariant> StandardVariants(const GaitLearnOptions& base) {
   std::vector<AblationVariant> variants;
   auto add = [&](const std::string& name, const std::string& description, auto change) {
@@ -134,6 +154,22 @@ std::vector<AblationVariant> StandardVariants(const GaitLearnOptions& base) {
         o->mode_family = ModeFamily::kAutoregressive;
         o->tie_weight = -1.0;
       });
+  // The tie weight and the stability margin around the defaults (choose them by the
+  // leave-one-subject-out protocol).
+  for (const char* weight : {"0.1", "0.3", "3", "10"}) {
+    add(std::string("var_tie") + weight, std::string("switching VAR modes, tie weight ") + weight,
+        [weight](GaitLearnOptions* o) {
+          o->mode_family = ModeFamily::kAutoregressive;
+          o->tie_weight = std::stod(weight);
+        });
+  }
+  for (const char* radius : {"0.8", "0.9", "0.99"}) {
+    add(std::string("var_radius") + radius, std::string("switching VAR modes, worst cycle radius <= ") + radius,
+        [radius](GaitLearnOptions* o) {
+          o->mode_family = ModeFamily::kAutoregressive;
+          o->max_cycle_radius = std::stod(radius);
+        });
+  }
   add("var_unstable", "switching VAR modes without the stability projection",
       [](GaitLearnOptions* o) {
         o->mode_family = ModeFamily::kAutoregressive;
@@ -247,10 +283,23 @@ Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions
   }
   std::vector<Job> jobs;
   for (const auto& [gait, members] : by_gait) {
-    jobs.push_back({gait, kFigure5, -1});
-    if (members.size() < 2) continue;  // nothing to hold out
+    jobs.push_back({gait, kFigure5, {}, ""});
+    // The held-out groups: single clips, or the clips of each subject.
+    std::vector<std::pair<std::string, std::vector<int>>> groups;
+    for (int c : members) {
+      const std::string label = options.protocol == AblationProtocol::kLeaveOneSubjectOut
+                                    ? SubjectOf(clips[c].name()) : clips[c].name();
+      auto group = std::find_if(groups.begin(), groups.end(),
+                                [&](const auto& g) { return g.first == label; });
+      if (group == groups.end()) {
+        groups.push_back({label, {c}});
+      } else {
+        group->second.push_back(c);
+      }
+    }
+    if (groups.size() < 2) continue;  // nothing to hold out
     for (const AblationVariant& v : variants) {
-      for (int c : members) jobs.push_back({gait, v.name, c});
+      for (const auto& [label, held_out] : groups) jobs.push_back({gait, v.name, held_out, label});
     }
   }
   PredictionErrors errors;
@@ -264,7 +313,9 @@ Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions
     const std::vector<int>& members = by_gait[job.gait];
     std::vector<GaitClip> train;
     for (int c : members) {
-      if (c != job.held_out) train.push_back(clips[c]);
+      if (std::find(job.held_out.begin(), job.held_out.end(), c) == job.held_out.end()) {
+        train.push_back(clips[c]);
+      }
     }
     GaitLearnOptions learn = options.base;
     GaitEvaluateOptions evaluate = options.evaluate;
@@ -276,7 +327,7 @@ Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions
     }
     if (options.progress) {
       std::cout << "[ablation " << j + 1 << "/" << jobs.size() << "] " << job.gait << " "
-                << job.variant << (job.held_out >= 0 ? " held out " + clips[job.held_out].name() : "")
+                << job.variant << (job.label.empty() ? "" : " held out " + job.label)
                 << ": learning from " << train.size() << " clips" << std::endl;
     }
     GaitModel model;
@@ -286,7 +337,7 @@ Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions
       // A variant that cannot learn from these clips (e.g. a mode without segments) is
       // reported in the table as failed, with the reason; the sweep goes on.
       failures.push_back({{"gait", job.gait}, {"variant", job.variant},
-                          {"held_out", job.held_out >= 0 ? clips[job.held_out].name() : ""},
+                          {"held_out", job.label},
                           {"error", status.message()}});
       if (options.progress) std::cout << "  failed: " << status.message() << std::endl;
       continue;
@@ -317,13 +368,13 @@ Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions
                             {"linear_residual", l_norm}});
       }
     } else {
-      PredictionErrors clip_errors;
-      SLDS_RETURN_IF_ERROR(EvaluateGaitClip(model, clips[job.held_out], evaluate, &clip_errors, nullptr));
-      // Rename predictor p to VARIANT|GAIT|p (and per clip for the default).
-      errors.Merge(clip_errors.Renamed([&](const std::string& p) { return Key(job.variant, job.gait, p); }));
-      {
+      for (int c : job.held_out) {
+        PredictionErrors clip_errors;
+        SLDS_RETURN_IF_ERROR(EvaluateGaitClip(model, clips[c], evaluate, &clip_errors, nullptr));
+        // Rename predictor p to VARIANT|GAIT|p, and VARIANT|GAIT|p|CLIP per clip.
+        errors.Merge(clip_errors.Renamed([&](const std::string& p) { return Key(job.variant, job.gait, p); }));
         errors.Merge(clip_errors.Renamed([&](const std::string& p) {
-          return Key(job.variant, job.gait, p) + "|" + clips[job.held_out].name();
+          return Key(job.variant, job.gait, p) + "|" + clips[c].name();
         }));
       }
     }
@@ -333,7 +384,8 @@ Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions
   *shard = {{"errors", errors.ToJson()}, {"training", training}, {"clips", clip_list},
             {"learn_seconds", learn_seconds}, {"failures", failures},
             {"jobs", done}, {"jobs_total", jobs.size()}, {"shard_index", shard_index},
-            {"num_shards", num_shards}, {"seconds", seconds}};
+            {"num_shards", num_shards}, {"seconds", seconds},
+            {"protocol", AblationProtocolName(options.protocol)}};
   return Status::Ok();
 }
 
@@ -346,6 +398,7 @@ Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
   nlohmann::json learn_seconds = nlohmann::json::array();
   nlohmann::json failures = nlohmann::json::array();
   nlohmann::json clips;
+  std::string protocol;
   for (const nlohmann::json& shard : shards) {
     if (!shard.is_object() || !shard.contains("errors")) {
       return Status::Error("not an ablation shard summary (no \"errors\" field)");
@@ -360,7 +413,13 @@ Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
       for (const nlohmann::json& item : shard[key]) target.push_back(item);
     }
     if (shard.contains("clips")) clips = shard["clips"];
+    const std::string shard_protocol = shard.value("protocol", std::string("clip"));
+    if (protocol.empty()) protocol = shard_protocol;
+    if (shard_protocol != protocol) {
+      return Status::Error("shards of different protocols (" + protocol + ", " + shard_protocol + ")");
+    }
   }
+  const bool by_subject = protocol == "subject";
   // Variant order of StandardVariants; gaits and horizons as found.
   std::vector<std::string> variant_order;
   for (const AblationVariant& v : StandardVariants(options.base)) variant_order.push_back(v.name);
@@ -373,7 +432,7 @@ Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
     predictors_of[parts[0] + "|" + parts[1]].insert(parts[2]);
   }
   const std::vector<int> horizons = errors.Horizons();
-  const std::vector<std::string> plain = {"var", "previous_stride", "zero_velocity", "pca_floor"};
+  const std::vector<std::string> plain = {"var", "phase_template", "previous_stride", "zero_velocity", "pca_floor"};
 
   // CSV: every (variant, gait, predictor, horizon).
   std::string csv = "variant,gait,predictor,horizon,rms_deg,rms_near_contacts_deg\n";
@@ -392,13 +451,18 @@ Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
   nlohmann::json comparison_intervals = nlohmann::json::array();
   std::ostringstream md;
   md << "# Linear vs switching: ablation\n\n"
-     << "Leave-one-clip-out within each gait: every variant learns from the other clips of "
-        "the gait and predicts the held-out clip causally (filter to frame t, predict t + k; "
+     << (by_subject ? "Leave-one-subject-out within each gait: every variant learns from the clips of "
+                      "the gait's other subjects and predicts each clip of the held-out subject"
+                    : "Leave-one-clip-out within each gait: every variant learns from the other clips "
+                      "of the gait and predicts the held-out clip")
+     << " causally (filter to frame t, predict t + k; "
         "contacts used " << options.base.switch_latency << " frames after they happen, the "
         "next ones predicted from the segment-length statistics). RMS joint-angle error in "
         "degrees over the 56 non-root angles; \"near\" = within +-" << options.evaluate.near_radius
      << " frames of the reference heel strikes. Plain predictors beside them: VAR(" << options.base.var_order
-     << ") on the same PCA components, the previous-stride copy, zero velocity, and the PCA floor "
+     << ") on the same PCA components, the contact-phase template (the mean trajectory after "
+        "the last known contact plus the current deviation carried by a learned gain; "
+        "gait/phase_template.h), the previous-stride copy, zero velocity, and the PCA floor "
         "(reconstruction error of the true components: no model of that size does better).\n\n";
   for (const std::string& gait : gaits) {
     md << "## " << gait << "\n\n| variant | model |";
@@ -437,6 +501,42 @@ Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
       md << "| " << c << " | " << pair(1, false) << " | " << pair(10, false) << " | " << pair(40, false)
          << " | " << pair(1, true) << " |\n";
     }
+    // Per subject (lead variant): the margin of switching over the plain VAR and the
+    // linear model, the "margin per subject".
+    {
+      std::vector<std::string> subjects;
+      for (const nlohmann::json& clip : clips) {
+        const std::string subject = SubjectOf(clip["clip"].get<std::string>());
+        if (clip["gait"] == gait && std::find(subjects.begin(), subjects.end(), subject) == subjects.end()) {
+          subjects.push_back(subject);
+        }
+      }
+      // VARIANT|GAIT|PREDICTOR|CLIP -> VARIANT|GAIT|PREDICTOR|SUBJECT (clips of a subject summed).
+      const PredictionErrors per_subject = errors.Renamed([](const std::string& name) {
+        const std::vector<std::string> parts = Split(name, '|');
+        if (parts.size() != 4) return std::string();
+        return parts[0] + "|" + parts[1] + "|" + parts[2] + "|" + SubjectOf(parts[3]);
+      });
+      md << "\nPer subject (" << lead << " variant): RMS degrees switching / VAR / linear, and "
+            "switching relative to VAR (negative: switching better):\n\n| subject |";
+      for (int k : horizons) md << " k=" << k << " |";
+      md << "\n|---|";
+      for (size_t h = 0; h < horizons.size(); ++h) md << "---|";
+      md << "\n";
+      for (const std::string& subject : subjects) {
+        md << "| " << subject << " |";
+        for (int k : horizons) {
+          auto rms = [&](const std::string& predictor) {
+            return per_subject.Rms(Key(lead, gait, predictor) + "|" + subject, k, false);
+          };
+          const double sw = rms("switching"), var = rms("var"), lin = rms("linear");
+          md << " " << Format(sw, 2) << " / " << Format(var, 2) << " / " << Format(lin, 2) << " ("
+             << (sw >= var ? "+" : "") << Format(100.0 * (sw / var - 1.0), 1) << " %) |";
+        }
+        md << "\n";
+      }
+      md << "\n";
+    }
     std::vector<std::string> present;
     for (const std::string& variant : variant_order) {
       if (predictors_of.count(variant + "|" + gait)) present.push_back(variant);
@@ -450,7 +550,8 @@ Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
 
     // Figure: default variant, error vs horizon for every predictor.
     std::ostringstream plot;
-    std::vector<std::string> shown = {"switching", "linear", "var", "previous_stride", "zero_velocity", "pca_floor"};
+    std::vector<std::string> shown = {"switching", "linear", "var", "phase_template", "previous_stride",
+                                      "zero_velocity", "pca_floor"};
     std::vector<Eigen::VectorXd> columns;
     Eigen::VectorXd ks(horizons.size());
     for (size_t h = 0; h < horizons.size(); ++h) ks(h) = horizons[h];
@@ -554,6 +655,7 @@ Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
   SLDS_RETURN_IF_ERROR(WriteFileAtomically(directory + "/ablation.md", md.str()));
   if (merged_out) {
     *merged_out = {{"errors", errors.ToJson()}, {"training", training}, {"clips", clips},
+                   {"protocol", protocol.empty() ? std::string("clip") : protocol},
                    {"learn_seconds", learn_seconds}, {"failures", failures},
                    {"comparison_intervals", comparison_intervals}};
   }

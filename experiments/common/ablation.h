@@ -4,14 +4,16 @@
 // run_speed_mps). For every gait and every variant (what is changed from the default
 // model: refinement, switch-time refinement, segmentation source, 2 or 4 modes, state
 // dimension), each clip in turn is held out: the variant learns from the other clips of
-// its gait and is scored on the held-out one (leave-one-clip-out). Scores are kept as
+// its gait and is scored on the held-out one (leave-one-clip-out); or, with
+// AblationProtocol::kLeaveOneSubjectOut, each subject in turn (learning from the gait's
+// other subjects, scored on every clip of the held-out one). Scores are kept as
 // sums of squares in one PredictionErrors under the names "VARIANT|GAIT|PREDICTOR" (and
 // "VARIANT|GAIT|PREDICTOR|CLIP" per held-out clip), so shards of the job list
 // merge exactly (slds_merge, or AblationReport on the shard summaries).
 // Figure 5 (training residuals): the default variant learned from every clip of the
 // gait, one-step residuals on those same clips.
 //
-// Jobs: (gait, variant, held-out clip) and one (gait, "figure5") per gait; job j runs
+// Jobs: (gait, variant, held-out clip or subject) and one (gait, "figure5") per gait; job j runs
 // on shard j mod num_shards.
 //
 //   slds::AblationOptions options;
@@ -40,12 +42,25 @@ struct AblationVariant {
   bool offline_contacts = false;  // evaluate with the offline detector's contacts
 };
 
-// default, offline_contacts, var_free, var_cv, var_unstable, state_space, no_refine, switching_iters10, subspace_per_mode, no_reset_map, refine_switch_times, paper, hip_extremum, reference, four_modes,
+// default, var_free, offline_contacts, var_cv, var_tie{0.1,0.3,3,10}, var_radius{0.8,0.9,0.99},
+// var_unstable, state_space, no_refine, switching_iters10, subspace_per_mode, no_reset_map, refine_switch_times, paper, hip_extremum, reference, four_modes,
 // n4, n8, n16 - each from base (the default model's options).
 std::vector<AblationVariant> StandardVariants(const GaitLearnOptions& base);
 
+// Which clips a job holds out. kLeaveOneClipOut: each clip of a gait in turn, learning
+// from every other clip of the gait (the held-out clip's subject is in the training set).
+// kLeaveOneSubjectOut: each subject of a gait in turn (the clip name's prefix before '_'),
+// learning from the clips of the gait's other subjects and scoring every clip of the
+// held-out subject - how the model does on a person it has never seen.
+enum class AblationProtocol { kLeaveOneClipOut, kLeaveOneSubjectOut };
+
+// "clip" / "subject".
+const char* AblationProtocolName(AblationProtocol protocol);
+Status ParseAblationProtocol(const std::string& name, AblationProtocol* protocol);
+
 struct AblationOptions {
   GaitLearnOptions base;                // the default model
+  AblationProtocol protocol = AblationProtocol::kLeaveOneClipOut;
   GaitEvaluateOptions evaluate;
   std::vector<std::string> variants;    // names from StandardVariants; empty: all
   double run_speed_mps = 2.2;           // walk/run split
