@@ -35,6 +35,9 @@ DEFINE_string(variants, "", "Comma-separated variants (empty: all).");
 DEFINE_int32(state_dim, 12, "State dimension of the default model.");
 DEFINE_int32(pca_components, 8, "PCA components.");
 DEFINE_int32(max_iterations, 10, "Ceres iterations per continuous step.");
+DEFINE_string(residual_carry, "adaptive",
+              "What model predictions add outside their PCA subspace: none, last, window_mean or adaptive "
+              "(gait/gait_pipeline.h GaitEvaluateOptions).");
 DEFINE_string(horizons, "1,10,20,40,48,120", "Prediction horizons in frames.");
 DEFINE_double(run_speed_mps, 2.2, "Clips with a mean root speed above this are runs.");
 DEFINE_string(output_dir, "",
@@ -72,6 +75,10 @@ int main(int argc, char** argv) {
   options.variants = slds::ParseStringListOrExit("variants", FLAGS_variants);
   options.run_speed_mps = FLAGS_run_speed_mps;
   std::string error;
+  if (!slds::ParseResidualCarry(FLAGS_residual_carry, &options.evaluate.residual_carry)) {
+    slds::ExitWithFlagError("residual_carry", "expected none, last, window_mean or adaptive, got \"" +
+                                                  FLAGS_residual_carry + "\"");
+  }
   if (!slds::ParseAblationProtocol(FLAGS_protocol, &options.protocol).ok()) {
     slds::ExitWithFlagError("protocol", "expected clip or subject, got \"" + FLAGS_protocol + "\"");
   }

@@ -47,6 +47,10 @@ DEFINE_int32(first_frame, 10, "First start frame scored (filter warm-up).");
 DEFINE_bool(predict_switches, true,
             "Switching predictor assumes a contact at the mean segment length (false: only "
             "detected contacts).");
+DEFINE_string(residual_carry, "adaptive",
+              "What model predictions add outside their PCA subspace: none, last, window_mean or adaptive "
+              "(the mean residual of the last --residual_window_seconds).");
+DEFINE_double(residual_window_seconds, 1.0, "Window of --residual_carry=window_mean (seconds).");
 DEFINE_string(predictions_out, "", "Folder for CLIP_h<k>_<switching|linear>.csv (optional).");
 DEFINE_bool(intervals, true,
             "Predictive intervals of the switching and linear predictions: coverage, "
@@ -77,11 +81,18 @@ int main(int argc, char** argv) {
   options.first_frame = FLAGS_first_frame;
   options.predict_switches = FLAGS_predict_switches;
   options.predictive_sds = FLAGS_intervals;
+  if (!slds::ParseResidualCarry(FLAGS_residual_carry, &options.residual_carry)) {
+    slds::ExitWithFlagError("residual_carry", "expected none, last, window_mean or adaptive, got \"" +
+                                                  FLAGS_residual_carry + "\"");
+  }
+  options.residual_window_seconds = FLAGS_residual_window_seconds;
   slds::PairedBootstrapOptions bootstrap;
   bootstrap.replicates = FLAGS_bootstrap_replicates;
   bootstrap.seed = FLAGS_bootstrap_seed;
   std::string error;
-  if (!options.IsValid(&error)) slds::ExitWithFlagError("horizons/near_radius/first_frame", error);
+  if (!options.IsValid(&error)) {
+    slds::ExitWithFlagError("horizons/near_radius/first_frame/residual_window_seconds", error);
+  }
   if (!bootstrap.IsValid(&error)) slds::ExitWithFlagError("bootstrap_replicates", error);
   const auto band_index = std::find(options.horizons.begin(), options.horizons.end(), FLAGS_band_horizon);
   if (!FLAGS_figures_out.empty()) {

@@ -1039,6 +1039,66 @@ Status ComputeTrainingResiduals(const GaitModel& model, const GaitClip& clip,
   return Status::Ok();
 }
 
+namespace {
+
+// Per horizon, what the evaluation adds to the predictions made at t (column t) outside
+// the model's subspace (GaitEvaluateOptions::residual_carry); residual is channels x T.
+std::vector<Eigen::MatrixXd> CarriedResiduals(const Eigen::MatrixXd& residual, const GaitEvaluateOptions& options,
+                                              double sample_rate_hz) {
+  const int T = static_cast<int>(residual.cols());
+  const size_t H = options.horizons.size();
+  if (options.residual_carry == ResidualCarry::kNone) {
+    return std::vector<Eigen::MatrixXd>(H, Eigen::MatrixXd::Zero(residual.rows(), T));
+  }
+  if (options.residual_carry == ResidualCarry::kLast) return std::vector<Eigen::MatrixXd>(H, residual);
+  const int window = std::max(1, static_cast<int>(std::lround(options.residual_window_seconds * sample_rate_hz)));
+  Eigen::MatrixXd mean(residual.rows(), T);
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(residual.rows());
+  for (int t = 0; t < T; ++t) {
+    sum += residual.col(t);
+    if (t >= window) sum -= residual.col(t - window);
+    mean.col(t) = sum / static_cast<double>(std::min(t + 1, window));
+  }
+  if (options.residual_carry == ResidualCarry::kWindowMean) return std::vector<Eigen::MatrixXd>(H, mean);
+  // kAdaptive: mean + g_k(t) (r[t] - mean[t]), g_k(t) from the pairs (s, s + k), s + k <= t.
+  const Eigen::MatrixXd deviation = residual - mean;
+  std::vector<Eigen::MatrixXd> carried(H, mean);
+  for (size_t h = 0; h < H; ++h) {
+    const int k = options.horizons[h];
+    double numerator = 0.0, denominator = 0.0;
+    for (int t = 0; t < T; ++t) {
+      if (t - k >= 0) {
+        numerator += deviation.col(t - k).dot(residual.col(t) - mean.col(t - k));
+        denominator += deviation.col(t - k).squaredNorm();
+      }
+      const double gain = denominator > 0.0 ? std::clamp(numerator / denominator, 0.0, 1.0) : 0.0;
+      carried[h].col(t) += gain * deviation.col(t);
+    }
+  }
+  return carried;
+}
+
+}  // namespace
+
+bool ParseResidualCarry(const std::string& name, ResidualCarry* carry) {
+  if (name == "none") *carry = ResidualCarry::kNone;
+  else if (name == "last") *carry = ResidualCarry::kLast;
+  else if (name == "window_mean") *carry = ResidualCarry::kWindowMean;
+  else if (name == "adaptive") *carry = ResidualCarry::kAdaptive;
+  else return false;
+  return true;
+}
+
+const char* ResidualCarryName(ResidualCarry carry) {
+  switch (carry) {
+    case ResidualCarry::kNone: return "none";
+    case ResidualCarry::kLast: return "last";
+    case ResidualCarry::kWindowMean: return "window_mean";
+    case ResidualCarry::kAdaptive: return "adaptive";
+  }
+  return "none";
+}
+
 bool GaitEvaluateOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& message) {
     if (error) *error = message;
@@ -1050,6 +1110,9 @@ bool GaitEvaluateOptions::IsValid(std::string* error) const {
   }
   if (near_radius < 0) return fail("near_radius must be >= 0");
   if (first_frame < 0) return fail("first_frame must be >= 0");
+  if (!(residual_window_seconds > 0.0) || residual_window_seconds > 1e3) {
+    return fail("residual_window_seconds must be in (0, 1000]");
+  }
   if (!(min_stride_seconds > 0.0) || !(max_stride_seconds > min_stride_seconds)) {
     return fail("need 0 < min_stride_seconds < max_stride_seconds");
   }
@@ -1083,9 +1146,13 @@ Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
   const std::vector<int>& horizons = options.horizons;
   ClipPredictions all;
 
+  // What lies outside the model's subspace, carried from frame t to the predictions
+  // made at t (column t of each horizon's matrix).
+  const Eigen::MatrixXd floor = model.Reconstruct(y);
+  const std::vector<Eigen::MatrixXd> carried = CarriedResiduals(angles - floor, options, clip.sample_rate_hz);
   auto reconstruct = [&](const std::vector<Eigen::MatrixXd>& components) {
     std::vector<Eigen::MatrixXd> out;
-    for (const Eigen::MatrixXd& p : components) out.push_back(model.Reconstruct(p));
+    for (size_t h = 0; h < components.size(); ++h) out.push_back(model.Reconstruct(components[h]) + carried[h]);
     return out;
   };
   SwitchingPredictorOptions switching_options;
@@ -1114,14 +1181,15 @@ Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
   const int min_period = static_cast<int>(std::lround(options.min_stride_seconds * clip.sample_rate_hz));
   const int max_period = static_cast<int>(std::lround(options.max_stride_seconds * clip.sample_rate_hz));
   all["previous_stride"] = PreviousStridePredictions(angles, y, horizons, min_period, max_period);
-  const Eigen::MatrixXd floor = model.Reconstruct(y);
-  std::vector<Eigen::MatrixXd> floor_predictions;
+  std::vector<Eigen::MatrixXd> floor_predictions, carried_floor_predictions;
   for (int k : horizons) {
     Eigen::MatrixXd p = Eigen::MatrixXd::Constant(angles.rows(), T, std::numeric_limits<double>::quiet_NaN());
     if (k < T) p.leftCols(T - k) = floor.rightCols(T - k);
     floor_predictions.push_back(p);
+    carried_floor_predictions.push_back(p + carried[floor_predictions.size() - 1]);
   }
   all["pca_floor"] = floor_predictions;
+  if (options.residual_carry != ResidualCarry::kNone) all["pca_floor_carried"] = carried_floor_predictions;
 
   const std::vector<bool> near = NearSwitchMask(T, ReferenceHeelStrikes(clip), options.near_radius);
   for (const auto& [name, list] : all) {

@@ -221,6 +221,11 @@ Status ComputeTrainingResiduals(const GaitModel& model, const GaitClip& clip,
                                 const ClipSegmentation& segmentation, int near_radius,
                                 TrainingResiduals* residuals);
 
+enum class ResidualCarry { kNone, kLast, kWindowMean, kAdaptive };
+// "none", "last", "window_mean", "adaptive"; false if unknown.
+bool ParseResidualCarry(const std::string& name, ResidualCarry* carry);
+const char* ResidualCarryName(ResidualCarry carry);
+
 struct GaitEvaluateOptions {
   std::vector<int> horizons = {1, 10, 20, 40, 48, 120};
   int near_radius = 5;            // frames around reference heel strikes
@@ -240,6 +245,19 @@ struct GaitEvaluateOptions {
   // Also the predictive standard deviations of the switching and linear predictions
   // (gait/predictive_intervals.h), as "switching_sd" and "linear_sd" in the predictions.
   bool predictive_sds = false;
+  // What the model predictors (switching, linear, var, phase_template) add outside their
+  // q PCA components, where they have no dynamics: kNone nothing (the prediction lies in
+  // the training subspace, the round-1 rule), kLast the current frame's residual
+  // a[t] - Reconstruct(Project(a[t])) (known at t: part of filtering to t), kWindowMean
+  // its mean over the last residual_window_seconds (the person's posture offset, with
+  // the gait cycle averaged out). The residual is orthogonal to the subspace, so every
+  // model predictor gains or loses the same; "pca_floor" stays the subspace-only floor
+  // and "pca_floor_carried" is the floor with the same residual added. kAdaptive: the
+  // window mean plus the current deviation from it times a gain per horizon k, the
+  // least-squares gain of the clip's own past (pairs s, s + k with s + k <= t), clipped
+  // to [0, 1]: r[t] where the residual persists, its mean where it oscillates.
+  ResidualCarry residual_carry = ResidualCarry::kAdaptive;
+  double residual_window_seconds = 1.0;
   bool IsValid(std::string* error) const;
 };
 

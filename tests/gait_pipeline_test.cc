@@ -115,13 +115,28 @@ TEST_F(GaitPipelineOnSample, LearnsEvaluatesAndNeverBeatsThePcaFloor) {
   PredictionErrors errors;
   ClipPredictions predictions;
   ASSERT_TRUE(EvaluateGaitClip(model, clips_[1], evaluate, &errors, &predictions).ok());
-  // Every prediction of an 8-component model lies in the PCA subspace, so frame by
-  // frame its error is at least the reconstruction error (orthogonal projection).
+  GaitEvaluateOptions inside = evaluate;
+  inside.residual_carry = ResidualCarry::kNone;
+  PredictionErrors inside_errors;
+  ASSERT_TRUE(EvaluateGaitClip(model, clips_[1], inside, &inside_errors, nullptr).ok());
+  // Without the carried residual every prediction of an 8-component model lies in the
+  // PCA subspace, so frame by frame its error is at least the reconstruction error
+  // (orthogonal projection); with it, at least the floor plus the same residual. The
+  // residual is orthogonal to the subspace, so carrying it changes every model
+  // predictor's mean squared error by the same amount.
   for (int k : evaluate.horizons) {
-    const double floor = errors.Rms("pca_floor", k, false);
+    const double floor = inside_errors.Rms("pca_floor", k, false);
+    const double carried_floor = errors.Rms("pca_floor_carried", k, false);
     ASSERT_TRUE(std::isfinite(floor));
-    for (const char* p : {"switching", "linear", "var"}) {
-      EXPECT_GE(errors.Rms(p, k, false), floor * (1 - 1e-12)) << p << " k=" << k;
+    ASSERT_TRUE(std::isfinite(carried_floor));
+    EXPECT_FALSE(std::isfinite(inside_errors.Rms("pca_floor_carried", k, false)));
+    const double change = std::pow(errors.Rms("var", k, false), 2) - std::pow(inside_errors.Rms("var", k, false), 2);
+    EXPECT_NEAR(change, std::pow(carried_floor, 2) - std::pow(floor, 2), 1e-9 * std::pow(floor, 2)) << k;
+    for (const char* p : {"switching", "linear", "var", "phase_template"}) {
+      EXPECT_GE(inside_errors.Rms(p, k, false), floor * (1 - 1e-12)) << p << " k=" << k;
+      EXPECT_GE(errors.Rms(p, k, false), carried_floor * (1 - 1e-12)) << p << " k=" << k;
+      EXPECT_NEAR(std::pow(errors.Rms(p, k, false), 2) - std::pow(inside_errors.Rms(p, k, false), 2), change,
+                  1e-9 * std::pow(floor, 2)) << p << " k=" << k;
     }
     EXPECT_TRUE(std::isfinite(errors.Rms("zero_velocity", k, true)));
   }

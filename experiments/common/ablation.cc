@@ -149,6 +149,13 @@ std::vector<AblationVariant> StandardVariants(const GaitLearnOptions& base) {
   variants.push_back({"offline_contacts",
                       "the default model, evaluated with the offline detector's contacts (delayed)",
                       base, true});
+  {
+    AblationVariant no_carry{"no_carry",
+                             "the default model, predictions inside the PCA subspace only (no residual carried)",
+                             base};
+    no_carry.no_residual_carry = true;
+    variants.push_back(no_carry);
+  }
   add("var_cv", "switching VAR modes, tie weight by nested leave-one-subject-out cross-validation",
       [](GaitLearnOptions* o) {
         o->mode_family = ModeFamily::kAutoregressive;
@@ -324,6 +331,7 @@ Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions
           variants.begin(), variants.end(), [&](const AblationVariant& v) { return v.name == job.variant; });
       learn = variant.learn;
       if (variant.offline_contacts) evaluate.online_contacts = false;
+      if (variant.no_residual_carry) evaluate.residual_carry = ResidualCarry::kNone;
     }
     if (options.progress) {
       std::cout << "[ablation " << j + 1 << "/" << jobs.size() << "] " << job.gait << " "
@@ -432,7 +440,8 @@ Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
     predictors_of[parts[0] + "|" + parts[1]].insert(parts[2]);
   }
   const std::vector<int> horizons = errors.Horizons();
-  const std::vector<std::string> plain = {"var", "phase_template", "previous_stride", "zero_velocity", "pca_floor"};
+  const std::vector<std::string> plain = {"var",           "phase_template", "previous_stride",
+                                          "zero_velocity", "pca_floor",      "pca_floor_carried"};
 
   // CSV: every (variant, gait, predictor, horizon).
   std::string csv = "variant,gait,predictor,horizon,rms_deg,rms_near_contacts_deg\n";
@@ -463,7 +472,10 @@ Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
      << ") on the same PCA components, the contact-phase template (the mean trajectory after "
         "the last known contact plus the current deviation carried by a learned gain; "
         "gait/phase_template.h), the previous-stride copy, zero velocity, and the PCA floor "
-        "(reconstruction error of the true components: no model of that size does better).\n\n";
+        "(reconstruction error of the true components: no model of that size does better "
+        "inside the subspace). The model predictors add the residual outside their subspace as "
+        "the evaluation's residual_carry says (" << ResidualCarryName(options.evaluate.residual_carry)
+     << "; variant no_carry: none); pca_floor_carried is the floor with that residual added.\n\n";
   for (const std::string& gait : gaits) {
     md << "## " << gait << "\n\n| variant | model |";
     for (int k : horizons) md << " k=" << k << " |";
