@@ -6,6 +6,7 @@
 #include <limits>
 #include <memory>
 #include <sstream>
+#include <thread>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
@@ -393,12 +394,142 @@ class CompressedSegmentResidual : public ceres::CostFunction {
 };
 
 // Parameter blocks of one mode (column-major copies Ceres works on).
+// The blocks of one mode, pointers into the problem's one parameter array.
 struct ModeBlocks {
-  Eigen::MatrixXd A, C, K, B, D;
-  Eigen::VectorXd b;
   std::vector<double*> pointers;  // A, b, C, K, [B, D]
   std::vector<int> sizes;
 };
+
+// Every parameter block of a problem in one array, in the order they are added. Ceres
+// orders the blocks of an elimination group by address, so separate allocations (whose
+// relative addresses change from run to run) would change the order of its sums and the
+// last bits of the result; one array makes that order the order of addition.
+class ParameterArray {
+ public:
+  explicit ParameterArray(size_t size) { values_.reserve(size); }
+  double* Add(const double* data, int size) {
+    CHECK_LE(values_.size() + size, values_.capacity());
+    double* block = values_.data() + values_.size();
+    values_.insert(values_.end(), data, data + size);
+    return block;
+  }
+
+ private:
+  std::vector<double> values_;
+};
+
+// Runs every segment's residual block at each new point before Ceres asks for it, the
+// blocks spread over num_threads threads (block j on thread j mod num_threads), each
+// into its own buffers: a block's values do not depend on the thread that computed it,
+// and Ceres (single-threaded) reads them in its fixed order, so a refinement gives the
+// same bits for every thread count. Ceres's own threads would not: its per-thread cost
+// sums and the locked accumulation of the Schur complement follow the schedule.
+class ParallelSegmentEvaluation : public ceres::EvaluationCallback {
+ public:
+  explicit ParallelSegmentEvaluation(int num_threads) : num_threads_(num_threads) {}
+
+  // Wraps function (owned by the wrapper) for the blocks at parameters; constant[k]:
+  // Ceres never asks for block k's Jacobian.
+  ceres::CostFunction* Wrap(ceres::CostFunction* function, const std::vector<double*>& parameters,
+                            const std::vector<bool>& constant);
+
+  void PrepareForEvaluation(bool evaluate_jacobians, bool new_evaluation_point) override;
+
+ private:
+  struct Slot {
+    std::unique_ptr<ceres::CostFunction> function;
+    std::vector<double*> parameters;
+    std::vector<bool> constant;
+    Eigen::VectorXd residuals;
+    std::vector<Eigen::VectorXd> jacobians;  // row-major, empty for constant blocks
+    bool ok = false;
+    bool has_jacobians = false;
+    void Evaluate(bool jacobians);
+  };
+  class Stored;
+  int num_threads_;
+  std::vector<std::unique_ptr<Slot>> slots_;
+  bool valid_ = false;
+};
+
+void ParallelSegmentEvaluation::Slot::Evaluate(bool with_jacobians) {
+  residuals.resize(function->num_residuals());
+  std::vector<double*> jacobian_pointers(parameters.size(), nullptr);
+  if (with_jacobians) {
+    jacobians.resize(parameters.size());
+    for (size_t k = 0; k < parameters.size(); ++k) {
+      if (constant[k]) continue;
+      jacobians[k].resize(static_cast<Eigen::Index>(function->num_residuals()) *
+                          function->parameter_block_sizes()[k]);
+      jacobian_pointers[k] = jacobians[k].data();
+    }
+  }
+  ok = function->Evaluate(parameters.data(), residuals.data(),
+                          with_jacobians ? jacobian_pointers.data() : nullptr);
+  has_jacobians = with_jacobians;
+}
+
+// What Ceres sees: the stored values of its slot (evaluated directly when a request
+// does not match what was stored).
+class ParallelSegmentEvaluation::Stored : public ceres::CostFunction {
+ public:
+  Stored(const ParallelSegmentEvaluation* owner, Slot* slot) : owner_(owner), slot_(slot) {
+    *mutable_parameter_block_sizes() = slot->function->parameter_block_sizes();
+    set_num_residuals(slot->function->num_residuals());
+  }
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    // Ceres passes its own copy of the point (the callback saw it in the user's blocks).
+    bool stored = owner_->valid_ && (jacobians == nullptr || slot_->has_jacobians);
+    for (size_t k = 0; stored && k < slot_->parameters.size(); ++k) {
+      const int size = parameter_block_sizes()[k];
+      stored = std::equal(parameters[k], parameters[k] + size, slot_->parameters[k]) &&
+               (jacobians == nullptr || jacobians[k] == nullptr || !slot_->constant[k]);
+    }
+    if (!stored) return slot_->function->Evaluate(parameters, residuals, jacobians);
+    if (!slot_->ok) return false;
+    std::copy(slot_->residuals.data(), slot_->residuals.data() + slot_->residuals.size(), residuals);
+    if (jacobians == nullptr) return true;
+    for (size_t k = 0; k < slot_->parameters.size(); ++k) {
+      if (jacobians[k] == nullptr) continue;
+      const Eigen::VectorXd& J = slot_->jacobians[k];
+      std::copy(J.data(), J.data() + J.size(), jacobians[k]);
+    }
+    return true;
+  }
+
+ private:
+  const ParallelSegmentEvaluation* owner_;
+  Slot* slot_;
+};
+
+ceres::CostFunction* ParallelSegmentEvaluation::Wrap(ceres::CostFunction* function,
+                                                     const std::vector<double*>& parameters,
+                                                     const std::vector<bool>& constant) {
+  slots_.emplace_back(new Slot);
+  Slot& slot = *slots_.back();
+  slot.function.reset(function);
+  slot.parameters = parameters;
+  slot.constant = constant;
+  return new Stored(this, &slot);
+}
+
+void ParallelSegmentEvaluation::PrepareForEvaluation(bool evaluate_jacobians,
+                                                     bool new_evaluation_point) {
+  if (!new_evaluation_point && valid_ && (!evaluate_jacobians || slots_.empty() ||
+                                          slots_[0]->has_jacobians)) {
+    return;
+  }
+  const int threads = std::max(1, std::min<int>(num_threads_, static_cast<int>(slots_.size())));
+  auto work = [&](int thread) {
+    for (size_t j = thread; j < slots_.size(); j += threads) slots_[j]->Evaluate(evaluate_jacobians);
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
+  work(0);
+  for (std::thread& thread : pool) thread.join();
+  valid_ = true;
+}
 
 // Per mode: the gauge prior w U' (theta - theta0) and the stability guard.
 class ModeGuard : public ceres::CostFunction {
@@ -864,7 +995,17 @@ Status RefinePredictionError(const std::vector<PemSegment>& segments,
   summary->initial_cost = DataCost(segments, start, x0, options);
 
   std::vector<ModeBlocks> blocks(L);
+  size_t parameter_count = 0;
+  for (const AffineStateSpace& model : start) {
+    parameter_count += model.A.size() + model.b.size() + model.C.size() + model.K.size() +
+                       model.B.size() + model.D.size();
+  }
+  for (int s = 0; s < S; ++s) parameter_count += start[segments[s].mode].state_dim();
+  ParameterArray parameters(parameter_count);
+  // Threads run the segment blocks (ParallelSegmentEvaluation), Ceres one thread.
+  ParallelSegmentEvaluation parallel(options.num_threads);
   ceres::Problem::Options problem_options;
+  if (options.num_threads > 1) problem_options.evaluation_callback = &parallel;
   ceres::Problem problem(problem_options);
   auto* ordering = new ceres::ParameterBlockOrdering;
   std::vector<int> residuals_per_mode(L, 0);
@@ -880,17 +1021,12 @@ Status RefinePredictionError(const std::vector<PemSegment>& segments,
     ModeBlocks& mode = blocks[l];
     const AffineStateSpace& model = start[l];
     const int n = model.state_dim(), m = model.output_dim(), p = model.input_dim();
-    mode.A = model.A;
-    mode.b = model.b;
-    mode.C = model.C;
-    mode.K = model.K;
-    mode.B = model.B;
-    mode.D = model.D;
-    mode.pointers = {mode.A.data(), mode.b.data(), mode.C.data(), mode.K.data()};
+    mode.pointers = {parameters.Add(model.A.data(), n * n), parameters.Add(model.b.data(), n),
+                     parameters.Add(model.C.data(), m * n), parameters.Add(model.K.data(), n * m)};
     mode.sizes = {n * n, n, m * n, n * m};
     if (p > 0) {
-      mode.pointers.push_back(mode.B.data());
-      mode.pointers.push_back(mode.D.data());
+      mode.pointers.push_back(parameters.Add(model.B.data(), n * p));
+      mode.pointers.push_back(parameters.Add(model.D.data(), m * p));
       mode.sizes.push_back(n * p);
       mode.sizes.push_back(m * p);
     }
@@ -942,18 +1078,24 @@ Status RefinePredictionError(const std::vector<PemSegment>& segments,
       problem.AddResidualBlock(new TieResidual(std::move(targets), weight), nullptr, tied);
     }
   }
-  std::vector<std::unique_ptr<Eigen::VectorXd>> x0_blocks;
+  std::vector<double*> x0_blocks;
   for (int s = 0; s < S; ++s) {
     const ModeBlocks& mode = blocks[segments[s].mode];
-    const int n = static_cast<int>(mode.A.rows());
-    x0_blocks.emplace_back(new Eigen::VectorXd(x0[s]));
+    const int n = start[segments[s].mode].state_dim();
+    x0_blocks.push_back(parameters.Add(x0[s].data(), n));
     std::vector<double*> pointers = mode.pointers;
-    pointers.push_back(x0_blocks.back()->data());
-    problem.AddResidualBlock(
-        CreateSegmentResidual(&segments[s].y,
-                              segments[s].u.rows() > 0 ? &segments[s].u : nullptr, n, options),
-        nullptr, pointers);
-    ordering->AddElementToGroup(x0_blocks.back()->data(), 0);
+    pointers.push_back(x0_blocks.back());
+    ceres::CostFunction* residual = CreateSegmentResidual(
+        &segments[s].y, segments[s].u.rows() > 0 ? &segments[s].u : nullptr, n, options);
+    if (options.num_threads > 1) {
+      std::vector<bool> constant(pointers.size(), false);  // x0 is free
+      for (size_t k = 0; k + 1 < pointers.size(); ++k) {
+        constant[k] = problem.IsParameterBlockConstant(pointers[k]);
+      }
+      residual = parallel.Wrap(residual, pointers, constant);
+    }
+    problem.AddResidualBlock(residual, nullptr, pointers);
+    ordering->AddElementToGroup(x0_blocks.back(), 0);
   }
 
   ceres::Solver::Options solver_options;
@@ -964,7 +1106,7 @@ Status RefinePredictionError(const std::vector<PemSegment>& segments,
   solver_options.function_tolerance = options.function_tolerance;
   solver_options.gradient_tolerance = options.gradient_tolerance;
   solver_options.parameter_tolerance = options.parameter_tolerance;
-  solver_options.num_threads = options.num_threads;
+  solver_options.num_threads = 1;
   solver_options.minimizer_progress_to_stdout = false;
   solver_options.logging_type = ceres::SILENT;
   ProgressLogger logger(options.log_progress, &summary->cost_per_iteration);
@@ -978,14 +1120,20 @@ Status RefinePredictionError(const std::vector<PemSegment>& segments,
   std::vector<AffineStateSpace> refined = start;
   std::vector<Eigen::VectorXd> refined_x0(S);
   for (int l = 0; l < L; ++l) {
-    refined[l].A = blocks[l].A;
-    refined[l].b = blocks[l].b;
-    refined[l].C = blocks[l].C;
-    refined[l].K = blocks[l].K;
-    refined[l].B = blocks[l].B;
-    refined[l].D = blocks[l].D;
+    const int n = start[l].state_dim(), m = start[l].output_dim(), p = start[l].input_dim();
+    const std::vector<double*>& block = blocks[l].pointers;
+    refined[l].A = Eigen::Map<const Eigen::MatrixXd>(block[0], n, n);
+    refined[l].b = Eigen::Map<const Eigen::VectorXd>(block[1], n);
+    refined[l].C = Eigen::Map<const Eigen::MatrixXd>(block[2], m, n);
+    refined[l].K = Eigen::Map<const Eigen::MatrixXd>(block[3], n, m);
+    if (p > 0) {
+      refined[l].B = Eigen::Map<const Eigen::MatrixXd>(block[4], n, p);
+      refined[l].D = Eigen::Map<const Eigen::MatrixXd>(block[5], m, p);
+    }
   }
-  for (int s = 0; s < S; ++s) refined_x0[s] = *x0_blocks[s];
+  for (int s = 0; s < S; ++s) {
+    refined_x0[s] = Eigen::Map<const Eigen::VectorXd>(x0_blocks[s], start[segments[s].mode].state_dim());
+  }
   summary->final_cost = DataCost(segments, refined, refined_x0, options);
   summary->final_prior_cost = std::max(0.0, ceres_summary.final_cost - summary->final_cost);
   // R of each mode: covariance of its final innovations.

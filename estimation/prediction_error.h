@@ -100,6 +100,11 @@ struct PredictionErrorOptions {
   // Re-fit every x0 in closed form for the start models before solving.
   bool refit_initial_states = true;
   bool log_progress = false;  // LOG(INFO) one line per iteration
+  // Threads evaluating the segment residual blocks (> 1: all blocks at each new point,
+  // block j on thread j mod num_threads, before Ceres reads them; Ceres itself runs on
+  // one thread). The result is bit-identical for every thread count: no sum depends on
+  // the schedule, and the parameter blocks live in one array so that Ceres's
+  // address-ordered elimination groups keep one order from run to run.
   int num_threads = 1;
   JacobianMethod jacobian = JacobianMethod::kAutodiff;
   // kMultiStep: the sum of the 1 .. multi_step_horizon step open-loop errors from every

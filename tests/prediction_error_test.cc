@@ -247,6 +247,47 @@ TEST(PredictionErrorTest, AblationsHoldKZeroAndC) {
   EXPECT_GE(summary.gauge_directions, 0);
 }
 
+// The segment blocks run on num_threads threads, Ceres on one (ParallelSegmentEvaluation):
+// every thread count gives the same bits, for each Jacobian method, with a block held
+// constant too.
+TEST(PredictionErrorTest, ThreadCountsGiveBitIdenticalRefinements) {
+  const NoisyProblem problem = MakeProblem(3, 2, 12, 50, 9);
+  for (JacobianMethod method : {JacobianMethod::kAutodiff, JacobianMethod::kAnalytic,
+                                JacobianMethod::kAnalyticCompressed}) {
+    for (bool hold_C : {false, true}) {
+      std::vector<AffineStateSpace> reference;
+      std::vector<Eigen::VectorXd> reference_x0;
+      double reference_cost = 0.0;
+      for (int threads : {1, 2, 3, 2}) {
+        PredictionErrorOptions options;
+        options.jacobian = method;
+        options.hold_C = hold_C;
+        options.max_iterations = 5;
+        options.num_threads = threads;
+        std::vector<AffineStateSpace> models = {problem.start.model};
+        std::vector<Eigen::VectorXd> x0 = problem.start.initial_states;
+        PredictionErrorSummary summary;
+        ASSERT_TRUE(RefinePredictionError(problem.segments, options, &models, &x0, &summary).ok());
+        ASSERT_LT(summary.final_cost, summary.initial_cost);
+        if (reference.empty()) {
+          reference = models;
+          reference_x0 = x0;
+          reference_cost = summary.final_cost;
+          continue;
+        }
+        const std::string where = "threads " + std::to_string(threads) + ", hold_C " +
+                                  std::to_string(hold_C) + ", method " +
+                                  std::to_string(static_cast<int>(method));
+        EXPECT_EQ(summary.final_cost, reference_cost) << where;
+        EXPECT_TRUE(models[0].A == reference[0].A && models[0].b == reference[0].b &&
+                    models[0].C == reference[0].C && models[0].K == reference[0].K &&
+                    models[0].R == reference[0].R) << where;
+        for (size_t s = 0; s < x0.size(); ++s) EXPECT_TRUE(x0[s] == reference_x0[s]) << where;
+      }
+    }
+  }
+}
+
 TEST(PredictionErrorTest, RejectsAnUnstableInitialPredictor) {
   NoisyProblem problem = MakeProblem(2, 1, 5, 40, 9);
   std::vector<AffineStateSpace> models = {problem.start.model};
