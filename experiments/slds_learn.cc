@@ -44,6 +44,12 @@ DEFINE_int32(max_iterations, 10, "Ceres iterations per continuous step.");
 DEFINE_int32(switching_max_iterations, 1,
              "Ceres iterations of the joint switching refinement (0: --max_iterations); "
              "early stopping from the linear model, see gait_pipeline.h.");
+DEFINE_int32(num_threads, 1,
+             "Ceres threads of the prediction-error refinements (results are bit-identical "
+             "for a fixed count).");
+DEFINE_string(jacobian, "autodiff",
+              "Jacobians of the prediction-error refinements: autodiff, analytic (forward "
+              "sensitivities) or compressed (analytic, long segments in square-root form).");
 DEFINE_bool(reset_maps, true, "Learn contact reset maps (else the bank mean at a contact).");
 DEFINE_int32(switch_latency, 10, "Frames after a contact before a predictor may use it.");
 DEFINE_bool(log_progress, false, "Log every Ceres iteration.");
@@ -66,6 +72,12 @@ int main(int argc, char** argv) {
   if (!slds::ParseModeFamily(FLAGS_mode_family, &options.mode_family)) {
     slds::ExitWithFlagError("mode_family", "expected var or state_space, got \"" + FLAGS_mode_family + "\"");
   }
+  if (!slds::ParseJacobianMethod(FLAGS_jacobian, &options.jacobian)) {
+    slds::ExitWithFlagError("jacobian", "expected autodiff, analytic or compressed, got \"" +
+                                            FLAGS_jacobian + "\"");
+  }
+  if (FLAGS_num_threads < 1) slds::ExitWithFlagError("num_threads", "expected an integer >= 1");
+  options.num_threads = FLAGS_num_threads;
   options.tie_weight = FLAGS_tie_weight;
   options.var_order = FLAGS_var_order;
   options.enforce_stability = FLAGS_enforce_stability;
@@ -109,6 +121,8 @@ int main(int argc, char** argv) {
   json["mode_start"] = FLAGS_mode_start;
   json["mode_events"] = model.mode_events;
   json["mode_family"] = model.mode_family;
+  json["num_threads"] = options.num_threads;
+  json["jacobian"] = FLAGS_jacobian;
   slds::GaitModelStability stability;
   slds::ExitIfError(slds::AnalyzeGaitModelStability(model, &stability));
   json["stability"] = stability.ToJson();

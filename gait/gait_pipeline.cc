@@ -487,6 +487,7 @@ bool GaitLearnOptions::IsValid(std::string* error) const {
   if (switch_window < 1) return fail("switch_window must be >= 1");
   if (max_iterations < 1) return fail("max_iterations must be >= 1");
   if (switching_max_iterations < 0) return fail("switching_max_iterations must be >= 0");
+  if (num_threads < 1) return fail("num_threads must be >= 1");
   if (var_order < 1) return fail("var_order must be >= 1");
   if (switch_latency < 0) return fail("switch_latency must be >= 0");
   if (!(max_cycle_radius > 0.0 && max_cycle_radius <= 1.0)) return fail("max_cycle_radius must be in (0, 1]");
@@ -654,6 +655,8 @@ Status LearnStateSpaceModes(const GaitLearnOptions& options, const SubspaceOptio
     refinement.pem.max_iterations =
         options.switching_max_iterations > 0 ? options.switching_max_iterations : options.max_iterations;
     refinement.pem.log_progress = options.log_progress;
+    refinement.pem.num_threads = options.num_threads;
+    refinement.pem.jacobian = options.jacobian;
     refinement.pem.hold_C = shared_coordinates;
     refinement.refine_switch_times = options.refine_switch_times;
     refinement.switch_window = options.switch_window;
@@ -816,6 +819,8 @@ Status LearnLinearGaitModel(const std::vector<Eigen::MatrixXd>& y, const Subspac
   PredictionErrorOptions pem;
   pem.max_iterations = options.max_iterations;
   pem.log_progress = options.log_progress;
+  pem.num_threads = options.num_threads;
+  pem.jacobian = options.jacobian;
   PredictionErrorSummary refined;
   SLDS_RETURN_IF_ERROR(RefinePredictionError(clip_segments, pem, models, x0, &refined)
                            .WithContext("linear model, refinement"));

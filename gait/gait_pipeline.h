@@ -56,6 +56,7 @@
 #include <nlohmann/json.hpp>
 
 #include "slds/detection/gait_events.h"
+#include "slds/estimation/prediction_error.h"
 #include "slds/gait/gait_data.h"
 #include "slds/gait/gait_model.h"
 #include "slds/gait/prediction_metrics.h"
@@ -149,6 +150,12 @@ struct GaitLearnOptions {
   //   subject 35:  1 iteration 2.54 / 2.99 / 3.35,  3: 2.56 / 3.10 / 3.67,  10: 2.62 / 3.62 / 4.56
   //   subject 07:  1 iteration 4.77 / 7.16 / 9.05,  3: 4.99 / 7.89 / 11.13, 10: 5.66 / 9.43 / 11.57
   int switching_max_iterations = 1;
+  // Ceres threads and Jacobian method of both prediction-error refinements (the linear
+  // model's and, for kStateSpace, the joint switching one; estimation/prediction_error.h).
+  // A fixed thread count gives bit-identical models from run to run; kAnalytic and
+  // kAnalyticCompressed give autodiff's costs to rounding.
+  int num_threads = 1;        // >= 1
+  JacobianMethod jacobian = JacobianMethod::kAutodiff;
   int var_order = 2;          // VAR(p) baseline
   // Learn contact reset maps. Without: the state carries over a contact unchanged
   // (kFromLinear) or restarts from the next mode's bank mean (kSubspacePerMode).

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "slds/models/file_util.h"
 #include "tests/testing/test_util.h"
 
 namespace slds {
@@ -78,6 +79,10 @@ TEST(GaitLearnOptions, RejectsBadValues) {
   options.block_rows = 2;  // (2 - 1) * 8 < 12
   EXPECT_FALSE(options.IsValid(&error));
   EXPECT_NE(error.find("block_rows"), std::string::npos);
+  options = GaitLearnOptions();
+  options.num_threads = 0;
+  EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_NE(error.find("num_threads"), std::string::npos) << error;
 }
 
 class GaitPipelineOnSample : public ::testing::Test {
@@ -167,6 +172,66 @@ TEST_F(GaitPipelineOnSample, TrainingResidualsCoverEveryFrame) {
   EXPECT_TRUE(residuals.switching.allFinite());
   EXPECT_TRUE(residuals.linear.allFinite());
   EXPECT_GT(residuals.linear_rms, 0.0);
+}
+
+// The model file of a learning run (doubles written to round-trip precision, so equal
+// files mean bit-identical parameters).
+std::string LearnedModelFile(const std::vector<GaitClip>& clips, const GaitLearnOptions& options,
+                             const std::string& name, GaitLearnSummary* summary) {
+  GaitModel model;
+  const Status status = LearnGaitModel(clips, options, &model, summary);
+  EXPECT_TRUE(status.ok()) << status.message();
+  const std::string path = testing::TempPath(name);
+  EXPECT_TRUE(WriteGaitModel(model, path).ok());
+  std::string contents;
+  EXPECT_TRUE(ReadFileToString(path, &contents).ok());
+  return contents;
+}
+
+// Both refinements (the linear model's and the joint switching one) see the options'
+// threads and Jacobian method.
+GaitLearnOptions StateSpaceOptions() {
+  GaitLearnOptions options;
+  options.segmentation = SegmentationSource::kReference;
+  options.mode_family = ModeFamily::kStateSpace;
+  options.state_dim = 8;
+  options.max_iterations = 5;
+  options.switching_max_iterations = 2;
+  return options;
+}
+
+TEST_F(GaitPipelineOnSample, TwoThreadsLearnBitIdenticalModels) {
+  GaitLearnOptions options = StateSpaceOptions();
+  options.num_threads = 2;
+  GaitLearnSummary first, second;
+  const std::string a = LearnedModelFile(clips_, options, "threads_a.json", &first);
+  const std::string b = LearnedModelFile(clips_, options, "threads_b.json", &second);
+  ASSERT_FALSE(a.empty());
+  EXPECT_TRUE(a == b) << "two learning runs with num_threads = 2 differ";
+  // The thread count does not change the bits either (estimation/prediction_error.h).
+  options.num_threads = 1;
+  GaitLearnSummary single;
+  EXPECT_TRUE(LearnedModelFile(clips_, options, "threads_1.json", &single) == a)
+      << "num_threads = 1 and 2 learn different models";
+  EXPECT_EQ(first.linear_cost_final, second.linear_cost_final);
+  EXPECT_EQ(first.cost_final, second.cost_final);
+  EXPECT_GT(first.ceres_iterations, 0);
+}
+
+TEST_F(GaitPipelineOnSample, AnalyticJacobiansLearnAutodiffsCosts) {
+  GaitLearnOptions options = StateSpaceOptions();
+  GaitLearnSummary autodiff;
+  LearnedModelFile(clips_, options, "jacobian_autodiff.json", &autodiff);
+  for (JacobianMethod method : {JacobianMethod::kAnalytic, JacobianMethod::kAnalyticCompressed}) {
+    options.jacobian = method;
+    GaitLearnSummary analytic;
+    LearnedModelFile(clips_, options, "jacobian_analytic.json", &analytic);
+    EXPECT_EQ(analytic.ceres_iterations, autodiff.ceres_iterations);
+    EXPECT_NEAR(analytic.linear_cost_final, autodiff.linear_cost_final,
+                1e-6 * autodiff.linear_cost_final);
+    EXPECT_NEAR(analytic.cost_final, autodiff.cost_final, 1e-6 * autodiff.cost_final);
+    EXPECT_LT(autodiff.linear_cost_final, autodiff.linear_cost_initial);
+  }
 }
 
 }  // namespace
