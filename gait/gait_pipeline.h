@@ -119,14 +119,17 @@ struct GaitLearnOptions {
   // chosen from tie_weight_grid by nested cross-validation inside the training clips
   // (leave-one-subject-out when they hold two or more subjects, else leave-one-clip-out),
   // on the k-step errors at cv_horizons relative to the shared VAR's.
-  // Default 1 (the prior as strong as the data), from held-out trials of two subjects'
-  // walks (leave-one-clip-out, RMS degrees at k = 10 / 20 / 40 / 120 on 07_09 and 35_04):
-  // lambda 0.01 overfits (07_09 at k = 40: 11.2 against VAR(2) 6.0), lambda 100 is the
-  // shared VAR, lambda 1 is 5-13 % below VAR(2) on 35_04 and within 1-4 % of it on 07_09
-  // up to k = 40. The nested cross-validation prefers small weights (0.01 on the nine
-  // walks of 07 and 35) and does not carry over to clips of the training subjects, so it
-  // is an option (ablation variant var_cv), not the default.
-  double tie_weight = 1.0;
+  // Default 10, chosen leave-one-subject-out (ablation --protocol=subject over the five
+  // walking and three running people of ../shared/data/cmu and cmu_more; the RMS error
+  // inside the PCA subspace relative to VAR(2) at k = 10 / 20 / 40 / 120, range over k):
+  // walks lambda 0.1 +4.8 to +10.6 %, 0.3 +3.1 to +6.7 %, 1 +1.1 to +3.3 % (the earlier
+  // default, chosen on two held-out clips of the training people), 3 0.0 to +1.2 %,
+  // 10 -0.2 to +0.3 %; runs 1 +0.8 to +2.6 %, 10 -0.1 to +0.1 %; free modes +10 to +15 %
+  // (runs +33 to +60 %); the nested cross-validation -0.3 to -0.1 % on walks but +2 to
+  // +12 % on runs. Across people the modes' own dynamics do not carry over, so the
+  // weight that wins keeps them near the shared VAR; within a person a weaker tie gains
+  // (README, "Prediction").
+  double tie_weight = 10.0;
   std::vector<double> tie_weight_grid = {0.0, 0.001, 0.003, 0.01, 0.03, 0.1, 0.3, 1.0, 3.0};
   std::vector<int> cv_horizons = {1, 10, 20, 40, 120};
   // Every learned switching and linear model is made cycle-stable: the worst cycle

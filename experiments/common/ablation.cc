@@ -163,7 +163,7 @@ std::vector<AblationVariant> StandardVariants(const GaitLearnOptions& base) {
       });
   // The tie weight and the stability margin around the defaults (choose them by the
   // leave-one-subject-out protocol).
-  for (const char* weight : {"0.1", "0.3", "3", "10"}) {
+  for (const char* weight : {"0.1", "0.3", "1", "3", "10"}) {
     add(std::string("var_tie") + weight, std::string("switching VAR modes, tie weight ") + weight,
         [weight](GaitLearnOptions* o) {
           o->mode_family = ModeFamily::kAutoregressive;
