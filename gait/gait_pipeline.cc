@@ -1046,6 +1046,19 @@ Status ComputeTrainingResiduals(const GaitModel& model, const GaitClip& clip,
 
 namespace {
 
+// Column t: the mean of columns max(0, t - window + 1) .. t (causal).
+Eigen::MatrixXd CausalWindowMean(const Eigen::MatrixXd& x, int window) {
+  const int T = static_cast<int>(x.cols());
+  Eigen::MatrixXd mean(x.rows(), T);
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(x.rows());
+  for (int t = 0; t < T; ++t) {
+    sum += x.col(t);
+    if (t >= window) sum -= x.col(t - window);
+    mean.col(t) = sum / static_cast<double>(std::min(t + 1, window));
+  }
+  return mean;
+}
+
 // Per horizon, what the evaluation adds to the predictions made at t (column t) outside
 // the model's subspace (GaitEvaluateOptions::residual_carry); residual is channels x T.
 std::vector<Eigen::MatrixXd> CarriedResiduals(const Eigen::MatrixXd& residual, const GaitEvaluateOptions& options,
@@ -1057,13 +1070,7 @@ std::vector<Eigen::MatrixXd> CarriedResiduals(const Eigen::MatrixXd& residual, c
   }
   if (options.residual_carry == ResidualCarry::kLast) return std::vector<Eigen::MatrixXd>(H, residual);
   const int window = std::max(1, static_cast<int>(std::lround(options.residual_window_seconds * sample_rate_hz)));
-  Eigen::MatrixXd mean(residual.rows(), T);
-  Eigen::VectorXd sum = Eigen::VectorXd::Zero(residual.rows());
-  for (int t = 0; t < T; ++t) {
-    sum += residual.col(t);
-    if (t >= window) sum -= residual.col(t - window);
-    mean.col(t) = sum / static_cast<double>(std::min(t + 1, window));
-  }
+  const Eigen::MatrixXd mean = CausalWindowMean(residual, window);
   if (options.residual_carry == ResidualCarry::kWindowMean) return std::vector<Eigen::MatrixXd>(H, mean);
   // kAdaptive: mean + g_k(t) (r[t] - mean[t]), g_k(t) from the pairs (s, s + k), s + k <= t.
   const Eigen::MatrixXd deviation = residual - mean;
@@ -1118,6 +1125,9 @@ bool GaitEvaluateOptions::IsValid(std::string* error) const {
   if (!(residual_window_seconds > 0.0) || residual_window_seconds > 1e3) {
     return fail("residual_window_seconds must be in (0, 1000]");
   }
+  if (!(subspace_offset_seconds >= 0.0) || subspace_offset_seconds > 1e3) {
+    return fail("subspace_offset_seconds must be in [0, 1000]");
+  }
   if (!(min_stride_seconds > 0.0) || !(max_stride_seconds > min_stride_seconds)) {
     return fail("need 0 < min_stride_seconds < max_stride_seconds");
   }
@@ -1155,28 +1165,39 @@ Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
   // made at t (column t of each horizon's matrix).
   const Eigen::MatrixXd floor = model.Reconstruct(y);
   const std::vector<Eigen::MatrixXd> carried = CarriedResiduals(angles - floor, options, clip.sample_rate_hz);
+  // Inside the subspace: the models predict y - offset (offset the recent mean of y, the
+  // person's posture in the components; zero when subspace_offset_seconds is 0) and the
+  // offset is added back to what they predict at t.
+  Eigen::MatrixXd offset = Eigen::MatrixXd::Zero(y.rows(), T);
+  if (options.subspace_offset_seconds > 0.0) {
+    offset = CausalWindowMean(y, std::max(1, static_cast<int>(std::lround(options.subspace_offset_seconds *
+                                                                          clip.sample_rate_hz))));
+  }
+  const Eigen::MatrixXd y_in = y - offset;
   auto reconstruct = [&](const std::vector<Eigen::MatrixXd>& components) {
     std::vector<Eigen::MatrixXd> out;
-    for (size_t h = 0; h < components.size(); ++h) out.push_back(model.Reconstruct(components[h]) + carried[h]);
+    for (size_t h = 0; h < components.size(); ++h) {
+      out.push_back(model.Reconstruct(components[h] + offset) + carried[h]);
+    }
     return out;
   };
   SwitchingPredictorOptions switching_options;
   switching_options.switch_latency = model.switch_latency;
   switching_options.predict_switches = options.predict_switches;
   std::vector<Eigen::MatrixXd> switching;
-  SLDS_RETURN_IF_ERROR(PredictAheadSwitching(model.switching, y, segmentation.switches,
+  SLDS_RETURN_IF_ERROR(PredictAheadSwitching(model.switching, y_in, segmentation.switches,
                                              segmentation.segment_modes, horizons,
                                              switching_options, &switching)
                            .WithContext(clip.name()));
   all["switching"] = reconstruct(switching);
-  all["linear"] = reconstruct(PredictAheadLinear(model.linear, y, model.linear_x0, horizons));
-  const std::vector<Eigen::MatrixXd> var =
-      PredictAheadLinear(model.var, y, AutoregressiveInitialState(model.var, y, model.var_order), horizons);
+  all["linear"] = reconstruct(PredictAheadLinear(model.linear, y_in, model.linear_x0, horizons));
+  const std::vector<Eigen::MatrixXd> var = PredictAheadLinear(
+      model.var, y_in, AutoregressiveInitialState(model.var, y_in, model.var_order), horizons);
   all["var"] = reconstruct(var);
   if (!model.phase_template.empty()) {
     // Before the clip's first known contact it has no phase and predicts as the VAR.
     std::vector<Eigen::MatrixXd> phase;
-    SLDS_RETURN_IF_ERROR(PredictAheadPhaseTemplate(model.phase_template, y, segmentation.switches,
+    SLDS_RETURN_IF_ERROR(PredictAheadPhaseTemplate(model.phase_template, y_in, segmentation.switches,
                                                    segmentation.segment_modes, horizons,
                                                    model.switch_latency, var, &phase)
                              .WithContext(clip.name()));

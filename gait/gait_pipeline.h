@@ -268,6 +268,10 @@ struct GaitEvaluateOptions {
   // to [0, 1]: r[t] where the residual persists, its mean where it oscillates.
   ResidualCarry residual_carry = ResidualCarry::kAdaptive;
   double residual_window_seconds = 1.0;
+  // Inside the subspace: > 0, the model predictors run on y - offset and add offset back,
+  // offset[t] the mean of the components over the last subspace_offset_seconds (a new
+  // person's posture differs from the training mean the models' constants hold); 0 off.
+  double subspace_offset_seconds = 0.0;
   bool IsValid(std::string* error) const;
 };
 
