@@ -38,9 +38,9 @@ DEFINE_int32(max_iterations, 10, "Ceres iterations per continuous step.");
 DEFINE_string(residual_carry, "adaptive",
               "What model predictions add outside their PCA subspace: none, last, window_mean or adaptive "
               "(gait/gait_pipeline.h GaitEvaluateOptions).");
-DEFINE_double(subspace_offset_seconds, 0.0,
-              "> 0: model predictors run on the components minus their mean over this many "
-              "recent seconds and add it back (GaitEvaluateOptions).");
+DEFINE_double(subspace_offset_cycles, 1.0,
+              "Model predictors run on the components minus their mean over this many "
+              "recent mean gait cycles and add it back (0: off; GaitEvaluateOptions).");
 DEFINE_string(horizons, "1,10,20,40,48,120", "Prediction horizons in frames.");
 DEFINE_double(run_speed_mps, 2.2, "Clips with a mean root speed above this are runs.");
 DEFINE_string(output_dir, "",
@@ -82,7 +82,7 @@ int main(int argc, char** argv) {
     slds::ExitWithFlagError("residual_carry", "expected none, last, window_mean or adaptive, got \"" +
                                                   FLAGS_residual_carry + "\"");
   }
-  options.evaluate.subspace_offset_seconds = FLAGS_subspace_offset_seconds;
+  options.evaluate.subspace_offset_cycles = FLAGS_subspace_offset_cycles;
   if (!slds::ParseAblationProtocol(FLAGS_protocol, &options.protocol).ok()) {
     slds::ExitWithFlagError("protocol", "expected clip or subject, got \"" + FLAGS_protocol + "\"");
   }

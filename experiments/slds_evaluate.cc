@@ -51,6 +51,9 @@ DEFINE_string(residual_carry, "adaptive",
               "What model predictions add outside their PCA subspace: none, last, window_mean or adaptive "
               "(the mean residual of the last --residual_window_seconds).");
 DEFINE_double(residual_window_seconds, 1.0, "Window of --residual_carry=window_mean (seconds).");
+DEFINE_double(subspace_offset_cycles, 1.0,
+              "Model predictors run on the components minus their mean over this many "
+              "recent mean gait cycles and add it back (0: off).");
 DEFINE_string(predictions_out, "", "Folder for CLIP_h<k>_<switching|linear>.csv (optional).");
 DEFINE_bool(intervals, true,
             "Predictive intervals of the switching and linear predictions: coverage, "
@@ -86,12 +89,13 @@ int main(int argc, char** argv) {
                                                   FLAGS_residual_carry + "\"");
   }
   options.residual_window_seconds = FLAGS_residual_window_seconds;
+  options.subspace_offset_cycles = FLAGS_subspace_offset_cycles;
   slds::PairedBootstrapOptions bootstrap;
   bootstrap.replicates = FLAGS_bootstrap_replicates;
   bootstrap.seed = FLAGS_bootstrap_seed;
   std::string error;
   if (!options.IsValid(&error)) {
-    slds::ExitWithFlagError("horizons/near_radius/first_frame/residual_window_seconds", error);
+    slds::ExitWithFlagError("horizons/near_radius/first_frame/residual_window_seconds/subspace_offset_cycles", error);
   }
   if (!bootstrap.IsValid(&error)) slds::ExitWithFlagError("bootstrap_replicates", error);
   const auto band_index = std::find(options.horizons.begin(), options.horizons.end(), FLAGS_band_horizon);

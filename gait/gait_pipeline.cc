@@ -1125,8 +1125,8 @@ bool GaitEvaluateOptions::IsValid(std::string* error) const {
   if (!(residual_window_seconds > 0.0) || residual_window_seconds > 1e3) {
     return fail("residual_window_seconds must be in (0, 1000]");
   }
-  if (!(subspace_offset_seconds >= 0.0) || subspace_offset_seconds > 1e3) {
-    return fail("subspace_offset_seconds must be in [0, 1000]");
+  if (!(subspace_offset_cycles >= 0.0) || subspace_offset_cycles > 1e3) {
+    return fail("subspace_offset_cycles must be in [0, 1000]");
   }
   if (!(min_stride_seconds > 0.0) || !(max_stride_seconds > min_stride_seconds)) {
     return fail("need 0 < min_stride_seconds < max_stride_seconds");
@@ -1169,9 +1169,13 @@ Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
   // person's posture in the components; zero when subspace_offset_seconds is 0) and the
   // offset is added back to what they predict at t.
   Eigen::MatrixXd offset = Eigen::MatrixXd::Zero(y.rows(), T);
-  if (options.subspace_offset_seconds > 0.0) {
-    offset = CausalWindowMean(y, std::max(1, static_cast<int>(std::lround(options.subspace_offset_seconds *
-                                                                          clip.sample_rate_hz))));
+  if (options.subspace_offset_cycles > 0.0) {
+    double cycle = 0.0;
+    for (const SwitchingMode& mode : model.switching.modes) cycle += mode.length_mean;
+    const int window = std::max(1, static_cast<int>(std::lround(options.subspace_offset_cycles * cycle)));
+    if (window <= T) {
+      offset.rightCols(T - window + 1) = CausalWindowMean(y, window).rightCols(T - window + 1);
+    }
   }
   const Eigen::MatrixXd y_in = y - offset;
   auto reconstruct = [&](const std::vector<Eigen::MatrixXd>& components) {

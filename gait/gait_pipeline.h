@@ -269,9 +269,16 @@ struct GaitEvaluateOptions {
   ResidualCarry residual_carry = ResidualCarry::kAdaptive;
   double residual_window_seconds = 1.0;
   // Inside the subspace: > 0, the model predictors run on y - offset and add offset back,
-  // offset[t] the mean of the components over the last subspace_offset_seconds (a new
-  // person's posture differs from the training mean the models' constants hold); 0 off.
-  double subspace_offset_seconds = 0.0;
+  // offset[t] the mean of the components over the last subspace_offset_cycles mean gait
+  // cycles (the sum of the modes' mean segment lengths, rounded; whole cycles so that the
+  // gait's own oscillation averages out), zero until that many frames have been seen (a
+  // new person's posture differs from the training mean the models' constants hold); 0 off.
+  // Default 1, leave-one-subject-out: walks k = 10 / 20 / 40 / 120 3.715 / 5.592 / 6.988 /
+  // 7.482 -> 3.674 / 5.421 / 6.538 / 6.869 degrees (switching), runs k = 20 6.99 -> 6.77,
+  // at the cost of k = 1 (walks 0.907 -> 0.913, runs 1.049 -> 1.084); on new trials of the
+  // training people walks k = 20-48 are 1.5-5 % worse and k = 120 4 % better (README).
+  // Windows of 2 s and more hurt runs (clips of 1.2-2 s: the mean of a partial cycle).
+  double subspace_offset_cycles = 1.0;
   bool IsValid(std::string* error) const;
 };
 

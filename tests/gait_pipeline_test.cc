@@ -173,6 +173,41 @@ TEST_F(GaitPipelineOnSample, LearnsEvaluatesAndNeverBeatsThePcaFloor) {
   EXPECT_NEAR(std::sqrt(sum / count), errors.Rms("switching", 10, false), 1e-6);
 }
 
+TEST_F(GaitPipelineOnSample, SubspaceOffsetIsCausalAndStartsAfterOneCycle) {
+  GaitLearnOptions options;
+  options.segmentation = SegmentationSource::kReference;
+  options.max_iterations = 2;
+  GaitModel model;
+  GaitLearnSummary summary;
+  ASSERT_TRUE(LearnGaitModel({clips_[0]}, options, &model, &summary).ok());
+  double cycle = 0.0;
+  for (const SwitchingMode& mode : model.switching.modes) cycle += mode.length_mean;
+  const int window = static_cast<int>(std::lround(cycle));
+  ASSERT_GT(window, 20);
+  GaitEvaluateOptions plain;
+  plain.subspace_offset_cycles = 0.0;
+  GaitEvaluateOptions offset = plain;
+  offset.subspace_offset_cycles = 1.0;
+  PredictionErrors errors;
+  ClipPredictions a, b;
+  ASSERT_TRUE(EvaluateGaitClip(model, clips_[1], plain, &errors, &a).ok());
+  ASSERT_TRUE(EvaluateGaitClip(model, clips_[1], offset, &errors, &b).ok());
+  // The offset is zero until a whole cycle has been seen and every predictor is causal,
+  // so predictions made before frame window - 1 are the same; after it they differ.
+  for (const char* p : {"switching", "linear", "var"}) {
+    for (size_t h = 0; h < plain.horizons.size(); ++h) {
+      const Eigen::MatrixXd& x = a.at(p)[h];
+      const Eigen::MatrixXd& y = b.at(p)[h];
+      const int before = std::min<int>(window - 1, static_cast<int>(x.cols()) - plain.horizons[h]);
+      EXPECT_EQ(x.leftCols(before), y.leftCols(before)) << p << " k=" << plain.horizons[h];
+      const int t = window + 20;
+      if (t + plain.horizons[h] < x.cols()) {
+        EXPECT_GT((x.col(t) - y.col(t)).norm(), 1e-6) << p << " k=" << plain.horizons[h];
+      }
+    }
+  }
+}
+
 TEST_F(GaitPipelineOnSample, TrainingResidualsCoverEveryFrame) {
   GaitLearnOptions options;
   options.segmentation = SegmentationSource::kReference;
