@@ -1165,9 +1165,9 @@ Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
   // made at t (column t of each horizon's matrix).
   const Eigen::MatrixXd floor = model.Reconstruct(y);
   const std::vector<Eigen::MatrixXd> carried = CarriedResiduals(angles - floor, options, clip.sample_rate_hz);
-  // Inside the subspace: the models predict y - offset (offset the recent mean of y, the
-  // person's posture in the components; zero when subspace_offset_cycles is 0; the mean of the last whole cycles) and the
-  // offset is added back to what they predict at t.
+  // Inside the subspace: the models predict y - offset (offset the mean of y over the last
+  // whole gait cycles, the person's posture in the components; zero when
+  // subspace_offset_cycles is 0) and the offset is added back to what they predict at t.
   Eigen::MatrixXd offset = Eigen::MatrixXd::Zero(y.rows(), T);
   if (options.subspace_offset_cycles > 0.0) {
     double cycle = 0.0;
