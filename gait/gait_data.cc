@@ -32,11 +32,14 @@ std::vector<std::string> SplitCommas(const std::string& text) {
 std::string SubjectAsf(const std::string& amc_path) {
   const std::filesystem::path path(amc_path);
   const std::string stem = path.stem().string();
-  const std::string subject = stem.substr(0, stem.find('_'));
-  return (path.parent_path() / (subject + ".asf")).string();
+  return (path.parent_path() / (ClipSubject(stem) + ".asf")).string();
 }
 
 }  // namespace
+
+std::string ClipSubject(const std::string& clip_name) {
+  return clip_name.substr(0, clip_name.find('_'));
+}
 
 Status ResolveClipSpecs(const std::string& inputs, const std::string& asf,
                         const std::string& data_dir, std::vector<ClipSpec>* specs) {

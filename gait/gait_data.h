@@ -43,6 +43,9 @@ struct ClipSpec {
   std::string name;  // file stem, e.g. "35_01"
 };
 
+// The subject of a CMU clip name: the part before the first '_' ("35_01" -> "35").
+std::string ClipSubject(const std::string& clip_name);
+
 // From the program flags (see above). Exactly one of inputs and data_dir may be set.
 Status ResolveClipSpecs(const std::string& inputs, const std::string& asf,
                         const std::string& data_dir, std::vector<ClipSpec>* specs);

@@ -176,17 +176,12 @@ std::vector<PemSegment> ClipSegmentsForPem(const std::vector<Eigen::MatrixXd>& y
 }
 
 
-// The subject of a clip: its name up to the first '_' ("35_01" -> "35").
-std::string SubjectOf(const std::string& clip_name) {
-  return clip_name.substr(0, clip_name.find('_'));
-}
-
 // Folds for nested cross-validation: by subject when the clips hold two or more, else by
 // clip; *kind says which ("subject", "clip", or "none" for a single clip).
 std::vector<std::vector<int>> CrossValidationFolds(const std::vector<std::string>& clip_names,
                                                    std::string* kind) {
   std::map<std::string, std::vector<int>> by_subject;
-  for (size_t c = 0; c < clip_names.size(); ++c) by_subject[SubjectOf(clip_names[c])].push_back(static_cast<int>(c));
+  for (size_t c = 0; c < clip_names.size(); ++c) by_subject[ClipSubject(clip_names[c])].push_back(static_cast<int>(c));
   std::vector<std::vector<int>> folds;
   if (by_subject.size() >= 2) {
     *kind = "subject";
@@ -1212,11 +1207,12 @@ Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
   const int max_period = static_cast<int>(std::lround(options.max_stride_seconds * clip.sample_rate_hz));
   all["previous_stride"] = PreviousStridePredictions(angles, y, horizons, min_period, max_period);
   std::vector<Eigen::MatrixXd> floor_predictions, carried_floor_predictions;
-  for (int k : horizons) {
+  for (size_t h = 0; h < horizons.size(); ++h) {
+    const int k = horizons[h];
     Eigen::MatrixXd p = Eigen::MatrixXd::Constant(angles.rows(), T, std::numeric_limits<double>::quiet_NaN());
     if (k < T) p.leftCols(T - k) = floor.rightCols(T - k);
     floor_predictions.push_back(p);
-    carried_floor_predictions.push_back(p + carried[floor_predictions.size() - 1]);
+    carried_floor_predictions.push_back(p + carried[h]);
   }
   all["pca_floor"] = floor_predictions;
   if (options.residual_carry != ResidualCarry::kNone) all["pca_floor_carried"] = carried_floor_predictions;

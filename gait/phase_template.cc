@@ -38,9 +38,9 @@ Eigen::MatrixXd::ConstColXpr TemplateAt(const PhaseTemplate& phase, int mode, in
   const Eigen::MatrixXd& mean = phase.mean[mode];
   const int F = static_cast<int>(mean.cols());
   if (tau >= F) {
-    tau = phase.cycle_frames > 0 ? F - 1 - ((F - 1 - tau) % phase.cycle_frames + phase.cycle_frames) % phase.cycle_frames
-                                 : F - 1;
-    // tau in (F - 1 - P, F - 1], congruent to the original tau mod P.
+    // The largest tau - j P inside the template (P = cycle_frames < F), or its last frame.
+    const int P = phase.cycle_frames;
+    tau = P > 0 ? tau - (tau - (F - 1) + P - 1) / P * P : F - 1;
   }
   return mean.col(tau);
 }

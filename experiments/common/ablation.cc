@@ -47,9 +47,6 @@ struct Job {
   std::string label;          // the held-out clip or subject ("" for figure5)
 };
 
-// The subject of a CMU clip name ("07_01" -> "07").
-std::string SubjectOf(const std::string& clip) { return clip.substr(0, clip.find('_')); }
-
 // The differences the report states, each with a 95 % paired-bootstrap interval over
 // the held-out clips (two-stage over subjects when the gait has several): per variant,
 // switching minus linear and switching minus the lead variant's VAR; each variant's
@@ -62,7 +59,7 @@ Status ComparisonIntervals(const PredictionErrors& errors, const std::string& ga
   for (const nlohmann::json& clip : clips) {
     if (clip["gait"] != gait) continue;
     names.push_back(clip["clip"].get<std::string>());
-    subjects.push_back(SubjectOf(names.back()));
+    subjects.push_back(ClipSubject(names.back()));
   }
   struct Comparison {
     std::string variant, label, a, b;
@@ -149,13 +146,9 @@ std::vector<AblationVariant> StandardVariants(const GaitLearnOptions& base) {
   variants.push_back({"offline_contacts",
                       "the default model, evaluated with the offline detector's contacts (delayed)",
                       base, true});
-  {
-    AblationVariant no_carry{"no_carry",
-                             "the default model, predictions inside the PCA subspace only (no residual carried)",
-                             base};
-    no_carry.no_residual_carry = true;
-    variants.push_back(no_carry);
-  }
+  variants.push_back({"no_carry",
+                      "the default model, predictions inside the PCA subspace only (no residual carried)",
+                      base, false, true});
   add("var_cv", "switching VAR modes, tie weight by nested leave-one-subject-out cross-validation",
       [](GaitLearnOptions* o) {
         o->mode_family = ModeFamily::kAutoregressive;
@@ -295,7 +288,7 @@ Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions
     std::vector<std::pair<std::string, std::vector<int>>> groups;
     for (int c : members) {
       const std::string label = options.protocol == AblationProtocol::kLeaveOneSubjectOut
-                                    ? SubjectOf(clips[c].name()) : clips[c].name();
+                                    ? ClipSubject(clips[c].name()) : clips[c].name();
       auto group = std::find_if(groups.begin(), groups.end(),
                                 [&](const auto& g) { return g.first == label; });
       if (group == groups.end()) {
@@ -518,7 +511,7 @@ Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
     {
       std::vector<std::string> subjects;
       for (const nlohmann::json& clip : clips) {
-        const std::string subject = SubjectOf(clip["clip"].get<std::string>());
+        const std::string subject = ClipSubject(clip["clip"].get<std::string>());
         if (clip["gait"] == gait && std::find(subjects.begin(), subjects.end(), subject) == subjects.end()) {
           subjects.push_back(subject);
         }
@@ -527,7 +520,7 @@ Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
       const PredictionErrors per_subject = errors.Renamed([](const std::string& name) {
         const std::vector<std::string> parts = Split(name, '|');
         if (parts.size() != 4) return std::string();
-        return parts[0] + "|" + parts[1] + "|" + parts[2] + "|" + SubjectOf(parts[3]);
+        return parts[0] + "|" + parts[1] + "|" + parts[2] + "|" + ClipSubject(parts[3]);
       });
       md << "\nPer subject (" << lead << " variant): RMS degrees switching / VAR / linear, and "
             "switching relative to VAR (negative: switching better):\n\n| subject |";
