@@ -16,43 +16,46 @@
 #include "slds/gait/gait_pipeline.h"
 #include "experiments/common/program.h"
 
+// Every default is the library's (GaitLearnOptions), so the two cannot drift apart.
+static const slds::GaitLearnOptions kDefaults;
+
 DEFINE_string(inputs, "", "Comma-separated AMC clips to learn from.");
 DEFINE_string(asf, "", "ASF skeleton of every clip (empty: SUBJECT.asf next to each clip).");
 DEFINE_string(data_dir, "", "Instead of --inputs: every .amc in this folder (or comma list of folders).");
-DEFINE_int32(modes, 2, "Modes: 2 (left/right stance) or 4 (double and single support).");
-DEFINE_int32(pca_components, 8, "PCA components the models see.");
-DEFINE_int32(state_dim, 12, "State dimension n of each mode and of the linear model.");
-DEFINE_int32(block_rows, 0, "Hankel block rows i (0: smallest i with (i-1) q >= n+1).");
-DEFINE_string(segmentation, "robust", "Contacts from: robust, paper, hip_extremum, reference.");
-DEFINE_string(mode_start, "from_linear",
+DEFINE_int32(modes, kDefaults.num_modes, "Modes: 2 (left/right stance) or 4 (double and single support).");
+DEFINE_int32(pca_components, kDefaults.pca_components, "PCA components the models see.");
+DEFINE_int32(state_dim, kDefaults.state_dim, "State dimension n of each mode and of the linear model.");
+DEFINE_int32(block_rows, kDefaults.block_rows, "Hankel block rows i (0: smallest i with (i-1) q >= n+1).");
+DEFINE_string(segmentation, slds::SegmentationSourceName(kDefaults.segmentation), "Contacts from: robust, paper, hip_extremum, reference.");
+DEFINE_string(mode_start, slds::ModeStartName(kDefaults.mode_start),
               "Switching start: from_linear (modes share the linear model's state space) or "
               "subspace_per_mode (the paper: each mode identified from its segments).");
-DEFINE_string(mode_family, "var",
+DEFINE_string(mode_family, slds::ModeFamilyName(kDefaults.mode_family),
               "Dynamics of each contact phase: var (switching VAR modes tied to the shared VAR) "
               "or state_space (the paper's affine modes, refined with Ceres).");
-DEFINE_double(tie_weight, 1.0,
+DEFINE_double(tie_weight, kDefaults.tie_weight,
               "var modes: tie to the shared VAR (0 free, large: shared); negative: chosen by "
               "nested cross-validation inside the training clips.");
-DEFINE_int32(var_order, 2, "Order p of the VAR baseline and of var modes.");
-DEFINE_bool(enforce_stability, true,
+DEFINE_int32(var_order, kDefaults.var_order, "Order p of the VAR baseline and of var modes.");
+DEFINE_bool(enforce_stability, kDefaults.enforce_stability,
             "Contract the learned models until the gait cycle is stable (max_cycle_radius).");
-DEFINE_double(max_cycle_radius, 0.95, "Bound on the worst cycle-map spectral radius, in (0, 1].");
-DEFINE_bool(refine, true, "Joint prediction-error refinement with Ceres.");
-DEFINE_bool(refine_switch_times, false, "Also refine the switch times (+-switch_window).");
-DEFINE_int32(switch_window, 3, "Frames each switch may move per discrete pass.");
-DEFINE_int32(max_iterations, 10, "Ceres iterations per continuous step.");
-DEFINE_int32(switching_max_iterations, 1,
+DEFINE_double(max_cycle_radius, kDefaults.max_cycle_radius, "Bound on the worst cycle-map spectral radius, in (0, 1].");
+DEFINE_bool(refine, kDefaults.refine, "Joint prediction-error refinement with Ceres.");
+DEFINE_bool(refine_switch_times, kDefaults.refine_switch_times, "Also refine the switch times (+-switch_window).");
+DEFINE_int32(switch_window, kDefaults.switch_window, "Frames each switch may move per discrete pass.");
+DEFINE_int32(max_iterations, kDefaults.max_iterations, "Ceres iterations per continuous step.");
+DEFINE_int32(switching_max_iterations, kDefaults.switching_max_iterations,
              "Ceres iterations of the joint switching refinement (0: --max_iterations); "
              "early stopping from the linear model, see gait_pipeline.h.");
-DEFINE_int32(num_threads, 1,
+DEFINE_int32(num_threads, kDefaults.num_threads,
              "Ceres threads of the prediction-error refinements (results are bit-identical "
              "for a fixed count).");
 DEFINE_string(jacobian, "autodiff",
               "Jacobians of the prediction-error refinements: autodiff, analytic (forward "
               "sensitivities) or compressed (analytic, long segments in square-root form).");
-DEFINE_bool(reset_maps, true, "Learn contact reset maps (else the bank mean at a contact).");
-DEFINE_int32(switch_latency, 10, "Frames after a contact before a predictor may use it.");
-DEFINE_bool(log_progress, false, "Log every Ceres iteration.");
+DEFINE_bool(reset_maps, kDefaults.reset_maps, "Learn contact reset maps (else the bank mean at a contact).");
+DEFINE_int32(switch_latency, kDefaults.switch_latency, "Frames after a contact before a predictor may use it.");
+DEFINE_bool(log_progress, kDefaults.log_progress, "Log every Ceres iteration.");
 DEFINE_string(model_out, "", "Where to write the model JSON (required).");
 DEFINE_string(summary_json, "", "Summary JSON.");
 

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "slds/gait/gait_pipeline.h"
 #include "slds/gait/prediction_metrics.h"
 #include "slds/models/model_io.h"
 #include "tests/testing/test_util.h"
@@ -40,6 +41,8 @@ TEST_F(GaitPrograms, LearnThenEvaluateWithShardsMergedExactly) {
   EXPECT_TRUE(learned["switches"].contains("35_01"));
   EXPECT_GE(learned["switches"]["35_01"].size(), 4u);
   EXPECT_LE(learned["cost_final"].get<double>(), learned["cost_initial"].get<double>());
+  // The program's defaults are the library's (a flag default once lagged a changed one).
+  EXPECT_EQ(testing::ReadJsonOrFail(model)["tie_weight"].get<double>(), GaitLearnOptions().tie_weight);
 
   const std::string inputs = " --inputs=" + Clip("35_02") + "," + Clip("35_03") + " --asf=" + dir_ + "/35.asf";
   const std::string evaluate = testing::ProgramPath("slds_evaluate") + " --model=" + model + inputs;
