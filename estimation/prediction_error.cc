@@ -831,6 +831,11 @@ bool PredictionErrorOptions::IsValid(std::string* error) const {
     *error = "multi_step_horizon and multi_step_stride must be >= 1";
     return false;
   }
+  if (linear_solver != LinearSolverChoice::kAutomatic && linear_solver != LinearSolverChoice::kDenseSchur &&
+      linear_solver != LinearSolverChoice::kDenseNormalCholesky) {
+    *error = "linear_solver must be kAutomatic, kDenseSchur or kDenseNormalCholesky";
+    return false;
+  }
   if (!(tie_weight >= 0.0) || !std::isfinite(tie_weight)) {
     *error = "tie_weight must be finite and >= 0";
     return false;
@@ -860,7 +865,8 @@ std::string PredictionErrorSummary::BriefReport() const {
      << " (gauge prior " << final_prior_cost << "), " << iterations << " iterations ("
      << successful_steps << " successful, " << unsuccessful_steps << " rejected), "
      << residual_blocks << " segments, " << parameters << " parameters, "
-     << gauge_directions << " gauge directions, " << seconds << " s; " << termination;
+     << gauge_directions << " gauge directions, " << linear_solver << ", " << seconds << " s; "
+     << termination;
   return os.str();
 }
 
@@ -1007,7 +1013,7 @@ Status RefinePredictionError(const std::vector<PemSegment>& segments,
   ceres::Problem::Options problem_options;
   if (options.num_threads > 1) problem_options.evaluation_callback = &parallel;
   ceres::Problem problem(problem_options);
-  auto* ordering = new ceres::ParameterBlockOrdering;
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
   std::vector<int> residuals_per_mode(L, 0);
   const bool multi_step = options.criterion == PredictionCriterion::kMultiStep;
   for (int s = 0; s < S; ++s) {
@@ -1078,6 +1084,24 @@ Status RefinePredictionError(const std::vector<PemSegment>& segments,
       problem.AddResidualBlock(new TieResidual(std::move(targets), weight), nullptr, tied);
     }
   }
+  // Free parameters per mode and residual rows, for the linear solver's cost model.
+  std::vector<double> free_per_mode(L, 0.0);
+  double free_total = 0.0, rows_total = 0.0, schur_cost = 0.0;
+  for (int l = 0; l < L; ++l) {
+    for (size_t k = 0; k < blocks[l].pointers.size(); ++k) {
+      if (!problem.IsParameterBlockConstant(blocks[l].pointers[k])) free_per_mode[l] += blocks[l].sizes[k];
+    }
+    free_total += free_per_mode[l];
+  }
+  {
+    std::vector<ceres::ResidualBlockId> prior_blocks;
+    problem.GetResidualBlocks(&prior_blocks);
+    for (ceres::ResidualBlockId id : prior_blocks) {
+      const double rows = problem.GetCostFunctionForResidualBlock(id)->num_residuals();
+      rows_total += rows;
+      schur_cost += 3.0 * rows * (free_total / L) * (free_total / L);  // modes alike
+    }
+  }
   std::vector<double*> x0_blocks;
   for (int s = 0; s < S; ++s) {
     const ModeBlocks& mode = blocks[segments[s].mode];
@@ -1087,6 +1111,13 @@ Status RefinePredictionError(const std::vector<PemSegment>& segments,
     pointers.push_back(x0_blocks.back());
     ceres::CostFunction* residual = CreateSegmentResidual(
         &segments[s].y, segments[s].u.rows() > 0 ? &segments[s].u : nullptr, n, options);
+    {
+      const double rows = residual->num_residuals();
+      const double columns = free_per_mode[segments[s].mode] + n;
+      rows_total += rows;
+      free_total += n;
+      schur_cost += 3.0 * rows * columns * columns;
+    }
     if (options.num_threads > 1) {
       std::vector<bool> constant(pointers.size(), false);  // x0 is free
       for (size_t k = 0; k + 1 < pointers.size(); ++k) {
@@ -1099,8 +1130,16 @@ Status RefinePredictionError(const std::vector<PemSegment>& segments,
   }
 
   ceres::Solver::Options solver_options;
-  solver_options.linear_solver_type = ceres::DENSE_SCHUR;
-  solver_options.linear_solver_ordering.reset(ordering);
+  const double dense_cost = 0.5 * rows_total * free_total * free_total;
+  const bool dense = options.linear_solver == LinearSolverChoice::kDenseNormalCholesky ||
+                     (options.linear_solver == LinearSolverChoice::kAutomatic && dense_cost < schur_cost);
+  if (dense) {
+    solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+  } else {
+    solver_options.linear_solver_type = ceres::DENSE_SCHUR;
+    solver_options.linear_solver_ordering = ordering;
+  }
+  summary->linear_solver = dense ? "dense_normal_cholesky" : "dense_schur";
   solver_options.max_num_iterations = options.max_iterations;
   solver_options.initial_trust_region_radius = options.initial_trust_region_radius;
   solver_options.function_tolerance = options.function_tolerance;

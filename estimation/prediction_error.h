@@ -9,7 +9,9 @@
 //
 // one residual block per segment (DynamicAutoDiffCostFunction, stride 8), parameter
 // blocks A, b, C, K (and B, D with inputs) per mode and x0 per segment. DENSE_SCHUR
-// eliminates the initial states first. Ablations hold K = 0 or C fixed.
+// eliminates the initial states first, or DENSE_NORMAL_CHOLESKY solves the whole
+// system when there are few segments (PredictionErrorOptions::linear_solver). Ablations
+// hold K = 0 or C fixed.
 //
 // Gauge (DESIGN.md section 5): per mode the cost is flat along x -> T x (n^2
 // directions) and x -> x + c with C c = 0 (n - m, from the free constant term). With
@@ -83,6 +85,20 @@ enum class JacobianMethod { kAutodiff, kAnalytic, kAnalyticCompressed };
 // "autodiff" / "analytic" / "compressed"; false if unknown.
 bool ParseJacobianMethod(const std::string& name, JacobianMethod* method);
 
+// How Ceres solves each trust-region step's linear system. Both are the Gauss-Newton
+// normal equations (Schur elimination eliminates the initial states from them first), so
+// they take the same steps to rounding (the walk sample's linear model: final costs equal
+// to 1e-15, docs/estimation.md). kDenseSchur eliminates the per-segment initial states
+// block by block; kDenseNormalCholesky forms J' J of the whole Jacobian at once with
+// Eigen's blocked product (about 3 times faster per multiply-add than Ceres's
+// dynamic-size Schur kernels on this library's blocks, measured) and pays for the
+// initial states' zeros. kAutomatic estimates both costs,
+//   dense  N P^2 / 2                   (N residual rows, P free parameters in all),
+//   schur  3 sum_s N_s (P_l(s) + n)^2  (N_s rows of segment s, P_l its mode's free blocks),
+// and picks the cheaper: dense for few long segments (the linear model over whole
+// clips), Schur for many short ones (the switching refinement).
+enum class LinearSolverChoice { kAutomatic, kDenseSchur, kDenseNormalCholesky };
+
 struct PredictionErrorOptions {
   int max_iterations = 50;
   // About 1; Ceres's default 1e4 made the predictor diverge (DESIGN.md section 5).
@@ -107,6 +123,7 @@ struct PredictionErrorOptions {
   // address-ordered elimination groups keep one order from run to run.
   int num_threads = 1;
   JacobianMethod jacobian = JacobianMethod::kAutodiff;
+  LinearSolverChoice linear_solver = LinearSolverChoice::kAutomatic;
   // kMultiStep: the sum of the 1 .. multi_step_horizon step open-loop errors from every
   // multi_step_stride-th predicted state. Initial states are still re-fitted (when
   // refit_initial_states) by the one-step closed form, then refined under the criterion.
@@ -133,6 +150,7 @@ struct PredictionErrorSummary {
   int residual_blocks = 0;
   int parameters = 0;
   int gauge_directions = 0;    // summed over modes (prior rows)
+  std::string linear_solver;   // "dense_schur" or "dense_normal_cholesky" (as used)
   std::vector<double> cost_per_iteration;  // Ceres cost (data + prior) per iteration
   std::string BriefReport() const;
 };

@@ -288,6 +288,39 @@ TEST(PredictionErrorTest, ThreadCountsGiveBitIdenticalRefinements) {
   }
 }
 
+// Schur elimination and the whole normal equations are the same Gauss-Newton system:
+// the same steps to rounding, so the same refined costs; kAutomatic takes the whole
+// system for a few long segments and Schur elimination for many short ones.
+TEST(PredictionErrorTest, LinearSolversTakeTheSameSteps) {
+  struct Case {
+    int segments, frames;
+    const char* automatic;
+  };
+  for (const Case& c : {Case{2, 400, "dense_normal_cholesky"}, Case{40, 30, "dense_schur"}}) {
+    const NoisyProblem problem = MakeProblem(4, 2, c.segments, c.frames, 3);
+    std::vector<double> costs;
+    std::vector<Eigen::MatrixXd> transfer;
+    for (LinearSolverChoice solver : {LinearSolverChoice::kDenseSchur, LinearSolverChoice::kDenseNormalCholesky,
+                                      LinearSolverChoice::kAutomatic}) {
+      PredictionErrorOptions options;
+      options.linear_solver = solver;
+      options.max_iterations = 6;
+      std::vector<AffineStateSpace> models = {problem.start.model};
+      std::vector<Eigen::VectorXd> x0 = problem.start.initial_states;
+      PredictionErrorSummary summary;
+      ASSERT_TRUE(RefinePredictionError(problem.segments, options, &models, &x0, &summary).ok());
+      ASSERT_LT(summary.final_cost, summary.initial_cost);
+      if (solver == LinearSolverChoice::kAutomatic) EXPECT_EQ(summary.linear_solver, c.automatic);
+      costs.push_back(summary.final_cost);
+      transfer.push_back(MarkovParameters(models[0].A, models[0].C, models[0].K, 6));
+    }
+    for (size_t k = 1; k < costs.size(); ++k) {
+      EXPECT_NEAR(costs[k], costs[0], 1e-9 * costs[0]) << c.segments << " segments, solver " << k;
+      EXPECT_LT((transfer[k] - transfer[0]).norm(), 1e-6 * transfer[0].norm()) << c.segments << " segments";
+    }
+  }
+}
+
 TEST(PredictionErrorTest, RejectsAnUnstableInitialPredictor) {
   NoisyProblem problem = MakeProblem(2, 1, 5, 40, 9);
   std::vector<AffineStateSpace> models = {problem.start.model};
