@@ -80,6 +80,9 @@ struct Job {
   std::map<std::string, std::vector<slds::GaitClip>> by_gait;
   slds::AblationOptions ablation;
   nlohmann::json merged;
+  // Every learning of the job shares its linear models (LinearModelCache): one per
+  // training set instead of one per variant, with the same results.
+  slds::LinearModelCache linear_cache;
 };
 
 // Stage 1: the passive walker demonstration and the paper's Figures 1-2.
@@ -153,7 +156,7 @@ void RunLearnStage(Job* job) {
     std::cout << "   learning the " << gait << " model from " << members.size() << " clips" << std::endl;
     slds::GaitModel model;
     slds::GaitLearnSummary learned;
-    slds::ExitIfError(slds::LearnGaitModel(members, ablation.base, &model, &learned));
+    slds::ExitIfError(slds::LearnGaitModel(members, ablation.base, &model, &learned, &job->linear_cache));
     const std::string path = out + "/models/" + gait + ".json";
     slds::ExitIfError(slds::WriteGaitModel(model, path));
     int frames = 0;
@@ -189,11 +192,15 @@ void RunAblationStage(Job* job) {
   std::vector<std::thread> workers;
   for (int s = 0; s < FLAGS_threads; ++s) {
     workers.emplace_back([&, s] {
-      statuses[s] = slds::RunAblationJobs(clips, ablation, s, FLAGS_threads, &shards[s]);
+      statuses[s] = slds::RunAblationJobs(clips, ablation, s, FLAGS_threads, &shards[s], &job->linear_cache);
     });
   }
   for (std::thread& worker : workers) worker.join();
   for (const slds::Status& status : statuses) slds::ExitIfError(status);
+  for (int s = 0; s < FLAGS_threads; ++s) {
+    std::cout << "   shard " << s << ": " << shards[s]["jobs"].get<int>() << " jobs, "
+              << Fixed(shards[s]["seconds"].get<double>(), 1) << " s" << std::endl;
+  }
   slds::ExitIfError(slds::WriteAblationReport(shards, ablation, out + "/ablation", &merged));
   slds::PredictionErrors errors;
   slds::ExitIfError(slds::PredictionErrors::FromJson(merged["errors"], &errors));
@@ -387,9 +394,13 @@ int main(int argc, char** argv) {
   const nlohmann::json& merged = job.merged;
   // 5. Report.
   const double seconds = Since(job_start);
-  report << "---\nWhole job: " << Fixed(seconds, 1) << " s with " << FLAGS_threads << " threads.\n";
+  report << "---\nWhole job: " << Fixed(seconds, 1) << " s with " << FLAGS_threads << " threads; "
+         << job.linear_cache.misses() << " linear models learned, " << job.linear_cache.hits()
+         << " reused by learnings from the same clips (LinearModelCache).\n";
   slds::ExitIfError(slds::WriteFileAtomically(out + "/report.md", report.str()));
   summary["seconds"] = seconds;
+  summary["linear_models_learned"] = job.linear_cache.misses();
+  summary["linear_models_reused"] = job.linear_cache.hits();
   summary["report"] = out + "/report.md";
   summary["ablation"] = {{"learn_seconds", merged["learn_seconds"]}, {"failures", merged["failures"]},
                          {"training", nlohmann::json::array()}};

@@ -547,6 +547,7 @@ nlohmann::json GaitLearnSummary::ToJson() const {
           {"tie_weight_scores", tie_weight_scores},
           {"switching_contraction", switching_contraction},
           {"linear_contraction", linear_contraction},
+          {"linear_model_cached", linear_model_cached},
           {"phase_template_contacts", phase_template_contacts},
           {"phase_template_error", phase_template_error},
           {"seconds", seconds}};
@@ -798,11 +799,10 @@ Status BuildSwitchedRecords(const std::vector<Eigen::MatrixXd>& y, const std::ve
   return Status::Ok();
 }
 
-// Stage 3: the single linear model on whole clips, subspace identification then
-// prediction-error refinement; *x0 receives each clip's initial state.
-Status LearnLinearGaitModel(const std::vector<Eigen::MatrixXd>& y, const SubspaceOptions& subspace,
-                            const GaitLearnOptions& options, std::vector<AffineStateSpace>* models,
-                            std::vector<Eigen::VectorXd>* x0, GaitLearnSummary* result) {
+// Stage 3 computed: subspace identification then prediction-error refinement.
+Status LearnLinearGaitModelUncached(const std::vector<Eigen::MatrixXd>& y, const SubspaceOptions& subspace,
+                                    const GaitLearnOptions& options, std::vector<AffineStateSpace>* models,
+                                    std::vector<Eigen::VectorXd>* x0, GaitLearnSummary* result) {
   SubspaceResult linear;
   SLDS_RETURN_IF_ERROR(IdentifySubspace(y, {}, subspace, &linear).WithContext("linear model"));
   *models = {linear.model};
@@ -827,10 +827,92 @@ Status LearnLinearGaitModel(const std::vector<Eigen::MatrixXd>& y, const Subspac
   return Status::Ok();
 }
 
+// What reaches stage 3 besides the data (the LinearModelCache key).
+std::string LinearStageKey(const SubspaceOptions& subspace, const GaitLearnOptions& options) {
+  std::ostringstream key;
+  key << "q " << options.pca_components << " n " << subspace.order << " i " << subspace.block_rows
+      << " stable " << subspace.enforce_stability << " refine " << options.refine << " iterations "
+      << options.max_iterations << " jacobian " << static_cast<int>(options.jacobian);
+  return key.str();
+}
+
+// Stage 3: the single linear model on whole clips, subspace identification then
+// prediction-error refinement; *x0 receives each clip's initial state.
+Status LearnLinearGaitModel(const std::vector<Eigen::MatrixXd>& y, const SubspaceOptions& subspace,
+                            const GaitLearnOptions& options, std::vector<AffineStateSpace>* models,
+                            std::vector<Eigen::VectorXd>* x0, GaitLearnSummary* result,
+                            LinearModelCache* cache) {
+  LinearModelCache::Entry entry;
+  const std::string key = cache != nullptr ? LinearStageKey(subspace, options) : std::string();
+  if (cache != nullptr && cache->Find(key, y, &entry)) {
+    *models = {entry.model};
+    *x0 = entry.x0;
+    result->linear_cost_initial = entry.cost_initial;
+    result->linear_cost_final = entry.cost_final;
+    result->ceres_iterations += entry.ceres_iterations;
+    result->linear_model_cached = true;
+    return Status::Ok();
+  }
+  const int iterations_before = result->ceres_iterations;
+  SLDS_RETURN_IF_ERROR(LearnLinearGaitModelUncached(y, subspace, options, models, x0, result));
+  if (cache != nullptr) {
+    entry.key = key;
+    entry.y = y;
+    entry.model = (*models)[0];
+    entry.x0 = *x0;
+    entry.cost_initial = result->linear_cost_initial;
+    entry.cost_final = result->linear_cost_final;
+    entry.ceres_iterations = result->ceres_iterations - iterations_before;
+    cache->Store(std::move(entry));
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
+// Equal shapes and entries, clip by clip.
+static bool SameComponents(const std::vector<Eigen::MatrixXd>& a, const std::vector<Eigen::MatrixXd>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t c = 0; c < a.size(); ++c) {
+    if (a[c].rows() != b[c].rows() || a[c].cols() != b[c].cols() || a[c] != b[c]) return false;
+  }
+  return true;
+}
+
+bool LinearModelCache::Find(const std::string& key, const std::vector<Eigen::MatrixXd>& y,
+                            Entry* entry) const {
+  CHECK(entry != nullptr);
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (const Entry& stored : entries_) {
+    if (stored.key != key || !SameComponents(stored.y, y)) continue;
+    *entry = stored;
+    ++hits_;
+    return true;
+  }
+  ++misses_;
+  return false;
+}
+
+void LinearModelCache::Store(Entry entry) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (const Entry& stored : entries_) {
+    if (stored.key == entry.key && SameComponents(stored.y, entry.y)) return;  // stored meanwhile; equal
+  }
+  entries_.push_back(std::move(entry));
+}
+
+int LinearModelCache::hits() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return hits_;
+}
+
+int LinearModelCache::misses() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return misses_;
+}
+
 Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions& options,
-                      GaitModel* model, GaitLearnSummary* summary) {
+                      GaitModel* model, GaitLearnSummary* summary, LinearModelCache* cache) {
   CHECK(model != nullptr);
   CHECK(summary != nullptr);
   const auto start = std::chrono::steady_clock::now();
@@ -886,7 +968,8 @@ Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions
   // 3. The single linear model on whole clips.
   std::vector<AffineStateSpace> linear_models;
   std::vector<Eigen::VectorXd> linear_x0;
-  SLDS_RETURN_IF_ERROR(LearnLinearGaitModel(y, subspace, options, &linear_models, &linear_x0, &result));
+  SLDS_RETURN_IF_ERROR(
+      LearnLinearGaitModel(y, subspace, options, &linear_models, &linear_x0, &result, cache));
 
   // 4-5. The switching model.
   SwitchingSystem system;

@@ -49,6 +49,7 @@
 #define SLDS_GAIT_GAIT_PIPELINE_H_
 
 #include <map>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -191,6 +192,7 @@ struct GaitLearnSummary {
   // The stability projection's factors (1: the learned model was already stable).
   double switching_contraction = 1.0;
   double linear_contraction = 1.0;
+  bool linear_model_cached = false;             // stage 3 came from a LinearModelCache
   // The contact-phase template (gait/phase_template.h): contacts averaged per mode, or
   // why it could not be learned (the model then has none and evaluation omits it).
   std::vector<int> phase_template_contacts;
@@ -199,8 +201,49 @@ struct GaitLearnSummary {
   nlohmann::json ToJson() const;
 };
 
+// A memo of stage 3, the single linear model (subspace identification and its
+// prediction-error refinement, most of the learning time), for sweeps that learn many
+// models from the same clips: ablation variants that change only the switching model,
+// its stability bound or the evaluation share one linear model per training set. An
+// entry is reused only for the same PCA components of the training clips (compared
+// exactly, not by a hash) and the same options that reach stage 3 (pca_components,
+// state_dim, block_rows, refine, max_iterations, jacobian); the computation is
+// deterministic, so a model learned through the cache equals one learned without it, bit
+// for bit (tests/gait_pipeline_test.cc). Thread-safe: concurrent learners may share one
+// cache (two that miss the same entry at once both compute it; the first stored wins,
+// and both are equal). Entries live as long as the cache (about 8 q T bytes each).
+//
+//   slds::LinearModelCache cache;
+//   for (const slds::GaitLearnOptions& variant : variants) {
+//     SLDS_RETURN_IF_ERROR(slds::LearnGaitModel(clips, variant, &model, &summary, &cache));
+//   }
+class LinearModelCache {
+ public:
+  struct Entry {
+    std::string key;                       // the stage-3 options
+    std::vector<Eigen::MatrixXd> y;        // the PCA components it was learned from
+    AffineStateSpace model;                // refined, before the cycle-stability contraction
+    std::vector<Eigen::VectorXd> x0;       // per clip
+    double cost_initial = 0.0, cost_final = 0.0;
+    int ceres_iterations = 0;
+  };
+  // The entry for key and y, or false.
+  bool Find(const std::string& key, const std::vector<Eigen::MatrixXd>& y, Entry* entry) const;
+  void Store(Entry entry);
+  int hits() const;
+  int misses() const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::vector<Entry> entries_;
+  mutable int hits_ = 0, misses_ = 0;
+};
+
+// cache (optional) memoizes stage 3 across calls; summary->linear_model_cached says
+// whether this call reused it.
 Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions& options,
-                      GaitModel* model, GaitLearnSummary* summary);
+                      GaitModel* model, GaitLearnSummary* summary,
+                      LinearModelCache* cache = nullptr);
 
 // The tie weight of switching VAR modes by nested cross-validation (see GaitLearnOptions):
 // y and segmentations per clip, clip_names give the subjects ("35_01" -> 35). *scores

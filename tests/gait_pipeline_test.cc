@@ -227,9 +227,10 @@ TEST_F(GaitPipelineOnSample, TrainingResidualsCoverEveryFrame) {
 // The model file of a learning run (doubles written to round-trip precision, so equal
 // files mean bit-identical parameters).
 std::string LearnedModelFile(const std::vector<GaitClip>& clips, const GaitLearnOptions& options,
-                             const std::string& name, GaitLearnSummary* summary) {
+                             const std::string& name, GaitLearnSummary* summary,
+                             LinearModelCache* cache = nullptr) {
   GaitModel model;
-  const Status status = LearnGaitModel(clips, options, &model, summary);
+  const Status status = LearnGaitModel(clips, options, &model, summary, cache);
   EXPECT_TRUE(status.ok()) << status.message();
   const std::string path = testing::TempPath(name);
   EXPECT_TRUE(WriteGaitModel(model, path).ok());
@@ -282,6 +283,40 @@ TEST_F(GaitPipelineOnSample, AnalyticJacobiansLearnAutodiffsCosts) {
     EXPECT_NEAR(analytic.cost_final, autodiff.cost_final, 1e-6 * autodiff.cost_final);
     EXPECT_LT(autodiff.linear_cost_final, autodiff.linear_cost_initial);
   }
+}
+
+// Learnings that differ only after stage 3 reuse its linear model and learn the same
+// files as without the cache; other data or stage-3 options miss.
+TEST_F(GaitPipelineOnSample, LinearModelCacheLearnsTheSameModels) {
+  LinearModelCache cache;
+  GaitLearnOptions options;
+  options.state_dim = 8;
+  std::vector<GaitLearnOptions> variants = {options, options};
+  variants[1].tie_weight = 1.0;          // only the switching modes differ
+  variants[1].max_cycle_radius = 0.9;    // and the contraction after stage 3
+  for (size_t v = 0; v < variants.size(); ++v) {
+    GaitLearnSummary alone, cached;
+    const std::string expected = LearnedModelFile(clips_, variants[v], "cache_alone.json", &alone);
+    const std::string got = LearnedModelFile(clips_, variants[v], "cache_used.json", &cached, &cache);
+    ASSERT_FALSE(expected.empty());
+    EXPECT_TRUE(got == expected) << "variant " << v << ": the cache changed the model";
+    EXPECT_EQ(cached.linear_model_cached, v > 0) << v;
+    EXPECT_FALSE(alone.linear_model_cached);
+    EXPECT_EQ(cached.linear_cost_final, alone.linear_cost_final);
+    EXPECT_EQ(cached.ceres_iterations, alone.ceres_iterations);
+  }
+  EXPECT_EQ(cache.misses(), 1);
+  EXPECT_EQ(cache.hits(), 1);
+  // A stage-3 option and other clips are other entries.
+  GaitLearnSummary summary;
+  GaitLearnOptions iterations = options;
+  iterations.max_iterations = 3;
+  LearnedModelFile(clips_, iterations, "cache_iterations.json", &summary, &cache);
+  EXPECT_FALSE(summary.linear_model_cached);
+  LearnedModelFile({clips_[0]}, options, "cache_one_clip.json", &summary, &cache);
+  EXPECT_FALSE(summary.linear_model_cached);
+  EXPECT_EQ(cache.misses(), 3);
+  EXPECT_EQ(cache.hits(), 1);
 }
 
 }  // namespace

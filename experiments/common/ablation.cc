@@ -256,8 +256,11 @@ Status ClassifyGait(const GaitClip& clip, double run_speed_mps, std::string* gai
 }
 
 Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions& options,
-                       int shard_index, int num_shards, nlohmann::json* shard) {
+                       int shard_index, int num_shards, nlohmann::json* shard,
+                       LinearModelCache* cache) {
   CHECK(shard != nullptr);
+  LinearModelCache own_cache;
+  if (cache == nullptr) cache = &own_cache;
   std::string error;
   if (!options.IsValid(&error)) return Status::Error("AblationOptions: " + error);
   if (num_shards < 1 || shard_index < 0 || shard_index >= num_shards) {
@@ -333,7 +336,7 @@ Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions
     }
     GaitModel model;
     GaitLearnSummary learned;
-    const Status status = LearnGaitModel(train, learn, &model, &learned);
+    const Status status = LearnGaitModel(train, learn, &model, &learned, cache);
     if (!status.ok()) {
       // A variant that cannot learn from these clips (e.g. a mode without segments) is
       // reported in the table as failed, with the reason; the sweep goes on.
@@ -345,7 +348,9 @@ Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions
     }
     learn_seconds.push_back({{"gait", job.gait}, {"variant", job.variant},
                              {"frames", [&] { int f = 0; for (auto& c : train) f += c.num_frames(); return f; }()},
-                             {"seconds", learned.seconds}, {"cost_initial", learned.cost_initial},
+                             {"seconds", learned.seconds},
+                             {"linear_model_cached", learned.linear_model_cached},
+                             {"cost_initial", learned.cost_initial},
                              {"cost_final", learned.cost_final}});
     if (job.variant == kFigure5) {
       for (size_t k = 0; k < train.size(); ++k) {

@@ -74,9 +74,13 @@ Status ClassifyGait(const GaitClip& clip, double run_speed_mps, std::string* gai
                     double* speed_mps);
 
 // Runs this shard's jobs; *shard receives {"errors": ..., "training": [...],
-// "clips": [...], "jobs": n, "seconds": s, "learn_seconds": [...]}.
+// "clips": [...], "jobs": n, "seconds": s, "learn_seconds": [...]}. The jobs of one
+// training set share its linear model through cache (LinearModelCache: the same models
+// as learning each alone); pass one cache to shards run in one process, or none for a
+// cache of this call's own.
 Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions& options,
-                       int shard_index, int num_shards, nlohmann::json* shard);
+                       int shard_index, int num_shards, nlohmann::json* shard,
+                       LinearModelCache* cache = nullptr);
 
 // Merges shard summaries and writes DIR/ablation.csv, DIR/ablation.md and the figures
 // (DIR/ablation_horizons_<gait>.png, DIR/ablation_variants_<gait>.png,
