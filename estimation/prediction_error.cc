@@ -8,6 +8,7 @@
 #include <sstream>
 #include <thread>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 #include <Eigen/LU>
@@ -391,6 +392,87 @@ class CompressedSegmentResidual : public ceres::CostFunction {
 
  private:
   AnalyticSegmentResidual inner_;
+};
+
+// Any segment residual block in square-root-information form by its Gram matrix: for
+// the inner block's r (N) and J (N x P, the blocks Ceres asks for)
+//
+//   G = [J r]' [J r] = M' M,   M = D^(1/2) L' P   (pivoted LDL' of G, D clamped at 0),
+//
+// returned as residuals M(:, P) (scaled to norm |r| exactly) and Jacobian M(:, 0..P-1),
+// P + 1 rows. M' M = G gives the same cost, gradient J' r and Gauss-Newton matrix J' J as
+// the N-row block, so every trust-region step is the same to rounding: Ceres's Schur elimination and its dense
+// normal equations form J' J anyway; here it is formed once per segment by Eigen's
+// blocked symmetric product (about 3 times Ceres's dynamic-size kernels per
+// multiply-add), and Ceres then works on P + 1 rows instead of N. G is singular along
+// the gauge directions; the pivoted LDL' handles that (D's rounding-level negative
+// entries are set to 0). Without Jacobians it returns [|r|; 0; ...] (only the cost is
+// used then). Like CompressedSegmentResidual, only for Ceres's trust-region solvers.
+class GramCompressedResidual : public ceres::CostFunction {
+ public:
+  explicit GramCompressedResidual(ceres::CostFunction* inner) : inner_(inner) {
+    *mutable_parameter_block_sizes() = inner_->parameter_block_sizes();
+    int P = 0;
+    for (int size : parameter_block_sizes()) P += size;
+    set_num_residuals(P + 1);
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const int rows = num_residuals();
+    const int N = inner_->num_residuals();
+    Eigen::Map<Eigen::VectorXd> out(residuals, rows);
+    Eigen::VectorXd r(N);
+    if (jacobians == nullptr) {
+      if (!inner_->Evaluate(parameters, r.data(), nullptr)) return false;
+      out.setZero();
+      out(0) = r.norm();
+      return true;
+    }
+    using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    const std::vector<int32_t>& sizes = parameter_block_sizes();
+    std::vector<RowMajor> blocks(sizes.size());
+    std::vector<double*> pointers(sizes.size(), nullptr);
+    int P = 0;
+    for (size_t k = 0; k < sizes.size(); ++k) {
+      if (jacobians[k] == nullptr) continue;
+      blocks[k].resize(N, sizes[k]);
+      pointers[k] = blocks[k].data();
+      P += sizes[k];
+    }
+    if (!inner_->Evaluate(parameters, r.data(), pointers.data())) return false;
+    Eigen::MatrixXd augmented(N, P + 1);  // [J r], column-major for the product
+    int offset = 0;
+    for (size_t k = 0; k < sizes.size(); ++k) {
+      if (jacobians[k] == nullptr) continue;
+      augmented.middleCols(offset, sizes[k]) = blocks[k];
+      offset += sizes[k];
+    }
+    augmented.col(P) = r;
+    Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(P + 1, P + 1);
+    gram.selfadjointView<Eigen::Lower>().rankUpdate(augmented.transpose());
+    const Eigen::LDLT<Eigen::MatrixXd, Eigen::Lower> ldlt(gram);
+    // G = P' L D L' P (P the pivoting)  ->  M = D^(1/2) L' P.
+    Eigen::MatrixXd M = ldlt.matrixU();
+    M = ldlt.vectorD().cwiseMax(0.0).cwiseSqrt().asDiagonal() * M;
+    M = M * ldlt.transpositionsP().transpose();
+    if (!M.allFinite()) return false;
+    // |M(:, P)|^2 = r' r to the factorization's rounding, which is relative to |G| and so
+    // may be large against a small cost: scaled to |r| exactly, so that the cost Ceres
+    // reads here equals the one of the evaluations without Jacobians.
+    const double norm = M.col(P).norm();
+    out = norm > 0.0 ? Eigen::VectorXd(M.col(P) * (r.norm() / norm)) : Eigen::VectorXd(M.col(P));
+    offset = 0;
+    for (size_t k = 0; k < sizes.size(); ++k) {
+      if (jacobians[k] == nullptr) continue;
+      Eigen::Map<RowMajor>(jacobians[k], rows, sizes[k]) = M.middleCols(offset, sizes[k]);
+      offset += sizes[k];
+    }
+    return true;
+  }
+
+ private:
+  std::unique_ptr<ceres::CostFunction> inner_;
 };
 
 // Parameter blocks of one mode (column-major copies Ceres works on).
@@ -888,10 +970,16 @@ ceres::CostFunction* CreateSegmentResidual(const Eigen::MatrixXd* y, const Eigen
                                       horizon, stride)) {
     return new CompressedSegmentResidual(y, inputs, n, horizon, stride);
   }
-  if (options.jacobian != JacobianMethod::kAutodiff) {
-    return new AnalyticSegmentResidual(y, inputs, n, horizon, stride);
+  ceres::CostFunction* residual =
+      options.jacobian != JacobianMethod::kAutodiff
+          ? static_cast<ceres::CostFunction*>(new AnalyticSegmentResidual(y, inputs, n, horizon, stride))
+          : SegmentResidual::Create(y, inputs, n, horizon, stride);
+  if (options.compress_long_segments &&
+      CompressedSegmentResidual::Pays(*y, n, inputs == nullptr ? 0 : static_cast<int>(inputs->rows()),
+                                      horizon, stride)) {
+    return new GramCompressedResidual(residual);
   }
-  return SegmentResidual::Create(y, inputs, n, horizon, stride);
+  return residual;
 }
 
 Status CriterionCost(const std::vector<PemSegment>& segments,
@@ -1131,8 +1219,13 @@ Status RefinePredictionError(const std::vector<PemSegment>& segments,
 
   ceres::Solver::Options solver_options;
   const double dense_cost = 0.5 * rows_total * free_total * free_total;
+  double model_free = 0.0;
+  for (double f : free_per_mode) model_free += f;
+  // Dense only while the initial states are at most half the columns: the dense
+  // Jacobian (rows x columns doubles) then stays linear in the frames.
   const bool dense = options.linear_solver == LinearSolverChoice::kDenseNormalCholesky ||
-                     (options.linear_solver == LinearSolverChoice::kAutomatic && dense_cost < schur_cost);
+                     (options.linear_solver == LinearSolverChoice::kAutomatic &&
+                      dense_cost < schur_cost && free_total - model_free <= model_free);
   if (dense) {
     solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   } else {

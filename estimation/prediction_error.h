@@ -95,8 +95,10 @@ bool ParseJacobianMethod(const std::string& name, JacobianMethod* method);
 // initial states' zeros. kAutomatic estimates both costs,
 //   dense  N P^2 / 2                   (N residual rows, P free parameters in all),
 //   schur  3 sum_s N_s (P_l(s) + n)^2  (N_s rows of segment s, P_l its mode's free blocks),
-// and picks the cheaper: dense for few long segments (the linear model over whole
-// clips), Schur for many short ones (the switching refinement).
+// and picks the cheaper, dense only while the initial states are at most half of the P
+// columns (so that the dense Jacobian's memory stays linear in the frames): dense for a
+// few long segments (the linear model over whole clips), Schur for many short ones (the
+// switching refinement) or many clips.
 enum class LinearSolverChoice { kAutomatic, kDenseSchur, kDenseNormalCholesky };
 
 struct PredictionErrorOptions {
@@ -124,6 +126,12 @@ struct PredictionErrorOptions {
   int num_threads = 1;
   JacobianMethod jacobian = JacobianMethod::kAutodiff;
   LinearSolverChoice linear_solver = LinearSolverChoice::kAutomatic;
+  // kAutodiff and kAnalytic: hand Ceres every segment with more than 4 (P + 1) residuals
+  // (P its block's parameters) as P + 1 rows M with M' M = [J r]' [J r], M from a pivoted
+  // LDL' of that Gram matrix formed by Eigen's blocked product. The same trust-region
+  // steps to rounding (Ceres forms J' J anyway), in time and memory linear in the frames
+  // for any number of segments (docs/estimation.md). kAnalyticCompressed uses a QR.
+  bool compress_long_segments = true;
   // kMultiStep: the sum of the 1 .. multi_step_horizon step open-loop errors from every
   // multi_step_stride-th predicted state. Initial states are still re-fitted (when
   // refit_initial_states) by the one-step closed form, then refined under the criterion.

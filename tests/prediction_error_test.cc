@@ -411,17 +411,24 @@ TEST(PredictionErrorTest, AnalyticJacobianMatchesAutodiffAndNumericDifferences) 
   }
 }
 
-// The compressed block is the square-root information of the analytic one: R' R = J' J,
-// R' z = J' r and the same cost, so Ceres takes the same steps.
+// The compressed blocks (the QR of kAnalyticCompressed, the Gram form of
+// compress_long_segments over autodiff and analytic Jacobians) are square-root
+// information of the uncompressed analytic one: R' R = J' J, R' z = J' r and the same
+// cost, so Ceres takes the same steps.
 TEST(PredictionErrorTest, CompressedBlockHasTheSameNormalEquationsAndCost) {
   std::mt19937_64 generator(14);
   for (const int horizon : {1, 3}) {
+   for (const JacobianMethod method : {JacobianMethod::kAnalyticCompressed, JacobianMethod::kAnalytic,
+                                       JacobianMethod::kAutodiff}) {
     const RandomSegment segment = MakeRandomSegment(3, 2, 0, 300, &generator);
     PredictionErrorOptions options = MultiStep(horizon, 2);
     options.jacobian = JacobianMethod::kAnalytic;
+    options.compress_long_segments = false;
     std::unique_ptr<ceres::CostFunction> analytic(
         CreateSegmentResidual(&segment.y[0], nullptr, 3, options));
-    options.jacobian = JacobianMethod::kAnalyticCompressed;
+    ASSERT_EQ(analytic->num_residuals(), 2 * MultiStepResiduals(300, horizon, 2));
+    options.jacobian = method;
+    options.compress_long_segments = true;
     std::unique_ptr<ceres::CostFunction> compressed(
         CreateSegmentResidual(&segment.y[0], nullptr, 3, options));
     ASSERT_EQ(compressed->num_residuals(), 9 + 3 + 6 + 6 + 3 + 1);
@@ -431,12 +438,17 @@ TEST(PredictionErrorTest, CompressedBlockHasTheSameNormalEquationsAndCost) {
     ASSERT_TRUE(EvaluateWithJacobians(*analytic, &blocks, &r, &J));
     ASSERT_TRUE(EvaluateWithJacobians(*compressed, &blocks, &z, &R));
     EXPECT_NEAR(z.squaredNorm(), r.squaredNorm(), 1e-12 * r.squaredNorm());
+    // Rounding relative to the whole augmented Gram matrix [J r]' [J r] (the scale of
+    // the factorization's and of Ceres's own sums).
+    double gram_norm = r.squaredNorm();
+    for (const RowMajor& a : J) gram_norm += (a.transpose() * a).squaredNorm() + (a.transpose() * r).squaredNorm();
+    gram_norm = std::sqrt(gram_norm);
     for (size_t a = 0; a < J.size(); ++a) {
       const Eigen::VectorXd g = J[a].transpose() * r;
-      EXPECT_LT((R[a].transpose() * z - g).norm(), 1e-10 * (1 + g.norm()));
+      EXPECT_LT((R[a].transpose() * z - g).norm(), 1e-12 * gram_norm) << static_cast<int>(method);
       for (size_t b = 0; b < J.size(); ++b) {
         const Eigen::MatrixXd G = J[a].transpose() * J[b];
-        EXPECT_LT((R[a].transpose() * R[b] - G).norm(), 1e-10 * (1 + G.norm()));
+        EXPECT_LT((R[a].transpose() * R[b] - G).norm(), 1e-12 * gram_norm) << static_cast<int>(method);
       }
     }
     // Without Jacobians only the cost matters.
@@ -445,6 +457,7 @@ TEST(PredictionErrorTest, CompressedBlockHasTheSameNormalEquationsAndCost) {
     Eigen::VectorXd cost_only(compressed->num_residuals());
     ASSERT_TRUE(compressed->Evaluate(parameters.data(), cost_only.data(), nullptr));
     EXPECT_NEAR(cost_only.squaredNorm(), r.squaredNorm(), 1e-12 * r.squaredNorm());
+   }
   }
 }
 
