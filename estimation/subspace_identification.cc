@@ -57,6 +57,48 @@ Eigen::MatrixXd ProjectOutRows(const Eigen::MatrixXd& M, const Eigen::MatrixXd& 
   return M - (M * Q) * Q.transpose();
 }
 
+// The R factor of a Householder QR, in place: a (rows >= cols) is overwritten with R in
+// its upper triangle (what is below is left as scratch). Panels of kPanel columns are
+// factored by Eigen's in-place HouseholderQR, and each panel's reflectors H_0 .. H_{b-1}
+// reach the trailing columns as one block reflector (compact WY, as LAPACK dgeqrf /
+// dlarft / dlarfb): H_0 .. H_{b-1} = I - V T V', V unit lower trapezoidal (the
+// reflectors), T b x b upper triangular, so the trailing update Q' A = A - V T' (V' A)
+// is two matrix products. Eigen's own blocking (48-column panels) leaves the 49-60
+// columns of a Hankel factor almost entirely to column-by-column rank-1 updates.
+class InPlaceQr {
+ public:
+  void Compute(Eigen::Ref<Eigen::MatrixXd> a) {
+    const Eigen::Index rows = a.rows(), cols = a.cols();
+    CHECK_GE(rows, cols);
+    for (Eigen::Index k = 0; k < cols; k += kPanel) {
+      const Eigen::Index b = std::min<Eigen::Index>(kPanel, cols - k);
+      const Eigen::Index height = rows - k, trailing = cols - k - b;
+      Eigen::Ref<Eigen::MatrixXd> panel = a.block(k, k, height, b);
+      const Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>> qr(panel);
+      if (trailing == 0) break;
+      V_ = panel.triangularView<Eigen::StrictlyLower>();
+      V_.diagonal().setOnes();
+      const Eigen::VectorXd& tau = qr.hCoeffs();
+      T_.setZero(b, b);
+      for (Eigen::Index c = 0; c < b; ++c) {
+        T_(c, c) = tau(c);
+        if (c == 0) continue;
+        T_.col(c).head(c).noalias() = -tau(c) * (V_.leftCols(c).transpose() * V_.col(c));
+        T_.col(c).head(c) = T_.topLeftCorner(c, c).triangularView<Eigen::Upper>() *
+                            T_.col(c).head(c);
+      }
+      auto rest = a.block(k, k + b, height, trailing);
+      W_.noalias() = V_.transpose() * rest;
+      W_ = T_.transpose().triangularView<Eigen::Lower>() * W_;
+      rest.noalias() -= V_ * W_;
+    }
+  }
+
+ private:
+  static constexpr Eigen::Index kPanel = 8;
+  Eigen::MatrixXd V_, T_, W_;  // workspace, reused between calls
+};
+
 Eigen::MatrixXd SolveLeastSquares(const Eigen::MatrixXd& M, const Eigen::MatrixXd& rhs) {
   return M.colPivHouseholderQr().solve(rhs);
 }
@@ -432,16 +474,24 @@ Eigen::MatrixXd HankelFactor(const std::vector<Eigen::MatrixXd>& outputs,
   const int uf = layout.uf, up = layout.up, yp = layout.yp, yf = layout.yf;
   // H' (j x r), one row per Hankel column: [1, U_f, U_p, Y_p, Y_f]. Its R factor is
   // accumulated chunk by chunk (QR of [R; next rows of H'], as in a tall-skinny QR),
-  // so the j x r matrix is never formed: the work stays in cache and the cost is
-  // linear in the number of frames. Any R with R'R = H H' serves: every projection
-  // below uses only inner products of the rows of L = R'.
-  const int chunk = std::max(8 * r, 256);
-  Eigen::MatrixXd work = Eigen::MatrixXd::Zero(r + chunk, r);
-  Eigen::HouseholderQR<Eigen::MatrixXd> qr(r + chunk, r);
-  int filled = 0;  // rows of H' in work below the current R
+  // so the j x r matrix is never formed and the cost is linear in the number of
+  // frames. Each merge refactors the r rows of R (4/3 r^3 flops against 2 r^2 c for c
+  // new rows), so a chunk holds 16 r rows: about 4 % overhead, in a 17 r x r work
+  // matrix (0.5 MB for r = 60). The first QR has no R yet and factors the new rows
+  // alone (a data set of at most one chunk, such as one long record, is one QR). Any
+  // R with R'R = H H' serves: every projection below uses only inner products of the
+  // rows of L = R'.
+  const int chunk = std::max(16 * r, 256);
+  Eigen::MatrixXd work(r + chunk, r);
+  InPlaceQr qr;
+  int filled = 0;         // rows of H' in work below row r
+  bool have_r = false;    // rows 0 .. r - 1 of work hold the R of the rows so far
   auto compress = [&]() {
-    qr.compute(work.topRows(r + filled));
-    work.topRows(r) = qr.matrixQR().topRows(r).triangularView<Eigen::Upper>();
+    const int top = have_r ? 0 : r;  // j >= r: the first QR has at least r rows
+    qr.Compute(work.middleRows(top, r - top + filled));
+    if (!have_r) work.topRows(r) = work.middleRows(r, r);
+    work.topRows(r).triangularView<Eigen::StrictlyLower>().setZero();
+    have_r = true;
     filled = 0;
   };
   for (int s = 0; s < S; ++s) {
