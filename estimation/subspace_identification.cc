@@ -57,8 +57,8 @@ Eigen::MatrixXd ProjectOutRows(const Eigen::MatrixXd& M, const Eigen::MatrixXd& 
   return M - (M * Q) * Q.transpose();
 }
 
-// The R factor of a Householder QR, in place: a (rows >= cols) is overwritten with R in
-// its upper triangle (what is below is left as scratch). Panels of kPanel columns are
+// The R factor of a Householder QR, in place: a is overwritten with R in its upper
+// triangle (upper trapezoid if rows < cols; what is below is left as scratch). Panels of kPanel columns are
 // factored by Eigen's in-place HouseholderQR, and each panel's reflectors H_0 .. H_{b-1}
 // reach the trailing columns as one block reflector (compact WY, as LAPACK dgeqrf /
 // dlarft / dlarfb): H_0 .. H_{b-1} = I - V T V', V unit lower trapezoidal (the
@@ -68,10 +68,9 @@ Eigen::MatrixXd ProjectOutRows(const Eigen::MatrixXd& M, const Eigen::MatrixXd& 
 class InPlaceQr {
  public:
   void Compute(Eigen::Ref<Eigen::MatrixXd> a) {
-    const Eigen::Index rows = a.rows(), cols = a.cols();
-    CHECK_GE(rows, cols);
-    for (Eigen::Index k = 0; k < cols; k += kPanel) {
-      const Eigen::Index b = std::min<Eigen::Index>(kPanel, cols - k);
+    const Eigen::Index rows = a.rows(), cols = a.cols(), size = std::min(rows, cols);
+    for (Eigen::Index k = 0; k < size; k += kPanel) {
+      const Eigen::Index b = std::min<Eigen::Index>(kPanel, size - k);
       const Eigen::Index height = rows - k, trailing = cols - k - b;
       Eigen::Ref<Eigen::MatrixXd> panel = a.block(k, k, height, b);
       const Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>> qr(panel);
@@ -103,45 +102,63 @@ Eigen::MatrixXd SolveLeastSquares(const Eigen::MatrixXd& M, const Eigen::MatrixX
   return M.colPivHouseholderQr().solve(rhs);
 }
 
-// The output-error regressor of one segment: rows k m .. k m + m - 1 hold
-// [C A^k, C Z_k (b, vec B), u_k (x) I (vec D), y_k], Z_k the state sensitivity to
-// [b, vec B]; the y column only with with_outputs.
-Eigen::MatrixXd Regressor(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C, int nb,
-                          const Eigen::MatrixXd& y, const Eigen::MatrixXd& u,
-                          bool with_outputs) {
+// Writes the output-error regressor of one segment into phi: rows k m .. k m + m - 1
+// hold [C A^k, C Z_k (b, vec B), u_k (x) I (vec D), y_k], Z_k the state sensitivity to
+// [b, vec B]; the y column only with with_outputs. C A^k and Z_k run as recursions,
+// C A^(k+1) = (C A^k) A and Z_(k+1) = A Z_k + [I, u_k (x) I], in buffers allocated once.
+void FillRegressor(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C, int nb,
+                   const Eigen::MatrixXd& y, const Eigen::MatrixXd& u, bool with_outputs,
+                   Eigen::MatrixXd* phi_out) {
   const int n = static_cast<int>(A.rows()), m = static_cast<int>(C.rows());
   const int p = static_cast<int>(u.rows());
   const int T = static_cast<int>(y.cols());
-  const int q = nb + n * p + m * p;
-  const bool affine = nb > 0;
-  Eigen::MatrixXd phi(static_cast<Eigen::Index>(m) * T, n + q + (with_outputs ? 1 : 0));
-  Eigen::MatrixXd Ak = Eigen::MatrixXd::Identity(n, n);
-  Eigen::MatrixXd Z = Eigen::MatrixXd::Zero(n, nb + n * p);
+  const int nz = nb + n * p;  // columns of Z
+  const int q = nz + m * p;
+  Eigen::MatrixXd& phi = *phi_out;
+  phi.resize(static_cast<Eigen::Index>(m) * T, n + q + (with_outputs ? 1 : 0));
+  phi.middleCols(n + nz, m * p).setZero();
+  Eigen::MatrixXd CAk = C, next_CAk(m, n);
+  Eigen::MatrixXd Z = Eigen::MatrixXd::Zero(n, nz), next_Z(n, nz);
   for (int k = 0; k < T; ++k) {
     auto block = phi.middleRows(static_cast<Eigen::Index>(k) * m, m);
-    block.leftCols(n) = C * Ak;
-    if (nb + n * p > 0) block.middleCols(n, nb + n * p) = C * Z;
+    block.leftCols(n) = CAk;
+    if (nz > 0) block.middleCols(n, nz).noalias() = C * Z;
     for (int c = 0; c < p; ++c) {
-      block.middleCols(n + nb + n * p + c * m, m) = u(c, k) * Eigen::MatrixXd::Identity(m, m);
+      block.middleCols(n + nz + c * m, m).diagonal().setConstant(u(c, k));
     }
     if (with_outputs) block.col(n + q) = y.col(k);
-    Ak = A * Ak;
-    if (nb + n * p > 0) {
-      Eigen::MatrixXd next = A * Z;
-      if (affine) next.leftCols(n) += Eigen::MatrixXd::Identity(n, n);
+    if (k + 1 == T) break;
+    next_CAk.noalias() = CAk * A;
+    CAk.swap(next_CAk);
+    if (nz > 0) {
+      next_Z.noalias() = A * Z;
+      if (nb > 0) next_Z.leftCols(n).diagonal().array() += 1.0;
       for (int c = 0; c < p; ++c) {
-        next.middleCols(nb + c * n, n) += u(c, k) * Eigen::MatrixXd::Identity(n, n);
+        next_Z.middleCols(nb + c * n, n).diagonal().array() += u(c, k);
       }
-      Z = std::move(next);
+      Z.swap(next_Z);
     }
   }
-  return phi;
 }
 
+// Rank of the x0 columns C A^k of a regressor, from the leading rows of their R factor
+// (the top-left corner of the regressor's R, upper triangular): R11 = Q1' [C A^k] has
+// the same singular values, so the column-pivoted QR of this small corner decides the
+// rank as that of the m T x n columns would, to rounding.
+int ObservableRank(const Eigen::MatrixXd& R11) {
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> observability(R11.rows(), R11.cols());
+  observability.setThreshold(1e-10);
+  observability.compute(R11);
+  return static_cast<int>(observability.rank());
+}
+
+// A segment length's regressor [C A^k, C Z_k] (no outputs, no inputs) and its QR, shared
+// by the segments of that length.
 struct RegressorFactor {
   Eigen::HouseholderQR<Eigen::MatrixXd> qr;
   Eigen::MatrixXd R;  // (n + q) x (n + q), upper triangular
   int observable_rank = 0;
+  std::vector<int> segments;
 };
 
 }  // namespace
@@ -242,38 +259,59 @@ Status EstimateOutputErrorTerms(const std::vector<Eigen::MatrixXd>& outputs,
   const int S = static_cast<int>(outputs.size());
   const Eigen::MatrixXd& A = model->A;
   const Eigen::MatrixXd& C = model->C;
-  std::vector<Eigen::MatrixXd> r11(S), r12(S);
-  std::vector<Eigen::VectorXd> r1y(S);
-  std::vector<Eigen::MatrixXd> reduced;
-  int reduced_rows = 0;
-  // Without exogenous inputs the regressor [C A^k, C Z_k] of a segment depends only on
-  // its length T, so its QR is computed once per distinct length and each segment only
-  // applies the reflectors to its outputs (same factors as the QR of [O G y]).
+  // Per segment, the QR of its regressor [O G y] (O = C A^k, G the columns of the
+  // shared unknowns) gives n rows [R11 R12 r1y] for x0 and the reduced rows [R22 r2y]
+  // for the shared unknowns, whose last row holds the norm of the part of y that no
+  // column explains. The reduced rows of all segments are stacked in one matrix.
+  // Without exogenous inputs [O G] depends only on the segment length T, so its QR is
+  // computed once per distinct length, and the reflectors are applied to the outputs of
+  // all segments of that length at once (same factors as the QR of [O G y]).
+  auto is_shared = [&](int s) {
+    return p == 0 && static_cast<Eigen::Index>(m) * outputs[s].cols() >= n + q + 1;
+  };
+  std::vector<Eigen::Index> offset(S + 1, 0);  // rows of the stacked reduced problem
+  for (int s = 0; s < S; ++s) {
+    const Eigen::Index rows = static_cast<Eigen::Index>(m) * outputs[s].cols();
+    const Eigen::Index keep =
+        is_shared(s) ? q + 1 : std::max<Eigen::Index>(0, std::min<Eigen::Index>(rows, n + q + 1) - n);
+    offset[s + 1] = offset[s] + keep;
+  }
+  Eigen::MatrixXd stacked(offset[S], q + 1);
+  std::vector<Eigen::MatrixXd> tops(S);  // [R11 R12 r1y] (n x (n + q + 1)), own QR only
+  std::vector<const RegressorFactor*> shared_factor(S, nullptr);
+  Eigen::MatrixXd r1y_shared(n, S);
   std::map<int, RegressorFactor> factors;
+  Eigen::MatrixXd phi;
+  InPlaceQr qr;
   for (int s = 0; s < S; ++s) {
     const Eigen::MatrixXd& y = outputs[s];
     const int T = static_cast<int>(y.cols());
     const Eigen::Index rows = static_cast<Eigen::Index>(m) * T;
-    const bool shared = p == 0 && rows >= n + q + 1;
-    Eigen::MatrixXd phi;
-    if (shared && factors.count(T) == 0) {
-      phi = Regressor(A, C, nb, y, Eigen::MatrixXd(), /*with_outputs=*/false);
-      RegressorFactor& factor = factors[T];
-      factor.qr.compute(phi);
-      factor.R = factor.qr.matrixQR().topRows(n + q).triangularView<Eigen::Upper>();
-      Eigen::ColPivHouseholderQR<Eigen::MatrixXd> observability(phi.leftCols(n));
-      observability.setThreshold(1e-10);
-      factor.observable_rank = static_cast<int>(observability.rank());
-    } else if (!shared) {
-      phi = Regressor(A, C, nb, y, p > 0 ? inputs[s] : Eigen::MatrixXd(), true);
-    }
     int observable_rank = 0;
-    if (shared) {
-      observable_rank = factors[T].observable_rank;
+    if (is_shared(s)) {
+      auto [it, inserted] = factors.try_emplace(T);
+      RegressorFactor& factor = it->second;
+      if (inserted) {
+        FillRegressor(A, C, nb, y, Eigen::MatrixXd(), /*with_outputs=*/false, &phi);
+        factor.qr.compute(phi);
+        factor.R = factor.qr.matrixQR().topRows(n + q).triangularView<Eigen::Upper>();
+        factor.observable_rank = ObservableRank(factor.R.topLeftCorner(n, n));
+      }
+      factor.segments.push_back(s);
+      shared_factor[s] = &factor;
+      observable_rank = factor.observable_rank;
     } else {
-      Eigen::ColPivHouseholderQR<Eigen::MatrixXd> observability(phi.leftCols(n));
-      observability.setThreshold(1e-10);
-      observable_rank = static_cast<int>(observability.rank());
+      FillRegressor(A, C, nb, y, p > 0 ? inputs[s] : Eigen::MatrixXd(), true, &phi);
+      qr.Compute(phi);
+      const Eigen::Index top = std::min<Eigen::Index>(rows, n);
+      observable_rank = ObservableRank(
+          phi.topLeftCorner(top, n).triangularView<Eigen::Upper>().toDenseMatrix());
+      if (observable_rank == n) {
+        tops[s] = phi.topRows(n).triangularView<Eigen::Upper>();
+        const Eigen::Index keep = offset[s + 1] - offset[s];
+        stacked.middleRows(offset[s], keep) =
+            phi.block(n, n, keep, q + 1).triangularView<Eigen::Upper>();
+      }
     }
     if (observable_rank < n) {
       std::ostringstream message;
@@ -292,43 +330,28 @@ Status EstimateOutputErrorTerms(const std::vector<Eigen::MatrixXd>& outputs,
       }
       return Status::Error(message.str());
     }
-    if (shared) {
-      const RegressorFactor& factor = factors[T];
-      const Eigen::Map<const Eigen::VectorXd> y_vector(y.data(), rows);
-      const Eigen::VectorXd v = factor.qr.householderQ().adjoint() * y_vector;
-      r11[s] = factor.R.topLeftCorner(n, n);
-      r12[s] = factor.R.block(0, n, n, q);
-      r1y[s] = v.head(n);
-      if (q > 0) {
-        Eigen::MatrixXd block = Eigen::MatrixXd::Zero(q + 1, q + 1);
-        block.topLeftCorner(q, q) = factor.R.bottomRightCorner(q, q);
-        block.col(q).head(q) = v.segment(n, q);
-        block(q, q) = v.tail(rows - n - q).norm();
-        reduced.push_back(std::move(block));
-        reduced_rows += q + 1;
-      }
-      continue;
+  }
+  for (const auto& [T, factor] : factors) {
+    const Eigen::Index rows = static_cast<Eigen::Index>(m) * T;
+    const int count = static_cast<int>(factor.segments.size());
+    Eigen::MatrixXd v(rows, count);  // the outputs as vectors, then Q' times them
+    for (int g = 0; g < count; ++g) {
+      v.col(g) = Eigen::Map<const Eigen::VectorXd>(outputs[factor.segments[g]].data(), rows);
     }
-    Eigen::HouseholderQR<Eigen::MatrixXd> qr(phi);
-    const Eigen::MatrixXd R = qr.matrixQR().triangularView<Eigen::Upper>();
-    r11[s] = R.topLeftCorner(n, n);
-    r12[s] = R.block(0, n, n, q);
-    r1y[s] = R.block(0, n + q, n, 1);
-    const Eigen::Index keep = std::min<Eigen::Index>(rows, n + q + 1) - n;
-    if (keep > 0 && q > 0) {
-      reduced.push_back(R.block(n, n, keep, q + 1));
-      reduced_rows += static_cast<int>(keep);
+    v.applyOnTheLeft(factor.qr.householderQ().adjoint());
+    for (int g = 0; g < count; ++g) {
+      const int s = factor.segments[g];
+      r1y_shared.col(s) = v.col(g).head(n);
+      auto block = stacked.middleRows(offset[s], q + 1);
+      block.topLeftCorner(q, q) = factor.R.bottomRightCorner(q, q);
+      block.col(q).head(q) = v.col(g).segment(n, q);
+      block.row(q).head(q).setZero();
+      block(q, q) = v.col(g).tail(rows - n - q).norm();
     }
   }
   Eigen::VectorXd theta = Eigen::VectorXd::Zero(q);
   int gauge = 0;
   if (q > 0) {
-    Eigen::MatrixXd stacked(reduced_rows, q + 1);
-    int row = 0;
-    for (const Eigen::MatrixXd& block : reduced) {
-      stacked.middleRows(row, block.rows()) = block;
-      row += static_cast<int>(block.rows());
-    }
     Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod;
     cod.setThreshold(rank_tolerance);
     cod.compute(stacked.leftCols(q));
@@ -348,15 +371,18 @@ Status EstimateOutputErrorTerms(const std::vector<Eigen::MatrixXd>& outputs,
     model->D.col(c) = theta.segment(nb + n * p + c * m, m);
   }
   initial_states->resize(S);
-  double total = 0.0;
   for (int s = 0; s < S; ++s) {
-    (*initial_states)[s] =
-        r11[s].triangularView<Eigen::Upper>().solve(r1y[s] - r12[s] * theta);
-    const Eigen::MatrixXd yhat = Simulate(*model, (*initial_states)[s],
-                                          static_cast<int>(outputs[s].cols()),
-                                          p > 0 ? inputs[s] : Eigen::MatrixXd());
-    total += 0.5 * (outputs[s] - yhat).squaredNorm();
+    const Eigen::MatrixXd& R = shared_factor[s] != nullptr ? shared_factor[s]->R : tops[s];
+    const Eigen::VectorXd r1y =
+        shared_factor[s] != nullptr ? r1y_shared.col(s) : tops[s].col(n + q);
+    (*initial_states)[s] = R.topLeftCorner(n, n).triangularView<Eigen::Upper>().solve(
+        r1y - R.block(0, n, n, q) * theta);
   }
+  // With each x0 back-substituted, segment s leaves exactly the residual of its reduced
+  // rows, so 0.5 sum |y - yhat|^2 of the simulated outputs is that of the stacked rows.
+  Eigen::VectorXd residual = stacked.col(q);
+  if (q > 0) residual.noalias() -= stacked.leftCols(q) * theta;
+  const double total = 0.5 * residual.squaredNorm();
   if (cost != nullptr) *cost = total;
   if (b_gauge_dimension != nullptr) *b_gauge_dimension = gauge;
   return Status::Ok();
