@@ -29,27 +29,37 @@ Eigen::MatrixXd Rows(const Eigen::MatrixXd& L, const std::vector<int>& indices) 
 
 // Least-squares coefficients Theta of the rows LY on the rows LX (both in the
 // L-space, where inner products equal those of the Hankel rows): min |LY - Theta LX|.
-// Rank-revealing (complete orthogonal decomposition), minimum norm.
-Eigen::MatrixXd Regress(const Eigen::MatrixXd& LY, const Eigen::MatrixXd& LX,
+// Rank-revealing (complete orthogonal decomposition), minimum norm. L is lower
+// triangular, so rows of L before row c are zero from column c on: when all rows of
+// LX are such rows, only the first c = columns columns are decomposed (the others
+// change neither Theta nor the rank decisions).
+Eigen::MatrixXd Regress(const Eigen::Ref<const Eigen::MatrixXd>& LY,
+                        const Eigen::Ref<const Eigen::MatrixXd>& LX, int columns,
                         double tolerance) {
   // The threshold must be set before compute(): the decomposition depends on the rank.
   Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod;
   cod.setThreshold(tolerance);
-  cod.compute(LX.transpose());
-  return cod.solve(LY.transpose()).transpose();
+  cod.compute(LX.leftCols(columns).transpose());
+  return cod.solve(LY.leftCols(columns).transpose()).transpose();
 }
 
-// Oblique projection of the rows Y along the rows U onto the rows W.
-Eigen::MatrixXd ObliqueProjection(const Eigen::MatrixXd& LY, const Eigen::MatrixXd& LW,
-                                  const Eigen::MatrixXd& LU, double tolerance) {
-  Eigen::MatrixXd LX(LW.rows() + LU.rows(), LW.cols());
-  LX << LW, LU;
-  const Eigen::MatrixXd theta = Regress(LY, LX, tolerance);
-  return theta.leftCols(LW.rows()) * LW;
+// Oblique projection of the rows Y along the rows U onto the rows W (rows of L before
+// row `columns`, see Regress).
+Eigen::MatrixXd ObliqueProjection(const Eigen::Ref<const Eigen::MatrixXd>& LY,
+                                  const Eigen::Ref<const Eigen::MatrixXd>& LW,
+                                  const Eigen::Ref<const Eigen::MatrixXd>& LU, int columns,
+                                  double tolerance) {
+  Eigen::MatrixXd LX(LW.rows() + LU.rows(), columns);
+  LX << LW.leftCols(columns), LU.leftCols(columns);
+  const Eigen::MatrixXd theta = Regress(LY, LX, columns, tolerance);
+  Eigen::MatrixXd projection(LY.rows(), LW.cols());
+  projection.noalias() = theta.leftCols(LW.rows()) * LW;
+  return projection;
 }
 
 // Removes from the rows of M their components in the row space of LU.
-Eigen::MatrixXd ProjectOutRows(const Eigen::MatrixXd& M, const Eigen::MatrixXd& LU) {
+Eigen::MatrixXd ProjectOutRows(const Eigen::MatrixXd& M,
+                               const Eigen::Ref<const Eigen::MatrixXd>& LU) {
   if (LU.rows() == 0) return M;
   Eigen::HouseholderQR<Eigen::MatrixXd> qr(LU.transpose());
   const Eigen::MatrixXd Q =
@@ -563,33 +573,34 @@ Status EstimateNoiseModel(const std::vector<Eigen::MatrixXd>& outputs,
   const double tol = options.rank_tolerance;
   AffineStateSpace& model = *model_out;
   SubspaceSummary& summary = result->summary;
-  std::vector<int> wp_plus, uf_minus, yf_minus, ui_rows, yi_rows;
-  AppendRange(layout.up, i * p, &wp_plus);
-  AppendRange(layout.uf, p, &wp_plus);
-  AppendRange(layout.yp, i * m, &wp_plus);
-  AppendRange(layout.yf, m, &wp_plus);
-  AppendRange(layout.uf + p, (i - 1) * p, &uf_minus);
-  AppendRange(layout.yf + m, (i - 1) * m, &yf_minus);
-  AppendRange(layout.uf, p, &ui_rows);
-  AppendRange(layout.yf, m, &yi_rows);
   if (options.estimate_kalman_gain) {
-    // States in the L-space, residuals, covariances.
+    // States in the L-space, residuals, covariances. W_p+ = [U_p; u_i; Y_p; y_i] and
+    // U_f- are gathered; the other blocks are contiguous rows of L.
+    std::vector<int> wp_plus, uf_minus;
+    AppendRange(layout.up, i * p, &wp_plus);
+    AppendRange(layout.uf, p, &wp_plus);
+    AppendRange(layout.yp, i * m, &wp_plus);
+    AppendRange(layout.yf, m, &wp_plus);
+    AppendRange(layout.uf + p, (i - 1) * p, &uf_minus);
+    const auto Ui = L.middleRows(layout.uf, p);
+    const auto Yi = L.middleRows(layout.yf, m);
     const Eigen::MatrixXd Xi = SolveLeastSquares(Gamma, Oi);
     const Eigen::MatrixXd Oi1 =
-        ObliqueProjection(Rows(L, yf_minus), Rows(L, wp_plus), Rows(L, uf_minus), tol);
+        ObliqueProjection(L.middleRows(layout.yf + m, (i - 1) * m), Rows(L, wp_plus),
+                          Rows(L, uf_minus), layout.yf + m, tol);
     const Eigen::MatrixXd Xi1 = SolveLeastSquares(Gamma.topRows((i - 1) * m), Oi1);
-    Eigen::MatrixXd w = Xi1 - model.A * Xi;
-    Eigen::MatrixXd v = Rows(L, yi_rows) - model.C * Xi;
+    Eigen::MatrixXd w = Xi1;
+    w.noalias() -= model.A * Xi;
+    Eigen::MatrixXd v = Yi;
+    v.noalias() -= model.C * Xi;
     if (p > 0) {
-      const Eigen::MatrixXd Ui = Rows(L, ui_rows);
-      w -= model.B * Ui;
-      v -= model.D * Ui;
+      w.noalias() -= model.B * Ui;
+      v.noalias() -= model.D * Ui;
     }
     const double scale = 1.0 / j;
     const Eigen::MatrixXd Q = scale * w * w.transpose();
     const Eigen::MatrixXd Sc = scale * w * v.transpose();
     const Eigen::MatrixXd Rv = scale * v * v.transpose();
-    const Eigen::MatrixXd Yi = Rows(L, yi_rows);
     const double output_scale = scale * Yi.squaredNorm() / m;
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> rv_eigen(0.5 * (Rv + Rv.transpose()),
                                                             Eigen::EigenvaluesOnly);
@@ -638,7 +649,7 @@ Status IdentifySubspace(const std::vector<Eigen::MatrixXd>& outputs,
   SLDS_RETURN_IF_ERROR(ChooseBlockRows(outputs, options, m, shortest, &i));
   const HankelLayout layout(i, m, p, options.affine);
   const int r = layout.r;
-  const int up = layout.up, uf = layout.uf, yp = layout.yp, yf = layout.yf;
+  const int up = layout.up, uf = layout.uf, yf = layout.yf;
   int j = 0;
   for (int s = 0; s < S; ++s) j += static_cast<int>(outputs[s].cols()) - 2 * i + 1;
   if (j < r) {
@@ -650,14 +661,10 @@ Status IdentifySubspace(const std::vector<Eigen::MatrixXd>& outputs,
   const Eigen::MatrixXd L = HankelFactor(outputs, inputs, layout);
   const double tol = options.rank_tolerance;
 
-  std::vector<int> wp, uf_rows, yf_rows;
-  AppendRange(up, i * p, &wp);
-  AppendRange(yp, i * m, &wp);
-  AppendRange(uf, i * p, &uf_rows);
-  AppendRange(yf, i * m, &yf_rows);
-  const Eigen::MatrixXd LUf = Rows(L, uf_rows);
-  const Eigen::MatrixXd LYf = Rows(L, yf_rows);
-  const Eigen::MatrixXd Oi = ObliqueProjection(LYf, Rows(L, wp), LUf, tol);
+  // The row blocks of H are contiguous rows of L: W_p = [U_p; Y_p] is rows up .. yf - 1.
+  const auto LUf = L.middleRows(uf, i * p);
+  const auto LYf = L.middleRows(yf, i * m);
+  const Eigen::MatrixXd Oi = ObliqueProjection(LYf, L.middleRows(up, yf - up), LUf, yf, tol);
 
   // Weighted SVD.
   Eigen::MatrixXd weighted;
@@ -683,7 +690,9 @@ Status IdentifySubspace(const std::vector<Eigen::MatrixXd>& outputs,
       W1_inverse = Ry.transpose();
     }
   }
-  Eigen::BDCSVD<Eigen::MatrixXd> svd(weighted, Eigen::ComputeThinU);
+  // Every weighting leaves the columns from yf on zero (Oi lies in the rows of W_p), so
+  // the SVD is taken of the first yf columns.
+  Eigen::BDCSVD<Eigen::MatrixXd> svd(weighted.leftCols(yf), Eigen::ComputeThinU);
   const Eigen::VectorXd sv = svd.singularValues();
   SubspaceSummary& summary = result->summary;
   summary = SubspaceSummary();
