@@ -68,17 +68,22 @@ Eigen::MatrixXd ProjectOutRows(const Eigen::MatrixXd& M,
 }
 
 // The R factor of a Householder QR, in place: a is overwritten with R in its upper
-// triangle (upper trapezoid if rows < cols; what is below is left as scratch). Panels of kPanel columns are
-// factored by Eigen's in-place HouseholderQR, and each panel's reflectors H_0 .. H_{b-1}
-// reach the trailing columns as one block reflector (compact WY, as LAPACK dgeqrf /
-// dlarft / dlarfb): H_0 .. H_{b-1} = I - V T V', V unit lower trapezoidal (the
-// reflectors), T b x b upper triangular, so the trailing update Q' A = A - V T' (V' A)
-// is two matrix products. Eigen's own blocking (48-column panels) leaves the 49-60
-// columns of a Hankel factor almost entirely to column-by-column rank-1 updates.
+// triangle (upper trapezoid if rows < cols; what is below is left as scratch). With
+// factored < cols, only the first `factored` columns are triangularized and the others
+// are only transformed: the first `factored` rows are then those of R, the rows below
+// them are not. Panels of kPanel columns are factored by Eigen's in-place
+// HouseholderQR, and each panel's reflectors H_0 .. H_{b-1} reach the trailing columns
+// as one block reflector (compact WY, as LAPACK dgeqrf / dlarft / dlarfb):
+// H_0 .. H_{b-1} = I - V T V', V unit lower trapezoidal (the reflectors), T b x b upper
+// triangular, so the trailing update Q' A = A - V T' (V' A) is two matrix products.
+// Eigen's own blocking (48-column panels) leaves the 49-60 columns of a Hankel factor
+// almost entirely to column-by-column rank-1 updates.
 class InPlaceQr {
  public:
-  void Compute(Eigen::Ref<Eigen::MatrixXd> a) {
-    const Eigen::Index rows = a.rows(), cols = a.cols(), size = std::min(rows, cols);
+  void Compute(Eigen::Ref<Eigen::MatrixXd> a) { Compute(a, a.cols()); }
+  void Compute(Eigen::Ref<Eigen::MatrixXd> a, Eigen::Index factored) {
+    const Eigen::Index rows = a.rows(), cols = a.cols();
+    const Eigen::Index size = std::min({rows, cols, factored});
     for (Eigen::Index k = 0; k < size; k += kPanel) {
       const Eigen::Index b = std::min<Eigen::Index>(kPanel, size - k);
       const Eigen::Index height = rows - k, trailing = cols - k - b;
@@ -501,32 +506,34 @@ struct HankelLayout {
   }
 };
 
-// L (r x r) with L L' = H H', from a streaming QR of H'.
+// The first `kept` columns of L (r x r) with L L' = H H', from a streaming QR of H'.
 Eigen::MatrixXd HankelFactor(const std::vector<Eigen::MatrixXd>& outputs,
                              const std::vector<Eigen::MatrixXd>& inputs,
-                             const HankelLayout& layout) {
+                             const HankelLayout& layout, int kept) {
   const int S = static_cast<int>(outputs.size());
   const int i = layout.i, m = layout.m, p = layout.p, o = layout.o, r = layout.r;
   const int uf = layout.uf, up = layout.up, yp = layout.yp, yf = layout.yf;
   // H' (j x r), one row per Hankel column: [1, U_f, U_p, Y_p, Y_f]. Its R factor is
   // accumulated chunk by chunk (QR of [R; next rows of H'], as in a tall-skinny QR),
   // so the j x r matrix is never formed and the cost is linear in the number of
-  // frames. Each merge refactors the r rows of R (4/3 r^3 flops against 2 r^2 c for c
-  // new rows), so a chunk holds 16 r rows: about 4 % overhead, in a 17 r x r work
-  // matrix (0.5 MB for r = 60). The first QR has no R yet and factors the new rows
-  // alone (a data set of at most one chunk, such as one long record, is one QR). Any
-  // R with R'R = H H' serves: every projection below uses only inner products of the
-  // rows of L = R'.
+  // frames. Only the first `kept` rows of R (the first `kept` columns of L = R') are
+  // formed: a Householder QR that stops after `kept` columns leaves them exact, and the
+  // later rows of R enter no later merge. Each merge refactors those rows of R (at
+  // most 4/3 r^3 flops against 2 r^2 c for c new rows), so a chunk holds 16 r rows:
+  // at most 4 % overhead, in a work matrix of at most 17 r x r (0.5 MB for r = 60).
+  // The first QR has no R yet and factors the new rows alone (a data set of at most
+  // one chunk, such as one long record, is one QR). Any R with R'R = H H' serves:
+  // every projection below uses only inner products of the rows of L = R'.
   const int chunk = std::max(16 * r, 256);
-  Eigen::MatrixXd work(r + chunk, r);
+  Eigen::MatrixXd work(kept + chunk, r);
   InPlaceQr qr;
-  int filled = 0;         // rows of H' in work below row r
-  bool have_r = false;    // rows 0 .. r - 1 of work hold the R of the rows so far
+  int filled = 0;       // rows of H' in work below row kept
+  bool have_r = false;  // rows 0 .. kept - 1 of work hold those of R of the rows so far
   auto compress = [&]() {
-    const int top = have_r ? 0 : r;  // j >= r: the first QR has at least r rows
-    qr.Compute(work.middleRows(top, r - top + filled));
-    if (!have_r) work.topRows(r) = work.middleRows(r, r);
-    work.topRows(r).triangularView<Eigen::StrictlyLower>().setZero();
+    const int top = have_r ? 0 : kept;  // j >= r: the first QR has at least r rows
+    qr.Compute(work.middleRows(top, kept - top + filled), kept);
+    if (!have_r) work.topRows(kept) = work.middleRows(kept, kept);
+    work.topRows(kept).triangularView<Eigen::StrictlyLower>().setZero();
     have_r = true;
     filled = 0;
   };
@@ -535,7 +542,7 @@ Eigen::MatrixXd HankelFactor(const std::vector<Eigen::MatrixXd>& outputs,
     const int js = static_cast<int>(y.cols()) - 2 * i + 1;
     for (int c0 = 0; c0 < js;) {
       const int count = std::min(js - c0, chunk - filled);
-      auto rows = work.middleRows(r + filled, count);
+      auto rows = work.middleRows(kept + filled, count);
       // Column by column of H' (contiguous in memory): row k m + a of the future
       // block of column c is y(a, c + i + k), of the past block y(a, c + k).
       if (o) rows.col(0).setOnes();
@@ -555,7 +562,7 @@ Eigen::MatrixXd HankelFactor(const std::vector<Eigen::MatrixXd>& outputs,
     }
   }
   if (filled > 0) compress();
-  Eigen::MatrixXd L = work.topRows(r).transpose();
+  Eigen::MatrixXd L = work.topRows(kept).transpose();
   if (o) L.col(0).setZero();  // orthogonal to the constant row: centred data
   return L;
 }
@@ -658,7 +665,11 @@ Status IdentifySubspace(const std::vector<Eigen::MatrixXd>& outputs,
             << " rows (block rows " << i << "); add segments or reduce block rows";
     return Status::Error(message.str());
   }
-  const Eigen::MatrixXd L = HankelFactor(outputs, inputs, layout);
+  // The columns of L that the projections use: those before row yf + m (the rows of
+  // W_p+ and U_f-, which span those of W_p and U_f); the CVA weighting also needs the
+  // future outputs' own columns.
+  const int kept = options.weighting == SubspaceWeighting::kCva ? r : yf + m;
+  const Eigen::MatrixXd L = HankelFactor(outputs, inputs, layout, kept);
   const double tol = options.rank_tolerance;
 
   // The row blocks of H are contiguous rows of L: W_p = [U_p; Y_p] is rows up .. yf - 1.
