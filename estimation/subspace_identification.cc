@@ -90,22 +90,30 @@ class InPlaceQr {
       Eigen::Ref<Eigen::MatrixXd> panel = a.block(k, k, height, b);
       const Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>> qr(panel);
       if (trailing == 0) break;
-      V_ = panel.triangularView<Eigen::StrictlyLower>();
-      V_.diagonal().setOnes();
-      const Eigen::VectorXd& tau = qr.hCoeffs();
-      T_.setZero(b, b);
-      for (Eigen::Index c = 0; c < b; ++c) {
-        T_(c, c) = tau(c);
-        if (c == 0) continue;
-        T_.col(c).head(c).noalias() = -tau(c) * (V_.leftCols(c).transpose() * V_.col(c));
-        T_.col(c).head(c) = T_.topLeftCorner(c, c).triangularView<Eigen::Upper>() *
-                            T_.col(c).head(c);
-      }
-      auto rest = a.block(k, k + b, height, trailing);
-      W_.noalias() = V_.transpose() * rest;
-      W_ = T_.transpose().triangularView<Eigen::Lower>() * W_;
-      rest.noalias() -= V_ * W_;
+      ApplyAdjointQ(panel, qr.hCoeffs(), a.block(k, k + b, height, trailing));
     }
+  }
+
+  // target = Q' target for Q = H_0 .. H_{b-1}, the reflectors of a Householder QR as
+  // Eigen stores them (essential parts below the diagonal of reflectors' b columns,
+  // coefficients tau), applied as one block reflector.
+  void ApplyAdjointQ(const Eigen::Ref<const Eigen::MatrixXd>& reflectors,
+                     const Eigen::Ref<const Eigen::VectorXd>& tau,
+                     Eigen::Ref<Eigen::MatrixXd> target) {
+    const Eigen::Index b = tau.size();
+    V_ = reflectors.leftCols(b).triangularView<Eigen::StrictlyLower>();
+    V_.diagonal().setOnes();
+    T_.setZero(b, b);
+    for (Eigen::Index c = 0; c < b; ++c) {
+      T_(c, c) = tau(c);
+      if (c == 0) continue;
+      T_.col(c).head(c).noalias() = -tau(c) * (V_.leftCols(c).transpose() * V_.col(c));
+      T_.col(c).head(c) =
+          T_.topLeftCorner(c, c).triangularView<Eigen::Upper>() * T_.col(c).head(c);
+    }
+    W_.noalias() = V_.transpose() * target;
+    W_ = T_.transpose().triangularView<Eigen::Lower>() * W_;
+    target.noalias() -= V_ * W_;
   }
 
  private:
@@ -279,8 +287,9 @@ Status EstimateOutputErrorTerms(const std::vector<Eigen::MatrixXd>& outputs,
   // for the shared unknowns, whose last row holds the norm of the part of y that no
   // column explains. The reduced rows of all segments are stacked in one matrix.
   // Without exogenous inputs [O G] depends only on the segment length T, so its QR is
-  // computed once per distinct length, and the reflectors are applied to the outputs of
-  // all segments of that length at once (same factors as the QR of [O G y]).
+  // computed once per distinct length, and its reflectors are applied to the outputs of
+  // all segments of that length at once, as one block reflector (same factors as the
+  // QR of [O G y]).
   auto is_shared = [&](int s) {
     return p == 0 && static_cast<Eigen::Index>(m) * outputs[s].cols() >= n + q + 1;
   };
@@ -353,7 +362,14 @@ Status EstimateOutputErrorTerms(const std::vector<Eigen::MatrixXd>& outputs,
     for (int g = 0; g < count; ++g) {
       v.col(g) = Eigen::Map<const Eigen::VectorXd>(outputs[factor.segments[g]].data(), rows);
     }
-    v.applyOnTheLeft(factor.qr.householderQ().adjoint());
+    // The block reflector's T costs about (n + q)^2 m T flops, worth it once there
+    // are about as many segments as reflectors (Eigen's reflector-by-reflector
+    // application costs 4 (n + q) m T per segment either way).
+    if (count >= n + q) {
+      qr.ApplyAdjointQ(factor.qr.matrixQR(), factor.qr.hCoeffs(), v);
+    } else {
+      v.applyOnTheLeft(factor.qr.householderQ().adjoint());
+    }
     for (int g = 0; g < count; ++g) {
       const int s = factor.segments[g];
       r1y_shared.col(s) = v.col(g).head(n);
