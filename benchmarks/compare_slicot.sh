@@ -5,10 +5,14 @@
 #
 #   benchmarks/compare_slicot.sh [BUILD_DIR] [DRYER_FILE]
 #
-# Times are best-of wall times of the identification alone: sysid's identification_seconds
-# (fastest of 20 identifications, file reading and validation fits outside), Octave's
-# fastest of 3 x 20 calls of n4sid divided by 20. Needs `octave` and `octave-control`
-# (Debian: apt-get install octave octave-control); skipped with a message without them.
+# Times are best-of wall times of the identification alone, taken the same way on both
+# sides: sysid's identification_seconds (fastest of 20 identifications, file reading and
+# validation fits outside) against Octave's fastest of 60 single calls of n4sid. The
+# ratio uses those two. Octave's fastest mean over 20 consecutive calls (of 3 x 20, the
+# figure this script reported before) is printed beside it: it counts every
+# interruption of a loaded machine (20-50 % slower than the fastest call at a load of
+# 4 on 2 cores). Needs `octave` and `octave-control` (Debian: apt-get install octave
+# octave-control); skipped with a message without them.
 set -eu
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$here/build}
@@ -44,21 +48,27 @@ u = u - mean(u); y = y - mean(y);
 dat = iddata(y, u, 1);
 sys = n4sid(dat, 4, 's', 15);  % warm-up
 best = inf;
+best_mean = inf;
 for trial = 1:3
   t = tic;
   for k = 1:20
+    t1 = tic;
     sys = n4sid(dat, 4, 's', 15);
+    best = min(best, toc(t1));
   end
-  best = min(best, toc(t) / 20);
+  best_mean = min(best_mean, toc(t) / 20);
 end
-printf('%.9g\n', best);
+printf('%.9g %.9g\n', best, best_mean);
 OCTAVE
 slicot=$(octave --no-gui --quiet "$work/slicot.m" 2>/dev/null | tail -n 1)
 python3 - "$ours" "$slicot" "$fits" <<'PY'
 import sys
-ours, slicot, fits = float(sys.argv[1]), float(sys.argv[2]), sys.argv[3]
+ours, fits = float(sys.argv[1]), sys.argv[3]
+slicot, slicot_mean = (float(v) for v in sys.argv[2].split())
 print("dryer, order 4, s = 15, 600 samples")
 print("  sysid (ours):         %.3f ms  (validation fits %s %%)" % (ours * 1e3, fits))
-print("  SLICOT IB01AD/BD:     %.3f ms  (Octave control n4sid)" % (slicot * 1e3))
-print("  ratio ours / SLICOT:  %.2f" % (ours / slicot))
+print("  SLICOT IB01AD/BD:     %.3f ms  (Octave control n4sid; mean of 20 calls %.3f ms)"
+      % (slicot * 1e3, slicot_mean * 1e3))
+print("  ratio ours / SLICOT:  %.2f  (against the mean of 20: %.2f)"
+      % (ours / slicot, ours / slicot_mean))
 PY
