@@ -76,8 +76,8 @@ Eigen::MatrixXd ProjectOutRows(const Eigen::MatrixXd& M,
 // as one block reflector (compact WY, as LAPACK dgeqrf / dlarft / dlarfb):
 // H_0 .. H_{b-1} = I - V T V', V unit lower trapezoidal (the reflectors), T b x b upper
 // triangular, so the trailing update Q' A = A - V T' (V' A) is two matrix products.
-// Eigen's own blocking (48-column panels) leaves the 49-60 columns of a Hankel factor
-// almost entirely to column-by-column rank-1 updates.
+// Eigen's own blocking (48-column panels) leaves Hankel factors of 49-60 columns (the
+// benchmark's, the dryer's) almost entirely to column-by-column rank-1 updates.
 class InPlaceQr {
  public:
   void Compute(Eigen::Ref<Eigen::MatrixXd> a) { Compute(a, a.cols()); }
@@ -284,8 +284,9 @@ Status EstimateOutputErrorTerms(const std::vector<Eigen::MatrixXd>& outputs,
   const Eigen::MatrixXd& C = model->C;
   // Per segment, the QR of its regressor [O G y] (O = C A^k, G the columns of the
   // shared unknowns) gives n rows [R11 R12 r1y] for x0 and the reduced rows [R22 r2y]
-  // for the shared unknowns, whose last row holds the norm of the part of y that no
-  // column explains. The reduced rows of all segments are stacked in one matrix.
+  // for the shared unknowns, whose last row (if the segment has more rows than [O G]
+  // has columns) holds the norm of the part of y that no column explains. The reduced
+  // rows of all segments are stacked in one matrix.
   // Without exogenous inputs [O G] depends only on the segment length T, so its QR is
   // computed once per distinct length, and its reflectors are applied to the outputs of
   // all segments of that length at once, as one block reflector (same factors as the
@@ -362,9 +363,9 @@ Status EstimateOutputErrorTerms(const std::vector<Eigen::MatrixXd>& outputs,
     for (int g = 0; g < count; ++g) {
       v.col(g) = Eigen::Map<const Eigen::VectorXd>(outputs[factor.segments[g]].data(), rows);
     }
-    // The block reflector's T costs about (n + q)^2 m T flops, worth it once there
-    // are about as many segments as reflectors (Eigen's reflector-by-reflector
-    // application costs 4 (n + q) m T per segment either way).
+    // Either application costs about 4 (n + q) m T flops per segment; the block
+    // reflector runs them as two matrix products but first builds T, about
+    // (n + q)^2 m T flops, which pays once there are as many segments as reflectors.
     if (count >= n + q) {
       qr.ApplyAdjointQ(factor.qr.matrixQR(), factor.qr.hCoeffs(), v);
     } else {
@@ -536,7 +537,7 @@ Eigen::MatrixXd HankelFactor(const std::vector<Eigen::MatrixXd>& outputs,
   // formed: a Householder QR that stops after `kept` columns leaves them exact, and the
   // later rows of R enter no later merge. Each merge refactors those rows of R (at
   // most 4/3 r^3 flops against 2 r^2 c for c new rows), so a chunk holds 16 r rows:
-  // at most 4 % overhead, in a work matrix of at most 17 r x r (0.5 MB for r = 60).
+  // about 4 % overhead, in a work matrix of at most 17 r x r (0.5 MB for r = 60).
   // The first QR has no R yet and factors the new rows alone (a data set of at most
   // one chunk, such as one long record, is one QR). Any R with R'R = H H' serves:
   // every projection below uses only inner products of the rows of L = R'.
@@ -681,9 +682,9 @@ Status IdentifySubspace(const std::vector<Eigen::MatrixXd>& outputs,
             << " rows (block rows " << i << "); add segments or reduce block rows";
     return Status::Error(message.str());
   }
-  // The columns of L that the projections use: those before row yf + m (the rows of
-  // W_p+ and U_f-, which span those of W_p and U_f); the CVA weighting also needs the
-  // future outputs' own columns.
+  // The columns of L that the projections use: the first yf + m, where the rows of
+  // W_p+ and U_f- (which include those of W_p and U_f) end; the CVA weighting also
+  // needs the future outputs' own columns.
   const int kept = options.weighting == SubspaceWeighting::kCva ? r : yf + m;
   const Eigen::MatrixXd L = HankelFactor(outputs, inputs, layout, kept);
   const double tol = options.rank_tolerance;
