@@ -29,27 +29,37 @@ Eigen::MatrixXd Rows(const Eigen::MatrixXd& L, const std::vector<int>& indices) 
 
 // Least-squares coefficients Theta of the rows LY on the rows LX (both in the
 // L-space, where inner products equal those of the Hankel rows): min |LY - Theta LX|.
-// Rank-revealing (complete orthogonal decomposition), minimum norm.
-Eigen::MatrixXd Regress(const Eigen::MatrixXd& LY, const Eigen::MatrixXd& LX,
+// Rank-revealing (complete orthogonal decomposition), minimum norm. L is lower
+// triangular, so rows of L before row c are zero from column c on: when all rows of
+// LX are such rows, only the first c = columns columns are decomposed (the others
+// change neither Theta nor the rank decisions).
+Eigen::MatrixXd Regress(const Eigen::Ref<const Eigen::MatrixXd>& LY,
+                        const Eigen::Ref<const Eigen::MatrixXd>& LX, int columns,
                         double tolerance) {
   // The threshold must be set before compute(): the decomposition depends on the rank.
   Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod;
   cod.setThreshold(tolerance);
-  cod.compute(LX.transpose());
-  return cod.solve(LY.transpose()).transpose();
+  cod.compute(LX.leftCols(columns).transpose());
+  return cod.solve(LY.leftCols(columns).transpose()).transpose();
 }
 
-// Oblique projection of the rows Y along the rows U onto the rows W.
-Eigen::MatrixXd ObliqueProjection(const Eigen::MatrixXd& LY, const Eigen::MatrixXd& LW,
-                                  const Eigen::MatrixXd& LU, double tolerance) {
-  Eigen::MatrixXd LX(LW.rows() + LU.rows(), LW.cols());
-  LX << LW, LU;
-  const Eigen::MatrixXd theta = Regress(LY, LX, tolerance);
-  return theta.leftCols(LW.rows()) * LW;
+// Oblique projection of the rows Y along the rows U onto the rows W (rows of L before
+// row `columns`, see Regress).
+Eigen::MatrixXd ObliqueProjection(const Eigen::Ref<const Eigen::MatrixXd>& LY,
+                                  const Eigen::Ref<const Eigen::MatrixXd>& LW,
+                                  const Eigen::Ref<const Eigen::MatrixXd>& LU, int columns,
+                                  double tolerance) {
+  Eigen::MatrixXd LX(LW.rows() + LU.rows(), columns);
+  LX << LW.leftCols(columns), LU.leftCols(columns);
+  const Eigen::MatrixXd theta = Regress(LY, LX, columns, tolerance);
+  Eigen::MatrixXd projection(LY.rows(), LW.cols());
+  projection.noalias() = theta.leftCols(LW.rows()) * LW;
+  return projection;
 }
 
 // Removes from the rows of M their components in the row space of LU.
-Eigen::MatrixXd ProjectOutRows(const Eigen::MatrixXd& M, const Eigen::MatrixXd& LU) {
+Eigen::MatrixXd ProjectOutRows(const Eigen::MatrixXd& M,
+                               const Eigen::Ref<const Eigen::MatrixXd>& LU) {
   if (LU.rows() == 0) return M;
   Eigen::HouseholderQR<Eigen::MatrixXd> qr(LU.transpose());
   const Eigen::MatrixXd Q =
@@ -57,49 +67,121 @@ Eigen::MatrixXd ProjectOutRows(const Eigen::MatrixXd& M, const Eigen::MatrixXd& 
   return M - (M * Q) * Q.transpose();
 }
 
+// The R factor of a Householder QR, in place: a is overwritten with R in its upper
+// triangle (upper trapezoid if rows < cols; what is below is left as scratch). With
+// factored < cols, only the first `factored` columns are triangularized and the others
+// are only transformed: the first `factored` rows are then those of R, the rows below
+// them are not. Panels of kPanel columns are factored by Eigen's in-place
+// HouseholderQR, and each panel's reflectors H_0 .. H_{b-1} reach the trailing columns
+// as one block reflector (compact WY, as LAPACK dgeqrf / dlarft / dlarfb):
+// H_0 .. H_{b-1} = I - V T V', V unit lower trapezoidal (the reflectors), T b x b upper
+// triangular, so the trailing update Q' A = A - V T' (V' A) is two matrix products.
+// Eigen's own blocking (48-column panels) leaves Hankel factors of 49-60 columns (the
+// benchmark's, the dryer's) almost entirely to column-by-column rank-1 updates.
+class InPlaceQr {
+ public:
+  void Compute(Eigen::Ref<Eigen::MatrixXd> a) { Compute(a, a.cols()); }
+  void Compute(Eigen::Ref<Eigen::MatrixXd> a, Eigen::Index factored) {
+    const Eigen::Index rows = a.rows(), cols = a.cols();
+    const Eigen::Index size = std::min({rows, cols, factored});
+    for (Eigen::Index k = 0; k < size; k += kPanel) {
+      const Eigen::Index b = std::min<Eigen::Index>(kPanel, size - k);
+      const Eigen::Index height = rows - k, trailing = cols - k - b;
+      Eigen::Ref<Eigen::MatrixXd> panel = a.block(k, k, height, b);
+      const Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>> qr(panel);
+      if (trailing == 0) break;
+      ApplyAdjointQ(panel, qr.hCoeffs(), a.block(k, k + b, height, trailing));
+    }
+  }
+
+  // target = Q' target for Q = H_0 .. H_{b-1}, the reflectors of a Householder QR as
+  // Eigen stores them (essential parts below the diagonal of reflectors' b columns,
+  // coefficients tau), applied as one block reflector.
+  void ApplyAdjointQ(const Eigen::Ref<const Eigen::MatrixXd>& reflectors,
+                     const Eigen::Ref<const Eigen::VectorXd>& tau,
+                     Eigen::Ref<Eigen::MatrixXd> target) {
+    const Eigen::Index b = tau.size();
+    V_ = reflectors.leftCols(b).triangularView<Eigen::StrictlyLower>();
+    V_.diagonal().setOnes();
+    T_.setZero(b, b);
+    for (Eigen::Index c = 0; c < b; ++c) {
+      T_(c, c) = tau(c);
+      if (c == 0) continue;
+      T_.col(c).head(c).noalias() = -tau(c) * (V_.leftCols(c).transpose() * V_.col(c));
+      T_.col(c).head(c) =
+          T_.topLeftCorner(c, c).triangularView<Eigen::Upper>() * T_.col(c).head(c);
+    }
+    W_.noalias() = V_.transpose() * target;
+    W_ = T_.transpose().triangularView<Eigen::Lower>() * W_;
+    target.noalias() -= V_ * W_;
+  }
+
+ private:
+  static constexpr Eigen::Index kPanel = 8;
+  Eigen::MatrixXd V_, T_, W_;  // workspace, reused between calls
+};
+
 Eigen::MatrixXd SolveLeastSquares(const Eigen::MatrixXd& M, const Eigen::MatrixXd& rhs) {
   return M.colPivHouseholderQr().solve(rhs);
 }
 
-// The output-error regressor of one segment: rows k m .. k m + m - 1 hold
-// [C A^k, C Z_k (b, vec B), u_k (x) I (vec D), y_k], Z_k the state sensitivity to
-// [b, vec B]; the y column only with with_outputs.
-Eigen::MatrixXd Regressor(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C, int nb,
-                          const Eigen::MatrixXd& y, const Eigen::MatrixXd& u,
-                          bool with_outputs) {
+// Writes the output-error regressor of one segment into phi: rows k m .. k m + m - 1
+// hold [C A^k, C Z_k (b, vec B), u_k (x) I (vec D), y_k], Z_k the state sensitivity to
+// [b, vec B]; the y column only with with_outputs. C A^k and Z_k run as recursions,
+// C A^(k+1) = (C A^k) A and Z_(k+1) = A Z_k + [I, u_k (x) I], in buffers allocated once.
+void FillRegressor(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C, int nb,
+                   const Eigen::MatrixXd& y, const Eigen::MatrixXd& u, bool with_outputs,
+                   Eigen::MatrixXd* phi_out) {
   const int n = static_cast<int>(A.rows()), m = static_cast<int>(C.rows());
   const int p = static_cast<int>(u.rows());
   const int T = static_cast<int>(y.cols());
-  const int q = nb + n * p + m * p;
-  const bool affine = nb > 0;
-  Eigen::MatrixXd phi(static_cast<Eigen::Index>(m) * T, n + q + (with_outputs ? 1 : 0));
-  Eigen::MatrixXd Ak = Eigen::MatrixXd::Identity(n, n);
-  Eigen::MatrixXd Z = Eigen::MatrixXd::Zero(n, nb + n * p);
+  const int nz = nb + n * p;  // columns of Z
+  const int q = nz + m * p;
+  Eigen::MatrixXd& phi = *phi_out;
+  phi.resize(static_cast<Eigen::Index>(m) * T, n + q + (with_outputs ? 1 : 0));
+  phi.middleCols(n + nz, m * p).setZero();
+  Eigen::MatrixXd CAk = C, next_CAk(m, n);
+  Eigen::MatrixXd Z = Eigen::MatrixXd::Zero(n, nz), next_Z(n, nz);
   for (int k = 0; k < T; ++k) {
     auto block = phi.middleRows(static_cast<Eigen::Index>(k) * m, m);
-    block.leftCols(n) = C * Ak;
-    if (nb + n * p > 0) block.middleCols(n, nb + n * p) = C * Z;
+    block.leftCols(n) = CAk;
+    if (nz > 0) block.middleCols(n, nz).noalias() = C * Z;
     for (int c = 0; c < p; ++c) {
-      block.middleCols(n + nb + n * p + c * m, m) = u(c, k) * Eigen::MatrixXd::Identity(m, m);
+      block.middleCols(n + nz + c * m, m).diagonal().setConstant(u(c, k));
     }
     if (with_outputs) block.col(n + q) = y.col(k);
-    Ak = A * Ak;
-    if (nb + n * p > 0) {
-      Eigen::MatrixXd next = A * Z;
-      if (affine) next.leftCols(n) += Eigen::MatrixXd::Identity(n, n);
+    if (k + 1 == T) break;
+    next_CAk.noalias() = CAk * A;
+    CAk.swap(next_CAk);
+    if (nz > 0) {
+      next_Z.noalias() = A * Z;
+      if (nb > 0) next_Z.leftCols(n).diagonal().array() += 1.0;
       for (int c = 0; c < p; ++c) {
-        next.middleCols(nb + c * n, n) += u(c, k) * Eigen::MatrixXd::Identity(n, n);
+        next_Z.middleCols(nb + c * n, n).diagonal().array() += u(c, k);
       }
-      Z = std::move(next);
+      Z.swap(next_Z);
     }
   }
-  return phi;
 }
 
+// Rank of the x0 columns C A^k of a regressor, from the leading rows of their R factor
+// (the top-left corner of the regressor's R, upper triangular): R11 = Q1' [C A^k] has
+// the same singular values, so the column-pivoted QR of this small corner decides the
+// rank as that of the m T x n columns would, to rounding.
+int ObservableRank(const Eigen::MatrixXd& R11) {
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> observability(R11.rows(), R11.cols());
+  observability.setThreshold(1e-10);
+  observability.compute(R11);
+  return static_cast<int>(observability.rank());
+}
+
+// A segment length's regressor [C A^k, C Z_k] (no outputs, no inputs) and its QR, shared
+// by the segments of that length.
 struct RegressorFactor {
   Eigen::HouseholderQR<Eigen::MatrixXd> qr;
   Eigen::MatrixXd R;  // (n + q) x (n + q), upper triangular
   int observable_rank = 0;
+  std::vector<int> segments;
 };
 
 }  // namespace
@@ -200,38 +282,61 @@ Status EstimateOutputErrorTerms(const std::vector<Eigen::MatrixXd>& outputs,
   const int S = static_cast<int>(outputs.size());
   const Eigen::MatrixXd& A = model->A;
   const Eigen::MatrixXd& C = model->C;
-  std::vector<Eigen::MatrixXd> r11(S), r12(S);
-  std::vector<Eigen::VectorXd> r1y(S);
-  std::vector<Eigen::MatrixXd> reduced;
-  int reduced_rows = 0;
-  // Without exogenous inputs the regressor [C A^k, C Z_k] of a segment depends only on
-  // its length T, so its QR is computed once per distinct length and each segment only
-  // applies the reflectors to its outputs (same factors as the QR of [O G y]).
+  // Per segment, the QR of its regressor [O G y] (O = C A^k, G the columns of the
+  // shared unknowns) gives n rows [R11 R12 r1y] for x0 and the reduced rows [R22 r2y]
+  // for the shared unknowns, whose last row (if the segment has more rows than [O G]
+  // has columns) holds the norm of the part of y that no column explains. The reduced
+  // rows of all segments are stacked in one matrix.
+  // Without exogenous inputs [O G] depends only on the segment length T, so its QR is
+  // computed once per distinct length, and its reflectors are applied to the outputs of
+  // all segments of that length at once, as one block reflector (same factors as the
+  // QR of [O G y]).
+  auto is_shared = [&](int s) {
+    return p == 0 && static_cast<Eigen::Index>(m) * outputs[s].cols() >= n + q + 1;
+  };
+  std::vector<Eigen::Index> offset(S + 1, 0);  // rows of the stacked reduced problem
+  for (int s = 0; s < S; ++s) {
+    const Eigen::Index rows = static_cast<Eigen::Index>(m) * outputs[s].cols();
+    const Eigen::Index keep =
+        is_shared(s) ? q + 1 : std::max<Eigen::Index>(0, std::min<Eigen::Index>(rows, n + q + 1) - n);
+    offset[s + 1] = offset[s] + keep;
+  }
+  Eigen::MatrixXd stacked(offset[S], q + 1);
+  std::vector<Eigen::MatrixXd> tops(S);  // [R11 R12 r1y] (n x (n + q + 1)), own QR only
+  std::vector<const RegressorFactor*> shared_factor(S, nullptr);
+  Eigen::MatrixXd r1y_shared(n, S);
   std::map<int, RegressorFactor> factors;
+  Eigen::MatrixXd phi;
+  InPlaceQr qr;
   for (int s = 0; s < S; ++s) {
     const Eigen::MatrixXd& y = outputs[s];
     const int T = static_cast<int>(y.cols());
     const Eigen::Index rows = static_cast<Eigen::Index>(m) * T;
-    const bool shared = p == 0 && rows >= n + q + 1;
-    Eigen::MatrixXd phi;
-    if (shared && factors.count(T) == 0) {
-      phi = Regressor(A, C, nb, y, Eigen::MatrixXd(), /*with_outputs=*/false);
-      RegressorFactor& factor = factors[T];
-      factor.qr.compute(phi);
-      factor.R = factor.qr.matrixQR().topRows(n + q).triangularView<Eigen::Upper>();
-      Eigen::ColPivHouseholderQR<Eigen::MatrixXd> observability(phi.leftCols(n));
-      observability.setThreshold(1e-10);
-      factor.observable_rank = static_cast<int>(observability.rank());
-    } else if (!shared) {
-      phi = Regressor(A, C, nb, y, p > 0 ? inputs[s] : Eigen::MatrixXd(), true);
-    }
     int observable_rank = 0;
-    if (shared) {
-      observable_rank = factors[T].observable_rank;
+    if (is_shared(s)) {
+      auto [it, inserted] = factors.try_emplace(T);
+      RegressorFactor& factor = it->second;
+      if (inserted) {
+        FillRegressor(A, C, nb, y, Eigen::MatrixXd(), /*with_outputs=*/false, &phi);
+        factor.qr.compute(phi);
+        factor.R = factor.qr.matrixQR().topRows(n + q).triangularView<Eigen::Upper>();
+        factor.observable_rank = ObservableRank(factor.R.topLeftCorner(n, n));
+      }
+      factor.segments.push_back(s);
+      shared_factor[s] = &factor;
+      observable_rank = factor.observable_rank;
     } else {
-      Eigen::ColPivHouseholderQR<Eigen::MatrixXd> observability(phi.leftCols(n));
-      observability.setThreshold(1e-10);
-      observable_rank = static_cast<int>(observability.rank());
+      FillRegressor(A, C, nb, y, p > 0 ? inputs[s] : Eigen::MatrixXd(), true, &phi);
+      qr.Compute(phi);
+      const Eigen::Index top = std::min<Eigen::Index>(rows, n);
+      observable_rank = ObservableRank(
+          phi.topLeftCorner(top, n).triangularView<Eigen::Upper>().toDenseMatrix());
+      if (observable_rank == n) {
+        tops[s] = phi.topRows(n).triangularView<Eigen::Upper>();
+        const Eigen::Index keep = offset[s + 1] - offset[s];
+        stacked.middleRows(offset[s], keep) =
+            phi.block(n, n, keep, q + 1).triangularView<Eigen::Upper>();
+      }
     }
     if (observable_rank < n) {
       std::ostringstream message;
@@ -250,43 +355,35 @@ Status EstimateOutputErrorTerms(const std::vector<Eigen::MatrixXd>& outputs,
       }
       return Status::Error(message.str());
     }
-    if (shared) {
-      const RegressorFactor& factor = factors[T];
-      const Eigen::Map<const Eigen::VectorXd> y_vector(y.data(), rows);
-      const Eigen::VectorXd v = factor.qr.householderQ().adjoint() * y_vector;
-      r11[s] = factor.R.topLeftCorner(n, n);
-      r12[s] = factor.R.block(0, n, n, q);
-      r1y[s] = v.head(n);
-      if (q > 0) {
-        Eigen::MatrixXd block = Eigen::MatrixXd::Zero(q + 1, q + 1);
-        block.topLeftCorner(q, q) = factor.R.bottomRightCorner(q, q);
-        block.col(q).head(q) = v.segment(n, q);
-        block(q, q) = v.tail(rows - n - q).norm();
-        reduced.push_back(std::move(block));
-        reduced_rows += q + 1;
-      }
-      continue;
+  }
+  for (const auto& [T, factor] : factors) {
+    const Eigen::Index rows = static_cast<Eigen::Index>(m) * T;
+    const int count = static_cast<int>(factor.segments.size());
+    Eigen::MatrixXd v(rows, count);  // the outputs as vectors, then Q' times them
+    for (int g = 0; g < count; ++g) {
+      v.col(g) = Eigen::Map<const Eigen::VectorXd>(outputs[factor.segments[g]].data(), rows);
     }
-    Eigen::HouseholderQR<Eigen::MatrixXd> qr(phi);
-    const Eigen::MatrixXd R = qr.matrixQR().triangularView<Eigen::Upper>();
-    r11[s] = R.topLeftCorner(n, n);
-    r12[s] = R.block(0, n, n, q);
-    r1y[s] = R.block(0, n + q, n, 1);
-    const Eigen::Index keep = std::min<Eigen::Index>(rows, n + q + 1) - n;
-    if (keep > 0 && q > 0) {
-      reduced.push_back(R.block(n, n, keep, q + 1));
-      reduced_rows += static_cast<int>(keep);
+    // Either application costs about 4 (n + q) m T flops per segment; the block
+    // reflector runs them as two matrix products but first builds T, about
+    // (n + q)^2 m T flops, which pays once there are as many segments as reflectors.
+    if (count >= n + q) {
+      qr.ApplyAdjointQ(factor.qr.matrixQR(), factor.qr.hCoeffs(), v);
+    } else {
+      v.applyOnTheLeft(factor.qr.householderQ().adjoint());
+    }
+    for (int g = 0; g < count; ++g) {
+      const int s = factor.segments[g];
+      r1y_shared.col(s) = v.col(g).head(n);
+      auto block = stacked.middleRows(offset[s], q + 1);
+      block.topLeftCorner(q, q) = factor.R.bottomRightCorner(q, q);
+      block.col(q).head(q) = v.col(g).segment(n, q);
+      block.row(q).head(q).setZero();
+      block(q, q) = v.col(g).tail(rows - n - q).norm();
     }
   }
   Eigen::VectorXd theta = Eigen::VectorXd::Zero(q);
   int gauge = 0;
   if (q > 0) {
-    Eigen::MatrixXd stacked(reduced_rows, q + 1);
-    int row = 0;
-    for (const Eigen::MatrixXd& block : reduced) {
-      stacked.middleRows(row, block.rows()) = block;
-      row += static_cast<int>(block.rows());
-    }
     Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod;
     cod.setThreshold(rank_tolerance);
     cod.compute(stacked.leftCols(q));
@@ -306,15 +403,18 @@ Status EstimateOutputErrorTerms(const std::vector<Eigen::MatrixXd>& outputs,
     model->D.col(c) = theta.segment(nb + n * p + c * m, m);
   }
   initial_states->resize(S);
-  double total = 0.0;
   for (int s = 0; s < S; ++s) {
-    (*initial_states)[s] =
-        r11[s].triangularView<Eigen::Upper>().solve(r1y[s] - r12[s] * theta);
-    const Eigen::MatrixXd yhat = Simulate(*model, (*initial_states)[s],
-                                          static_cast<int>(outputs[s].cols()),
-                                          p > 0 ? inputs[s] : Eigen::MatrixXd());
-    total += 0.5 * (outputs[s] - yhat).squaredNorm();
+    const Eigen::MatrixXd& R = shared_factor[s] != nullptr ? shared_factor[s]->R : tops[s];
+    const Eigen::VectorXd r1y =
+        shared_factor[s] != nullptr ? r1y_shared.col(s) : tops[s].col(n + q);
+    (*initial_states)[s] = R.topLeftCorner(n, n).triangularView<Eigen::Upper>().solve(
+        r1y - R.block(0, n, n, q) * theta);
   }
+  // With each x0 back-substituted, segment s leaves exactly the residual of its reduced
+  // rows, so 0.5 sum |y - yhat|^2 of the simulated outputs is that of the stacked rows.
+  Eigen::VectorXd residual = stacked.col(q);
+  if (q > 0) residual.noalias() -= stacked.leftCols(q) * theta;
+  const double total = 0.5 * residual.squaredNorm();
   if (cost != nullptr) *cost = total;
   if (b_gauge_dimension != nullptr) *b_gauge_dimension = gauge;
   return Status::Ok();
@@ -423,25 +523,35 @@ struct HankelLayout {
   }
 };
 
-// L (r x r) with L L' = H H', from a streaming QR of H'.
+// The first `kept` columns of L (r x r) with L L' = H H', from a streaming QR of H'.
 Eigen::MatrixXd HankelFactor(const std::vector<Eigen::MatrixXd>& outputs,
                              const std::vector<Eigen::MatrixXd>& inputs,
-                             const HankelLayout& layout) {
+                             const HankelLayout& layout, int kept) {
   const int S = static_cast<int>(outputs.size());
   const int i = layout.i, m = layout.m, p = layout.p, o = layout.o, r = layout.r;
   const int uf = layout.uf, up = layout.up, yp = layout.yp, yf = layout.yf;
   // H' (j x r), one row per Hankel column: [1, U_f, U_p, Y_p, Y_f]. Its R factor is
   // accumulated chunk by chunk (QR of [R; next rows of H'], as in a tall-skinny QR),
-  // so the j x r matrix is never formed: the work stays in cache and the cost is
-  // linear in the number of frames. Any R with R'R = H H' serves: every projection
-  // below uses only inner products of the rows of L = R'.
-  const int chunk = std::max(8 * r, 256);
-  Eigen::MatrixXd work = Eigen::MatrixXd::Zero(r + chunk, r);
-  Eigen::HouseholderQR<Eigen::MatrixXd> qr(r + chunk, r);
-  int filled = 0;  // rows of H' in work below the current R
+  // so the j x r matrix is never formed and the cost is linear in the number of
+  // frames. Only the first `kept` rows of R (the first `kept` columns of L = R') are
+  // formed: a Householder QR that stops after `kept` columns leaves them exact, and the
+  // later rows of R enter no later merge. Each merge refactors those rows of R (at
+  // most 4/3 r^3 flops against 2 r^2 c for c new rows), so a chunk holds 16 r rows:
+  // about 4 % overhead, in a work matrix of at most 17 r x r (0.5 MB for r = 60).
+  // The first QR has no R yet and factors the new rows alone (a data set of at most
+  // one chunk, such as one long record, is one QR). Any R with R'R = H H' serves:
+  // every projection below uses only inner products of the rows of L = R'.
+  const int chunk = std::max(16 * r, 256);
+  Eigen::MatrixXd work(kept + chunk, r);
+  InPlaceQr qr;
+  int filled = 0;       // rows of H' in work below row kept
+  bool have_r = false;  // rows 0 .. kept - 1 of work hold those of R of the rows so far
   auto compress = [&]() {
-    qr.compute(work.topRows(r + filled));
-    work.topRows(r) = qr.matrixQR().topRows(r).triangularView<Eigen::Upper>();
+    const int top = have_r ? 0 : kept;  // j >= r: the first QR has at least r rows
+    qr.Compute(work.middleRows(top, kept - top + filled), kept);
+    if (!have_r) work.topRows(kept) = work.middleRows(kept, kept);
+    work.topRows(kept).triangularView<Eigen::StrictlyLower>().setZero();
+    have_r = true;
     filled = 0;
   };
   for (int s = 0; s < S; ++s) {
@@ -449,7 +559,7 @@ Eigen::MatrixXd HankelFactor(const std::vector<Eigen::MatrixXd>& outputs,
     const int js = static_cast<int>(y.cols()) - 2 * i + 1;
     for (int c0 = 0; c0 < js;) {
       const int count = std::min(js - c0, chunk - filled);
-      auto rows = work.middleRows(r + filled, count);
+      auto rows = work.middleRows(kept + filled, count);
       // Column by column of H' (contiguous in memory): row k m + a of the future
       // block of column c is y(a, c + i + k), of the past block y(a, c + k).
       if (o) rows.col(0).setOnes();
@@ -469,7 +579,7 @@ Eigen::MatrixXd HankelFactor(const std::vector<Eigen::MatrixXd>& outputs,
     }
   }
   if (filled > 0) compress();
-  Eigen::MatrixXd L = work.topRows(r).transpose();
+  Eigen::MatrixXd L = work.topRows(kept).transpose();
   if (o) L.col(0).setZero();  // orthogonal to the constant row: centred data
   return L;
 }
@@ -487,33 +597,34 @@ Status EstimateNoiseModel(const std::vector<Eigen::MatrixXd>& outputs,
   const double tol = options.rank_tolerance;
   AffineStateSpace& model = *model_out;
   SubspaceSummary& summary = result->summary;
-  std::vector<int> wp_plus, uf_minus, yf_minus, ui_rows, yi_rows;
-  AppendRange(layout.up, i * p, &wp_plus);
-  AppendRange(layout.uf, p, &wp_plus);
-  AppendRange(layout.yp, i * m, &wp_plus);
-  AppendRange(layout.yf, m, &wp_plus);
-  AppendRange(layout.uf + p, (i - 1) * p, &uf_minus);
-  AppendRange(layout.yf + m, (i - 1) * m, &yf_minus);
-  AppendRange(layout.uf, p, &ui_rows);
-  AppendRange(layout.yf, m, &yi_rows);
   if (options.estimate_kalman_gain) {
-    // States in the L-space, residuals, covariances.
+    // States in the L-space, residuals, covariances. W_p+ = [U_p; u_i; Y_p; y_i] and
+    // U_f- are gathered; the other blocks are contiguous rows of L.
+    std::vector<int> wp_plus, uf_minus;
+    AppendRange(layout.up, i * p, &wp_plus);
+    AppendRange(layout.uf, p, &wp_plus);
+    AppendRange(layout.yp, i * m, &wp_plus);
+    AppendRange(layout.yf, m, &wp_plus);
+    AppendRange(layout.uf + p, (i - 1) * p, &uf_minus);
+    const auto Ui = L.middleRows(layout.uf, p);
+    const auto Yi = L.middleRows(layout.yf, m);
     const Eigen::MatrixXd Xi = SolveLeastSquares(Gamma, Oi);
     const Eigen::MatrixXd Oi1 =
-        ObliqueProjection(Rows(L, yf_minus), Rows(L, wp_plus), Rows(L, uf_minus), tol);
+        ObliqueProjection(L.middleRows(layout.yf + m, (i - 1) * m), Rows(L, wp_plus),
+                          Rows(L, uf_minus), layout.yf + m, tol);
     const Eigen::MatrixXd Xi1 = SolveLeastSquares(Gamma.topRows((i - 1) * m), Oi1);
-    Eigen::MatrixXd w = Xi1 - model.A * Xi;
-    Eigen::MatrixXd v = Rows(L, yi_rows) - model.C * Xi;
+    Eigen::MatrixXd w = Xi1;
+    w.noalias() -= model.A * Xi;
+    Eigen::MatrixXd v = Yi;
+    v.noalias() -= model.C * Xi;
     if (p > 0) {
-      const Eigen::MatrixXd Ui = Rows(L, ui_rows);
-      w -= model.B * Ui;
-      v -= model.D * Ui;
+      w.noalias() -= model.B * Ui;
+      v.noalias() -= model.D * Ui;
     }
     const double scale = 1.0 / j;
     const Eigen::MatrixXd Q = scale * w * w.transpose();
     const Eigen::MatrixXd Sc = scale * w * v.transpose();
     const Eigen::MatrixXd Rv = scale * v * v.transpose();
-    const Eigen::MatrixXd Yi = Rows(L, yi_rows);
     const double output_scale = scale * Yi.squaredNorm() / m;
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> rv_eigen(0.5 * (Rv + Rv.transpose()),
                                                             Eigen::EigenvaluesOnly);
@@ -562,7 +673,7 @@ Status IdentifySubspace(const std::vector<Eigen::MatrixXd>& outputs,
   SLDS_RETURN_IF_ERROR(ChooseBlockRows(outputs, options, m, shortest, &i));
   const HankelLayout layout(i, m, p, options.affine);
   const int r = layout.r;
-  const int up = layout.up, uf = layout.uf, yp = layout.yp, yf = layout.yf;
+  const int up = layout.up, uf = layout.uf, yf = layout.yf;
   int j = 0;
   for (int s = 0; s < S; ++s) j += static_cast<int>(outputs[s].cols()) - 2 * i + 1;
   if (j < r) {
@@ -571,17 +682,17 @@ Status IdentifySubspace(const std::vector<Eigen::MatrixXd>& outputs,
             << " rows (block rows " << i << "); add segments or reduce block rows";
     return Status::Error(message.str());
   }
-  const Eigen::MatrixXd L = HankelFactor(outputs, inputs, layout);
+  // The columns of L that the projections use: the first yf + m, where the rows of
+  // W_p+ and U_f- (which include those of W_p and U_f) end; the CVA weighting also
+  // needs the future outputs' own columns.
+  const int kept = options.weighting == SubspaceWeighting::kCva ? r : yf + m;
+  const Eigen::MatrixXd L = HankelFactor(outputs, inputs, layout, kept);
   const double tol = options.rank_tolerance;
 
-  std::vector<int> wp, uf_rows, yf_rows;
-  AppendRange(up, i * p, &wp);
-  AppendRange(yp, i * m, &wp);
-  AppendRange(uf, i * p, &uf_rows);
-  AppendRange(yf, i * m, &yf_rows);
-  const Eigen::MatrixXd LUf = Rows(L, uf_rows);
-  const Eigen::MatrixXd LYf = Rows(L, yf_rows);
-  const Eigen::MatrixXd Oi = ObliqueProjection(LYf, Rows(L, wp), LUf, tol);
+  // The row blocks of H are contiguous rows of L: W_p = [U_p; Y_p] is rows up .. yf - 1.
+  const auto LUf = L.middleRows(uf, i * p);
+  const auto LYf = L.middleRows(yf, i * m);
+  const Eigen::MatrixXd Oi = ObliqueProjection(LYf, L.middleRows(up, yf - up), LUf, yf, tol);
 
   // Weighted SVD.
   Eigen::MatrixXd weighted;
@@ -607,7 +718,9 @@ Status IdentifySubspace(const std::vector<Eigen::MatrixXd>& outputs,
       W1_inverse = Ry.transpose();
     }
   }
-  Eigen::BDCSVD<Eigen::MatrixXd> svd(weighted, Eigen::ComputeThinU);
+  // Every weighting leaves the columns from yf on zero (Oi lies in the rows of W_p), so
+  // the SVD is taken of the first yf columns.
+  Eigen::BDCSVD<Eigen::MatrixXd> svd(weighted.leftCols(yf), Eigen::ComputeThinU);
   const Eigen::VectorXd sv = svd.singularValues();
   SubspaceSummary& summary = result->summary;
   summary = SubspaceSummary();
