@@ -34,24 +34,30 @@ Eigen::VectorXd AngleSd(const Eigen::MatrixXd& U, const Eigen::MatrixXd& M,
 }  // namespace
 
 Status LeaveOneClipOutPcaResidualVariance(const std::vector<Eigen::MatrixXd>& angles,
-                                          int components, Eigen::VectorXd* variance) {
+                                          int components, Eigen::VectorXd* variance,
+                                          int max_folds) {
   CHECK(variance != nullptr);
   if (angles.empty()) return Status::Error("no clips for the PCA residual variance");
+  if (max_folds < 2) return Status::Error("max_folds must be >= 2");
   const int d = static_cast<int>(angles[0].rows());
   Eigen::VectorXd sum = Eigen::VectorXd::Zero(d);
   double frames = 0.0;
   PcaOptions options;
   options.components = components;
-  for (size_t c = 0; c < angles.size(); ++c) {
+  const int clips = static_cast<int>(angles.size());
+  const int folds = std::min(clips, max_folds);
+  for (int f = 0; f < folds; ++f) {
     std::vector<Eigen::MatrixXd> others;
-    for (size_t o = 0; o < angles.size(); ++o) {
-      if (o != c || angles.size() == 1) others.push_back(angles[o]);
+    for (int o = 0; o < clips; ++o) {
+      if (o % folds != f || clips == 1) others.push_back(angles[o]);
     }
     Pca pca;
     SLDS_RETURN_IF_ERROR(FitPca(others, options, &pca).WithContext("PCA residual variance"));
-    const Eigen::MatrixXd residual = angles[c] - pca.Reconstruct(pca.Project(angles[c]));
-    sum += residual.array().square().rowwise().sum().matrix();
-    frames += static_cast<double>(angles[c].cols());
+    for (int c = f; c < clips; c += folds) {
+      const Eigen::MatrixXd residual = angles[c] - pca.Reconstruct(pca.Project(angles[c]));
+      sum += residual.array().square().rowwise().sum().matrix();
+      frames += static_cast<double>(angles[c].cols());
+    }
   }
   *variance = sum / frames;
   return Status::Ok();

@@ -43,9 +43,14 @@ namespace slds {
 // Per-angle variance of the PCA reconstruction residual (I - U U')(a - mean) of clips
 // that took no part in the PCA: for each clip c, the PCA with q components of the other
 // clips, residual variance on c; averaged over all frames (one clip: its own PCA).
-// angles: channels x T_c per clip.
+// angles: channels x T_c per clip. With more than max_folds clips the clips are dealt
+// into max_folds folds (clip c into fold c mod max_folds) and each fold is held out in
+// turn, so that the cost stays max_folds PCA fits, linear in the frames (one PCA per
+// clip made learning quadratic in the number of clips); up to max_folds clips it is
+// leave-one-clip-out exactly.
 Status LeaveOneClipOutPcaResidualVariance(const std::vector<Eigen::MatrixXd>& angles,
-                                          int components, Eigen::VectorXd* variance);
+                                          int components, Eigen::VectorXd* variance,
+                                          int max_folds = 10);
 
 // Predictive standard deviations in degrees of the switching and linear predictions of
 // one clip: (*sds)["switching_sd"] and (*sds)["linear_sd"], one channels x T matrix per
