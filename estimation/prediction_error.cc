@@ -460,12 +460,17 @@ class GramCompressedResidual : public ceres::CostFunction {
     // |M(:, P)|^2 = r' r to the factorization's rounding, which is relative to |G| and so
     // may be large against a small cost: scaled to |r| exactly, so that the cost Ceres
     // reads here equals the one of the evaluations without Jacobians.
+    // Constant blocks (no Jacobian asked) leave P below the block's parameter count:
+    // the rows past P + 1 are zero.
     const double norm = M.col(P).norm();
-    out = norm > 0.0 ? Eigen::VectorXd(M.col(P) * (r.norm() / norm)) : Eigen::VectorXd(M.col(P));
+    out.setZero();
+    out.head(P + 1) = norm > 0.0 ? Eigen::VectorXd(M.col(P) * (r.norm() / norm)) : Eigen::VectorXd(M.col(P));
     offset = 0;
     for (size_t k = 0; k < sizes.size(); ++k) {
       if (jacobians[k] == nullptr) continue;
-      Eigen::Map<RowMajor>(jacobians[k], rows, sizes[k]) = M.middleCols(offset, sizes[k]);
+      Eigen::Map<RowMajor> block(jacobians[k], rows, sizes[k]);
+      block.setZero();
+      block.topRows(P + 1) = M.middleCols(offset, sizes[k]);
       offset += sizes[k];
     }
     return true;

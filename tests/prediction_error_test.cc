@@ -321,6 +321,35 @@ TEST(PredictionErrorTest, LinearSolversTakeTheSameSteps) {
   }
 }
 
+// Compressing long segments (their Gram matrix in square-root form) changes no step:
+// the same costs after the same iterations, with every block free and with C held
+// (Ceres then asks for no Jacobian of C, so the compressed block has zero rows).
+TEST(PredictionErrorTest, GramCompressionTakesTheSameSteps) {
+  const NoisyProblem problem = MakeProblem(3, 2, 3, 300, 4);
+  for (JacobianMethod method : {JacobianMethod::kAutodiff, JacobianMethod::kAnalytic}) {
+    for (bool hold_C : {false, true}) {
+      std::vector<double> costs;
+      std::vector<int> iterations;
+      for (bool compress : {false, true}) {
+        PredictionErrorOptions options;
+        options.jacobian = method;
+        options.hold_C = hold_C;
+        options.compress_long_segments = compress;
+        options.max_iterations = 8;
+        std::vector<AffineStateSpace> models = {problem.start.model};
+        std::vector<Eigen::VectorXd> x0 = problem.start.initial_states;
+        PredictionErrorSummary summary;
+        ASSERT_TRUE(RefinePredictionError(problem.segments, options, &models, &x0, &summary).ok());
+        ASSERT_LT(summary.final_cost, summary.initial_cost);
+        costs.push_back(summary.final_cost);
+        iterations.push_back(summary.successful_steps);
+      }
+      EXPECT_NEAR(costs[1], costs[0], 1e-9 * costs[0]) << "hold_C " << hold_C;
+      EXPECT_EQ(iterations[1], iterations[0]) << "hold_C " << hold_C;
+    }
+  }
+}
+
 TEST(PredictionErrorTest, RejectsAnUnstableInitialPredictor) {
   NoisyProblem problem = MakeProblem(2, 1, 5, 40, 9);
   std::vector<AffineStateSpace> models = {problem.start.model};
