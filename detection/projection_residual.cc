@@ -1,8 +1,12 @@
 #include "slds/detection/projection_residual.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <sstream>
+#include <utility>
 
 #include <Eigen/QR>
 #include <Eigen/SVD>
@@ -11,44 +15,349 @@
 namespace slds {
 namespace {
 
+// The two passes' kernels work on four doubles at a time (GCC/Clang vector
+// extensions), as Wide (one 256-bit AVX register) on machines with AVX2 and as Narrow
+// (two SSE2 registers, the x86-64 baseline) elsewhere, picked at run time. Both do the
+// same lane-wise additions and multiplications in the same order (no fused
+// multiply-add), so they give the same bits.
+typedef double Double2 __attribute__((vector_size(16)));
+typedef double Wide __attribute__((vector_size(32)));
+struct Narrow {
+  Double2 lo, hi;
+};
+constexpr int kLanes = 4;
+#define SLDS_INLINE inline __attribute__((always_inline))
+
+SLDS_INLINE Narrow operator+(Narrow a, Narrow b) { return {a.lo + b.lo, a.hi + b.hi}; }
+SLDS_INLINE Narrow operator-(Narrow a, Narrow b) { return {a.lo - b.lo, a.hi - b.hi}; }
+SLDS_INLINE Narrow operator*(Narrow a, Narrow b) { return {a.lo * b.lo, a.hi * b.hi}; }
+SLDS_INLINE Narrow operator*(double a, Narrow b) { return {a * b.lo, a * b.hi}; }
+SLDS_INLINE Narrow& operator+=(Narrow& a, Narrow b) { return a = a + b; }
+SLDS_INLINE Narrow& operator-=(Narrow& a, Narrow b) { return a = a - b; }
+SLDS_INLINE Narrow& operator*=(Narrow& a, double b) { return a = b * a; }
+SLDS_INLINE double LaneSum(Narrow v) { return (v.lo[0] + v.lo[1]) + (v.hi[0] + v.hi[1]); }
+SLDS_INLINE double LaneSum(Wide v) { return (v[0] + v[1]) + (v[2] + v[3]); }
+
+// Zeroed storage for `count` groups of four doubles on a 32-byte boundary, viewed as
+// Wide or Narrow.
+class LanesBuffer {
+ public:
+  explicit LanesBuffer(size_t count) : storage_(count * kLanes + kLanes - 1, 0.0) {
+    const uintptr_t address = reinterpret_cast<uintptr_t>(storage_.data());
+    const uintptr_t aligned = (address + 8 * kLanes - 1) & ~(uintptr_t{8 * kLanes} - 1);
+    data_ = reinterpret_cast<double*>(aligned);
+  }
+  double* doubles() { return data_; }
+
+ private:
+  std::vector<double> storage_;
+  double* data_;
+};
+
+// a . b over `quads` Lanes, with four partial sums so the additions do not wait on
+// each other.
+template <class Lanes>
+SLDS_INLINE double Dot(const Lanes* a, const Lanes* b, int quads) {
+  Lanes s0 = {}, s1 = s0, s2 = s0, s3 = s0;
+  int r = 0;
+  for (; r + 3 < quads; r += 4) {
+    s0 += a[r] * b[r];
+    s1 += a[r + 1] * b[r + 1];
+    s2 += a[r + 2] * b[r + 2];
+    s3 += a[r + 3] * b[r + 3];
+  }
+  for (; r < quads; ++r) s0 += a[r] * b[r];
+  return LaneSum((s0 + s1) + (s2 + s3));
+}
+
+// Reflectors per panel of the block Householder update below.
+constexpr int kPanel = 4;
+
+// Applies the kb = KB reflectors of the panel starting at column k0 (vectors v_a in B's
+// columns k0 + a, factors tau_a, gram[a][c] = v_a . v_c) to the NC columns j, j + 1, ..
+// of [R; B]. Reflector a changes only R's row k0 + a and B, so with w_a = R(k0 + a, j) +
+// v_a . B_j (one sweep over B_j for all KB dots) applying them in order is
+// z_a = tau_a (w_a - sum_{c < a} gram[a][c] z_c), R(k0 + a, j) -= z_a, and
+// B_j -= sum_a z_a v_a (a second sweep): the compact WY form of the panel.
+template <class Lanes, int KB, int NC>
+SLDS_INLINE void ApplyPanel(int n, int quads, int k0, const double* tau,
+                            const double (*gram)[kPanel], double* R, Lanes* B, int j) {
+  const Lanes* v = B + k0 * quads;
+  Lanes* c = B + j * quads;
+  Lanes acc[NC][KB];
+  for (int s = 0; s < NC; ++s) {
+    for (int a = 0; a < KB; ++a) acc[s][a] = Lanes{};
+  }
+  for (int r = 0; r < quads; ++r) {
+    for (int s = 0; s < NC; ++s) {
+      const Lanes column = c[s * quads + r];
+      for (int a = 0; a < KB; ++a) acc[s][a] += v[a * quads + r] * column;
+    }
+  }
+  double z[NC][KB];
+  for (int s = 0; s < NC; ++s) {
+    double* R_j = R + static_cast<Eigen::Index>(j + s) * n + k0;
+    for (int a = 0; a < KB; ++a) {
+      double w = R_j[a] + LaneSum(acc[s][a]);
+      for (int b = 0; b < a; ++b) w -= gram[a][b] * z[s][b];
+      z[s][a] = tau[a] * w;
+      R_j[a] -= z[s][a];
+    }
+  }
+  for (int r = 0; r < quads; ++r) {
+    for (int s = 0; s < NC; ++s) {
+      Lanes column = c[s * quads + r];
+      for (int a = 0; a < KB; ++a) column -= z[s][a] * v[a * quads + r];
+      c[s * quads + r] = column;
+    }
+  }
+}
+
+template <class Lanes, int KB>
+SLDS_INLINE void ApplyPanelToTrailing(int n, int quads, int k0, const double* tau,
+                                      const double (*gram)[kPanel], double* R, Lanes* B) {
+  int j = k0 + KB;
+  for (; j + 1 < n; j += 2) ApplyPanel<Lanes, KB, 2>(n, quads, k0, tau, gram, R, B, j);
+  if (j < n) ApplyPanel<Lanes, KB, 1>(n, quads, k0, tau, gram, R, B, j);
+}
+
+// Householder QR of [R; B] in place, R n x n upper triangular (column major) and B a
+// dense block of 4 quads rows (column j is B[j quads .. (j + 1) quads)): on return R is
+// the R factor of the stacked matrix and B is overwritten. The reflector of column k is
+// 1 at R's row k and v_k on B's rows, zero elsewhere (R is triangular), so it costs
+// 4 b (n - k) flops instead of re-factoring the stacked R, 2 b n^2 per block in all;
+// the reflectors are applied a panel of kPanel at a time (ApplyPanel). Same conventions
+// as Eigen::HouseholderQR (beta = -sign(alpha) |x|, no reflection of a zero column).
+template <class Lanes>
+SLDS_INLINE void BlockHouseholderUpdate(int n, int quads, double* R, Lanes* B) {
+  for (int k0 = 0; k0 < n; k0 += kPanel) {
+    const int kb = std::min(kPanel, n - k0);
+    double tau[kPanel];
+    double gram[kPanel][kPanel];
+    // The panel's own columns, one reflector at a time.
+    for (int a = 0; a < kb; ++a) {
+      const int k = k0 + a;
+      Lanes* x = B + k * quads;
+      const double sigma = Dot(x, x, quads);
+      double& alpha = R[static_cast<Eigen::Index>(k) * n + k];
+      if (sigma <= std::numeric_limits<double>::min()) {
+        tau[a] = 0.0;
+        for (int r = 0; r < quads; ++r) x[r] = Lanes{};
+        continue;
+      }
+      double beta = std::sqrt(alpha * alpha + sigma);
+      if (alpha >= 0.0) beta = -beta;
+      tau[a] = (beta - alpha) / beta;
+      const double scale = 1.0 / (alpha - beta);
+      for (int r = 0; r < quads; ++r) x[r] *= scale;
+      alpha = beta;
+      for (int j = k + 1; j < k0 + kb; ++j) {
+        Lanes* c = B + j * quads;
+        double& R_kj = R[static_cast<Eigen::Index>(j) * n + k];
+        const double z = tau[a] * (R_kj + Dot(x, c, quads));
+        R_kj -= z;
+        for (int r = 0; r < quads; ++r) c[r] -= z * x[r];
+      }
+    }
+    if (k0 + kb >= n) break;
+    for (int a = 1; a < kb; ++a) {
+      for (int b = 0; b < a; ++b) {
+        gram[a][b] = Dot(B + (k0 + a) * quads, B + (k0 + b) * quads, quads);
+      }
+    }
+    switch (kb) {
+      case 4: ApplyPanelToTrailing<Lanes, 4>(n, quads, k0, tau, gram, R, B); break;
+      case 3: ApplyPanelToTrailing<Lanes, 3>(n, quads, k0, tau, gram, R, B); break;
+      case 2: ApplyPanelToTrailing<Lanes, 2>(n, quads, k0, tau, gram, R, B); break;
+      default: ApplyPanelToTrailing<Lanes, 1>(n, quads, k0, tau, gram, R, B); break;
+    }
+  }
+}
+
+// Pass 2 for q <= 4 QV outputs: norms[t] = |y_f(t) - x_1 - X_w' w_p(t)| for t = 0 .. j-1,
+// with w_p(t) = data[t m .. t m + q) and y_f(t) = data[t m + q .. t m + 2q) read in
+// place. A holds X_w' by columns padded to 4 QV (A + k 4 QV is the coefficient column of
+// w_p(t)_k) and x1 is x_1 padded; the padding is zero, so padded lanes stay zero. Two
+// frames at a time, so the additions of one do not wait on the other's.
+template <class Lanes, int QV>
+SLDS_INLINE void ResidualNormsFixed(const double* data, int m, int q, int j, const Lanes* A,
+                                    const Lanes* x1, double* norms) {
+  auto future = [q](const double* f, Lanes* out) {
+    if (q == kLanes * QV) {
+      std::memcpy(out, f, sizeof(Lanes) * QV);
+    } else {
+      double padded[kLanes * QV] = {};
+      std::copy(f, f + q, padded);
+      std::memcpy(out, padded, sizeof(padded));
+    }
+  };
+  int t = 0;
+  for (; t + 1 < j; t += 2) {
+    const double* w0 = data + static_cast<Eigen::Index>(t) * m;
+    const double* w1 = w0 + m;
+    Lanes p0[QV], p1[QV];
+    for (int c = 0; c < QV; ++c) p0[c] = p1[c] = x1[c];
+    for (int k = 0; k < q; ++k) {
+      const double a0 = w0[k], a1 = w1[k];
+      for (int c = 0; c < QV; ++c) {
+        p0[c] += a0 * A[k * QV + c];
+        p1[c] += a1 * A[k * QV + c];
+      }
+    }
+    Lanes f0[QV], f1[QV];
+    future(w0 + q, f0);
+    future(w1 + q, f1);
+    Lanes s0 = {}, s1 = s0;
+    for (int c = 0; c < QV; ++c) {
+      const Lanes e0 = f0[c] - p0[c], e1 = f1[c] - p1[c];
+      s0 += e0 * e0;
+      s1 += e1 * e1;
+    }
+    norms[t] = std::sqrt(LaneSum(s0));
+    norms[t + 1] = std::sqrt(LaneSum(s1));
+  }
+  for (; t < j; ++t) {
+    const double* w0 = data + static_cast<Eigen::Index>(t) * m;
+    Lanes p0[QV];
+    for (int c = 0; c < QV; ++c) p0[c] = x1[c];
+    for (int k = 0; k < q; ++k) {
+      for (int c = 0; c < QV; ++c) p0[c] += w0[k] * A[k * QV + c];
+    }
+    Lanes f0[QV];
+    future(w0 + q, f0);
+    Lanes s0 = {};
+    for (int c = 0; c < QV; ++c) {
+      const Lanes e0 = f0[c] - p0[c];
+      s0 += e0 * e0;
+    }
+    norms[t] = std::sqrt(LaneSum(s0));
+  }
+}
+
+// Largest q (= i m) of the fixed-size pass 2; beyond it the general product is used.
+constexpr int kMaxFixedOutputs = 8 * kLanes;
+
+template <class Lanes>
+SLDS_INLINE void ResidualNorms(const double* data, int m, int q, int j, const Lanes* A,
+                               const Lanes* x1, double* norms) {
+  switch ((q + kLanes - 1) / kLanes) {
+    case 1: ResidualNormsFixed<Lanes, 1>(data, m, q, j, A, x1, norms); break;
+    case 2: ResidualNormsFixed<Lanes, 2>(data, m, q, j, A, x1, norms); break;
+    case 3: ResidualNormsFixed<Lanes, 3>(data, m, q, j, A, x1, norms); break;
+    case 4: ResidualNormsFixed<Lanes, 4>(data, m, q, j, A, x1, norms); break;
+    case 5: ResidualNormsFixed<Lanes, 5>(data, m, q, j, A, x1, norms); break;
+    case 6: ResidualNormsFixed<Lanes, 6>(data, m, q, j, A, x1, norms); break;
+    case 7: ResidualNormsFixed<Lanes, 7>(data, m, q, j, A, x1, norms); break;
+    default: ResidualNormsFixed<Lanes, 8>(data, m, q, j, A, x1, norms); break;
+  }
+}
+
+// The kernels on `doubles` (groups of four, 32-byte aligned), AVX2 where the machine
+// has it.
+#if defined(__x86_64__) && defined(__GNUC__)
+bool HasAvx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+__attribute__((target("avx2"))) void BlockHouseholderUpdateAvx2(int n, int quads, double* R,
+                                                               double* B) {
+  BlockHouseholderUpdate(n, quads, R, reinterpret_cast<Wide*>(B));
+}
+__attribute__((target("avx2"))) void ResidualNormsAvx2(const double* data, int m, int q, int j,
+                                                      const double* A, const double* x1,
+                                                      double* norms) {
+  ResidualNorms(data, m, q, j, reinterpret_cast<const Wide*>(A),
+                reinterpret_cast<const Wide*>(x1), norms);
+}
+#else
+bool HasAvx2() { return false; }
+void BlockHouseholderUpdateAvx2(int, int, double*, double*) {}
+void ResidualNormsAvx2(const double*, int, int, int, const double*, const double*, double*) {}
+#endif
+
+void FoldBlockIntoR(int n, int quads, double* R, double* B) {
+  if (HasAvx2()) {
+    BlockHouseholderUpdateAvx2(n, quads, R, B);
+  } else {
+    BlockHouseholderUpdate(n, quads, R, reinterpret_cast<Narrow*>(B));
+  }
+}
+
+void ColumnNorms(const double* data, int m, int q, int j, const double* A, const double* x1,
+                 double* norms) {
+  if (HasAvx2()) {
+    ResidualNormsAvx2(data, m, q, j, A, x1, norms);
+  } else {
+    ResidualNorms(data, m, q, j, reinterpret_cast<const Narrow*>(A),
+                  reinterpret_cast<const Narrow*>(x1), norms);
+  }
+}
+
 // R factor (n x n, upper triangular, n = 1 + depth m) of the tall matrix whose row t is
-// [1, y_t', y_{t+1}', ..., y_{t+depth-1}'] for t = 0 .. T - depth. Because y is stored
-// column major, y_t .. y_{t+depth-1} are depth*m contiguous numbers, so a row of H is
-// one copy. Streaming TSQR: R is stacked on top of each block of rows and re-factored.
+// [1, y_t', y_{t+1}', ..., y_{t+depth-1}'] for t = 0 .. T - depth (rows flagged in
+// `excluded` left out). Because y is stored column major, y_t .. y_{t+depth-1} are
+// depth m contiguous numbers. Streaming: blocks of chunk_rows rows (rounded up to a
+// multiple of 4, zero rows padding a short block, which change nothing) are gathered
+// into a column-major buffer and folded into R by BlockHouseholderUpdate.
 Eigen::MatrixXd StreamingHankelR(const double* data, int m, int T, int depth,
                                  int chunk_rows,
                                  const std::vector<bool>& excluded = std::vector<bool>()) {
   const int n = 1 + depth * m;
   const int rows_total = T - depth + 1;
   CHECK_GE(rows_total, 1);
-  chunk_rows = std::max(1, std::min(chunk_rows, rows_total));
-  Eigen::MatrixXd stacked(n + chunk_rows, n);
+  const int quads_max = (std::max(1, std::min(chunk_rows, rows_total)) + kLanes - 1) / kLanes;
+  const int block = quads_max * kLanes;
+  LanesBuffer buffer(static_cast<size_t>(quads_max) * n);
+  double* B = buffer.doubles();
   Eigen::MatrixXd R = Eigen::MatrixXd::Zero(n, n);
-  Eigen::HouseholderQR<Eigen::MatrixXd> qr;
-  bool first = true;
-  for (int start = 0; start < rows_total; start += chunk_rows) {
-    const int span = std::min(chunk_rows, rows_total - start);
-    const int top = first ? 0 : n;
-    if (!first) stacked.topRows(n) = R;
+  // The block's kept rows as runs of consecutive Hankel rows: (first row, length).
+  std::vector<std::pair<int, int>> runs;
+  // One channel of a run's frames, t .. t + length + depth - 2: the run's rows hold it
+  // at offsets c, c + m, .., c + (depth - 1) m, each shifted by one more frame (the
+  // Hankel structure), so each of B's columns is a contiguous copy of part of it.
+  std::vector<double> channel(static_cast<size_t>(block + depth));
+  int t = 0;
+  while (t < rows_total) {
     int rows = 0;
-    for (int r = 0; r < span; ++r) {
-      if (!excluded.empty() && excluded[start + r]) continue;
-      stacked(top + rows, 0) = 1.0;
-      const double* source = data + static_cast<Eigen::Index>(start + r) * m;
-      for (int k = 0; k < depth * m; ++k) stacked(top + rows, 1 + k) = source[k];
+    runs.clear();
+    for (; t < rows_total && rows < block; ++t) {
+      if (!excluded.empty() && excluded[t]) continue;
+      if (!runs.empty() && runs.back().first + runs.back().second == t) {
+        ++runs.back().second;
+      } else {
+        runs.emplace_back(t, 1);
+      }
       ++rows;
     }
-    if (rows == 0) continue;
-    qr.compute(stacked.topRows(top + rows));
-    const int kept = std::min(n, top + rows);
-    R.setZero();
-    R.topRows(kept) = qr.matrixQR().topRows(kept).triangularView<Eigen::Upper>();
-    first = false;
+    if (rows == 0) break;
+    // Transposed into B's columns (a short last block at a shorter stride, zero-padded
+    // to a multiple of 4 rows).
+    const int quads = (rows + kLanes - 1) / kLanes;
+    const int stride = quads * kLanes;
+    std::fill(B, B + rows, 1.0);
+    int at = 0;
+    for (const auto& [first, length] : runs) {
+      for (int c = 0; c < m; ++c) {
+        const double* source = data + static_cast<Eigen::Index>(first) * m + c;
+        for (int u = 0; u < length + depth - 1; ++u) channel[u] = source[static_cast<Eigen::Index>(u) * m];
+        for (int d = 0; d < depth; ++d) {
+          std::copy(channel.begin() + d, channel.begin() + d + length,
+                    B + static_cast<Eigen::Index>(1 + d * m + c) * stride + at);
+        }
+      }
+      at += length;
+    }
+    for (int k = 0; k < n; ++k) {
+      std::fill(B + static_cast<Eigen::Index>(k) * stride + rows,
+                B + static_cast<Eigen::Index>(k + 1) * stride, 0.0);
+    }
+    FoldBlockIntoR(n, quads, R.data(), B);
   }
   return R;
 }
 
 Status CheckFinite(const Eigen::Ref<const Eigen::MatrixXd>& y) {
+  if (y.allFinite()) return Status::Ok();  // vectorized; the loop below names the sample
   for (Eigen::Index t = 0; t < y.cols(); ++t) {
     for (Eigen::Index c = 0; c < y.rows(); ++c) {
       if (!std::isfinite(y(c, t))) {
@@ -199,31 +508,41 @@ Status ComputeProjectionResidual(const Eigen::Ref<const Eigen::MatrixXd>& y_in,
     X = cod.solve(Eigen::MatrixXd(truncated.transpose()));
   }
 
-  // Pass 2: e_t = y_f(t) - X' [1; w_p(t)], a block of columns at a time. The rows w_p(t)'
-  // and y_f(t)' are overlapping windows of the column-major data (row t starts at t m),
-  // so they are read in place as strided maps, never copied.
+  // Pass 2: e_t = y_f(t) - X' [1; w_p(t)]. The rows w_p(t)' and y_f(t)' are overlapping
+  // windows of the column-major data (row t starts at t m), read in place.
   residual->column_norms.resize(j);
-  const int chunk = std::max(1, std::min(options.chunk_columns * 4, j));
-  using Windows = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic,
-                                                 Eigen::RowMajor>,
-                             0, Eigen::OuterStride<>>;
   const Eigen::MatrixXd X_w = X.bottomRows(q);  // q x q
   const Eigen::RowVectorXd x_1 = X.row(0);     // the constant row's coefficients
-  Eigen::MatrixXd E(chunk, q);
-  for (int start = 0; start < j; start += chunk) {
-    const int rows = std::min(chunk, j - start);
-    const double* first = data + static_cast<Eigen::Index>(start) * m;
-    const Windows W_p(first, rows, q, Eigen::OuterStride<>(m));
-    const Windows Y_f(first + q, rows, q, Eigen::OuterStride<>(m));
-    auto block = E.topRows(rows);
-    block = Y_f.rowwise() - x_1;
-    block.noalias() -= W_p * X_w;
-    residual->column_norms.segment(start, rows) = block.rowwise().norm();
+  if (q <= kMaxFixedOutputs) {
+    const int lanes = (q + kLanes - 1) / kLanes;
+    LanesBuffer A(static_cast<size_t>(q) * lanes), x1(lanes);
+    Eigen::Map<Eigen::MatrixXd>(A.doubles(), lanes * kLanes, q).topRows(q) = X_w.transpose();
+    Eigen::Map<Eigen::VectorXd>(x1.doubles(), q) = x_1.transpose();
+    ColumnNorms(data, m, q, j, A.doubles(), x1.doubles(), residual->column_norms.data());
+  } else {
+    // Many outputs: a block of columns at a time through Eigen's matrix product.
+    const int chunk = std::max(1, std::min(options.chunk_columns * 4, j));
+    using Windows = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic,
+                                                   Eigen::RowMajor>,
+                               0, Eigen::OuterStride<>>;
+    Eigen::MatrixXd E(chunk, q);
+    for (int start = 0; start < j; start += chunk) {
+      const int rows = std::min(chunk, j - start);
+      const double* first = data + static_cast<Eigen::Index>(start) * m;
+      const Windows W_p(first, rows, q, Eigen::OuterStride<>(m));
+      const Windows Y_f(first + q, rows, q, Eigen::OuterStride<>(m));
+      auto block = E.topRows(rows);
+      block = Y_f.rowwise() - x_1;
+      block.noalias() -= W_p * X_w;
+      residual->column_norms.segment(start, rows) = block.rowwise().norm();
+    }
   }
   residual->block_rows = i;
   residual->first_sample = i;
-  residual->signal = Eigen::VectorXd::Zero(T);
+  residual->signal.resize(T);
+  residual->signal.head(i).setZero();
   residual->signal.segment(i, j) = residual->column_norms;
+  residual->signal.tail(T - i - j).setZero();
   // Report M_hat in the paper's [Y_p; 1] column order.
   residual->M_hat.resize(q, p);
   residual->M_hat.leftCols(q) = X.bottomRows(q).transpose();

@@ -19,13 +19,20 @@
 //
 // Computation (no pseudo-inverse, no normal equations): the j x (2 i m + 1) matrix
 // H = [W_p' Y_f'] is reduced to its R factor by a streaming Householder QR over
-// blocks of rows (TSQR: the running R is stacked on each new block and re-factored),
-// so the Hankel matrices are never stored and memory is O((i m)^2). With R =
+// blocks of rows (TSQR), so the Hankel matrices are never stored and memory is
+// O((i m)^2 + block). Each block of chunk_columns rows is gathered from the data (its
+// columns are shifted copies of the m channels: the Hankel structure) and folded into
+// the running R by reflectors that are 1 on R's diagonal and dense only on the block
+// (R is triangular, so the stacked R is never re-factored), applied four at a time in
+// compact WY form: 2 b n^2 flops for b rows and n = 2 i m + 1 columns. With R =
 // [R11 R12; 0 R22], M_hat' solves R11 X = R12 (a complete orthogonal decomposition of
 // the small R11 gives the least-squares solution when W_p is rank deficient, e.g. for
 // constant or duplicated channels: the projection then uses W_p's numerical row
-// space). A second pass forms e_t = y_f(t) - M_hat w_p(t) column by column. Cost O(T
-// (i m)^2), linear in T.
+// space). A second pass forms e_t = y_f(t) - M_hat w_p(t) column by column, reading
+// w_p(t) and y_f(t) in place (2 (i m)^2 flops a column). Cost O(T (i m)^2), linear in
+// T: for m = 4, i = 3 about 1250 + 290 flops a frame. Both passes' kernels are built
+// for AVX2 and for the x86-64 baseline and chosen at load time; the two give the same
+// bits.
 //
 // Optional rank constraint (the paper uses r = 2m on motion capture): M_hat W_p is
 // replaced by its best rank-r approximation in the Frobenius norm. Since M_hat W_p =
@@ -71,8 +78,9 @@ struct ProjectionResidualOptions {
   // Relative tolerance on the pivots of R11 below which W_p is treated as rank
   // deficient (its numerical rank is reported in the summary).
   double rank_tolerance = 1e-10;
-  // Rows of H per streaming QR block (a cache-size choice; any value >= 1 gives the
-  // same result up to rounding).
+  // Rows of H per streaming QR block (a cache-size choice: the block, n x chunk
+  // doubles, should stay in the level-1/2 cache; any value >= 1 gives the same result
+  // up to rounding).
   int chunk_columns = 256;
   // Minimum number of Hankel columns j beyond the i m + 1 unknowns per row of M_hat:
   // T must be at least 2i - 1 + (i m + 1) + min_extra_columns, otherwise the

@@ -1,6 +1,7 @@
 #include "slds/detection/projection_residual.h"
 
 #include <random>
+#include <string>
 #include <vector>
 
 #include <Eigen/QR>
@@ -94,6 +95,83 @@ TEST(ProjectionResidualTest, MatchesExplicitProjectionOnRandomData) {
     EXPECT_EQ(residual.wp_rank, 10);
     EXPECT_EQ(residual.signal(3), residual.column_norms(0));  // aligned at t + i
     EXPECT_EQ(residual.signal(0), 0.0);
+  }
+}
+
+// Reference for the streaming computation: the explicit Hankel matrices and a QR
+// least-squares solve (complete orthogonal decomposition of W_p', the minimum-norm
+// solution when W_p is rank deficient) of M_hat' on the columns not excluded; with
+// rank > 0 the prediction Y_f Q Q' is truncated to its best rank-r approximation.
+Eigen::VectorXd ReferenceColumnNorms(const Eigen::MatrixXd& y, int i, int rank,
+                                     const std::vector<bool>& excluded) {
+  Eigen::MatrixXd Y_p, Y_f, W_p;
+  EXPECT_TRUE(BuildBlockHankel(y, i, &Y_p, &Y_f, &W_p).ok());
+  std::vector<int> kept;
+  for (int t = 0; t < W_p.cols(); ++t) {
+    if (excluded.empty() || !excluded[t]) kept.push_back(t);
+  }
+  Eigen::MatrixXd W_kept(W_p.rows(), kept.size()), Y_kept(Y_f.rows(), kept.size());
+  for (size_t c = 0; c < kept.size(); ++c) {
+    W_kept.col(c) = W_p.col(kept[c]);
+    Y_kept.col(c) = Y_f.col(kept[c]);
+  }
+  Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod;
+  cod.setThreshold(1e-10);
+  cod.compute(W_kept.transpose());
+  Eigen::MatrixXd M_hat = cod.solve(Y_kept.transpose()).transpose();
+  if (rank > 0) {
+    // M_hat W_kept = U S V' (V in W_p's row space): keep r terms, M_hat = U_r S_r V_r' W^+.
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(M_hat * W_kept, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    const Eigen::MatrixXd truncated = svd.matrixU().leftCols(rank) *
+                                      svd.singularValues().head(rank).asDiagonal() *
+                                      svd.matrixV().leftCols(rank).transpose();
+    M_hat = cod.solve(truncated.transpose()).transpose();
+  }
+  return (Y_f - M_hat * W_p).colwise().norm().transpose();
+}
+
+// The streaming TSQR (blocks of any size, zero-padded short blocks, the in-place second
+// pass and its general-product path for many outputs) equals the reference to 1e-10
+// relative, on random data whose lengths are not multiples of the block sizes,
+// including rank-deficient W_p (a constant and a duplicated channel), left-out
+// columns and the rank constraint.
+TEST(ProjectionResidualTest, StreamingMatchesExplicitLeastSquaresReference) {
+  std::mt19937_64 generator(21);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  struct Case { int m, i, T, rank; bool exclude; const char* what; };
+  const std::vector<Case> cases = {
+      {4, 3, 1001, 0, false, "m 4, i 3"},         {4, 3, 1037, 0, true, "excluded columns"},
+      {4, 3, 999, 5, false, "rank 5"},            {3, 2, 613, 0, false, "q = 6, padded"},
+      {8, 5, 707, 0, false, "q = 40, general"},   {1, 1, 31, 0, false, "m 1, i 1"},
+      {5, 3, 1003, 0, false, "constant channel"}, {5, 3, 1003, 0, true, "duplicated channel"}};
+  for (const Case& c : cases) {
+    Eigen::MatrixXd y(c.m, c.T);
+    for (int t = 0; t < c.T; ++t) {
+      for (int ch = 0; ch < c.m; ++ch) y(ch, t) = normal(generator) + 3.0 * ch;
+    }
+    const bool deficient = std::string(c.what).find("channel") != std::string::npos;
+    if (std::string(c.what) == "constant channel") y.row(4).setConstant(2.5);
+    if (std::string(c.what) == "duplicated channel") y.row(4) = y.row(1);
+    std::vector<bool> excluded;
+    const int j = c.T - 2 * c.i + 1;
+    if (c.exclude) {
+      excluded.assign(j, false);
+      for (int t = 0; t < j; ++t) excluded[t] = (t % 97) < 13;
+    }
+    const Eigen::VectorXd reference = ReferenceColumnNorms(y, c.i, c.rank, excluded);
+    for (int chunk : {1, 6, 64, 256}) {
+      ProjectionResidualOptions options;
+      options.block_rows = c.i;
+      options.rank = c.rank;
+      options.chunk_columns = chunk;
+      options.excluded_columns = excluded;
+      ProjectionResidual residual;
+      ASSERT_TRUE(ComputeProjectionResidual(y, options, &residual).ok()) << c.what;
+      ASSERT_EQ(residual.column_norms.size(), j);
+      EXPECT_LT((residual.column_norms - reference).norm(), 1e-10 * reference.norm())
+          << c.what << ", chunk " << chunk;
+      EXPECT_EQ(residual.wp_rank, deficient ? c.i * c.m + 1 - c.i : c.i * c.m + 1) << c.what;
+    }
   }
 }
 
