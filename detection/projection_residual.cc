@@ -293,65 +293,131 @@ void ColumnNorms(const double* data, int m, int q, int j, const double* A, const
   }
 }
 
-// R factor (n x n, upper triangular, n = 1 + depth m) of the tall matrix whose row t is
-// [1, y_t', y_{t+1}', ..., y_{t+depth-1}'] for t = 0 .. T - depth (rows flagged in
-// `excluded` left out). Because y is stored column major, y_t .. y_{t+depth-1} are
-// depth m contiguous numbers. Streaming: blocks of chunk_rows rows (rounded up to a
-// multiple of 4, zero rows padding a short block, which change nothing) are gathered
-// into a column-major buffer and folded into R by BlockHouseholderUpdate.
-Eigen::MatrixXd StreamingHankelR(const double* data, int m, int T, int depth,
-                                 int chunk_rows,
-                                 const std::vector<bool>& excluded = std::vector<bool>()) {
+// Rows of H, [1, y_t', y_{t+1}', ..., y_{t+depth-1}'] for t = 0 .. T - depth, streamed
+// into R factors. y is column major, so y_t .. y_{t+depth-1} are depth m contiguous
+// numbers.
+class HankelRowStream {
+ public:
+  HankelRowStream(const double* data, int m, int depth, int chunk_rows)
+      : data_(data), m_(m), depth_(depth), n_(1 + depth * m),
+        block_(((std::max(1, chunk_rows) + kLanes - 1) / kLanes) * kLanes),
+        buffer_(static_cast<size_t>(std::max(block_, n_ + kLanes) / kLanes) * n_),
+        channel_(static_cast<size_t>(block_ + depth)) {}
+
+  int block() const { return block_; }
+
+  // Folds the rows begin .. end - 1 not flagged in `excluded` (empty: none) into R
+  // (n x n upper triangular, column major): blocks of up to block() kept rows (a short
+  // block zero-padded to a multiple of 4 rows, which changes nothing) are transposed
+  // into a column-major buffer and folded in by BlockHouseholderUpdate.
+  void Fold(int begin, int end, const std::vector<bool>& excluded, double* R) {
+    double* B = buffer_.doubles();
+    int t = begin;
+    while (t < end) {
+      // The block's kept rows as runs of consecutive rows: (first row, length).
+      int rows = 0;
+      runs_.clear();
+      for (; t < end && rows < block_; ++t) {
+        if (!excluded.empty() && excluded[t]) continue;
+        if (!runs_.empty() && runs_.back().first + runs_.back().second == t) {
+          ++runs_.back().second;
+        } else {
+          runs_.emplace_back(t, 1);
+        }
+        ++rows;
+      }
+      if (rows == 0) break;
+      const int stride = ((rows + kLanes - 1) / kLanes) * kLanes;
+      std::fill(B, B + rows, 1.0);
+      int at = 0;
+      for (const auto& [first, length] : runs_) {
+        // Channel c of frames first .. first + length + depth - 2: the run's rows hold it
+        // at offsets c, c + m, .., c + (depth - 1) m, each one frame further on (the
+        // Hankel structure), so each of B's columns is a contiguous copy of part of it.
+        for (int c = 0; c < m_; ++c) {
+          const double* source = data_ + static_cast<Eigen::Index>(first) * m_ + c;
+          for (int u = 0; u < length + depth_ - 1; ++u) {
+            channel_[u] = source[static_cast<Eigen::Index>(u) * m_];
+          }
+          for (int d = 0; d < depth_; ++d) {
+            std::copy(channel_.begin() + d, channel_.begin() + d + length,
+                      B + static_cast<Eigen::Index>(1 + d * m_ + c) * stride + at);
+          }
+        }
+        at += length;
+      }
+      for (int k = 0; k < n_; ++k) {
+        std::fill(B + static_cast<Eigen::Index>(k) * stride + rows,
+                  B + static_cast<Eigen::Index>(k + 1) * stride, 0.0);
+      }
+      FoldBlockIntoR(n_, stride / kLanes, R, B);
+    }
+  }
+
+  // Folds the n x n upper triangular S into R, as n more rows.
+  void FoldTriangle(const Eigen::MatrixXd& S, double* R) {
+    const int stride = ((n_ + kLanes - 1) / kLanes) * kLanes;
+    double* B = buffer_.doubles();
+    for (int k = 0; k < n_; ++k) {
+      double* column = B + static_cast<Eigen::Index>(k) * stride;
+      std::fill(column, column + stride, 0.0);
+      std::copy(S.col(k).data(), S.col(k).data() + k + 1, column);
+    }
+    FoldBlockIntoR(n_, stride / kLanes, R, B);
+  }
+
+ private:
+  const double* data_;
+  const int m_, depth_, n_, block_;
+  LanesBuffer buffer_;  // n columns of a block (or of an n x n triangle)
+  std::vector<double> channel_;
+  std::vector<std::pair<int, int>> runs_;
+};
+
+// Blocks per segment: segments' R factors are what ProjectionResidualCache keeps.
+constexpr int kBlocksPerSegment = 16;
+
+// R factor (n x n, upper triangular, n = 1 + depth m) of the rows of H not flagged in
+// `excluded` (empty: none): each segment of kBlocksPerSegment blocks is factored on
+// its own and the segments' R factors are folded together in order (a two-level TSQR
+// tree). With a cache filled for the same data, size, depth and block, a segment whose
+// excluded flags did not change is taken from it; the cache is then updated.
+Eigen::MatrixXd HankelR(const double* data, int m, int T, int depth, int chunk_rows,
+                        const std::vector<bool>& excluded, ProjectionResidualCache* cache) {
   const int n = 1 + depth * m;
   const int rows_total = T - depth + 1;
   CHECK_GE(rows_total, 1);
-  const int quads_max = (std::max(1, std::min(chunk_rows, rows_total)) + kLanes - 1) / kLanes;
-  const int block = quads_max * kLanes;
-  LanesBuffer buffer(static_cast<size_t>(quads_max) * n);
-  double* B = buffer.doubles();
+  HankelRowStream stream(data, m, depth, std::min(chunk_rows, rows_total));
+  const int segment_rows = kBlocksPerSegment * stream.block();
+  const int segments = (rows_total + segment_rows - 1) / segment_rows;
+  std::vector<bool> flags = excluded;
+  if (flags.empty()) flags.assign(rows_total, false);
+  const bool reuse = cache != nullptr && cache->data == data && cache->channels == m &&
+                     cache->frames == T && cache->depth == depth &&
+                     cache->block == stream.block() &&
+                     static_cast<int>(cache->segment_R.size()) == segments &&
+                     static_cast<int>(cache->excluded_columns.size()) == rows_total;
+  std::vector<Eigen::MatrixXd> local;
+  std::vector<Eigen::MatrixXd>& segment_R = cache != nullptr ? cache->segment_R : local;
+  if (!reuse) segment_R.assign(segments, Eigen::MatrixXd());
   Eigen::MatrixXd R = Eigen::MatrixXd::Zero(n, n);
-  // The block's kept rows as runs of consecutive Hankel rows: (first row, length).
-  std::vector<std::pair<int, int>> runs;
-  // One channel of a run's frames, t .. t + length + depth - 2: the run's rows hold it
-  // at offsets c, c + m, .., c + (depth - 1) m, each shifted by one more frame (the
-  // Hankel structure), so each of B's columns is a contiguous copy of part of it.
-  std::vector<double> channel(static_cast<size_t>(block + depth));
-  int t = 0;
-  while (t < rows_total) {
-    int rows = 0;
-    runs.clear();
-    for (; t < rows_total && rows < block; ++t) {
-      if (!excluded.empty() && excluded[t]) continue;
-      if (!runs.empty() && runs.back().first + runs.back().second == t) {
-        ++runs.back().second;
-      } else {
-        runs.emplace_back(t, 1);
-      }
-      ++rows;
+  for (int s = 0; s < segments; ++s) {
+    const int begin = s * segment_rows;
+    const int end = std::min(rows_total, begin + segment_rows);
+    if (!reuse || !std::equal(flags.begin() + begin, flags.begin() + end,
+                              cache->excluded_columns.begin() + begin)) {
+      segment_R[s].setZero(n, n);
+      stream.Fold(begin, end, flags, segment_R[s].data());
     }
-    if (rows == 0) break;
-    // Transposed into B's columns (a short last block at a shorter stride, zero-padded
-    // to a multiple of 4 rows).
-    const int quads = (rows + kLanes - 1) / kLanes;
-    const int stride = quads * kLanes;
-    std::fill(B, B + rows, 1.0);
-    int at = 0;
-    for (const auto& [first, length] : runs) {
-      for (int c = 0; c < m; ++c) {
-        const double* source = data + static_cast<Eigen::Index>(first) * m + c;
-        for (int u = 0; u < length + depth - 1; ++u) channel[u] = source[static_cast<Eigen::Index>(u) * m];
-        for (int d = 0; d < depth; ++d) {
-          std::copy(channel.begin() + d, channel.begin() + d + length,
-                    B + static_cast<Eigen::Index>(1 + d * m + c) * stride + at);
-        }
-      }
-      at += length;
-    }
-    for (int k = 0; k < n; ++k) {
-      std::fill(B + static_cast<Eigen::Index>(k) * stride + rows,
-                B + static_cast<Eigen::Index>(k + 1) * stride, 0.0);
-    }
-    FoldBlockIntoR(n, quads, R.data(), B);
+    stream.FoldTriangle(segment_R[s], R.data());
+  }
+  if (cache != nullptr) {
+    cache->data = data;
+    cache->channels = m;
+    cache->frames = T;
+    cache->depth = depth;
+    cache->block = stream.block();
+    cache->excluded_columns = std::move(flags);
   }
   return R;
 }
@@ -439,7 +505,7 @@ std::string ProjectionResidual::BriefReport() const {
 
 Status ComputeProjectionResidual(const Eigen::Ref<const Eigen::MatrixXd>& y_in,
                                  const ProjectionResidualOptions& options,
-                                 ProjectionResidual* residual) {
+                                 ProjectionResidual* residual, ProjectionResidualCache* cache) {
   CHECK(residual != nullptr);
   std::string error;
   if (!options.IsValid(&error)) return Status::Error("projection residual: " + error);
@@ -487,8 +553,8 @@ Status ComputeProjectionResidual(const Eigen::Ref<const Eigen::MatrixXd>& y_in,
                            std::to_string(p + options.min_extra_columns) + " are needed");
     }
   }
-  const Eigen::MatrixXd R = StreamingHankelR(data, m, T, 2 * i, options.chunk_columns,
-                                             options.excluded_columns);
+  const Eigen::MatrixXd R = HankelR(data, m, T, 2 * i, options.chunk_columns,
+                                    options.excluded_columns, cache);
   const Eigen::MatrixXd R11 = R.topLeftCorner(p, p);
   const Eigen::MatrixXd R12 = R.topRightCorner(p, q);
   Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod;
@@ -581,7 +647,7 @@ Status SuggestBlockRows(const Eigen::Ref<const Eigen::MatrixXd>& y, int max_bloc
   SLDS_RETURN_IF_ERROR(CheckFinite(y).WithContext("suggest block rows"));
   const Eigen::VectorXd mean = y.rowwise().mean();
   const Eigen::MatrixXd centered = y.colwise() - mean;
-  const Eigen::MatrixXd R = StreamingHankelR(centered.data(), m, T, d, 256);
+  const Eigen::MatrixXd R = HankelR(centered.data(), m, T, d, 256, {}, nullptr);
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(R);
   const Eigen::VectorXd s = svd.singularValues();
   suggestion->singular_values.assign(s.data(), s.data() + s.size());

@@ -108,12 +108,30 @@ struct ProjectionResidual {
   std::string BriefReport() const;
 };
 
+// The R factors of the segments of H's rows from a fit, for refits of the same
+// samples with other excluded_columns (the robust detector's iterations). Pass 1
+// factors H in segments of 16 blocks (chunk_columns rows each) and folds the segments'
+// R factors together; given a cache filled by an earlier call on the same samples
+// (the same, unchanged data: only its address and size are checked) with the same
+// block_rows and chunk_columns, it re-factors only the segments whose excluded columns
+// changed. The result is the same, bit for bit, as without the cache. Memory: one
+// n x n matrix per segment, n = 2 i m + 1 (1.2 MB for T = 1e6, m = 4, i = 3).
+struct ProjectionResidualCache {
+  // What the segments were factored for (internal to ComputeProjectionResidual).
+  const double* data = nullptr;
+  int channels = 0, frames = 0, depth = 0, block = 0;
+  std::vector<bool> excluded_columns;
+  std::vector<Eigen::MatrixXd> segment_R;
+};
+
 // y is m x T (one column per frame). Fails with a message for: i < 1, rank out of
 // range, too few frames for i (see min_extra_columns), non-finite samples (naming the
-// channel row and frame). A rank-deficient W_p is not an error (see above).
+// channel row and frame). A rank-deficient W_p is not an error (see above). `cache`
+// may be null (see ProjectionResidualCache).
 Status ComputeProjectionResidual(const Eigen::Ref<const Eigen::MatrixXd>& y,
                                  const ProjectionResidualOptions& options,
-                                 ProjectionResidual* residual);
+                                 ProjectionResidual* residual,
+                                 ProjectionResidualCache* cache = nullptr);
 
 // Minimum frames ComputeProjectionResidual accepts for m channels and i block rows.
 int MinimumFramesForBlockRows(int num_channels, int block_rows, int min_extra_columns = 4);

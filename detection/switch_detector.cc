@@ -25,17 +25,27 @@ std::vector<int> MergeClusters(const std::vector<int>& peaks, const Eigen::Vecto
   return merged;
 }
 
-// Robust threshold of the columns not excluded.
+// Median and MAD (median absolute deviation) of some columns' norms.
+struct MedianAndMad {
+  double median = 0.0;
+  double mad = 0.0;
+};
+
+// Robust threshold of the columns not excluded (their median and MAD in *spread).
+// `scratch` is reused between calls (it holds up to one value per column).
 double CleanThreshold(const Eigen::VectorXd& norms, const std::vector<bool>& excluded, double k,
-                      double relative_floor, double* floor_level) {
-  std::vector<double> clean;
+                      double relative_floor, double* floor_level, MedianAndMad* spread,
+                      std::vector<double>* scratch) {
+  std::vector<double>& clean = *scratch;
+  clean.clear();
   for (int c = 0; c < norms.size(); ++c) {
     if (excluded.empty() || !excluded[c]) clean.push_back(norms(c));
   }
-  const double median = Median(clean);
-  std::vector<double> deviations;
-  for (double v : clean) deviations.push_back(std::abs(v - median));
-  *floor_level = median + k * Median(deviations);
+  spread->median = Median(clean);
+  // The deviations in place: Median reordered a copy, so `clean` still holds the values.
+  for (double& v : clean) v = std::abs(v - spread->median);
+  spread->mad = Median(clean);
+  *floor_level = spread->median + k * spread->mad;
   return std::max(*floor_level, relative_floor * norms.maxCoeff());
 }
 
@@ -68,26 +78,37 @@ std::vector<int> CadenceChain(const Eigen::VectorXd& g, const std::vector<int>& 
 }
 
 Status RobustResidualSwitches(const Eigen::MatrixXd& y, const SwitchDetectorOptions& options,
-                              SwitchDetection* detection) {
+                              ProjectionResidualCache* cache, SwitchDetection* detection) {
   const int i = options.residual.block_rows;
   const int min_separation = options.min_separation > 0 ? options.min_separation : 2 * i;
   const int j = static_cast<int>(detection->residual.column_norms.size());
   // Iterative robust refit: columns above the robust threshold, widened by the 2i - 1
   // columns an impulse spans, are left out of the fit of M_hat, which is re-fitted
-  // and the residual recomputed; the switches then stand out of a clean floor.
-  ProjectionResidual current = detection->residual;
+  // and the residual recomputed; the switches then stand out of a clean floor. The
+  // plain residual stays in detection->residual (the fallback reads it); refits
+  // alternate between two buffers, and the cache lets a refit re-factor only the
+  // segments whose exclusions changed.
+  const ProjectionResidual* current = &detection->residual;
+  ProjectionResidual refitted, spare;
   std::vector<bool> excluded;
+  std::vector<double> scratch;
+  scratch.reserve(j);
+  double floor_level = 0.0;
+  double threshold = 0.0;
+  bool threshold_of_current = false;  // threshold and floor_level belong to *current
+  MedianAndMad spread, plain_spread;  // the latest; the plain residual's (first call)
   for (int iteration = 0; iteration < options.refit_iterations; ++iteration) {
-    double floor_level = 0.0;
-    const double threshold = CleanThreshold(current.column_norms, excluded, options.robust_mad_k,
-                                            options.robust_relative_floor, &floor_level);
+    threshold = CleanThreshold(current->column_norms, excluded, options.robust_mad_k,
+                               options.robust_relative_floor, &floor_level, &spread, &scratch);
+    if (iteration == 0) plain_spread = spread;
+    threshold_of_current = true;
     // Never below a fraction of the largest column: on data that one model cannot
     // explain exactly, a rounding-level floor would otherwise exclude everything.
     const double exclusion_level =
-        std::max(threshold, options.exclusion_relative_level * current.column_norms.maxCoeff());
+        std::max(threshold, options.exclusion_relative_level * current->column_norms.maxCoeff());
     std::vector<bool> mask(j, false);
     for (int c = 0; c < j; ++c) {
-      if (current.column_norms(c) <= exclusion_level) continue;
+      if (current->column_norms(c) <= exclusion_level) continue;
       // A column above the level straddles a switch in (c, c + 2i - 1]; every column
       // straddling such a switch lies in [c - 2i + 2, c + 2i - 2].
       for (int u = std::max(0, c - 2 * i + 2); u <= std::min(j - 1, c + 2 * i - 2); ++u) {
@@ -98,18 +119,21 @@ Status RobustResidualSwitches(const Eigen::MatrixXd& y, const SwitchDetectorOpti
     if (std::count(mask.begin(), mask.end(), true) > options.max_excluded_fraction * j) break;
     ProjectionResidualOptions refit_options = options.residual;
     refit_options.excluded_columns = mask;
-    ProjectionResidual refit;
-    if (!ComputeProjectionResidual(y, refit_options, &refit).ok()) break;  // too few left
-    current = std::move(refit);
+    if (!ComputeProjectionResidual(y, refit_options, &spare, cache).ok()) break;  // too few left
+    std::swap(refitted, spare);
+    current = &refitted;
+    threshold_of_current = false;
     excluded = std::move(mask);
   }
-  double floor_level = 0.0;
-  double threshold = CleanThreshold(current.column_norms, excluded, options.robust_mad_k,
-                                    options.robust_relative_floor, &floor_level);
+  if (!threshold_of_current) {
+    threshold = CleanThreshold(current->column_norms, excluded, options.robust_mad_k,
+                               options.robust_relative_floor, &floor_level, &spread, &scratch);
+    if (options.refit_iterations <= 0) plain_spread = spread;
+  }
   if (!options.automatic_threshold) threshold = options.threshold;
   detection->threshold = threshold;
-  const Eigen::VectorXd& signal = current.signal;
-  const double peak_max = current.column_norms.maxCoeff();
+  const Eigen::VectorXd& signal = current->signal;
+  const double peak_max = current->column_norms.maxCoeff();
   const bool exact = floor_level <= options.exact_floor_ratio * peak_max;
 
   std::vector<int> peaks;
@@ -194,7 +218,7 @@ Status RobustResidualSwitches(const Eigen::MatrixXd& y, const SwitchDetectorOpti
       const int search_begin = std::max(0, peak_column - 2 * i);
       int onset = -1;
       for (int c = search_begin; c <= peak_column && c < j; ++c) {
-        if (current.column_norms(c) > level) {
+        if (current->column_norms(c) > level) {
           onset = c;
           break;
         }
@@ -208,7 +232,7 @@ Status RobustResidualSwitches(const Eigen::MatrixXd& y, const SwitchDetectorOpti
       const int search_end = std::min(j - 1, peak_column + 2 * i);
       int last = -1;
       for (int c = search_end; c >= peak_column; --c) {
-        if (current.column_norms(c) > level) {
+        if (current->column_norms(c) > level) {
           last = c;
           break;
         }
@@ -238,7 +262,14 @@ Status RobustResidualSwitches(const Eigen::MatrixXd& y, const SwitchDetectorOpti
   if (!exact && options.fallback_fraction > 0.0) {
     PeakOptions paper_options;
     paper_options.window = options.window;
-    paper_options.threshold = RobustThreshold(detection->residual.signal, options.paper_mad_k, 0.0);
+    // RobustThreshold of the plain signal reads its nonzero samples: when no column is
+    // exactly zero those are the plain columns, whose median and MAD the first clean
+    // threshold already found (the same numbers, so the same threshold).
+    const Eigen::VectorXd& plain_norms = detection->residual.column_norms;
+    paper_options.threshold =
+        (plain_norms.array() != 0.0).all()
+            ? std::max(plain_spread.median + options.paper_mad_k * plain_spread.mad, 0.0)
+            : RobustThreshold(detection->residual.signal, options.paper_mad_k, 0.0);
     std::vector<int> paper;
     SLDS_RETURN_IF_ERROR(FindWindowPeaks(detection->residual.signal, paper_options, &paper));
     if (static_cast<double>(switches.size()) < options.fallback_fraction * paper.size()) {
@@ -250,8 +281,8 @@ Status RobustResidualSwitches(const Eigen::MatrixXd& y, const SwitchDetectorOpti
       switches = std::move(paper);
     }
   }
-  detection->residual = std::move(current);
-  detection->switches = switches;
+  if (current == &refitted) detection->residual = std::move(refitted);
+  detection->switches = std::move(switches);
   return Status::Ok();
 }
 
@@ -337,16 +368,21 @@ Status DetectSwitches(const Sequence& sequence, const SwitchDetectorOptions& opt
   std::string error;
   if (!options.IsValid(&error)) return Status::Error("switch detection: " + error);
   SwitchDetection result;
+  // The residual's channels: the sequence itself unless some are chosen (no copy).
+  const Sequence* residual_input = &sequence;
   Sequence selected;
-  if (options.channels.empty()) {
-    selected = sequence;
-  } else {
+  if (!options.channels.empty()) {
     SLDS_RETURN_IF_ERROR(sequence.SelectChannels(options.channels, &selected)
                              .WithContext("switch detection"));
+    residual_input = &selected;
   }
-  result.channels = selected.channel_names;
+  result.channels = residual_input->channel_names;
+  // The robust path refits the same samples: the cache keeps the plain fit's segment
+  // R factors for it.
+  ProjectionResidualCache cache;
   SLDS_RETURN_IF_ERROR(
-      ComputeProjectionResidual(selected.samples, options.residual, &result.residual)
+      ComputeProjectionResidual(residual_input->samples, options.residual, &result.residual,
+                                &cache)
           .WithContext("switch detection"));
   // Values near the double range overflow the projection; no threshold exists then.
   if (!result.residual.signal.allFinite()) {
@@ -381,7 +417,8 @@ Status DetectSwitches(const Sequence& sequence, const SwitchDetectorOptions& opt
     result.threshold = peak_options.threshold;
     SLDS_RETURN_IF_ERROR(FindWindowPeaks(result.residual.signal, peak_options, &result.switches));
   } else {
-    SLDS_RETURN_IF_ERROR(RobustResidualSwitches(selected.samples, options, &result));
+    SLDS_RETURN_IF_ERROR(
+        RobustResidualSwitches(residual_input->samples, options, &cache, &result));
   }
   if (!result.used_gait_cues) {
     for (int s : result.switches) result.events.push_back({s, EventKind::kSwitch, EventSide::kUnknown});

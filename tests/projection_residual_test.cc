@@ -175,6 +175,44 @@ TEST(ProjectionResidualTest, StreamingMatchesExplicitLeastSquaresReference) {
   }
 }
 
+// A refit through the cache re-factors only the segments whose excluded columns
+// changed and must give the uncached result bit for bit, whatever it reuses.
+TEST(ProjectionResidualTest, CachedRefitEqualsUncachedRefitExactly) {
+  std::mt19937_64 generator(23);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  Eigen::MatrixXd y(4, 20011);  // about five segments of 16 blocks of 256 rows
+  for (int t = 0; t < y.cols(); ++t) {
+    for (int c = 0; c < 4; ++c) y(c, t) = normal(generator);
+  }
+  ProjectionResidualOptions options;
+  options.block_rows = 3;
+  const int j = static_cast<int>(y.cols()) - 5;
+  ProjectionResidualCache cache;
+  ProjectionResidual plain, cached, uncached;
+  ASSERT_TRUE(ComputeProjectionResidual(y, options, &plain, &cache).ok());
+  std::vector<std::vector<bool>> masks;
+  std::vector<bool> mask(j, false);
+  for (int t = 0; t < j; ++t) mask[t] = (t % 97) < 9;
+  masks.push_back(mask);
+  mask[5000] = !mask[5000];  // one segment changes
+  masks.push_back(mask);
+  masks.push_back(mask);     // none changes
+  masks.push_back(std::vector<bool>());  // back to the plain fit
+  for (size_t k = 0; k < masks.size(); ++k) {
+    options.excluded_columns = masks[k];
+    ASSERT_TRUE(ComputeProjectionResidual(y, options, &cached, &cache).ok());
+    ASSERT_TRUE(ComputeProjectionResidual(y, options, &uncached).ok());
+    EXPECT_TRUE(cached.column_norms == uncached.column_norms) << "mask " << k;
+    EXPECT_TRUE(cached.M_hat == uncached.M_hat) << "mask " << k;
+  }
+  EXPECT_TRUE(cached.column_norms == plain.column_norms);
+  // Other samples of the same size: the cache does not apply (its address differs).
+  const Eigen::MatrixXd other = y.reverse();
+  ASSERT_TRUE(ComputeProjectionResidual(other, options, &cached, &cache).ok());
+  ASSERT_TRUE(ComputeProjectionResidual(other, options, &uncached).ok());
+  EXPECT_TRUE(cached.column_norms == uncached.column_norms);
+}
+
 TEST(ProjectionResidualTest, RankConstraintIsBestApproximationOfTheProjection) {
   std::mt19937_64 generator(4);
   std::normal_distribution<double> normal(0.0, 1.0);
