@@ -50,6 +50,45 @@ Status FindWindowPeaks(const Eigen::Ref<const Eigen::VectorXd>& signal,
   return Status::Ok();
 }
 
+double SelectMedian(std::vector<double>* values) {
+  CHECK(values != nullptr);
+  std::vector<double>& v = *values;
+  const size_t n = v.size();
+  constexpr size_t kSample = 4096;
+  if (n < 8 * kSample) return Median(v);
+  // The ranks wanted: middle, and middle - 1 when n is even.
+  const size_t middle = n / 2;
+  const size_t lowest_rank = n % 2 == 0 ? middle - 1 : middle;
+  std::vector<double> sample(kSample);
+  for (size_t k = 0; k < kSample; ++k) sample[k] = v[k * (n / kSample)];
+  std::sort(sample.begin(), sample.end());
+  // +-128 sample ranks around the middle: about 6 % of the values, far more than the
+  // sampling error (about 32 sample ranks) of an evenly spaced sample.
+  const double low = sample[kSample / 2 - 128];
+  const double high = sample[kSample / 2 + 128];
+  std::vector<double> inside;
+  inside.reserve(n / 8);
+  size_t below = 0;
+  for (double x : v) {
+    if (x < low) {
+      ++below;
+    } else if (x <= high) {
+      inside.push_back(x);
+    }
+  }
+  // Both wanted ranks must fall inside the bracket.
+  if (below > lowest_rank || below + inside.size() <= middle) return Median(v);
+  const size_t at = middle - below;
+  std::nth_element(inside.begin(), inside.begin() + at, inside.end());
+  double median = inside[at];
+  if (n % 2 == 0) {
+    // Rank middle - 1: the largest of the bracket's values before `at` (at >= 1 by the
+    // check above).
+    median = 0.5 * (median + *std::max_element(inside.begin(), inside.begin() + at));
+  }
+  return median;
+}
+
 double RobustThreshold(const Eigen::Ref<const Eigen::VectorXd>& signal, double k,
                        double relative_floor) {
   std::vector<double> values;
@@ -60,11 +99,10 @@ double RobustThreshold(const Eigen::Ref<const Eigen::VectorXd>& signal, double k
     values.assign(signal.data(), signal.data() + signal.size());
   }
   if (values.empty()) return 0.0;
-  const double median = Median(values);
-  std::vector<double> deviations(values.size());
-  for (size_t s = 0; s < values.size(); ++s) deviations[s] = std::abs(values[s] - median);
-  const double mad = Median(deviations);
   const double maximum = *std::max_element(values.begin(), values.end());
+  const double median = SelectMedian(&values);
+  for (double& v : values) v = std::abs(v - median);  // the deviations, in place
+  const double mad = SelectMedian(&values);
   return std::max(median + k * mad, relative_floor * maximum);
 }
 

@@ -47,6 +47,14 @@ Status FindWindowPeaks(const Eigen::Ref<const Eigen::VectorXd>& signal,
 double RobustThreshold(const Eigen::Ref<const Eigen::VectorXd>& signal, double k,
                        double relative_floor);
 
+// slds::Median(*values), the same number (the middle order statistic, or the mean of
+// the two middle ones), reordering *values instead of copying them. Large inputs are
+// first narrowed by a sample: 4096 evenly spaced values bracket the middle ranks, one
+// pass keeps the values inside the bracket, and only those are partitioned (an
+// unlucky bracket falls back to partitioning everything), so a median of 1e6 values
+// costs about one pass instead of several. For finite values.
+double SelectMedian(std::vector<double>* values);
+
 // Weighted median of (value, weight) pairs (non-empty, weights > 0): the smallest value
 // at which the cumulative weight reaches half the total; an exact half split averages
 // the two middle values. (The plain median is slds::Median in slds/models/numerics.h.)

@@ -527,7 +527,10 @@ Status ComputeProjectionResidual(const Eigen::Ref<const Eigen::MatrixXd>& y_in,
                          std::to_string(min_frames) + " (2i - 1 + i m + 1 + " +
                          std::to_string(options.min_extra_columns) + ")");
   }
-  SLDS_RETURN_IF_ERROR(CheckFinite(y_in).WithContext("projection residual"));
+  // A cache filled for these very samples means they were checked by that call.
+  const bool checked = cache != nullptr && cache->data == y_in.data() &&
+                       cache->channels == m && cache->frames == T && y_in.outerStride() == m;
+  if (!checked) SLDS_RETURN_IF_ERROR(CheckFinite(y_in).WithContext("projection residual"));
   // Contiguous columns: frames t .. t + 2i - 1 are then 2 i m consecutive numbers.
   Eigen::MatrixXd copy;
   const double* data = y_in.data();

@@ -41,10 +41,9 @@ double CleanThreshold(const Eigen::VectorXd& norms, const std::vector<bool>& exc
   for (int c = 0; c < norms.size(); ++c) {
     if (excluded.empty() || !excluded[c]) clean.push_back(norms(c));
   }
-  spread->median = Median(clean);
-  // The deviations in place: Median reordered a copy, so `clean` still holds the values.
-  for (double& v : clean) v = std::abs(v - spread->median);
-  spread->mad = Median(clean);
+  spread->median = SelectMedian(&clean);
+  for (double& v : clean) v = std::abs(v - spread->median);  // the deviations, in place
+  spread->mad = SelectMedian(&clean);
   *floor_level = spread->median + k * spread->mad;
   return std::max(*floor_level, relative_floor * norms.maxCoeff());
 }
@@ -155,7 +154,8 @@ Status RobustResidualSwitches(const Eigen::MatrixXd& y, const SwitchDetectorOpti
           std::max(1e-300, centered.squaredNorm());
       if (lag_value >= options.min_periodicity) {
         std::vector<int> candidates = WindowMaxima(g, i);
-        const double level = Median(std::vector<double>(g.data(), g.data() + g.size()));
+        std::vector<double> energies_copy(g.data(), g.data() + g.size());
+        const double level = SelectMedian(&energies_copy);
         std::vector<int> chain =
             CadenceChain(g, candidates, period, options.cadence_slack, level);
         // The chain's ends have a neighbour on one side only, so a transient at the
