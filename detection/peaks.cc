@@ -66,18 +66,21 @@ double SelectMedian(std::vector<double>* values) {
   // sampling error (about 32 sample ranks) of an evenly spaced sample.
   const double low = sample[kSample / 2 - 128];
   const double high = sample[kSample / 2 + 128];
-  std::vector<double> inside;
-  inside.reserve(n / 8);
-  size_t below = 0;
-  for (double x : v) {
-    if (x < low) {
-      ++below;
-    } else if (x <= high) {
-      inside.push_back(x);
-    }
+  // Without branches (about half the values fall on either side, unpredictably): every
+  // value is written at the end of `inside`, which advances only past those in the
+  // bracket. More than n / 8 inside is an unlucky bracket.
+  std::vector<double> inside(n / 8 + 1);
+  const size_t capacity = n / 8;
+  size_t below = 0, count = 0;
+  for (size_t k = 0; k < n && count < capacity; ++k) {
+    const double x = v[k];
+    below += x < low;
+    inside[count] = x;
+    count += (x >= low) & (x <= high);
   }
+  inside.resize(count);
   // Both wanted ranks must fall inside the bracket.
-  if (below > lowest_rank || below + inside.size() <= middle) return Median(v);
+  if (count >= capacity || below > lowest_rank || below + count <= middle) return Median(v);
   const size_t at = middle - below;
   std::nth_element(inside.begin(), inside.begin() + at, inside.end());
   double median = inside[at];
