@@ -397,19 +397,20 @@ Eigen::MatrixXd HankelR(const double* data, int m, int T, int depth, int chunk_r
                      cache->block == stream.block() &&
                      static_cast<int>(cache->segment_R.size()) == segments &&
                      static_cast<int>(cache->excluded_columns.size()) == rows_total;
-  std::vector<Eigen::MatrixXd> local;
-  std::vector<Eigen::MatrixXd>& segment_R = cache != nullptr ? cache->segment_R : local;
-  if (!reuse) segment_R.assign(segments, Eigen::MatrixXd());
+  // Without a cache one segment's R at a time (memory O(n^2 + block n)).
+  Eigen::MatrixXd local;
+  if (cache != nullptr && !reuse) cache->segment_R.assign(segments, Eigen::MatrixXd());
   Eigen::MatrixXd R = Eigen::MatrixXd::Zero(n, n);
   for (int s = 0; s < segments; ++s) {
     const int begin = s * segment_rows;
     const int end = std::min(rows_total, begin + segment_rows);
+    Eigen::MatrixXd& segment_R = cache != nullptr ? cache->segment_R[s] : local;
     if (!reuse || !std::equal(flags.begin() + begin, flags.begin() + end,
                               cache->excluded_columns.begin() + begin)) {
-      segment_R[s].setZero(n, n);
-      stream.Fold(begin, end, flags, segment_R[s].data());
+      segment_R.setZero(n, n);
+      stream.Fold(begin, end, flags, segment_R.data());
     }
-    stream.FoldTriangle(segment_R[s], R.data());
+    stream.FoldTriangle(segment_R, R.data());
   }
   if (cache != nullptr) {
     cache->data = data;

@@ -20,19 +20,21 @@
 // Computation (no pseudo-inverse, no normal equations): the j x (2 i m + 1) matrix
 // H = [W_p' Y_f'] is reduced to its R factor by a streaming Householder QR over
 // blocks of rows (TSQR), so the Hankel matrices are never stored and memory is
-// O((i m)^2 + block). Each block of chunk_columns rows is gathered from the data (its
+// O(i m chunk_columns). Each block of chunk_columns rows is gathered from the data (its
 // columns are shifted copies of the m channels: the Hankel structure) and folded into
 // the running R by reflectors that are 1 on R's diagonal and dense only on the block
 // (R is triangular, so the stacked R is never re-factored), applied four at a time in
-// compact WY form: 2 b n^2 flops for b rows and n = 2 i m + 1 columns. With R =
+// compact WY form: 2 b n^2 flops for b rows and n = 2 i m + 1 columns. Segments of 16
+// blocks are reduced separately and their R factors folded together in order (which
+// lets a refit reuse unchanged segments, see ProjectionResidualCache). With R =
 // [R11 R12; 0 R22], M_hat' solves R11 X = R12 (a complete orthogonal decomposition of
 // the small R11 gives the least-squares solution when W_p is rank deficient, e.g. for
 // constant or duplicated channels: the projection then uses W_p's numerical row
 // space). A second pass forms e_t = y_f(t) - M_hat w_p(t) column by column, reading
 // w_p(t) and y_f(t) in place (2 (i m)^2 flops a column). Cost O(T (i m)^2), linear in
 // T: for m = 4, i = 3 about 1250 + 290 flops a frame. Both passes' kernels are built
-// for AVX2 and for the x86-64 baseline and chosen at load time; the two give the same
-// bits.
+// for AVX2 and for the x86-64 baseline (SSE2) and chosen at run time by the machine's
+// AVX2 support; the two give the same bits (no fused multiply-add).
 //
 // Optional rank constraint (the paper uses r = 2m on motion capture): M_hat W_p is
 // replaced by its best rank-r approximation in the Frobenius norm. Since M_hat W_p =

@@ -24,7 +24,9 @@
 //                     ([c - 2i + 2, c + 2i - 2]) is left out of the fit of M_hat, M_hat is
 //                     re-fitted and E_hat recomputed, until the set is stable (or would
 //                     exceed max_excluded_fraction). For exact data E_hat then vanishes
-//                     away from switches.
+//                     away from switches. A refit re-factors only the segments of the
+//                     TSQR whose exclusions changed (ProjectionResidualCache), and
+//                     forms every column of E_hat again.
 //                  2. Exact data (refit floor <= exact_floor_ratio * peak): window peaks
 //                     above the threshold, clusters within min_separation merged, and each
 //                     switch placed at its impulse onset + 2i - 1 (or its last column + 1)
