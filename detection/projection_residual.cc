@@ -558,7 +558,9 @@ Status ComputeProjectionResidual(const Eigen::Ref<const Eigen::MatrixXd>& y_in,
     }
   }
   const Eigen::MatrixXd R = HankelR(data, m, T, 2 * i, options.chunk_columns,
-                                    options.excluded_columns, cache);
+                                    options.excluded_columns,
+                                    // A copy's address says nothing about its samples.
+                                    copy.size() == 0 ? cache : nullptr);
   const Eigen::MatrixXd R11 = R.topLeftCorner(p, p);
   const Eigen::MatrixXd R12 = R.topRightCorner(p, q);
   Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod;

@@ -116,8 +116,9 @@ struct ProjectionResidual {
 // R factors together; given a cache filled by an earlier call on the same samples
 // (the same, unchanged data: only its address and size are checked) with the same
 // block_rows and chunk_columns, it re-factors only the segments whose excluded columns
-// changed (and does not check the samples for non-finite values again). The result
-// is the same, bit for bit, as without the cache. Memory: one
+// changed (and does not check the samples for non-finite values again); samples that
+// are not contiguous columns (they are copied) do not use it. The result is the same,
+// bit for bit, as without the cache. Memory: one
 // n x n matrix per segment, n = 2 i m + 1 (1.2 MB for T = 1e6, m = 4, i = 3).
 struct ProjectionResidualCache {
   // What the segments were factored for (internal to ComputeProjectionResidual).

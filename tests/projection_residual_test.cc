@@ -211,6 +211,15 @@ TEST(ProjectionResidualTest, CachedRefitEqualsUncachedRefitExactly) {
   ASSERT_TRUE(ComputeProjectionResidual(other, options, &cached, &cache).ok());
   ASSERT_TRUE(ComputeProjectionResidual(other, options, &uncached).ok());
   EXPECT_TRUE(cached.column_norms == uncached.column_norms);
+  // Rows of a taller matrix are not contiguous columns: copied, so never cached, even
+  // when successive copies land at one address.
+  Eigen::MatrixXd taller(5, y.cols());
+  taller << other, Eigen::RowVectorXd::Zero(y.cols());
+  ASSERT_TRUE(ComputeProjectionResidual(taller.topRows(4), options, &cached, &cache).ok());
+  taller.topRows(4) = y;
+  ASSERT_TRUE(ComputeProjectionResidual(taller.topRows(4), options, &cached, &cache).ok());
+  ASSERT_TRUE(ComputeProjectionResidual(y, options, &uncached).ok());
+  EXPECT_TRUE(cached.column_norms == uncached.column_norms);
 }
 
 TEST(ProjectionResidualTest, RankConstraintIsBestApproximationOfTheProjection) {
