@@ -19,13 +19,22 @@
 //
 // Computation (no pseudo-inverse, no normal equations): the j x (2 i m + 1) matrix
 // H = [W_p' Y_f'] is reduced to its R factor by a streaming Householder QR over
-// blocks of rows (TSQR: the running R is stacked on each new block and re-factored),
-// so the Hankel matrices are never stored and memory is O((i m)^2). With R =
+// blocks of rows (TSQR), so the Hankel matrices are never stored and memory is
+// O(i m chunk_columns). Each block of chunk_columns rows is gathered from the data (its
+// columns are shifted copies of the m channels: the Hankel structure) and folded into
+// the running R by reflectors that are 1 on R's diagonal and dense only on the block
+// (R is triangular, so the stacked R is never re-factored), applied four at a time in
+// compact WY form: 2 b n^2 flops for b rows and n = 2 i m + 1 columns. Segments of 16
+// blocks are reduced separately and their R factors folded together in order (which
+// lets a refit reuse unchanged segments, see ProjectionResidualCache). With R =
 // [R11 R12; 0 R22], M_hat' solves R11 X = R12 (a complete orthogonal decomposition of
 // the small R11 gives the least-squares solution when W_p is rank deficient, e.g. for
 // constant or duplicated channels: the projection then uses W_p's numerical row
-// space). A second pass forms e_t = y_f(t) - M_hat w_p(t) column by column. Cost O(T
-// (i m)^2), linear in T.
+// space). A second pass forms e_t = y_f(t) - M_hat w_p(t) column by column, reading
+// w_p(t) and y_f(t) in place (2 (i m)^2 flops a column). Cost O(T (i m)^2), linear in
+// T: for m = 4, i = 3 about 1250 + 290 flops a frame. Both passes' kernels are built
+// for AVX2 and for the x86-64 baseline (SSE2) and chosen at run time by the machine's
+// AVX2 support; the two give the same bits (no fused multiply-add).
 //
 // Optional rank constraint (the paper uses r = 2m on motion capture): M_hat W_p is
 // replaced by its best rank-r approximation in the Frobenius norm. Since M_hat W_p =
@@ -71,8 +80,9 @@ struct ProjectionResidualOptions {
   // Relative tolerance on the pivots of R11 below which W_p is treated as rank
   // deficient (its numerical rank is reported in the summary).
   double rank_tolerance = 1e-10;
-  // Rows of H per streaming QR block (a cache-size choice; any value >= 1 gives the
-  // same result up to rounding).
+  // Rows of H per streaming QR block (a cache-size choice: the block, n x chunk
+  // doubles, should stay in the level-1/2 cache; any value >= 1 gives the same result
+  // up to rounding).
   int chunk_columns = 256;
   // Minimum number of Hankel columns j beyond the i m + 1 unknowns per row of M_hat:
   // T must be at least 2i - 1 + (i m + 1) + min_extra_columns, otherwise the
@@ -100,12 +110,32 @@ struct ProjectionResidual {
   std::string BriefReport() const;
 };
 
+// The R factors of the segments of H's rows from a fit, for refits of the same
+// samples with other excluded_columns (the robust detector's iterations). Pass 1
+// factors H in segments of 16 blocks (chunk_columns rows each) and folds the segments'
+// R factors together; given a cache filled by an earlier call on the same samples
+// (the same, unchanged data: only its address and size are checked) with the same
+// block_rows and chunk_columns, it re-factors only the segments whose excluded columns
+// changed (and does not check the samples for non-finite values again); samples that
+// are not contiguous columns (they are copied) do not use it. The result is the same,
+// bit for bit, as without the cache. Memory: one
+// n x n matrix per segment, n = 2 i m + 1 (1.2 MB for T = 1e6, m = 4, i = 3).
+struct ProjectionResidualCache {
+  // What the segments were factored for (internal to ComputeProjectionResidual).
+  const double* data = nullptr;
+  int channels = 0, frames = 0, depth = 0, block = 0;
+  std::vector<bool> excluded_columns;
+  std::vector<Eigen::MatrixXd> segment_R;
+};
+
 // y is m x T (one column per frame). Fails with a message for: i < 1, rank out of
 // range, too few frames for i (see min_extra_columns), non-finite samples (naming the
-// channel row and frame). A rank-deficient W_p is not an error (see above).
+// channel row and frame). A rank-deficient W_p is not an error (see above). `cache`
+// may be null (see ProjectionResidualCache).
 Status ComputeProjectionResidual(const Eigen::Ref<const Eigen::MatrixXd>& y,
                                  const ProjectionResidualOptions& options,
-                                 ProjectionResidual* residual);
+                                 ProjectionResidual* residual,
+                                 ProjectionResidualCache* cache = nullptr);
 
 // Minimum frames ComputeProjectionResidual accepts for m channels and i block rows.
 int MinimumFramesForBlockRows(int num_channels, int block_rows, int min_extra_columns = 4);
