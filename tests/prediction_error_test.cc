@@ -288,6 +288,15 @@ TEST(PredictionErrorTest, ThreadCountsGiveBitIdenticalRefinements) {
   }
 }
 
+// Refines problem's start under options; the cost must go down.
+void RefineFromStart(const NoisyProblem& problem, const PredictionErrorOptions& options,
+                     std::vector<AffineStateSpace>* models, PredictionErrorSummary* summary) {
+  *models = {problem.start.model};
+  std::vector<Eigen::VectorXd> x0 = problem.start.initial_states;
+  ASSERT_TRUE(RefinePredictionError(problem.segments, options, models, &x0, summary).ok());
+  ASSERT_LT(summary->final_cost, summary->initial_cost);
+}
+
 // Schur elimination and the whole normal equations are the same Gauss-Newton system:
 // the same steps to rounding, so the same refined costs; kAutomatic takes the whole
 // system for a few long segments and Schur elimination for many short ones.
@@ -305,11 +314,9 @@ TEST(PredictionErrorTest, LinearSolversTakeTheSameSteps) {
       PredictionErrorOptions options;
       options.linear_solver = solver;
       options.max_iterations = 6;
-      std::vector<AffineStateSpace> models = {problem.start.model};
-      std::vector<Eigen::VectorXd> x0 = problem.start.initial_states;
+      std::vector<AffineStateSpace> models;
       PredictionErrorSummary summary;
-      ASSERT_TRUE(RefinePredictionError(problem.segments, options, &models, &x0, &summary).ok());
-      ASSERT_LT(summary.final_cost, summary.initial_cost);
+      ASSERT_NO_FATAL_FAILURE(RefineFromStart(problem, options, &models, &summary));
       if (solver == LinearSolverChoice::kAutomatic) EXPECT_EQ(summary.linear_solver, c.automatic);
       costs.push_back(summary.final_cost);
       transfer.push_back(MarkovParameters(models[0].A, models[0].C, models[0].K, 6));
@@ -336,11 +343,9 @@ TEST(PredictionErrorTest, GramCompressionTakesTheSameSteps) {
         options.hold_C = hold_C;
         options.compress_long_segments = compress;
         options.max_iterations = 8;
-        std::vector<AffineStateSpace> models = {problem.start.model};
-        std::vector<Eigen::VectorXd> x0 = problem.start.initial_states;
+        std::vector<AffineStateSpace> models;
         PredictionErrorSummary summary;
-        ASSERT_TRUE(RefinePredictionError(problem.segments, options, &models, &x0, &summary).ok());
-        ASSERT_LT(summary.final_cost, summary.initial_cost);
+        ASSERT_NO_FATAL_FAILURE(RefineFromStart(problem, options, &models, &summary));
         costs.push_back(summary.final_cost);
         iterations.push_back(summary.successful_steps);
       }
