@@ -401,10 +401,11 @@ class CompressedSegmentResidual : public ceres::CostFunction {
 //
 // returned as residuals M(:, P) (scaled to norm |r| exactly) and Jacobian M(:, 0..P-1),
 // P + 1 rows. M' M = G gives the same cost, gradient J' r and Gauss-Newton matrix J' J as
-// the N-row block, so every trust-region step is the same to rounding: Ceres's Schur elimination and its dense
-// normal equations form J' J anyway; here it is formed once per segment by Eigen's
-// blocked symmetric product (about 3 times Ceres's dynamic-size kernels per
-// multiply-add), and Ceres then works on P + 1 rows instead of N. G is singular along
+// the N-row block, so every trust-region step is the same to rounding: Ceres's Schur
+// elimination and its dense normal equations form J' J anyway; here it is formed once per
+// segment by Eigen's blocked symmetric product (about 3 times Ceres's dynamic-size
+// kernels per multiply-add), and Ceres then works on P + 1 rows instead of N. Used for
+// the segments where the QR form would pay (CompressedSegmentResidual::Pays). G is singular along
 // the gauge directions; the pivoted LDL' handles that (D's rounding-level negative
 // entries are set to 0). Without Jacobians it returns [|r|; 0; ...] (only the cost is
 // used then). Like CompressedSegmentResidual, only for Ceres's trust-region solvers.
@@ -1177,22 +1178,23 @@ Status RefinePredictionError(const std::vector<PemSegment>& segments,
       problem.AddResidualBlock(new TieResidual(std::move(targets), weight), nullptr, tied);
     }
   }
-  // Free parameters per mode and residual rows, for the linear solver's cost model.
+  // Free model parameters per mode, residual rows and initial-state columns, for the
+  // linear solver's cost model.
   std::vector<double> free_per_mode(L, 0.0);
-  double free_total = 0.0, rows_total = 0.0, schur_cost = 0.0;
+  double model_free = 0.0, x0_columns = 0.0, rows_total = 0.0, schur_cost = 0.0;
   for (int l = 0; l < L; ++l) {
     for (size_t k = 0; k < blocks[l].pointers.size(); ++k) {
       if (!problem.IsParameterBlockConstant(blocks[l].pointers[k])) free_per_mode[l] += blocks[l].sizes[k];
     }
-    free_total += free_per_mode[l];
+    model_free += free_per_mode[l];
   }
   {
-    std::vector<ceres::ResidualBlockId> prior_blocks;
+    std::vector<ceres::ResidualBlockId> prior_blocks;  // only the priors are added yet
     problem.GetResidualBlocks(&prior_blocks);
     for (ceres::ResidualBlockId id : prior_blocks) {
       const double rows = problem.GetCostFunctionForResidualBlock(id)->num_residuals();
       rows_total += rows;
-      schur_cost += 3.0 * rows * (free_total / L) * (free_total / L);  // modes alike
+      schur_cost += 3.0 * rows * (model_free / L) * (model_free / L);  // modes alike
     }
   }
   std::vector<double*> x0_blocks;
@@ -1208,7 +1210,7 @@ Status RefinePredictionError(const std::vector<PemSegment>& segments,
       const double rows = residual->num_residuals();
       const double columns = free_per_mode[segments[s].mode] + n;
       rows_total += rows;
-      free_total += n;
+      x0_columns += n;
       schur_cost += 3.0 * rows * columns * columns;
     }
     if (options.num_threads > 1) {
@@ -1223,14 +1225,13 @@ Status RefinePredictionError(const std::vector<PemSegment>& segments,
   }
 
   ceres::Solver::Options solver_options;
-  const double dense_cost = 0.5 * rows_total * free_total * free_total;
-  double model_free = 0.0;
-  for (double f : free_per_mode) model_free += f;
+  const double columns = model_free + x0_columns;
+  const double dense_cost = 0.5 * rows_total * columns * columns;
   // Dense only while the initial states are at most half the columns: the dense
   // Jacobian (rows x columns doubles) then stays linear in the frames.
   const bool dense = options.linear_solver == LinearSolverChoice::kDenseNormalCholesky ||
                      (options.linear_solver == LinearSolverChoice::kAutomatic &&
-                      dense_cost < schur_cost && free_total - model_free <= model_free);
+                      dense_cost < schur_cost && x0_columns <= model_free);
   if (dense) {
     solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   } else {

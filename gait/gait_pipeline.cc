@@ -842,28 +842,26 @@ Status LearnLinearGaitModel(const std::vector<Eigen::MatrixXd>& y, const Subspac
                             const GaitLearnOptions& options, std::vector<AffineStateSpace>* models,
                             std::vector<Eigen::VectorXd>* x0, GaitLearnSummary* result,
                             LinearModelCache* cache) {
-  LinearModelCache::Entry entry;
+  LinearModelCache::Result cached;
   const std::string key = cache != nullptr ? LinearStageKey(subspace, options) : std::string();
-  if (cache != nullptr && cache->Find(key, y, &entry)) {
-    *models = {entry.model};
-    *x0 = entry.x0;
-    result->linear_cost_initial = entry.cost_initial;
-    result->linear_cost_final = entry.cost_final;
-    result->ceres_iterations += entry.ceres_iterations;
+  if (cache != nullptr && cache->Find(key, y, &cached)) {
+    *models = {cached.model};
+    *x0 = cached.x0;
+    result->linear_cost_initial = cached.cost_initial;
+    result->linear_cost_final = cached.cost_final;
+    result->ceres_iterations += cached.ceres_iterations;
     result->linear_model_cached = true;
     return Status::Ok();
   }
   const int iterations_before = result->ceres_iterations;
   SLDS_RETURN_IF_ERROR(LearnLinearGaitModelUncached(y, subspace, options, models, x0, result));
   if (cache != nullptr) {
-    entry.key = key;
-    entry.y = y;
-    entry.model = (*models)[0];
-    entry.x0 = *x0;
-    entry.cost_initial = result->linear_cost_initial;
-    entry.cost_final = result->linear_cost_final;
-    entry.ceres_iterations = result->ceres_iterations - iterations_before;
-    cache->Store(std::move(entry));
+    cached.model = (*models)[0];
+    cached.x0 = *x0;
+    cached.cost_initial = result->linear_cost_initial;
+    cached.cost_final = result->linear_cost_final;
+    cached.ceres_iterations = result->ceres_iterations - iterations_before;
+    cache->Store(key, y, std::move(cached));
   }
   return Status::Ok();
 }
@@ -879,26 +877,33 @@ static bool SameComponents(const std::vector<Eigen::MatrixXd>& a, const std::vec
   return true;
 }
 
-bool LinearModelCache::Find(const std::string& key, const std::vector<Eigen::MatrixXd>& y,
-                            Entry* entry) const {
-  CHECK(entry != nullptr);
-  std::lock_guard<std::mutex> lock(mutex_);
+const LinearModelCache::Entry* LinearModelCache::Lookup(const std::string& key,
+                                                        const std::vector<Eigen::MatrixXd>& y) const {
   for (const Entry& stored : entries_) {
-    if (stored.key != key || !SameComponents(stored.y, y)) continue;
-    *entry = stored;
-    ++hits_;
-    return true;
+    if (stored.key == key && SameComponents(stored.y, y)) return &stored;
   }
-  ++misses_;
-  return false;
+  return nullptr;
 }
 
-void LinearModelCache::Store(Entry entry) {
+bool LinearModelCache::Find(const std::string& key, const std::vector<Eigen::MatrixXd>& y,
+                            Result* result) const {
+  CHECK(result != nullptr);
   std::lock_guard<std::mutex> lock(mutex_);
-  for (const Entry& stored : entries_) {
-    if (stored.key == entry.key && SameComponents(stored.y, entry.y)) return;  // stored meanwhile; equal
+  const Entry* stored = Lookup(key, y);
+  if (stored == nullptr) {
+    ++misses_;
+    return false;
   }
-  entries_.push_back(std::move(entry));
+  *result = stored->result;
+  ++hits_;
+  return true;
+}
+
+void LinearModelCache::Store(const std::string& key, const std::vector<Eigen::MatrixXd>& y,
+                             Result result) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (Lookup(key, y) != nullptr) return;  // stored meanwhile by a concurrent learner; equal
+  entries_.push_back({key, y, std::move(result)});
 }
 
 int LinearModelCache::hits() const {

@@ -219,21 +219,28 @@ struct GaitLearnSummary {
 //   }
 class LinearModelCache {
  public:
-  struct Entry {
-    std::string key;                       // the stage-3 options
-    std::vector<Eigen::MatrixXd> y;        // the PCA components it was learned from
+  // What stage 3 learned.
+  struct Result {
     AffineStateSpace model;                // refined, before the cycle-stability contraction
     std::vector<Eigen::VectorXd> x0;       // per clip
     double cost_initial = 0.0, cost_final = 0.0;
     int ceres_iterations = 0;
   };
-  // The entry for key and y, or false.
-  bool Find(const std::string& key, const std::vector<Eigen::MatrixXd>& y, Entry* entry) const;
-  void Store(Entry entry);
+  // The result stored for key (the stage-3 options) and y (the PCA components), or false.
+  bool Find(const std::string& key, const std::vector<Eigen::MatrixXd>& y, Result* result) const;
+  void Store(const std::string& key, const std::vector<Eigen::MatrixXd>& y, Result result);
   int hits() const;
   int misses() const;
 
  private:
+  struct Entry {
+    std::string key;
+    std::vector<Eigen::MatrixXd> y;
+    Result result;
+  };
+  // The stored entry for key and y, or nullptr; the mutex held.
+  const Entry* Lookup(const std::string& key, const std::vector<Eigen::MatrixXd>& y) const;
+
   mutable std::mutex mutex_;
   std::vector<Entry> entries_;
   mutable int hits_ = 0, misses_ = 0;
