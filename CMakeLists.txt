@@ -36,13 +36,19 @@ file(GLOB SLDS_SOURCES CONFIGURE_DEPENDS ${SLDS_SOURCE_GLOBS})
 add_library(slds ${SLDS_SOURCES})
 add_library(slds::slds ALIAS slds)
 # Headers are included as "slds/<folder>/<name>.h", in the build tree as once installed:
-# build/include/slds is a link to the source tree, so only library folders are reachable
-# by that prefix and nothing outside them is on the library's include path.
+# build/include/slds/<folder> is a link to each library folder, so only library folders
+# are reachable by that prefix ("slds/experiments/..." does not resolve) and nothing
+# outside them is on the library's include path.
 set(SLDS_BUILD_INCLUDE_DIR ${CMAKE_BINARY_DIR}/include)
-file(MAKE_DIRECTORY ${SLDS_BUILD_INCLUDE_DIR})
-if(NOT EXISTS ${SLDS_BUILD_INCLUDE_DIR}/slds)
-  file(CREATE_LINK ${PROJECT_SOURCE_DIR} ${SLDS_BUILD_INCLUDE_DIR}/slds SYMBOLIC)
+if(IS_SYMLINK ${SLDS_BUILD_INCLUDE_DIR}/slds)
+  file(REMOVE ${SLDS_BUILD_INCLUDE_DIR}/slds)  # a build tree of 0.2.0 linked the whole root
 endif()
+file(MAKE_DIRECTORY ${SLDS_BUILD_INCLUDE_DIR}/slds)
+foreach(dir ${SLDS_LIBRARY_FOLDERS})
+  if(NOT EXISTS ${SLDS_BUILD_INCLUDE_DIR}/slds/${dir})
+    file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${dir} ${SLDS_BUILD_INCLUDE_DIR}/slds/${dir} SYMBOLIC)
+  endif()
+endforeach()
 # The version header is generated from project(VERSION); it lives beside the link in a
 # directory of generated headers, and is installed as slds/models/version.h.
 set(SLDS_GENERATED_INCLUDE_DIR ${CMAKE_BINARY_DIR}/generated)
@@ -68,8 +74,8 @@ if(SLDS_BUILD_TESTS)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
-if(SLDS_BUILD_FUZZERS AND EXISTS ${PROJECT_SOURCE_DIR}/mocap/fuzz/CMakeLists.txt)
-  add_subdirectory(mocap/fuzz)
+if(SLDS_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 
 # Installed package: find_package(slds) then target_link_libraries(... slds::slds).
@@ -78,10 +84,11 @@ include(CMakePackageConfigHelpers)
 install(TARGETS slds EXPORT sldsTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-# Public headers only: fuzzing helpers (mocap/fuzz) are not part of the library's API.
+# Public headers only: internal headers (<folder>/internal/, shared by a folder's own
+# files) and fuzzing helpers (mocap/fuzz) are not part of the library's API.
 foreach(dir ${SLDS_LIBRARY_FOLDERS})
   install(DIRECTORY ${dir}/ DESTINATION include/slds/${dir} FILES_MATCHING PATTERN "*.h"
-          PATTERN "fuzz" EXCLUDE)
+          PATTERN "fuzz" EXCLUDE PATTERN "internal" EXCLUDE)
 endforeach()
 install(FILES ${SLDS_GENERATED_INCLUDE_DIR}/slds/models/version.h
         DESTINATION include/slds/models)

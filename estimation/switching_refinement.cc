@@ -8,6 +8,7 @@
 #include <glog/logging.h>
 
 #include "slds/estimation/initial_state.h"
+#include "slds/models/numerics.h"
 
 namespace slds {
 namespace {
@@ -105,15 +106,7 @@ void LengthStatistics(const std::vector<SegmentIndex>& segments, int mode, bool 
     LengthStatistics(segments, mode, false, mean, stddev);
     return;
   }
-  *mean = 0.0;
-  *stddev = 0.0;
-  if (lengths.empty()) return;
-  for (double length : lengths) *mean += length;
-  *mean /= lengths.size();
-  if (lengths.size() > 1) {
-    for (double length : lengths) *stddev += (length - *mean) * (length - *mean);
-    *stddev = std::sqrt(*stddev / (lengths.size() - 1));
-  }
+  MeanAndStddev(lengths, mean, stddev);
 }
 
 }  // namespace

@@ -20,7 +20,9 @@
 // "var_order": 2, "pca_residual_variance": [...] (optional), "segmentation": "robust", "mode_events": ["heel_strike:left", ...],
 // "switch_latency": 10, "sample_rate_hz": 120, "training_amc": [...],
 // "training_asf": [...], "root": {...}, "root_motion": {...},
-// "phase_template": {...} (optional, gait/phase_template.h)}.
+// "phase_template": {...} (optional, gait/phase_template.h), "mode_family": "var" or
+// "state_space", "tie_weight": the VAR modes' tie (0 for state-space modes),
+// "stability": {GaitModelStability} (written for the reader; recomputed on load)}.
 #ifndef SLDS_GAIT_GAIT_MODEL_H_
 #define SLDS_GAIT_GAIT_MODEL_H_
 
@@ -154,16 +156,18 @@ Status ReadGaitModel(const std::string& path, GaitModel* model);
 Status GaitModelFromJson(const nlohmann::json& json, const std::string& path,
                          GaitModel* model);
 
-// Largest spectral radius of a transition matrix A (switching modes, linear model,
-// VAR companion) a program accepts without --allow_unstable. Above 1 the free
-// response grows: 1.05^120 = 350 over the longest scored horizon (one second), while
-// rho = 1.5 reaches 1e21 and synthesis writes angles of 1e13 degrees. Learned models
-// sit near 1 (a run mode at 1.033 was measured), hence the margin.
+// Largest spectral radius of the VAR baseline's companion matrix a program accepts
+// without --allow_unstable. Above 1 the free response grows: 1.05^120 = 350 over the
+// longest scored horizon (one second), while rho = 1.5 reaches 1e21 and synthesis
+// writes angles of 1e13 degrees. The plain least-squares VAR sits near 1 (1.006 on the
+// shared runs), hence the margin.
 constexpr double kMaxSpectralRadius = 1.05;
 
-// Whether the model may be used for prediction or synthesis: every A has spectral
-// radius <= kMaxSpectralRadius unless allow_unstable. The message names the part and
-// its radius. (The cycle-map stability check joins here.)
+// Whether the model may be used for prediction or synthesis (unless allow_unstable):
+// CheckGaitModelStability (the switching model's cycle map and the linear model's
+// cycle, below 1; single modes may be unstable, the paper's point), and the VAR
+// baseline's spectral radius at most kMaxSpectralRadius. The message names the part
+// and its radius.
 Status CheckGaitModelForUse(const GaitModel& model, bool allow_unstable);
 
 }  // namespace slds

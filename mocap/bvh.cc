@@ -4,7 +4,7 @@
 #include <cstdio>
 
 #include "slds/mocap/kinematics.h"
-#include "slds/mocap/text_lines.h"
+#include "slds/mocap/internal/text_lines.h"
 #include "slds/models/file_util.h"
 
 namespace slds {

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <map>
 
-#include "slds/mocap/text_lines.h"
+#include "slds/mocap/internal/text_lines.h"
 #include "slds/models/file_util.h"
 
 namespace slds {

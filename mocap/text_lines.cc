@@ -1,4 +1,4 @@
-#include "slds/mocap/text_lines.h"
+#include "slds/mocap/internal/text_lines.h"
 
 #include <cerrno>
 #include <climits>

@@ -1,5 +1,7 @@
-# libFuzzer targets for the ASF and AMC readers (docs/mocap.md, "Fuzzing") and for the
-# model-file and shard readers (gait/fuzz/).
+# libFuzzer targets for the ASF and AMC readers (mocap/fuzz/, docs/mocap.md, "Fuzzing") and
+# for the model-file and shard readers (gait/fuzz/). This folder sits above the library
+# folders (like tests/), so it may compile sources of any of them; the fuzzers' own
+# sources stay beside the readers they exercise.
 #
 # Needs clang: configure a separate build tree with
 #   cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
@@ -32,7 +34,7 @@ target_compile_options(slds_mocap_fuzz_core PRIVATE -fsanitize=fuzzer-no-link,ad
                        -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
 
 foreach(name asf_fuzzer amc_fuzzer)
-  add_executable(${name} ${name}.cc)
+  add_executable(${name} ${PROJECT_SOURCE_DIR}/mocap/fuzz/${name}.cc)
   target_link_libraries(${name} PRIVATE slds_mocap_fuzz_core)
   target_compile_options(${name} PRIVATE ${SLDS_FUZZ_FLAGS})
   target_link_options(${name} PRIVATE ${SLDS_FUZZ_FLAGS})

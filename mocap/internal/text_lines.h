@@ -8,8 +8,8 @@
 //   std::vector<slds::TextLine> lines;
 //   SLDS_RETURN_IF_ERROR(slds::SplitTextLines(contents, "07.asf", &lines));
 //   std::vector<std::string> tokens = slds::SplitTokens(lines[0].text);
-#ifndef SLDS_MOCAP_TEXT_LINES_H_
-#define SLDS_MOCAP_TEXT_LINES_H_
+#ifndef SLDS_MOCAP_INTERNAL_TEXT_LINES_H_
+#define SLDS_MOCAP_INTERNAL_TEXT_LINES_H_
 
 #include <string>
 #include <vector>
@@ -47,4 +47,4 @@ std::string QuoteToken(const std::string& token);
 
 }  // namespace slds
 
-#endif  // SLDS_MOCAP_TEXT_LINES_H_
+#endif  // SLDS_MOCAP_INTERNAL_TEXT_LINES_H_
