@@ -1,7 +1,7 @@
 // Gait events (heel strikes, toe-offs, left/right) from hip and knee sagittal angles.
 //
 // On real motion capture the subspace residual peaks at several dynamic events per
-// contact, often 5-15 frames from the heel strike (DESIGN.md section 5), so the
+// contact, often 5-15 frames from the heel strike (docs/design.md, "Measured facts"), so the
 // detector for real gait reads the timing from the joint angles themselves. Inputs are
 // four channels only, never forward kinematics or foot positions:
 //
@@ -43,7 +43,8 @@
 //
 //   slds::GaitEventOptions options;          // defaults learned on the shared clips
 //   slds::GaitEvents events;
-//   slds::Status status = slds::DetectGaitEvents(angles, options, &events);
+//   slds::Status status = slds::DetectGaitEvents(angles, 120.0, slds::GaitMethod::kRobust,
+//                                                options, &events);
 //   // angles: 4 x T rows (h_L, h_R, k_L, k_R); events.heel_strikes, events.events.
 #ifndef SLDS_DETECTION_GAIT_EVENTS_H_
 #define SLDS_DETECTION_GAIT_EVENTS_H_

@@ -14,7 +14,7 @@
 //                  weighted median with lags learned on training clips; cadence from the
 //                  autocorrelation, alternation and a minimum step time. On real motion
 //                  capture the residual's peaks are 5-15 frames off the heel strike and
-//                  also mark toe-offs (DESIGN.md section 5), so here the residual is
+//                  also mark toe-offs (docs/design.md, "Measured facts"), so here the residual is
 //                  reported, not used for timing.
 //                * Any other data (the residual path):
 //                  1. Iterative robust refit (refit_iterations): columns of |E_hat| above

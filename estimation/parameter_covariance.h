@@ -9,7 +9,7 @@
 // covariance is
 //   Cov(theta) = (J' J)^+,   J = d r / d theta,
 // computed by ceres::Covariance (DENSE_SVD) on a Ceres problem of those residuals.
-// J' J is singular along the gauge (DESIGN.md section 5; docs/estimation.md):
+// J' J is singular along the gauge (docs/design.md, "Measured facts"; docs/estimation.md):
 // x -> T x (n^2 directions per mode) and, with b free, x -> x + c with C c = 0
 // (n - m more). The gauge is fixed by null-space projection: Ceres drops exactly
 // those smallest eigenvalues (null_space_rank = the gauge dimension) and fails if what

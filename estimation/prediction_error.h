@@ -13,7 +13,7 @@
 // system when there are few segments (PredictionErrorOptions::linear_solver). Ablations
 // hold K = 0 or C fixed.
 //
-// Gauge (DESIGN.md section 5): per mode the cost is flat along x -> T x (n^2
+// Gauge (docs/design.md, "Measured facts"): per mode the cost is flat along x -> T x (n^2
 // directions) and x -> x + c with C c = 0 (n - m, from the free constant term). With
 // GaugeHandling::kPrior one extra residual block per mode penalizes w U' (theta -
 // theta_0), U an orthonormal basis of those directions at the start theta_0 (those that
@@ -103,7 +103,7 @@ enum class LinearSolverChoice { kAutomatic, kDenseSchur, kDenseNormalCholesky };
 
 struct PredictionErrorOptions {
   int max_iterations = 50;
-  // About 1; Ceres's default 1e4 made the predictor diverge (DESIGN.md section 5).
+  // About 1; Ceres's default 1e4 made the predictor diverge (docs/design.md, "Measured facts").
   double initial_trust_region_radius = 1.0;
   double function_tolerance = 1e-10;
   double gradient_tolerance = 1e-12;

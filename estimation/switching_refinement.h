@@ -7,7 +7,7 @@
 //
 //   V = 1/2 sum_records sum_s sum_{k in segment s} |e_s[k]|^2 .
 //
-// Switch times are discrete, so the refinement alternates (DESIGN.md section 5):
+// Switch times are discrete, so the refinement alternates (docs/design.md, "Measured facts"):
 //   1. continuous: Ceres refines all modes' A, b, C, K and all x0 (RefinePredictionError);
 //   2. discrete: for each switch tau in turn, every tau' in [tau - w, tau + w] (both
 //      neighbours keeping >= min_segment_length frames) is scored with the two

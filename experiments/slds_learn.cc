@@ -4,9 +4,13 @@
 //       --model_out=walk.json --summary_json=learn.json
 //
 // Detects the contacts (--segmentation, robust by default), segments, PCA
-// (--pca_components), subspace identification per mode (--state_dim), joint Ceres
-// refinement (--refine, --refine_switch_times) and, for comparison, one linear model of
-// the same state dimension on the same data. See experiments/common/gait_pipeline.h.
+// (--pca_components), the single linear model (subspace identification and Ceres
+// refinement, --state_dim, --refine, --max_iterations), then the switching modes: by
+// default closed-form VAR modes tied to the shared VAR (--mode_family=var, --tie_weight,
+// --var_order), or the paper's state-space modes with the joint Ceres refinement
+// (--mode_family=state_space, --mode_start, --switching_max_iterations,
+// --refine_switch_times; refused with the var family, where they do nothing). See
+// gait/gait_learning.h.
 // Summary: switches (per input), cost_initial, cost_final, seconds, and more.
 #include <iostream>
 
@@ -24,7 +28,8 @@ DEFINE_string(asf, "", "ASF skeleton of every clip (empty: SUBJECT.asf next to e
 DEFINE_string(data_dir, "", "Instead of --inputs: every .amc in this folder (or comma list of folders).");
 DEFINE_int32(modes, kDefaults.num_modes, "Modes: 2 (left/right stance) or 4 (double and single support).");
 DEFINE_int32(pca_components, kDefaults.pca_components, "PCA components the models see.");
-DEFINE_int32(state_dim, kDefaults.state_dim, "State dimension n of each mode and of the linear model.");
+DEFINE_int32(state_dim, kDefaults.state_dim,
+             "State dimension n of the linear model (and of the modes with --mode_family=state_space).");
 DEFINE_int32(block_rows, kDefaults.block_rows, "Hankel block rows i (0: smallest i with (i-1) q >= n+1).");
 DEFINE_string(segmentation, slds::SegmentationSourceName(kDefaults.segmentation), "Contacts from: robust, paper, hip_extremum, reference.");
 DEFINE_string(mode_start, slds::ModeStartName(kDefaults.mode_start),
@@ -99,6 +104,17 @@ int main(int argc, char** argv) {
   options.log_progress = FLAGS_log_progress;
   std::string error;
   if (!options.IsValid(&error)) slds::ExitWithFlagError("modes/pca_components/state_dim/block_rows", error);
+  // A flag that the chosen mode family never reads is refused, not silently ignored.
+  const bool var_modes = options.mode_family == slds::ModeFamily::kAutoregressive;
+  for (const char* name : {"mode_start", "refine_switch_times", "switch_window", "switching_max_iterations"}) {
+    if (var_modes && !gflags::GetCommandLineFlagInfoOrDie(name).is_default) {
+      slds::ExitWithFlagError(name, "has no effect with --mode_family=var (closed-form VAR modes, no joint "
+                                    "Ceres problem); pass --mode_family=state_space to use it");
+    }
+  }
+  if (!var_modes && !gflags::GetCommandLineFlagInfoOrDie("tie_weight").is_default) {
+    slds::ExitWithFlagError("tie_weight", "has no effect with --mode_family=state_space (it ties VAR modes)");
+  }
 
   slds::Outputs outputs;
   outputs.Declare("model_out", FLAGS_model_out);

@@ -2,7 +2,7 @@
 // model's seeded synthesis with its modelled root and planted feet as AMC and BVH,
 // filmstrips and foot plots, and the realism metrics (foot skating, ground
 // penetration, contact fraction, skate ratio) and gait statistics beside the training
-// clips' and the linear model's, raw and planted (DESIGN.md section 3). Library:
+// clips' and the linear model's, raw and planted (docs/design.md, "Programs"). Library:
 // gait/gait_synthesis.h.
 //
 //   build/bin/slds_synthesize --model=walk_model.json --frames=600 --seed=3 \

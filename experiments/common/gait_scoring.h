@@ -1,5 +1,5 @@
 // Heel-strike scoring shared by the detection evaluations: the tolerance per gait (+-4
-// frames for walks, +-6 for runs) with the clip edges ignored (DESIGN.md section 4), and
+// frames for walks, +-6 for runs) with the clip edges ignored (docs/design.md, "Scoring"), and
 // fixed-digit formatting for the tables.
 //
 //   slds::SwitchScore score = slds::ScoreHeelStrikes(detected, reference, slds::Gait::kRun, T);
