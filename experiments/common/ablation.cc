@@ -395,16 +395,25 @@ Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions
   return Status::Ok();
 }
 
-Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
-                           const AblationOptions& options, const std::string& directory,
-                           nlohmann::json* merged_out) {
-  SLDS_RETURN_IF_ERROR(MakeDirectories(directory));
+namespace {
+
+// What the shards of one ablation hold together.
+struct MergedAblation {
   PredictionErrors errors;
   nlohmann::json training = nlohmann::json::array();
   nlohmann::json learn_seconds = nlohmann::json::array();
   nlohmann::json failures = nlohmann::json::array();
   nlohmann::json clips;
   std::string protocol;
+};
+
+Status MergeAblationShards(const std::vector<nlohmann::json>& shards, MergedAblation* merged) {
+  PredictionErrors& errors = merged->errors;
+  nlohmann::json& training = merged->training;
+  nlohmann::json& learn_seconds = merged->learn_seconds;
+  nlohmann::json& failures = merged->failures;
+  nlohmann::json& clips = merged->clips;
+  std::string& protocol = merged->protocol;
   for (const nlohmann::json& shard : shards) {
     if (!shard.is_object() || !shard.contains("errors")) {
       return Status::Error("not an ablation shard summary (no \"errors\" field)");
@@ -425,23 +434,37 @@ Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
       return Status::Error("shards of different protocols (" + protocol + ", " + shard_protocol + ")");
     }
   }
-  const bool by_subject = protocol == "subject";
-  // Variant order of StandardVariants; gaits and horizons as found.
+  return Status::Ok();
+}
+
+// The report's index: variants in StandardVariants order, gaits and horizons as found,
+// the predictors each "variant|gait" has.
+struct AblationIndex {
   std::vector<std::string> variant_order;
-  for (const AblationVariant& v : StandardVariants(options.base)) variant_order.push_back(v.name);
   std::set<std::string> gaits;
-  std::map<std::string, std::set<std::string>> predictors_of;  // "variant|gait" -> predictors
+  std::map<std::string, std::set<std::string>> predictors_of;
+  std::vector<int> horizons;
+};
+
+AblationIndex IndexAblation(const PredictionErrors& errors, const AblationOptions& options) {
+  AblationIndex index;
+  std::vector<std::string>& variant_order = index.variant_order;
+  std::set<std::string>& gaits = index.gaits;
+  std::map<std::string, std::set<std::string>>& predictors_of = index.predictors_of;
+  for (const AblationVariant& v : StandardVariants(options.base)) variant_order.push_back(v.name);
   for (const std::string& name : errors.Predictors()) {
     const std::vector<std::string> parts = Split(name, '|');
     if (parts.size() != 3) continue;
     gaits.insert(parts[1]);
     predictors_of[parts[0] + "|" + parts[1]].insert(parts[2]);
   }
-  const std::vector<int> horizons = errors.Horizons();
-  const std::vector<std::string> plain = {"var",           "phase_template", "previous_stride",
-                                          "zero_velocity", "pca_floor",      "pca_floor_carried"};
+  index.horizons = errors.Horizons();
+  return index;
+}
 
-  // CSV: every (variant, gait, predictor, horizon).
+// ablation.csv: every (variant, gait, predictor, horizon).
+Status WriteAblationCsv(const PredictionErrors& errors, const std::vector<int>& horizons,
+                        const std::string& directory) {
   std::string csv = "variant,gait,predictor,horizon,rms_deg,rms_near_contacts_deg\n";
   for (const std::string& name : errors.Predictors()) {
     const std::vector<std::string> parts = Split(name, '|');
@@ -455,8 +478,11 @@ Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
   }
   SLDS_RETURN_IF_ERROR(WriteFileAtomically(directory + "/ablation.csv", csv));
 
-  nlohmann::json comparison_intervals = nlohmann::json::array();
-  std::ostringstream md;
+  return Status::Ok();
+}
+
+void WriteReportIntro(const AblationOptions& options, bool by_subject, std::ostringstream* report) {
+  std::ostringstream& md = *report;
   md << "# Linear vs switching: ablation\n\n"
      << (by_subject ? "Leave-one-subject-out within each gait: every variant learns from the clips of "
                       "the gait's other subjects and predicts each clip of the held-out subject"
@@ -474,177 +500,212 @@ Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
         "inside the subspace). The model predictors add the residual outside their subspace as "
         "the evaluation's residual_carry says (" << ResidualCarryName(options.evaluate.residual_carry)
      << "; variant no_carry: none); pca_floor_carried is the floor with that residual added.\n\n";
-  for (const std::string& gait : gaits) {
-    md << "## " << gait << "\n\n| variant | model |";
-    for (int k : horizons) md << " k=" << k << " |";
-    md << " near k=1 | near k=10 |\n|---|---|";
-    for (size_t h = 0; h < horizons.size() + 2; ++h) md << "---|";
-    md << "\n";
-    auto row = [&](const std::string& variant, const std::string& label, const std::string& predictor) {
-      const std::string name = Key(variant, gait, predictor);
-      md << "| " << label << " | " << predictor << " |";
-      for (int k : horizons) md << " " << Format(errors.Rms(name, k, false)) << " |";
-      md << " " << Format(errors.Rms(name, 1, true)) << " | " << Format(errors.Rms(name, 10, true)) << " |\n";
+}
+
+// The gait's error table (every variant's switching and linear rows, then the plain
+// predictors of the lead variant); returns the lead variant: the default, or the first
+// variant run when the default was not (the plain predictors and figures come from it).
+std::string WriteErrorTable(const PredictionErrors& errors, const AblationIndex& index,
+                            const std::string& gait, std::ostringstream* report) {
+  std::ostringstream& md = *report;
+  const std::vector<int>& horizons = index.horizons;
+  const std::vector<std::string>& variant_order = index.variant_order;
+  const std::map<std::string, std::set<std::string>>& predictors_of = index.predictors_of;
+  const std::vector<std::string> plain = {"var",           "phase_template", "previous_stride",
+                                          "zero_velocity", "pca_floor",      "pca_floor_carried"};
+  md << "## " << gait << "\n\n| variant | model |";
+  for (int k : horizons) md << " k=" << k << " |";
+  md << " near k=1 | near k=10 |\n|---|---|";
+  for (size_t h = 0; h < horizons.size() + 2; ++h) md << "---|";
+  md << "\n";
+  auto row = [&](const std::string& variant, const std::string& label, const std::string& predictor) {
+    const std::string name = Key(variant, gait, predictor);
+    md << "| " << label << " | " << predictor << " |";
+    for (int k : horizons) md << " " << Format(errors.Rms(name, k, false)) << " |";
+    md << " " << Format(errors.Rms(name, 1, true)) << " | " << Format(errors.Rms(name, 10, true)) << " |\n";
+  };
+  // The plain predictors and the figures come from the default variant, or the first
+  // variant run when the default was not.
+  std::string lead;
+  for (const std::string& variant : variant_order) {
+    if (!predictors_of.count(variant + "|" + gait)) continue;
+    if (lead.empty() || variant == "default") lead = variant;
+    row(variant, variant, "switching");
+    row(variant, variant, "linear");
+  }
+  if (!lead.empty()) {
+    for (const std::string& p : plain) row(lead, "(plain)", p);
+  }
+  md << "\n";
+  return lead;
+}
+
+// Per held-out clip (lead variant), switching / linear at one- and 40-step horizons.
+void WritePerClipTable(const PredictionErrors& errors, const nlohmann::json& clips,
+                       const std::string& gait, const std::string& lead, std::ostringstream* report) {
+  std::ostringstream& md = *report;
+  // Per held-out clip, default variant, one-step and 40-step.
+  md << "Per held-out clip (" << lead << " variant), switching / linear:\n\n| clip | k=1 | k=10 | k=40 | near k=1 |\n|---|---|---|---|---|\n";
+  for (const nlohmann::json& clip : clips) {
+    if (clip["gait"] != gait) continue;
+    const std::string c = clip["clip"];
+    auto pair = [&](int k, bool near) {
+      return Format(errors.Rms(Key(lead, gait, "switching") + "|" + c, k, near)) + " / " +
+             Format(errors.Rms(Key(lead, gait, "linear") + "|" + c, k, near));
     };
-    // The plain predictors and the figures come from the default variant, or the first
-    // variant run when the default was not.
-    std::string lead;
-    for (const std::string& variant : variant_order) {
-      if (!predictors_of.count(variant + "|" + gait)) continue;
-      if (lead.empty() || variant == "default") lead = variant;
-      row(variant, variant, "switching");
-      row(variant, variant, "linear");
-    }
-    if (!lead.empty()) {
-      for (const std::string& p : plain) row(lead, "(plain)", p);
-    }
-    md << "\n";
-    // Per held-out clip, default variant, one-step and 40-step.
-    md << "Per held-out clip (" << lead << " variant), switching / linear:\n\n| clip | k=1 | k=10 | k=40 | near k=1 |\n|---|---|---|---|---|\n";
-    for (const nlohmann::json& clip : clips) {
-      if (clip["gait"] != gait) continue;
-      const std::string c = clip["clip"];
-      auto pair = [&](int k, bool near) {
-        return Format(errors.Rms(Key(lead, gait, "switching") + "|" + c, k, near)) + " / " +
-               Format(errors.Rms(Key(lead, gait, "linear") + "|" + c, k, near));
-      };
-      md << "| " << c << " | " << pair(1, false) << " | " << pair(10, false) << " | " << pair(40, false)
-         << " | " << pair(1, true) << " |\n";
-    }
-    // Per subject (lead variant): the margin of switching over the plain VAR and the
-    // linear model, the "margin per subject".
-    {
-      std::vector<std::string> subjects;
-      for (const nlohmann::json& clip : clips) {
-        const std::string subject = ClipSubject(clip["clip"].get<std::string>());
-        if (clip["gait"] == gait && std::find(subjects.begin(), subjects.end(), subject) == subjects.end()) {
-          subjects.push_back(subject);
-        }
-      }
-      // VARIANT|GAIT|PREDICTOR|CLIP -> VARIANT|GAIT|PREDICTOR|SUBJECT (clips of a subject summed).
-      const PredictionErrors per_subject = errors.Renamed([](const std::string& name) {
-        const std::vector<std::string> parts = Split(name, '|');
-        if (parts.size() != 4) return std::string();
-        return parts[0] + "|" + parts[1] + "|" + parts[2] + "|" + ClipSubject(parts[3]);
-      });
-      md << "\nPer subject (" << lead << " variant): RMS degrees switching / VAR / linear, and "
-            "switching relative to VAR (negative: switching better):\n\n| subject |";
-      for (int k : horizons) md << " k=" << k << " |";
-      md << "\n|---|";
-      for (size_t h = 0; h < horizons.size(); ++h) md << "---|";
-      md << "\n";
-      for (const std::string& subject : subjects) {
-        md << "| " << subject << " |";
-        for (int k : horizons) {
-          auto rms = [&](const std::string& predictor) {
-            return per_subject.Rms(Key(lead, gait, predictor) + "|" + subject, k, false);
-          };
-          const double sw = rms("switching"), var = rms("var"), lin = rms("linear");
-          md << " " << Format(sw, 2) << " / " << Format(var, 2) << " / " << Format(lin, 2) << " ("
-             << (sw >= var ? "+" : "") << Format(100.0 * (sw / var - 1.0), 1) << " %) |";
-        }
-        md << "\n";
-      }
-      md << "\n";
-    }
-    std::vector<std::string> present;
-    for (const std::string& variant : variant_order) {
-      if (predictors_of.count(variant + "|" + gait)) present.push_back(variant);
-    }
-    if (!lead.empty()) {
-      SLDS_RETURN_IF_ERROR(ComparisonIntervals(errors, gait, present, lead, horizons, clips, &md,
-                                               &comparison_intervals));
-    }
-    md << "\n![horizons](ablation_horizons_" << gait << ".png)\n\n![variants](ablation_variants_" << gait
-       << ".png)\n\n";
+    md << "| " << c << " | " << pair(1, false) << " | " << pair(10, false) << " | " << pair(40, false)
+       << " | " << pair(1, true) << " |\n";
+  }
+}
 
-    // Figure: default variant, error vs horizon for every predictor.
-    std::ostringstream plot;
-    std::vector<std::string> shown = {"switching", "linear", "var", "phase_template", "previous_stride",
-                                      "zero_velocity", "pca_floor"};
-    std::vector<Eigen::VectorXd> columns;
-    Eigen::VectorXd ks(horizons.size());
-    for (size_t h = 0; h < horizons.size(); ++h) ks(h) = horizons[h];
-    columns.push_back(ks);
-    for (const std::string& p : shown) {
-      Eigen::VectorXd v(horizons.size());
-      for (size_t h = 0; h < horizons.size(); ++h) v(h) = errors.Rms(Key(lead, gait, p), horizons[h], false);
-      columns.push_back(v);
-    }
-    plot << GnuplotDataBlock("errors", columns)
-         << "set title " << GnuplotQuote("Held-out " + gait + "s: k-step prediction error (" + lead + " variant)") << "\n"
-         << "set xlabel 'horizon k (frames at 120 Hz)'\nset ylabel 'RMS error (degrees, 56 angles)'\n"
-         << "set logscale x\nset key top left\nset grid\nplot ";
-    for (size_t p = 0; p < shown.size(); ++p) {
-      plot << (p ? ", " : "") << "$errors using 1:" << p + 2 << " with linespoints lw 2 title "
-           << GnuplotQuote(shown[p]);
-    }
-    plot << "\n";
-    SLDS_RETURN_IF_ERROR(RenderGnuplotPng(plot.str(), directory + "/ablation_horizons_" + gait + ".png"));
-
-    // Figure: variants at two horizons (10 and 40 frames when scored), switching vs linear.
-    const int k_short = std::count(horizons.begin(), horizons.end(), 10) ? 10 : horizons.front();
-    const int k_long = std::count(horizons.begin(), horizons.end(), 40) ? 40 : horizons.back();
-    std::ostringstream bars;
-    std::string block = "$v << EOD\n";
-    int index = 0;
-    for (const std::string& variant : variant_order) {
-      if (!predictors_of.count(variant + "|" + gait)) continue;
-      char line[256];
-      std::snprintf(line, sizeof(line), "%d %s %.6g %.6g %.6g %.6g\n", index, variant.c_str(),
-                    errors.Rms(Key(variant, gait, "switching"), k_short, false),
-                    errors.Rms(Key(variant, gait, "linear"), k_short, false),
-                    errors.Rms(Key(variant, gait, "switching"), k_long, false),
-                    errors.Rms(Key(variant, gait, "linear"), k_long, false));
-      block += line;
-      ++index;
-    }
-    block += "EOD\n";
-    const std::string ks_label = "k=" + std::to_string(k_short), kl_label = "k=" + std::to_string(k_long);
-    bars << block << "set title " << GnuplotQuote("Held-out " + gait + "s: variants at " + ks_label + " and " + kl_label) << "\n"
-         << "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.8 border -1\n"
-         << "set ylabel 'RMS error (degrees)'\nset xtics rotate by -30\nset key top left\nset grid ytics\n"
-         << "plot $v using 3:xtic(2) title 'switching " << ks_label << "', '' using 4 title 'linear " << ks_label
-         << "', '' using 5 title 'switching " << kl_label << "', '' using 6 title 'linear " << kl_label << "'\n";
-    SLDS_RETURN_IF_ERROR(RenderGnuplotPng(bars.str(), directory + "/ablation_variants_" + gait + ".png"));
-
-    // Figure 5: training residuals of the first clip of the gait.
-    md << "### Training residuals (the paper's Figure 5)\n\nThe default model learned from every " << gait
-       << " clip, one-step Kalman residuals on those same clips: the switching model starts every "
-          "segment from its least-squares initial state, the linear model the whole clip from one. "
-          "RMS degrees per angle (PCA part; the PCA floor is not included):\n\n"
-          "| clip | switching | linear | ratio | switching near | linear near | ratio near |\n|---|---|---|---|---|---|---|\n";
-    const nlohmann::json* first = nullptr;
-    for (const nlohmann::json& t : training) {
-      if (t["gait"] != gait) continue;
-      if (!first) first = &t;
-      const double s = t["switching_rms"], l = t["linear_rms"];
-      const double sn = t["switching_near_rms"].is_number() ? t["switching_near_rms"].get<double>() : NAN;
-      const double ln = t["linear_near_rms"].is_number() ? t["linear_near_rms"].get<double>() : NAN;
-      md << "| " << t["clip"].get<std::string>() << " | " << Format(s) << " | " << Format(l) << " | "
-         << Format(l / s, 2) << " | " << Format(sn) << " | " << Format(ln) << " | " << Format(ln / sn, 2) << " |\n";
-    }
-    if (first) {
-      const std::vector<double> s = (*first)["switching_residual"], l = (*first)["linear_residual"];
-      Eigen::VectorXd frame(s.size()), sv(s.size()), lv(s.size());
-      for (size_t t = 0; t < s.size(); ++t) {
-        frame(t) = t;
-        sv(t) = s[t];
-        lv(t) = l[t];
-      }
-      std::ostringstream fig;
-      fig << GnuplotDataBlock("r", {frame, sv, lv});
-      const std::vector<int> strikes = (*first)["reference_heel_strikes"];
-      for (int h : strikes) fig << "set arrow from " << h << ", graph 0 to " << h << ", graph 1 nohead lc rgb '#bbbbbb'\n";
-      fig << "set title " << GnuplotQuote("Figure 5 (" + gait + ", " + (*first)["clip"].get<std::string>() +
-                                          "): one-step residuals on training data") << "\n"
-          << "set xlabel 'frame (grey: reference heel strikes)'\nset ylabel 'residual (degrees per angle)'\nset grid\n"
-          << "plot $r using 1:2 with lines lw 2 lc rgb '#1f77b4' title 'switching', "
-             "$r using 1:3 with lines lw 2 dt 2 lc rgb '#d62728' title 'linear'\n";
-      SLDS_RETURN_IF_ERROR(RenderGnuplotPng(fig.str(), directory + "/figure5_" + gait + ".png"));
-      md << "\n![Figure 5](figure5_" << gait << ".png)\n\n";
+// Per subject (lead variant): the margin of switching over the plain VAR and the
+// linear model.
+void WritePerSubjectTable(const PredictionErrors& errors, const nlohmann::json& clips,
+                          const std::vector<int>& horizons, const std::string& gait,
+                          const std::string& lead, std::ostringstream* report) {
+  std::ostringstream& md = *report;
+  std::vector<std::string> subjects;
+  for (const nlohmann::json& clip : clips) {
+    const std::string subject = ClipSubject(clip["clip"].get<std::string>());
+    if (clip["gait"] == gait && std::find(subjects.begin(), subjects.end(), subject) == subjects.end()) {
+      subjects.push_back(subject);
     }
   }
+  // VARIANT|GAIT|PREDICTOR|CLIP -> VARIANT|GAIT|PREDICTOR|SUBJECT (clips of a subject summed).
+  const PredictionErrors per_subject = errors.Renamed([](const std::string& name) {
+    const std::vector<std::string> parts = Split(name, '|');
+    if (parts.size() != 4) return std::string();
+    return parts[0] + "|" + parts[1] + "|" + parts[2] + "|" + ClipSubject(parts[3]);
+  });
+  md << "\nPer subject (" << lead << " variant): RMS degrees switching / VAR / linear, and "
+        "switching relative to VAR (negative: switching better):\n\n| subject |";
+  for (int k : horizons) md << " k=" << k << " |";
+  md << "\n|---|";
+  for (size_t h = 0; h < horizons.size(); ++h) md << "---|";
+  md << "\n";
+  for (const std::string& subject : subjects) {
+    md << "| " << subject << " |";
+    for (int k : horizons) {
+      auto rms = [&](const std::string& predictor) {
+        return per_subject.Rms(Key(lead, gait, predictor) + "|" + subject, k, false);
+      };
+      const double sw = rms("switching"), var = rms("var"), lin = rms("linear");
+      md << " " << Format(sw, 2) << " / " << Format(var, 2) << " / " << Format(lin, 2) << " ("
+         << (sw >= var ? "+" : "") << Format(100.0 * (sw / var - 1.0), 1) << " %) |";
+    }
+    md << "\n";
+  }
+  md << "\n";
+
+}
+
+// The gait's figures: every predictor's error against the horizon (lead variant), and the
+// variants at two horizons.
+Status WriteGaitFigures(const PredictionErrors& errors, const AblationIndex& ablation,
+                        const std::string& gait, const std::string& lead,
+                        const std::string& directory) {
+  const std::vector<int>& horizons = ablation.horizons;
+  const std::vector<std::string>& variant_order = ablation.variant_order;
+  const std::map<std::string, std::set<std::string>>& predictors_of = ablation.predictors_of;
+  // Figure: default variant, error vs horizon for every predictor.
+  std::ostringstream plot;
+  std::vector<std::string> shown = {"switching", "linear", "var", "phase_template", "previous_stride",
+                                    "zero_velocity", "pca_floor"};
+  std::vector<Eigen::VectorXd> columns;
+  Eigen::VectorXd ks(horizons.size());
+  for (size_t h = 0; h < horizons.size(); ++h) ks(h) = horizons[h];
+  columns.push_back(ks);
+  for (const std::string& p : shown) {
+    Eigen::VectorXd v(horizons.size());
+    for (size_t h = 0; h < horizons.size(); ++h) v(h) = errors.Rms(Key(lead, gait, p), horizons[h], false);
+    columns.push_back(v);
+  }
+  plot << GnuplotDataBlock("errors", columns)
+       << "set title " << GnuplotQuote("Held-out " + gait + "s: k-step prediction error (" + lead + " variant)") << "\n"
+       << "set xlabel 'horizon k (frames at 120 Hz)'\nset ylabel 'RMS error (degrees, 56 angles)'\n"
+       << "set logscale x\nset key top left\nset grid\nplot ";
+  for (size_t p = 0; p < shown.size(); ++p) {
+    plot << (p ? ", " : "") << "$errors using 1:" << p + 2 << " with linespoints lw 2 title "
+         << GnuplotQuote(shown[p]);
+  }
+  plot << "\n";
+  SLDS_RETURN_IF_ERROR(RenderGnuplotPng(plot.str(), directory + "/ablation_horizons_" + gait + ".png"));
+
+  // Figure: variants at two horizons (10 and 40 frames when scored), switching vs linear.
+  const int k_short = std::count(horizons.begin(), horizons.end(), 10) ? 10 : horizons.front();
+  const int k_long = std::count(horizons.begin(), horizons.end(), 40) ? 40 : horizons.back();
+  std::ostringstream bars;
+  std::string block = "$v << EOD\n";
+  int index = 0;
+  for (const std::string& variant : variant_order) {
+    if (!predictors_of.count(variant + "|" + gait)) continue;
+    char line[256];
+    std::snprintf(line, sizeof(line), "%d %s %.6g %.6g %.6g %.6g\n", index, variant.c_str(),
+                  errors.Rms(Key(variant, gait, "switching"), k_short, false),
+                  errors.Rms(Key(variant, gait, "linear"), k_short, false),
+                  errors.Rms(Key(variant, gait, "switching"), k_long, false),
+                  errors.Rms(Key(variant, gait, "linear"), k_long, false));
+    block += line;
+    ++index;
+  }
+  block += "EOD\n";
+  const std::string ks_label = "k=" + std::to_string(k_short), kl_label = "k=" + std::to_string(k_long);
+  bars << block << "set title " << GnuplotQuote("Held-out " + gait + "s: variants at " + ks_label + " and " + kl_label) << "\n"
+       << "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.8 border -1\n"
+       << "set ylabel 'RMS error (degrees)'\nset xtics rotate by -30\nset key top left\nset grid ytics\n"
+       << "plot $v using 3:xtic(2) title 'switching " << ks_label << "', '' using 4 title 'linear " << ks_label
+       << "', '' using 5 title 'switching " << kl_label << "', '' using 6 title 'linear " << kl_label << "'\n";
+  SLDS_RETURN_IF_ERROR(RenderGnuplotPng(bars.str(), directory + "/ablation_variants_" + gait + ".png"));
+  return Status::Ok();
+}
+
+// The paper's Figure 5 section: training residuals of every clip of the gait, and the
+// figure of the first.
+Status WriteTrainingResiduals(const nlohmann::json& training, const std::string& gait,
+                              const std::string& directory, std::ostringstream* report) {
+  std::ostringstream& md = *report;
+  // Figure 5: training residuals of the first clip of the gait.
+  md << "### Training residuals (the paper's Figure 5)\n\nThe default model learned from every " << gait
+     << " clip, one-step Kalman residuals on those same clips: the switching model starts every "
+        "segment from its least-squares initial state, the linear model the whole clip from one. "
+        "RMS degrees per angle (PCA part; the PCA floor is not included):\n\n"
+        "| clip | switching | linear | ratio | switching near | linear near | ratio near |\n|---|---|---|---|---|---|---|\n";
+  const nlohmann::json* first = nullptr;
+  for (const nlohmann::json& t : training) {
+    if (t["gait"] != gait) continue;
+    if (!first) first = &t;
+    const double s = t["switching_rms"], l = t["linear_rms"];
+    const double sn = t["switching_near_rms"].is_number() ? t["switching_near_rms"].get<double>() : NAN;
+    const double ln = t["linear_near_rms"].is_number() ? t["linear_near_rms"].get<double>() : NAN;
+    md << "| " << t["clip"].get<std::string>() << " | " << Format(s) << " | " << Format(l) << " | "
+       << Format(l / s, 2) << " | " << Format(sn) << " | " << Format(ln) << " | " << Format(ln / sn, 2) << " |\n";
+  }
+  if (first) {
+    const std::vector<double> s = (*first)["switching_residual"], l = (*first)["linear_residual"];
+    Eigen::VectorXd frame(s.size()), sv(s.size()), lv(s.size());
+    for (size_t t = 0; t < s.size(); ++t) {
+      frame(t) = t;
+      sv(t) = s[t];
+      lv(t) = l[t];
+    }
+    std::ostringstream fig;
+    fig << GnuplotDataBlock("r", {frame, sv, lv});
+    const std::vector<int> strikes = (*first)["reference_heel_strikes"];
+    for (int h : strikes) fig << "set arrow from " << h << ", graph 0 to " << h << ", graph 1 nohead lc rgb '#bbbbbb'\n";
+    fig << "set title " << GnuplotQuote("Figure 5 (" + gait + ", " + (*first)["clip"].get<std::string>() +
+                                        "): one-step residuals on training data") << "\n"
+        << "set xlabel 'frame (grey: reference heel strikes)'\nset ylabel 'residual (degrees per angle)'\nset grid\n"
+        << "plot $r using 1:2 with lines lw 2 lc rgb '#1f77b4' title 'switching', "
+           "$r using 1:3 with lines lw 2 dt 2 lc rgb '#d62728' title 'linear'\n";
+    SLDS_RETURN_IF_ERROR(RenderGnuplotPng(fig.str(), directory + "/figure5_" + gait + ".png"));
+    md << "\n![Figure 5](figure5_" << gait << ".png)\n\n";
+  }
+  return Status::Ok();
+}
+
+void WriteLearningTimeAndFailures(const nlohmann::json& learn_seconds, const nlohmann::json& failures,
+                                  std::ostringstream* report) {
+  std::ostringstream& md = *report;
   if (!learn_seconds.empty()) {
     md << "## Learning time\n\n| gait | variant | frames | seconds |\n|---|---|---|---|\n";
     for (const nlohmann::json& l : learn_seconds) {
@@ -662,6 +723,51 @@ Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
     }
     md << "\n";
   }
+}
+
+}  // namespace
+
+Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
+                           const AblationOptions& options, const std::string& directory,
+                           nlohmann::json* merged_out) {
+  SLDS_RETURN_IF_ERROR(MakeDirectories(directory));
+  MergedAblation merged;
+  SLDS_RETURN_IF_ERROR(MergeAblationShards(shards, &merged));
+  const PredictionErrors& errors = merged.errors;
+  const nlohmann::json& clips = merged.clips;
+  const nlohmann::json& training = merged.training;
+  const nlohmann::json& learn_seconds = merged.learn_seconds;
+  const nlohmann::json& failures = merged.failures;
+  const std::string& protocol = merged.protocol;
+  const bool by_subject = protocol == "subject";
+  const AblationIndex index = IndexAblation(errors, options);
+  const std::vector<int>& horizons = index.horizons;
+  SLDS_RETURN_IF_ERROR(WriteAblationCsv(errors, horizons, directory));
+
+  nlohmann::json comparison_intervals = nlohmann::json::array();
+  std::ostringstream md;
+  WriteReportIntro(options, by_subject, &md);
+  for (const std::string& gait : index.gaits) {
+    const std::string lead = WriteErrorTable(errors, index, gait, &md);
+    WritePerClipTable(errors, clips, gait, lead, &md);
+    WritePerSubjectTable(errors, clips, horizons, gait, lead, &md);
+    const std::vector<std::string>& variant_order = index.variant_order;
+    const std::map<std::string, std::set<std::string>>& predictors_of = index.predictors_of;
+    std::vector<std::string> present;
+    for (const std::string& variant : variant_order) {
+      if (predictors_of.count(variant + "|" + gait)) present.push_back(variant);
+    }
+    if (!lead.empty()) {
+      SLDS_RETURN_IF_ERROR(ComparisonIntervals(errors, gait, present, lead, horizons, clips, &md,
+                                               &comparison_intervals));
+    }
+    md << "\n![horizons](ablation_horizons_" << gait << ".png)\n\n![variants](ablation_variants_" << gait
+       << ".png)\n\n";
+
+    SLDS_RETURN_IF_ERROR(WriteGaitFigures(errors, index, gait, lead, directory));
+    SLDS_RETURN_IF_ERROR(WriteTrainingResiduals(training, gait, directory, &md));
+  }
+  WriteLearningTimeAndFailures(learn_seconds, failures, &md);
   SLDS_RETURN_IF_ERROR(WriteFileAtomically(directory + "/ablation.md", md.str()));
   if (merged_out) {
     *merged_out = {{"errors", errors.ToJson()}, {"training", training}, {"clips", clips},
