@@ -107,30 +107,13 @@ std::vector<int> OnlineStrikes(const Clip& clip, const slds::GaitEventOptions& g
   return strikes;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  slds::ParseFlagsOrExit("Walk/run decision and heel-strike F1 across people.", &argc, &argv);
-  const std::vector<int> latencies = slds::ParseIntListOrExit("latencies", FLAGS_latencies);
-  for (int L : latencies) {
-    if (L < 1) slds::ExitWithFlagError("latencies", "expected integers >= 1");
-  }
-  slds::RequireFlagsOrExit({"output_dir"});
-  slds::Outputs outputs;
-  g_output_dir = outputs.OpenReportFolderOrExit(FLAGS_output_dir, FLAGS_summary_json);  // staged
-  std::vector<Clip> clips;
-  LoadClips(FLAGS_cmu_dir, {"07_01", "07_02", "07_05", "07_09", "07_11", "35_01", "35_02",
-                            "35_03", "35_04"}, slds::Gait::kWalk, true, &clips);
-  LoadClips(FLAGS_cmu_dir, {"09_01", "09_02", "09_04", "09_06", "09_08", "35_17", "35_18",
-                            "35_19", "35_21", "35_23"}, slds::Gait::kRun, true, &clips);
-  LoadClips(FLAGS_more_dir, {"05_01", "06_01", "10_04"}, slds::Gait::kWalk, false, &clips);
-  LoadClips(FLAGS_more_dir, {"127_06", "127_07", "127_08"}, slds::Gait::kRun, false, &clips);
-  std::set<std::string> subjects;
-  for (const Clip& clip : clips) subjects.insert(clip.subject);
-
-  // One calibration per held-out subject.
-  std::map<std::string, slds::GaitEventOptions> folds;
-  std::map<std::string, slds::GaitCalibrationSummary> fold_summaries;
+// One calibration per held-out subject (the detector's lags and the walk/run decision
+// learned from every other subject's clips).
+void LearnFolds(const std::vector<Clip>& clips, const std::set<std::string>& subjects,
+                std::map<std::string, slds::GaitEventOptions>* folds_out,
+                std::map<std::string, slds::GaitCalibrationSummary>* summaries_out) {
+  std::map<std::string, slds::GaitEventOptions>& folds = *folds_out;
+  std::map<std::string, slds::GaitCalibrationSummary>& fold_summaries = *summaries_out;
   for (const std::string& held_out : subjects) {
     std::vector<slds::GaitTrainingClip> training;
     for (const Clip& clip : clips) {
@@ -149,28 +132,29 @@ int main(int argc, char** argv) {
     folds[held_out] = options;
   }
 
-  // The decision on every clip (what the library defaults hold).
+}
+
+// The walk/run decision learned on every clip (what the library defaults hold).
+slds::GaitDecision LearnDecisionOnAllClips(const std::vector<Clip>& clips) {
   slds::GaitDecision all_decision;
-  {
-    std::vector<slds::GaitFeatures> features;
-    std::vector<slds::Gait> labels;
-    for (const Clip& clip : clips) {
-      slds::GaitFeatures f;
-      slds::ExitIfError(slds::ComputeClipGaitFeatures(
-          clip.angles, clip.input.sequence.sample_rate_hz, slds::GaitEventOptions(), &f));
-      features.push_back(f);
-      labels.push_back(clip.gait);
-    }
-    slds::GaitDecisionSummary summary;
-    slds::ExitIfError(slds::LearnGaitDecision(features, labels, &all_decision, &summary));
+  std::vector<slds::GaitFeatures> features;
+  std::vector<slds::Gait> labels;
+  for (const Clip& clip : clips) {
+    slds::GaitFeatures f;
+    slds::ExitIfError(slds::ComputeClipGaitFeatures(
+        clip.angles, clip.input.sequence.sample_rate_hz, slds::GaitEventOptions(), &f));
+    features.push_back(f);
+    labels.push_back(clip.gait);
   }
-  std::ostringstream clip_table, fold_table;
-  clip_table << "| clip | gait | decided | margin | support phase | stance knee | knee range "
-                "| hip range | step s | offline F1 |";
-  for (int L : latencies) clip_table << " online L=" << L << " |";
-  clip_table << " online gait (L=10) |\n|---|---|---|---|---|---|---|---|---|---|";
-  for (size_t k = 0; k < latencies.size(); ++k) clip_table << "---|";
-  clip_table << "---|\n";
+  slds::GaitDecisionSummary summary;
+  slds::ExitIfError(slds::LearnGaitDecision(features, labels, &all_decision, &summary));
+  return all_decision;
+}
+
+// The per-fold decision table.
+std::string FoldTable(const std::map<std::string, slds::GaitEventOptions>& folds,
+                      const std::map<std::string, slds::GaitCalibrationSummary>& fold_summaries) {
+  std::ostringstream fold_table;
   fold_table << "| held-out subject | decision (run if) | separation (gap / spread) per feature |\n"
              << "|---|---|---|\n";
   for (const auto& [subject, options] : folds) {
@@ -179,15 +163,38 @@ int main(int argc, char** argv) {
                << (d.direction > 0 ? " > " : " < ") << Fixed(d.threshold, 3) << " | ";
     for (int f = 0; f < slds::kNumGaitFeatures; ++f) {
       fold_table << (f ? ", " : "") << slds::GaitFeatureName(f) << " "
-                 << Fixed(fold_summaries[subject].decision.separation[f], 2);
+                 << Fixed(fold_summaries.at(subject).decision.separation[f], 2);
     }
     fold_table << " |\n";
   }
-  std::map<std::string, std::vector<double>> f1;  // "group/offline", "group/L"
+  return fold_table.str();
+}
+
+// Offline and online detection of every clip with its fold's calibration: the per-clip
+// table and JSON, F1 per "group/offline" and "group/L<latency>", the decisions.
+struct ClipResults {
+  std::ostringstream clip_table;
+  std::map<std::string, std::vector<double>> f1;
   int decisions_correct = 0, online_decisions_correct = 0, max_delay_all = 0;
   nlohmann::json per_clip = nlohmann::json::array();
+};
+
+void EvaluateClips(const std::vector<Clip>& clips, const std::vector<int>& latencies,
+                   const std::map<std::string, slds::GaitEventOptions>& folds, ClipResults* results) {
+  std::ostringstream& clip_table = results->clip_table;
+  std::map<std::string, std::vector<double>>& f1 = results->f1;
+  int& decisions_correct = results->decisions_correct;
+  int& online_decisions_correct = results->online_decisions_correct;
+  int& max_delay_all = results->max_delay_all;
+  nlohmann::json& per_clip = results->per_clip;
+  clip_table << "| clip | gait | decided | margin | support phase | stance knee | knee range "
+                "| hip range | step s | offline F1 |";
+  for (int L : latencies) clip_table << " online L=" << L << " |";
+  clip_table << " online gait (L=10) |\n|---|---|---|---|---|---|---|---|---|---|";
+  for (size_t k = 0; k < latencies.size(); ++k) clip_table << "---|";
+  clip_table << "---|\n";
   for (const Clip& clip : clips) {
-    const slds::GaitEventOptions& options = folds[clip.subject];
+    const slds::GaitEventOptions& options = folds.at(clip.subject);
     slds::GaitEvents offline;
     slds::ExitIfError(slds::DetectGaitEvents(clip.angles, clip.input.sequence.sample_rate_hz,
                                              slds::GaitMethod::kRobust, options, &offline)
@@ -229,6 +236,13 @@ int main(int argc, char** argv) {
                         {"margin", offline.gait_margin}, {"features", features},
                         {"offline_f1", offline_score.f1}, {"online", online_json}});
   }
+}
+
+// Mean F1 per group (shared/new people, walks/runs), offline and per latency.
+std::string MeanTable(const std::map<std::string, std::vector<double>>& f1_in,
+                      const std::vector<int>& latencies, nlohmann::json* means_out) {
+  std::map<std::string, std::vector<double>> f1 = f1_in;
+  nlohmann::json& means = *means_out;
   auto mean = [](const std::vector<double>& v) {
     double s = 0.0;
     for (double x : v) s += x;
@@ -240,7 +254,6 @@ int main(int argc, char** argv) {
   mean_table << "\n|---|---|";
   for (size_t k = 0; k < latencies.size(); ++k) mean_table << "---|";
   mean_table << "\n";
-  nlohmann::json means;
   for (const std::string group : {"shared/walk", "shared/run", "new/walk", "new/run"}) {
     mean_table << "| " << group << " (" << f1[group + "/offline"].size() << ") | "
                << Fixed(mean(f1[group + "/offline"]), 3) << " |";
@@ -252,13 +265,51 @@ int main(int argc, char** argv) {
     }
     mean_table << "\n";
   }
+  return mean_table.str();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  slds::ParseFlagsOrExit("Walk/run decision and heel-strike F1 across people.", &argc, &argv);
+  const std::vector<int> latencies = slds::ParseIntListOrExit("latencies", FLAGS_latencies);
+  for (int L : latencies) {
+    if (L < 1) slds::ExitWithFlagError("latencies", "expected integers >= 1");
+  }
+  slds::RequireFlagsOrExit({"output_dir"});
+  slds::Outputs outputs;
+  g_output_dir = outputs.OpenReportFolderOrExit(FLAGS_output_dir, FLAGS_summary_json);  // staged
+  std::vector<Clip> clips;
+  LoadClips(FLAGS_cmu_dir, {"07_01", "07_02", "07_05", "07_09", "07_11", "35_01", "35_02",
+                            "35_03", "35_04"}, slds::Gait::kWalk, true, &clips);
+  LoadClips(FLAGS_cmu_dir, {"09_01", "09_02", "09_04", "09_06", "09_08", "35_17", "35_18",
+                            "35_19", "35_21", "35_23"}, slds::Gait::kRun, true, &clips);
+  LoadClips(FLAGS_more_dir, {"05_01", "06_01", "10_04"}, slds::Gait::kWalk, false, &clips);
+  LoadClips(FLAGS_more_dir, {"127_06", "127_07", "127_08"}, slds::Gait::kRun, false, &clips);
+  std::set<std::string> subjects;
+  for (const Clip& clip : clips) subjects.insert(clip.subject);
+
+  std::map<std::string, slds::GaitEventOptions> folds;
+  std::map<std::string, slds::GaitCalibrationSummary> fold_summaries;
+  LearnFolds(clips, subjects, &folds, &fold_summaries);
+  const slds::GaitDecision all_decision = LearnDecisionOnAllClips(clips);
+  const std::string fold_table = FoldTable(folds, fold_summaries);
+  ClipResults results;
+  EvaluateClips(clips, latencies, folds, &results);
+  const std::ostringstream& clip_table = results.clip_table;
+  const int decisions_correct = results.decisions_correct;
+  const int online_decisions_correct = results.online_decisions_correct;
+  const int max_delay_all = results.max_delay_all;
+  const nlohmann::json& per_clip = results.per_clip;
+  nlohmann::json means;
+  const std::string mean_table = MeanTable(results.f1, latencies, &means);
   const std::string report =
       "## Mean heel-strike F1, leave-one-subject-out (+-4 walks, +-6 runs)\n\n" +
-      mean_table.str() + "\nwalk/run decided correctly: offline " +
+      mean_table + "\nwalk/run decided correctly: offline " +
       std::to_string(decisions_correct) + " of " + std::to_string(clips.size()) +
       ", online (L = 10, final) " + std::to_string(online_decisions_correct) + " of " +
       std::to_string(clips.size()) + "\n\n## Per clip\n\n" + clip_table.str() +
-      "\n## Decision per fold\n\n" + fold_table.str() + "\nall clips: " +
+      "\n## Decision per fold\n\n" + fold_table + "\nall clips: " +
       slds::GaitFeatureName(all_decision.feature) + (all_decision.direction > 0 ? " > " : " < ") +
       Fixed(all_decision.threshold, 4) + ", scale " + Fixed(all_decision.scale, 4) +
       ", fallback step " + Fixed(all_decision.fallback_step_seconds, 3) + " s\n";
