@@ -373,7 +373,15 @@ Status ParametricBootstrap(const std::vector<PemSegment>& segments,
                                                segments[s].u);
     }
     std::vector<AffineStateSpace> estimate;
-    if (!identify(simulated, &estimate).ok() || estimate.size() != models.size()) {
+    bool same_shape = true;
+    const bool identified = identify(simulated, &estimate).ok();
+    for (size_t l = 0; identified && l < estimate.size() && l < models.size(); ++l) {
+      // The invariants match eigenvalues one to one: a replicate identified at another
+      // order (or output count) is a failed identification, not a crash.
+      same_shape = same_shape && estimate[l].state_dim() == models[l].state_dim() &&
+                   estimate[l].output_dim() == models[l].output_dim();
+    }
+    if (!identified || estimate.size() != models.size() || !same_shape) {
       ++out.failed;
       continue;
     }

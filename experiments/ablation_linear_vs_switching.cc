@@ -109,7 +109,8 @@ int main(int argc, char** argv) {
       slds::ExitIfError(slds::ReadJsonFile(path, &shard));
       shards.push_back(shard);
     }
-    slds::ExitIfError(slds::CheckShardSet(shards, paths));
+    slds::ExitIfError(slds::CheckShardSet(shards, paths, "ablation_linear_vs_switching"));
+    slds::ExitIfError(slds::CheckShardErrors(shards, paths, /*same_entries=*/false));
   } else {
     std::vector<slds::ClipSpec> specs;
     slds::ExitIfError(slds::ResolveClipSpecs(FLAGS_inputs, FLAGS_asf,
@@ -120,6 +121,7 @@ int main(int argc, char** argv) {
     nlohmann::json shard;
     slds::ExitIfError(slds::RunAblationJobs(clips, options, FLAGS_shard_index, FLAGS_num_shards, &shard));
     shard["run_id"] = slds::RunIdFromFlags({"shard_index", "summary_json", "output_dir"});
+    shard["program"] = "ablation_linear_vs_switching";
     ExitIfAllJobsFailed(shard);
     if (FLAGS_num_shards > 1) {
       slds::WriteSummaryOrExit(FLAGS_summary_json, shard);

@@ -201,6 +201,7 @@ int main(int argc, char** argv) {
                             {"clips", clips},
                             {"errors", total.ToJson()},
                             {"shard_index", FLAGS_shard_index},
+                            {"program", "slds_evaluate"},
                             {"run_id", slds::RunIdFromFlags({"shard_index", "summary_json",
                                                              "predictions_out"})},
                             {"num_shards", FLAGS_num_shards}});

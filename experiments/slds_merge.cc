@@ -41,7 +41,8 @@ int main(int argc, char** argv) {
       slds::ExitWithInputError(inputs[s] + ": not a shard summary (no \"errors\" field)");
     }
   }
-  slds::ExitIfError(slds::CheckShardSet(shards, inputs));
+  slds::ExitIfError(slds::CheckShardSet(shards, inputs, "slds_evaluate"));
+  slds::ExitIfError(slds::CheckShardErrors(shards, inputs, /*same_entries=*/true));
   for (size_t s = 0; s < inputs.size(); ++s) {
     const std::string& path = inputs[s];
     nlohmann::json& shard = shards[s];

@@ -12,6 +12,7 @@
 // walker_simulate or slds_learn; --key picks another array name). Summary keys:
 // precision, recall, f1, true_positives, false_positives, false_negatives,
 // offset_mean, offset_sd, matches ([detected, reference] pairs), tolerance.
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -23,6 +24,7 @@
 #include "slds/detection/switch_scoring.h"
 #include "experiments/common/program.h"
 #include "slds/models/file_util.h"
+#include "slds/models/model_io.h"
 
 DEFINE_string(detected, "", "Detected switches: comma list of frames, or a JSON summary.");
 DEFINE_string(reference, "", "Reference switches: comma list of frames, or a JSON summary.");
@@ -41,13 +43,12 @@ namespace {
 std::vector<int> ReadFramesOrExit(const std::string& flag, const std::string& value) {
   if (value.empty()) slds::ExitWithFlagError(flag, "expected a comma list of frames or a JSON file");
   const bool json_path = value.size() > 5 && value.substr(value.size() - 5) == ".json";
-  if (!json_path && std::ifstream(value).good() == false) {
+  std::error_code error;
+  if (!json_path && !std::filesystem::exists(value, error)) {
     return slds::ParseIntListOrExit(flag, value);
   }
-  std::string text;
-  slds::ExitIfError(slds::ReadFileToString(value, &text));
-  nlohmann::json json = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (json.is_discarded()) slds::ExitWithInputError(value + ": not valid JSON");
+  nlohmann::json json;
+  slds::ExitIfError(slds::ReadJsonFile(value, &json));
   if (!json.is_object() || !json.contains(FLAGS_key) || !json[FLAGS_key].is_array()) {
     slds::ExitWithInputError(value + ": no array \"" + FLAGS_key + "\" in the JSON object");
   }

@@ -96,10 +96,19 @@ int Run() {
                            "summary_json"}) {
     outputs.Declare(flag, gflags::GetCommandLineFlagInfoOrDie(flag).current_value);
   }
-  outputs.OpenOrExit();
   GaitModel model;
   ExitIfError(ReadGaitModel(FLAGS_model, &model));
   ExitIfError(CheckGaitModelForUse(model, FLAGS_allow_unstable).WithContext(FLAGS_model));
+  // The files the model names are inputs too (found as given or beside the model).
+  for (const std::vector<std::string>* files : {&model.training_asf, &model.training_amc}) {
+    for (const std::string& file : *files) {
+      outputs.DeclareInput(file);
+      if (!file.empty() && file[0] != '/') {
+        outputs.DeclareInput(DirectoryOf(FLAGS_model) + "/" + file);
+      }
+    }
+  }
+  outputs.OpenOrExit();
 
   GaitSynthesisResult result;
   const Status status = SynthesizeGait(model, DirectoryOf(FLAGS_model), options, &result);

@@ -297,8 +297,12 @@ int Run() {
             sim_y.push_back(segment.y);
             if (!u_cols.empty()) sim_u.push_back(segment.u);
           }
+          // Identified at the estimate's order: an automatic order could differ per
+          // replicate, and the invariants compare like with like.
+          SubspaceOptions fixed_order = options;
+          fixed_order.order = model.state_dim();
           SubspaceResult start;
-          SLDS_RETURN_IF_ERROR(IdentifySubspace(sim_y, sim_u, options, &start));
+          SLDS_RETURN_IF_ERROR(IdentifySubspace(sim_y, sim_u, fixed_order, &start));
           *estimate = {start.model};
           std::vector<Eigen::VectorXd> sim_x0;
           PredictionErrorOptions quiet = pem_options;

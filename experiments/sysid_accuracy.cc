@@ -97,7 +97,13 @@ int Run() {
   if (FLAGS_noise_states < 1 || FLAGS_noise_outputs < 1) {
     ExitWithFlagError("noise_states", "noise_states and noise_outputs must be >= 1");
   }
-  if (!(FLAGS_noise_variance > 0.0)) ExitWithFlagError("noise_variance", "expected > 0");
+  // The noise curve identifies with noise_block_rows past and future rows of each
+  // segment: a segment needs more frames than 2 * noise_block_rows.
+  if (FLAGS_noise_frames <= 2 * FLAGS_noise_block_rows) {
+    ExitWithFlagError("noise_frames", "expected more than 2 * --noise_block_rows (" +
+                                          std::to_string(2 * FLAGS_noise_block_rows) +
+                                          ") frames per segment");
+  }
   const std::vector<int> counts = ParseIntListOrExit("noise_segments", FLAGS_noise_segments);
   for (size_t k = 0; k < counts.size(); ++k) {
     if (counts[k] < 1 || (k > 0 && counts[k] <= counts[k - 1])) {

@@ -290,6 +290,17 @@ int main(int argc, char** argv) {
   if (FLAGS_block_rows < 1) slds::ExitWithFlagError("block_rows", "expected an integer >= 1");
   const std::vector<double> slopes = slds::ParseDoubleListOrExit("slopes", FLAGS_slopes);
   const std::vector<double> snrs = slds::ParseDoubleListOrExit("snr_db", FLAGS_snr_db);
+  // The walker walks on slopes of a few thousandths of a radian (docs/walker.md).
+  for (double slope : slopes) {
+    if (!(slope > 0.0 && slope <= 0.05)) {
+      slds::ExitWithFlagError("slopes", "expected slopes in (0, 0.05] radians");
+    }
+  }
+  for (double snr : snrs) {
+    if (!(snr >= -100.0 && snr <= 300.0)) {
+      slds::ExitWithFlagError("snr_db", "expected values in [-100, 300] dB");
+    }
+  }
   slds::Outputs outputs;
   OutputDir() = outputs.OpenReportFolderOrExit(FLAGS_output_dir, FLAGS_summary_json);  // staged
   std::ostringstream report;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <set>
 #include <sstream>
 #include <utility>
 #include <vector>
@@ -226,6 +228,30 @@ bool GaitModel::IsValid(std::string* error) const {
     *error = "gait model: mode_events needs one entry per mode";
     return false;
   }
+  for (const std::string& event : mode_events) {
+    static const char* const kEvents[] = {"switch", "heel_strike:left", "heel_strike:right",
+                                          "toe_off:left", "toe_off:right"};
+    if (std::find(std::begin(kEvents), std::end(kEvents), event) == std::end(kEvents)) {
+      *error = "gait model: mode_events: unknown event \"" + event +
+               "\" (expected switch, heel_strike:left/right or toe_off:left/right)";
+      return false;
+    }
+  }
+  std::set<std::string> seen_channels;
+  for (const std::string& channel : channels) {
+    const size_t dot = channel.rfind('.');
+    const std::string dof = dot == std::string::npos ? "" : channel.substr(dot + 1);
+    if (dot == 0 || (dof != "tx" && dof != "ty" && dof != "tz" && dof != "rx" && dof != "ry" &&
+                     dof != "rz")) {
+      *error = "gait model: channels: expected BONE.DOF (dof tx, ty, tz, rx, ry or rz), got \"" +
+               channel + "\"";
+      return false;
+    }
+    if (!seen_channels.insert(channel).second) {
+      *error = "gait model: channels: \"" + channel + "\" appears twice";
+      return false;
+    }
+  }
   if (training_amc.size() != training_asf.size()) {
     *error = "gait model: training_amc and training_asf must pair up";
     return false;
@@ -426,10 +452,9 @@ Status GaitModelFromJson(const nlohmann::json& input, const std::string& path,
   }
   int version = 1;
   if (status.ok() && json.contains("format_version")) {
-    if (!json["format_version"].is_number_integer()) {
-      status = Status::Error("field format_version: expected an integer");
-    } else {
-      version = json["format_version"].get<int>();
+    // Checked above (CheckTopLevelFormatVersion): an integer, possibly written as 2.0.
+    {
+      version = static_cast<int>(json["format_version"].get<double>());
       if (version < 1 || version > kGaitModelFormatVersion) {
         status = Status::Error("field format_version: " + std::to_string(version) +
                                " is not supported (1 or " +

@@ -1,6 +1,8 @@
 #include "slds/gait/gait_synthesis.h"
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -14,9 +16,10 @@
 namespace slds {
 namespace {
 
+// Exists (without opening: a FIFO would block); the reader refuses non-regular files.
 bool Readable(const std::string& path) {
-  std::ifstream file(path);
-  return file.good();
+  std::error_code error;
+  return std::filesystem::exists(path, error);
 }
 
 // The path as given if it opens, else relative to model_dir (for relative paths).
@@ -371,6 +374,16 @@ Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
   GaitSynthesisResult out;
   SLDS_RETURN_IF_ERROR(
       ReadAsf(ResolveTrainingPath(model.training_asf[0], model_dir), &out.skeleton));
+  // Every model channel must be one of the skeleton's (a channel the skeleton lacks
+  // would be synthesized and then silently dropped).
+  const std::vector<std::string> skeleton_channels = out.skeleton.ChannelNames();
+  for (const std::string& channel : model.channels) {
+    if (std::find(skeleton_channels.begin(), skeleton_channels.end(), channel) ==
+        skeleton_channels.end()) {
+      return Status::Error("channel '" + channel + "' is not a channel of the skeleton " +
+                           model.training_asf[0]);
+    }
+  }
 
   SynthesisOptions synthesis;
   synthesis.frames = options.frames;

@@ -362,7 +362,7 @@ Status ParseBvh(const std::string& contents, const std::string& path, BvhMotion*
 
 Status ReadBvh(const std::string& path, BvhMotion* bvh) {
   std::string contents;
-  SLDS_RETURN_IF_ERROR(ReadFileToString(path, &contents));
+  SLDS_RETURN_IF_ERROR(ReadTextFileToString(path, &contents));
   return ParseBvh(contents, path, bvh);
 }
 

@@ -98,9 +98,16 @@ Status ParseAmc(const std::string& contents, const std::string& path,
       // In 64 bits: the frame after INT_MAX must not overflow.
       const long long expected_number = static_cast<long long>(previous_frame) + 1;
       if (frame_count > 0 && number != expected_number) {
+        // Refused, not filled: a missing frame has no measured pose, and filling
+        // (repeating or interpolating) would invent motion and shift every contact.
         return Status::Error(AtLine(path, line.number) + "expected frame number " +
                              std::to_string(expected_number) + ", found " +
-                             std::to_string(number));
+                             std::to_string(number) +
+                             (number > expected_number
+                                  ? " (" + std::to_string(number - expected_number) +
+                                        " frames missing; refusing, not filling: AMC frames "
+                                        "must be consecutive)"
+                                  : std::string()));
       }
       if (frame_count == 0) first_frame = number;
       frame_lines[number] = line.number;

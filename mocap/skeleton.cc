@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 #include <set>
+#include <utility>
 
 #include "slds/mocap/text_lines.h"
 #include "slds/models/file_util.h"
@@ -310,7 +311,8 @@ Status AsfParser::ParseBoneLine(const TextLine& line, const std::vector<std::str
       if (!ParseDoubleOrInfinity(values[i], &lo) || !ParseDoubleOrInfinity(values[i + 1], &hi)) {
         return Error(line.number, "limits: expected '(min max)' with two numbers");
       }
-      if (lo > hi) return Error(line.number, "limits: min is larger than max");
+      // Some exporters write (max min): the limit is the same interval.
+      if (lo > hi) std::swap(lo, hi);
       bone_.limits.emplace_back(lo, hi);
       --limits_expected_;
     }
@@ -367,6 +369,10 @@ Status AsfParser::ParseBoneLine(const TextLine& line, const std::vector<std::str
     for (size_t i = 1; i < tokens.size(); ++i) {
       Dof dof;
       if (!ParseDof(tokens[i], &dof)) {
+        if (ToLower(tokens[i]) == "l") {
+          return Error(line.number, "dof: 'l' (a bone whose length changes per frame) is not "
+                                    "supported (expected rx, ry or rz: rigid bones)");
+        }
         return Error(line.number, "dof: expected rx, ry or rz, found " + QuoteToken(tokens[i]));
       }
       if (!IsRotation(dof)) {

@@ -12,10 +12,18 @@ Status SplitTextLines(const std::string& contents, const std::string& path,
                       std::vector<TextLine>* lines) {
   lines->clear();
   int number = 1;
-  size_t begin = 0;
-  for (size_t i = 0; i <= contents.size(); ++i) {
+  // A UTF-8 byte order mark (some Windows editors write one) is not content.
+  size_t begin = contents.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
+  for (size_t i = begin; i <= contents.size(); ++i) {
     const bool at_end = i == contents.size();
     const unsigned char c = at_end ? '\n' : static_cast<unsigned char>(contents[i]);
+    // A CR not followed by LF ends a line too (classic Mac line ends).
+    if (c == '\r' && (i + 1 >= contents.size() || contents[i + 1] != '\n')) {
+      lines->push_back(TextLine{number, contents.substr(begin, i - begin)});
+      ++number;
+      begin = i + 1;
+      continue;
+    }
     if (c == '\n') {
       if (at_end && begin == contents.size()) break;  // File ends with a newline.
       size_t end = i;

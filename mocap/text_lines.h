@@ -1,6 +1,6 @@
 // Line and token helpers shared by the ASF, AMC and BVH readers (internal to mocap/).
 //
-// SplitTextLines cuts a file into lines (LF or CRLF; a lone trailing CR is dropped),
+// SplitTextLines cuts a file into lines (LF, CRLF or CR alone; a UTF-8 byte order mark at the start is skipped),
 // numbering them from 1, and refuses binary content: any byte below 0x20 other than
 // tab, CR and LF, or 0x7f, gives "PATH line N: unexpected byte 0x00 (expected ASCII
 // text)". Tokens are whitespace separated.

@@ -1,10 +1,16 @@
 #include "slds/models/file_util.h"
 
+#include <fcntl.h>
+#include <linux/fs.h>
+#include <signal.h>
+#include <sys/ioctl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -13,16 +19,96 @@
 namespace slds {
 
 Status ReadFileToString(const std::string& path, std::string* contents) {
-  std::error_code error;
-  if (std::filesystem::is_directory(path, error)) {
+  return ReadFileToString(path, kMaxInputFileBytes, contents);
+}
+
+Status ReadFileToString(const std::string& path, std::int64_t max_bytes,
+                        std::string* contents) {
+  // O_NONBLOCK: opening a FIFO without a writer must not block; the file type is
+  // checked on the open descriptor (no race with a swap of the path).
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
+    return Status::Error(path + ": cannot open for reading: " + std::strerror(errno));
+  }
+  struct stat info;
+  if (::fstat(fd, &info) != 0) {
+    ::close(fd);
+    return Status::Error(path + ": cannot read its status");
+  }
+  if (S_ISDIR(info.st_mode)) {
+    ::close(fd);
     return Status::Error(path + ": is a folder, expected a file");
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::Error(path + ": cannot open for reading");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) return Status::Error(path + ": read error");
-  *contents = buffer.str();
+  if (!S_ISREG(info.st_mode)) {
+    ::close(fd);
+    return Status::Error(path + ": is " + (S_ISFIFO(info.st_mode)   ? "a pipe"
+                                           : S_ISCHR(info.st_mode)  ? "a character device"
+                                           : S_ISBLK(info.st_mode)  ? "a block device"
+                                           : S_ISSOCK(info.st_mode) ? "a socket"
+                                                                    : "a special file") +
+                         ", expected a regular file");
+  }
+  if (info.st_size > max_bytes) {
+    ::close(fd);
+    return Status::Error(path + ": " + std::to_string(info.st_size) + " bytes, above the " +
+                         std::to_string(max_bytes) + "-byte limit for an input file");
+  }
+  std::string buffer(static_cast<size_t>(info.st_size), '\0');
+  size_t filled = 0;
+  while (filled < buffer.size()) {
+    const ssize_t got = ::read(fd, &buffer[filled], buffer.size() - filled);
+    if (got < 0 && errno == EINTR) continue;
+    if (got < 0) {
+      const int error = errno;
+      ::close(fd);
+      return Status::Error(path + ": read error: " + std::strerror(error));
+    }
+    if (got == 0) break;  // shrank while reading: what is there
+    filled += static_cast<size_t>(got);
+  }
+  ::close(fd);
+  buffer.resize(filled);
+  *contents = std::move(buffer);
+  return Status::Ok();
+}
+
+void NormalizeText(std::string* text) {
+  if (text->compare(0, 3, "\xEF\xBB\xBF") == 0) text->erase(0, 3);
+  if (text->find('\r') == std::string::npos) return;
+  std::string out;
+  out.reserve(text->size());
+  for (size_t i = 0; i < text->size(); ++i) {
+    const char c = (*text)[i];
+    if (c != '\r') {
+      out += c;
+    } else if (i + 1 < text->size() && (*text)[i + 1] == '\n') {
+      continue;  // CR LF: the LF follows
+    } else {
+      out += '\n';  // CR alone (classic Mac line end)
+    }
+  }
+  *text = std::move(out);
+}
+
+Status ReadTextFileToString(const std::string& path, std::string* contents) {
+  SLDS_RETURN_IF_ERROR(ReadFileToString(path, contents));
+  NormalizeText(contents);
+  return Status::Ok();
+}
+
+Status CheckRegularInputFile(const std::string& path, std::int64_t max_bytes) {
+  struct stat info;
+  if (::stat(path.c_str(), &info) != 0) {
+    return Status::Error(path + ": cannot open for reading: " + std::strerror(errno));
+  }
+  if (S_ISDIR(info.st_mode)) return Status::Error(path + ": is a folder, expected a file");
+  if (!S_ISREG(info.st_mode)) {
+    return Status::Error(path + ": is a special file (pipe or device), expected a regular file");
+  }
+  if (info.st_size > max_bytes) {
+    return Status::Error(path + ": " + std::to_string(info.st_size) + " bytes, above the " +
+                         std::to_string(max_bytes) + "-byte limit for an input file");
+  }
   return Status::Ok();
 }
 
@@ -103,6 +189,26 @@ std::string ParentFolder(const std::string& path) {
   return parent.empty() ? "." : parent;
 }
 
+// Removes the staging folders in folder whose process no longer exists (a run killed
+// by SIGKILL, or by a second signal during its cleanup).
+void SweepStaleStaging(const std::string& folder) {
+  static const std::string kPrefix = ".slds-staging.";
+  std::error_code error;
+  for (const fs::directory_entry& entry : fs::directory_iterator(folder, error)) {
+    const std::string name = entry.path().filename().string();
+    if (name.compare(0, kPrefix.size(), kPrefix) != 0) continue;
+    const std::string digits = name.substr(kPrefix.size());
+    if (digits.empty() || digits.size() > 9 ||
+        digits.find_first_not_of("0123456789") != std::string::npos) {
+      continue;
+    }
+    const pid_t pid = static_cast<pid_t>(std::stol(digits));
+    if (pid <= 0 || ::kill(pid, 0) == 0 || errno != ESRCH) continue;
+    std::error_code removed;
+    fs::remove_all(entry.path(), removed);
+  }
+}
+
 }  // namespace
 
 OutputTransaction::~OutputTransaction() {
@@ -113,6 +219,12 @@ void OutputTransaction::AddInput(const std::string& path) {
   std::error_code error;
   if (path.empty() || !fs::exists(path, error)) return;
   inputs_.push_back(Canonical(path));
+}
+
+void OutputTransaction::AddInputFolder(const std::string& path) {
+  std::error_code error;
+  if (path.empty() || !fs::is_directory(path, error)) return;
+  input_folders_.push_back(Canonical(path));
 }
 
 Status OutputTransaction::CheckNotInputOrOutput(const std::string& path,
@@ -138,6 +250,7 @@ Status OutputTransaction::StagingFolder(const std::string& target, std::string* 
   const std::string folder = target + "/.slds-staging." + std::to_string(::getpid());
   std::error_code error;
   fs::remove_all(folder, error);  // left by a killed run with the same pid
+  SweepStaleStaging(target);
   if (!fs::create_directory(folder, error) || error) {
     return Status::Error("cannot write in folder " + target +
                          (error ? ": " + error.message() : std::string()));
@@ -198,6 +311,14 @@ Status OutputTransaction::AddFolder(const std::string& path, std::string* staged
   }
   const std::string canonical = Canonical(path);
   SLDS_RETURN_IF_ERROR(CheckNotInputOrOutput(path, canonical));
+  for (const std::string& input : input_folders_) {
+    if (IsInside(canonical, input)) {
+      return Status::Error(path + ": " +
+                           (canonical == input ? std::string("is an input folder of this run")
+                                               : "is inside the input folder " + input) +
+                           "; refusing to write reports there");
+    }
+  }
   std::string staging;
   if (fs::is_directory(status)) {
     const Status made = StagingFolder(path, &staging);
@@ -219,6 +340,8 @@ Status OutputTransaction::AddFolder(const std::string& path, std::string* staged
     }
     const Status made = StagingFolder(ancestor.string(), &staging);
     if (!made.ok()) return made.WithContext(path);
+    // The folder the commit creates with one rename; it must still not exist then.
+    new_folders_.push_back(Canonical((ancestor / *relative.begin()).string()));
     *staged = (fs::path(staging) / relative).string();
     fs::create_directories(*staged, error);
     if (error) return Status::Error(path + ": cannot create folder: " + error.message());
@@ -230,31 +353,63 @@ Status OutputTransaction::AddFolder(const std::string& path, std::string* staged
 
 namespace {
 
+// Whether the file or folder carries the immutable or append-only attribute (chattr +i,
+// +a): such a file cannot be replaced and such a folder cannot gain or lose entries.
+bool IsImmutable(const fs::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOFOLLOW);
+  if (fd < 0) return false;
+  int flags = 0;
+  const bool got = ::ioctl(fd, FS_IOC_GETFLAGS, &flags) == 0;
+  ::close(fd);
+  return got && (flags & (FS_IMMUTABLE_FL | FS_APPEND_FL)) != 0;
+}
+
+// Whether entries can be added to or replaced in the folder.
+Status CheckFolderWritable(const fs::path& folder) {
+  if (::access(folder.c_str(), W_OK | X_OK) != 0) {
+    return Status::Error(folder.string() + ": cannot write in this folder: " + std::strerror(errno));
+  }
+  if (IsImmutable(folder)) {
+    return Status::Error(folder.string() + ": the folder is immutable (chattr +i); nothing moved");
+  }
+  return Status::Ok();
+}
+
 // Checks that moving the contents of staged into target replaces no input and no
-// folder by a file (or the reverse).
+// folder by a file (or the reverse), and that every file it replaces can be replaced.
+// new_folders: the folders the run creates (they must still not exist).
 Status CheckMove(const fs::path& staged, const fs::path& target,
-                 const std::vector<std::string>& inputs) {
+                 const std::vector<std::string>& inputs,
+                 const std::vector<std::string>& new_folders) {
   std::error_code error;
+  SLDS_RETURN_IF_ERROR(CheckFolderWritable(target));
   for (const fs::directory_entry& entry : fs::directory_iterator(staged, error)) {
     const fs::path destination = target / entry.path().filename();
-    const fs::file_status existing = fs::status(destination, error);
+    const fs::file_status existing = fs::symlink_status(destination, error);
     if (entry.is_directory(error)) {
-      if (fs::exists(existing) && !fs::is_directory(existing)) {
+      const std::string canonical = Canonical(destination.string());
+      const bool is_new = std::find(new_folders.begin(), new_folders.end(), canonical) !=
+                          new_folders.end();
+      if (is_new && fs::exists(existing)) {
+        return Status::Error(destination.string() +
+                             ": was created by another run meanwhile; nothing moved");
+      }
+      if (fs::exists(existing) && !fs::is_directory(fs::status(destination, error))) {
         return Status::Error(destination.string() + ": exists and is not a folder");
       }
-      if (fs::is_directory(existing)) {
-        SLDS_RETURN_IF_ERROR(CheckMove(entry.path(), destination, inputs));
+      if (fs::is_directory(fs::status(destination, error))) {
+        SLDS_RETURN_IF_ERROR(CheckMove(entry.path(), destination, inputs, new_folders));
       } else {
         // A new folder: everything inside it is new.
         for (const std::string& input : inputs) {
-          if (IsInside(input, Canonical(destination.string()))) {
+          if (IsInside(input, canonical)) {
             return Status::Error(destination.string() + ": would replace an input of this run");
           }
         }
       }
       continue;
     }
-    if (fs::is_directory(existing)) {
+    if (fs::is_directory(fs::status(destination, error))) {
       return Status::Error(destination.string() + ": is a folder, expected a file");
     }
     const std::string canonical = Canonical(destination.string());
@@ -264,30 +419,108 @@ Status CheckMove(const fs::path& staged, const fs::path& target,
                              ": is an input of this run; refusing to overwrite it");
       }
     }
+    if (fs::exists(existing) && IsImmutable(destination)) {
+      return Status::Error(destination.string() +
+                           ": cannot be replaced (immutable, chattr +i); nothing moved");
+    }
   }
   if (error) return Status::Error(staged.string() + ": " + error.message());
   return Status::Ok();
 }
 
-Status Move(const fs::path& staged, const fs::path& target) {
+// What one commit has done so far, to put it back if a later move fails.
+struct MoveJournal {
+  struct Step {
+    fs::path destination;
+    fs::path backup;  // the replaced file (a hard link), empty if destination was new
+    bool folder = false;
+  };
+  std::vector<Step> steps;
+  fs::path backup_folder;
+  int backups = 0;
+
+  // Undoes every step, last first: replaced files come back, new entries go.
+  void Rollback() {
+    for (auto it = steps.rbegin(); it != steps.rend(); ++it) {
+      std::error_code error;
+      if (!it->backup.empty()) {
+        fs::rename(it->backup, it->destination, error);
+      } else if (it->folder) {
+        fs::remove_all(it->destination, error);
+      } else {
+        fs::remove(it->destination, error);
+      }
+    }
+    steps.clear();
+  }
+};
+
+// rename(2) that fails if to exists (two runs creating the same new folder: the second
+// must not merge its files into the first's).
+bool RenameNoReplace(const fs::path& from, const fs::path& to, std::string* reason) {
+#ifdef RENAME_NOREPLACE
+  if (::renameat2(AT_FDCWD, from.c_str(), AT_FDCWD, to.c_str(), RENAME_NOREPLACE) == 0) {
+    return true;
+  }
+  if (errno != EINVAL && errno != ENOSYS) {
+    *reason = errno == EEXIST ? "was created by another run meanwhile" : std::strerror(errno);
+    return false;
+  }
+#endif
+  std::error_code error;
+  if (fs::exists(fs::symlink_status(to, error))) {
+    *reason = "was created by another run meanwhile";
+    return false;
+  }
+  fs::rename(from, to, error);
+  if (error) *reason = error.message();
+  return !error;
+}
+
+Status Move(const fs::path& staged, const fs::path& target,
+            const std::vector<std::string>& new_folders, MoveJournal* journal) {
   std::error_code error;
   std::vector<fs::path> entries;
   for (const fs::directory_entry& entry : fs::directory_iterator(staged, error)) {
+    if (entry.path() == journal->backup_folder) continue;
     entries.push_back(entry.path());
   }
   if (error) return Status::Error(staged.string() + ": " + error.message());
   for (const fs::path& entry : entries) {
     const fs::path destination = target / entry.filename();
-    if (fs::is_directory(entry, error) && fs::is_directory(destination, error)) {
-      SLDS_RETURN_IF_ERROR(Move(entry, destination));
-      fs::remove(entry, error);
+    const bool folder = fs::is_directory(entry, error);
+    const bool is_new_folder =
+        folder && std::find(new_folders.begin(), new_folders.end(),
+                            Canonical(destination.string())) != new_folders.end();
+    if (folder && !is_new_folder && fs::is_directory(destination, error)) {
+      SLDS_RETURN_IF_ERROR(Move(entry, destination, new_folders, journal));
       continue;
     }
-    fs::rename(entry, destination, error);
-    if (error) {
-      return Status::Error(destination.string() + ": cannot move into place: " +
-                           error.message());
+    MoveJournal::Step step{destination, fs::path(), folder};
+    if (!folder && fs::exists(fs::symlink_status(destination, error))) {
+      // Keep the replaced file (a hard link, so destination never disappears) until
+      // the whole commit has succeeded.
+      step.backup = journal->backup_folder / std::to_string(journal->backups++);
+      if (::link(destination.c_str(), step.backup.c_str()) != 0) {
+        return Status::Error(destination.string() + ": cannot be replaced: " +
+                             std::strerror(errno));
+      }
     }
+    if (folder || step.backup.empty()) {
+      std::string reason;
+      if (!RenameNoReplace(entry, destination, &reason)) {
+        if (!step.backup.empty()) fs::remove(step.backup, error);
+        return Status::Error(destination.string() + ": " + reason + "; nothing moved");
+      }
+    } else {
+      fs::rename(entry, destination, error);
+      if (error) {
+        fs::remove(step.backup, error);
+        return Status::Error(destination.string() + ": cannot move into place: " +
+                             error.message() + "; nothing moved");
+      }
+    }
+    journal->steps.push_back(step);
   }
   return Status::Ok();
 }
@@ -295,19 +528,31 @@ Status Move(const fs::path& staged, const fs::path& target) {
 }  // namespace
 
 Status OutputTransaction::Commit() {
+  // Every check first: no move starts unless all of them can be made.
   for (const auto& [target, staging] : staging_) {
-    const Status checked = CheckMove(staging, target, inputs_);
+    const Status checked = CheckMove(staging, target, inputs_, new_folders_);
     if (!checked.ok()) {
       Abort();
       return checked;
     }
   }
+  std::vector<MoveJournal> journals(staging_.size());
+  size_t index = 0;
   for (const auto& [target, staging] : staging_) {
-    const Status moved = Move(staging, target);
+    MoveJournal& journal = journals[index++];
+    journal.backup_folder = fs::path(staging) / ".slds-replaced";
+    std::error_code error;
+    fs::create_directory(journal.backup_folder, error);
+    Status moved = error ? Status::Error(staging + ": " + error.message())
+                         : Move(staging, target, new_folders_, &journal);
     if (!moved.ok()) {
+      // Put back what moved, in every folder, last first.
+      for (size_t k = index; k-- > 0;) journals[k].Rollback();
       Abort();
       return moved;
     }
+  }
+  for (const auto& [target, staging] : staging_) {
     std::error_code error;
     fs::remove_all(staging, error);
   }

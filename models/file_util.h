@@ -21,6 +21,7 @@
 #ifndef SLDS_MODELS_FILE_UTIL_H_
 #define SLDS_MODELS_FILE_UTIL_H_
 
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -29,8 +30,27 @@
 
 namespace slds {
 
-// Reads the whole file. Fails with "PATH: cannot open" if it cannot be read.
+// The largest input file a reader accepts (256 MB; a 14-minute AMC at 120 Hz is about
+// 60 MB). Larger files are refused before anything is read.
+constexpr std::int64_t kMaxInputFileBytes = std::int64_t{256} << 20;
+
+// Reads the whole file. Only regular files are read: a folder, a FIFO, a device
+// (/dev/zero, /dev/urandom) or a socket fails with one line naming the path, without
+// blocking and without reading; so does a file above max_bytes (checked before
+// reading). Fails with "PATH: cannot open ..." if it cannot be read.
 Status ReadFileToString(const std::string& path, std::string* contents);
+Status ReadFileToString(const std::string& path, std::int64_t max_bytes,
+                        std::string* contents);
+
+// A text file as ReadFileToString reads it, made plain for line readers: a UTF-8 byte
+// order mark at the start is dropped and every line end (CR LF, or CR alone) becomes LF,
+// so line numbers count the same for every convention.
+Status ReadTextFileToString(const std::string& path, std::string* contents);
+void NormalizeText(std::string* text);
+
+// The checks of ReadFileToString without reading: path is a regular file of at most
+// max_bytes.
+Status CheckRegularInputFile(const std::string& path, std::int64_t max_bytes = kMaxInputFileBytes);
 
 // Writes contents to path atomically (temporary file, then rename). Creates no
 // directories: the parent must exist.
@@ -54,9 +74,15 @@ std::string FileStem(const std::string& path);
 // and side files such as NAME.gp stay as the writer expects), a folder output D is
 // written into its own staging folder (or, if D does not exist yet, into the staging
 // folder of its nearest existing ancestor). Commit() first checks every file about to
-// be moved (none may replace an input or a folder), then renames each into place:
-// within one file system, so each move is atomic and cannot run out of space. Abort()
-// (and the destructor, if Commit() was not reached) removes the staging folders.
+// be moved (none may replace an input or a folder, every target folder is writable,
+// no replaced file is immutable, no folder the run creates has appeared meanwhile),
+// then renames each into place: within one file system, so each move is atomic and
+// cannot run out of space. A replaced file is kept (hard link) until every move has
+// succeeded; if one fails, what moved is put back, so the commit is all or nothing. A
+// new folder is created by one rename that fails if the folder exists by then: of two
+// runs creating the same folder, one wins whole and the other fails. Abort() (and the
+// destructor, if Commit() was not reached) removes the staging folders. Staging
+// folders left by a killed process (SIGKILL) are swept by the next run in that folder.
 class OutputTransaction {
  public:
   OutputTransaction() = default;
@@ -67,6 +93,10 @@ class OutputTransaction {
   // A file the run reads: no output may be it (hard links and symbolic links
   // included). Paths that do not exist are ignored.
   void AddInput(const std::string& path);
+
+  // A folder the run reads: no output folder may be it or lie inside it (a report
+  // folder inside a data folder). Paths that are not folders are ignored.
+  void AddInputFolder(const std::string& path);
 
   // Registers the output file at path and sets *staged to where the program writes
   // it. Fails with "PATH: ..." if path is empty, is a folder, is an input or another
@@ -96,9 +126,11 @@ class OutputTransaction {
   Status CheckNotInputOrOutput(const std::string& path, const std::string& canonical) const;
 
   std::vector<std::string> inputs_;              // canonical paths of input files
+  std::vector<std::string> input_folders_;       // canonical paths of input folders
   std::vector<std::string> outputs_;             // canonical paths of declared outputs
   std::map<std::string, std::string> staging_;   // canonical target folder -> staging
   std::vector<std::pair<std::string, std::string>> renames_;  // staged -> final, for FinalPath
+  std::vector<std::string> new_folders_;         // canonical folders the commit creates
   bool committed_ = false;
 };
 

@@ -251,12 +251,50 @@ Status SwitchingSystemFromJson(const nlohmann::json& json, const std::string& co
 Status ReadJsonFile(const std::string& path, nlohmann::json* json) {
   CHECK(json != nullptr);
   std::string contents;
-  SLDS_RETURN_IF_ERROR(ReadFileToString(path, &contents));
+  SLDS_RETURN_IF_ERROR(ReadFileToString(path, kMaxJsonBytes, &contents));
   return ParseJson(contents, path, json);
+}
+
+Status CheckJsonNesting(const std::string& contents, const std::string& path) {
+  // One pass over the bytes, outside strings: the depth of [ and { (no recursion, no
+  // allocation), so that a file nested 1e6 deep is refused before the parser builds
+  // (and later recursively destroys or dumps) a tree that deep.
+  int depth = 0;
+  int line = 1;
+  bool in_string = false;
+  for (size_t i = 0; i < contents.size(); ++i) {
+    const char c = contents[i];
+    if (c == '\n') ++line;
+    if (in_string) {
+      if (c == '\\') {
+        ++i;
+      } else if (c == '"') {
+        in_string = false;
+      }
+      continue;
+    }
+    if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxJsonDepth) {
+        return Status::Error(path + " line " + std::to_string(line) + ": JSON nested deeper than " +
+                             std::to_string(kMaxJsonDepth) + " levels");
+      }
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return Status::Ok();
 }
 
 Status ParseJson(const std::string& contents, const std::string& path, nlohmann::json* json) {
   CHECK(json != nullptr);
+  if (static_cast<std::int64_t>(contents.size()) > kMaxJsonBytes) {
+    return Status::Error(path + ": " + std::to_string(contents.size()) +
+                         " bytes of JSON, above the " + std::to_string(kMaxJsonBytes) +
+                         "-byte limit");
+  }
+  SLDS_RETURN_IF_ERROR(CheckJsonNesting(contents, path));
   try {
     *json = nlohmann::json::parse(contents);
   } catch (const nlohmann::json::exception& error) {
@@ -280,8 +318,13 @@ Status CheckTopLevelFormatVersion(const nlohmann::json& json, const std::string&
                                 "to " + std::to_string(max_version) + ")");
   }
   const nlohmann::json& version = json["format_version"];
-  if (!version.is_number_integer() || version.get<int64_t>() < 1 ||
-      version.get<int64_t>() > max_version) {
+  // 2.0 is the integer 2 (some JSON writers print every number as a float).
+  const bool integral =
+      version.is_number_integer() ||
+      (version.is_number_float() && std::isfinite(version.get<double>()) &&
+       version.get<double>() == std::floor(version.get<double>()) &&
+       std::abs(version.get<double>()) < 1e9);
+  if (!integral || version.get<int64_t>() < 1 || version.get<int64_t>() > max_version) {
     return Status::Error(path + ": field format_version: expected an integer from 1 to " +
                          std::to_string(max_version) + ", found " +
                          PrintableExcerpt(version.dump()));

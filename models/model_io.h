@@ -23,6 +23,7 @@
 #ifndef SLDS_MODELS_MODEL_IO_H_
 #define SLDS_MODELS_MODEL_IO_H_
 
+#include <cstdint>
 #include <string>
 
 #include <Eigen/Core>
@@ -63,7 +64,14 @@ Status ReadSwitchingSystem(const std::string& path, SwitchingSystem* system);
 Status ReadJsonFile(const std::string& path, nlohmann::json* json);
 // Parses text as JSON; every parse error (syntax, numbers out of the double range)
 // becomes "PATH: not valid JSON: ..." with non-printable bytes escaped.
+// JSON inputs are bounded before parsing: at most kMaxJsonBytes (128 MB; a model of
+// 1000 PCA components of 62 channels is about 2 MB) and nested at most kMaxJsonDepth
+// levels (every file the programs write nests fewer than 10).
+constexpr std::int64_t kMaxJsonBytes = std::int64_t{128} << 20;
+constexpr int kMaxJsonDepth = 64;
 Status ParseJson(const std::string& text, const std::string& path, nlohmann::json* json);
+// The nesting check of ParseJson alone: "PATH line N: JSON nested deeper than 64 levels".
+Status CheckJsonNesting(const std::string& text, const std::string& path);
 
 // Model files must say which format version they are at the top level: a missing or
 // unknown "format_version" is refused ("PATH: field format_version: ...").

@@ -1,5 +1,6 @@
 #include "slds/models/sequence_io.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -14,18 +15,19 @@ namespace {
 
 // Splits on commas and/or white space; empty fields between two commas are kept as
 // empty tokens so that "1,,2" is reported rather than silently read as two numbers.
-std::vector<std::string> SplitFields(const std::string& line, bool comma_separated) {
+std::vector<std::string> SplitFields(const std::string& line, bool comma_separated,
+                                     char separator = ',') {
   std::vector<std::string> fields;
   if (comma_separated) {
     std::string field;
     std::istringstream stream(line);
-    while (std::getline(stream, field, ',')) {
+    while (std::getline(stream, field, separator)) {
       const size_t first = field.find_first_not_of(" \t");
       const size_t last = field.find_last_not_of(" \t");
       fields.push_back(first == std::string::npos ? std::string()
                                                   : field.substr(first, last - first + 1));
     }
-    if (!line.empty() && line.back() == ',') fields.emplace_back();
+    if (!line.empty() && line.back() == separator) fields.emplace_back();
   } else {
     std::istringstream stream(line);
     std::string field;
@@ -43,8 +45,16 @@ bool ParseFiniteDouble(const std::string& text, double* value) {
   if (text.empty()) return false;
   char* end = nullptr;
   *value = std::strtod(text.c_str(), &end);
-  return end == text.c_str() + text.size() && std::isfinite(*value) &&
-         std::abs(*value) <= kMaxCsvMagnitude;
+  if (end != text.c_str() + text.size()) {
+    // Fortran writes exponents with D (1.5D-03; the DaISy files do).
+    const size_t d = text.find_first_of("dD");
+    if (d == std::string::npos || d == 0 || end != text.c_str() + d) return false;
+    std::string fixed = text;
+    fixed[d] = 'e';
+    *value = std::strtod(fixed.c_str(), &end);
+    if (end != fixed.c_str() + fixed.size()) return false;
+  }
+  return std::isfinite(*value) && std::abs(*value) <= kMaxCsvMagnitude;
 }
 
 void StripLineEnd(std::string* line) {
@@ -60,16 +70,21 @@ std::string Where(const std::string& path, int line_number) {
 Status ReadSequenceCsv(const std::string& path, Sequence* sequence) {
   CHECK(sequence != nullptr);
   std::string contents;
-  SLDS_RETURN_IF_ERROR(ReadFileToString(path, &contents));
+  SLDS_RETURN_IF_ERROR(ReadTextFileToString(path, &contents));
   std::istringstream stream(contents);
   std::string line;
   int line_number = 0;
   std::vector<std::string> names;
+  // Comma-separated, or tab-separated if the header row has tabs and no comma.
+  char separator = ',';
   while (names.empty() && std::getline(stream, line)) {
     ++line_number;
     StripLineEnd(&line);
     if (line.find_first_not_of(" \t") == std::string::npos) continue;
-    names = SplitFields(line, true);
+    if (line.find(',') == std::string::npos && line.find('\t') != std::string::npos) {
+      separator = '\t';
+    }
+    names = SplitFields(line, true, separator);
   }
   if (names.empty()) return Status::Error(path + ": empty file, expected a header row");
   for (const std::string& name : names) {
@@ -87,7 +102,7 @@ Status ReadSequenceCsv(const std::string& path, Sequence* sequence) {
     ++line_number;
     StripLineEnd(&line);
     if (line.find_first_not_of(" \t") == std::string::npos) continue;
-    const std::vector<std::string> fields = SplitFields(line, true);
+    const std::vector<std::string> fields = SplitFields(line, true, separator);
     if (fields.size() != names.size()) {
       return Status::Error(Where(path, line_number) + ": expected " +
                            std::to_string(names.size()) + " values, found " +
@@ -140,7 +155,7 @@ Status WriteSequenceCsv(const Sequence& sequence, const std::string& path) {
 Status ReadNumericMatrix(const std::string& path, Eigen::MatrixXd* matrix) {
   CHECK(matrix != nullptr);
   std::string contents;
-  SLDS_RETURN_IF_ERROR(ReadFileToString(path, &contents));
+  SLDS_RETURN_IF_ERROR(ReadTextFileToString(path, &contents));
   std::istringstream stream(contents);
   std::string line;
   int line_number = 0;
@@ -154,7 +169,22 @@ Status ReadNumericMatrix(const std::string& path, Eigen::MatrixXd* matrix) {
     if (first == std::string::npos || line[first] == '#' || line[first] == '%') continue;
     const std::vector<std::string> fields =
         SplitFields(line, line.find(',') != std::string::npos);
-    if (columns < 0) columns = static_cast<long>(fields.size());
+    if (columns < 0) {
+      // A header row (no field a number) names the columns; the data follow.
+      bool header = !fields.empty();
+      for (const std::string& field : fields) {
+        // Not a number of any kind (nan and inf parse, and are refused below).
+        char* end = nullptr;
+        std::strtod(field.c_str(), &end);
+        double unused;
+        header = header && !field.empty() && end == field.c_str() &&
+                 !ParseFiniteDouble(field, &unused) &&
+                 (std::isalpha(static_cast<unsigned char>(field[0])) || field[0] == '_' ||
+                  field[0] == '"');
+      }
+      if (header) continue;
+      columns = static_cast<long>(fields.size());
+    }
     if (static_cast<long>(fields.size()) != columns) {
       return Status::Error(Where(path, line_number) + ": expected " +
                            std::to_string(columns) + " numbers, found " +

@@ -1,16 +1,24 @@
 #include "experiments/common/program.h"
 
+#include <fcntl.h>
+#include <pthread.h>
+#include <signal.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <csignal>
 #include <cstdint>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <limits>
 #include <cstdlib>
 #include <iostream>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 #include <gflags/gflags.h>
 #include <glog/logging.h>
@@ -51,6 +59,32 @@ bool FlagExists(const std::string& name) {
   return gflags::GetCommandLineFlagInfo(name.c_str(), &info);
 }
 
+// --flagfile: at most this many files per run (includes are followed).
+constexpr int kMaxFlagfiles = 100;
+// A flagfile is at most 1 MB (a flag per line; the largest shipped one is 1 kB).
+constexpr std::int64_t kMaxFlagfileBytes = std::int64_t{1} << 20;
+
+// The flag lines of a flagfile: blank lines and lines starting with # are skipped, every
+// other line must be one --flag or --flag=value (gflags' lines naming programs are not
+// supported). Leading and trailing spaces and a CR are dropped.
+Status ReadFlagfileLines(const std::string& path, std::vector<std::string>* lines) {
+  std::string contents;
+  SLDS_RETURN_IF_ERROR(ReadFileToString(path, kMaxFlagfileBytes, &contents));
+  std::stringstream stream(contents);
+  std::string line;
+  for (int number = 1; std::getline(stream, line); ++number) {
+    const size_t begin = line.find_first_not_of(" \t\r");
+    if (begin == std::string::npos || line[begin] == '#') continue;
+    line = line.substr(begin, line.find_last_not_of(" \t\r") + 1 - begin);
+    if (line.size() < 2 || line[0] != '-') {
+      return Status::Error(path + " line " + std::to_string(number) +
+                           ": expected --flag=value, found '" + PrintableExcerpt(line) + "'");
+    }
+    lines->push_back(line);
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 const std::string& ProgramName() { return MutableProgramName(); }
@@ -78,27 +112,50 @@ void ParseFlagsOrExit(const std::string& usage, int* argc, char*** argv) {
     }
   }
   // Everything else is collected into flagfile text and read non-fatally, so that a
-  // bad flag becomes exit code 2 with gflags' own message.
+  // bad flag becomes exit code 2 with gflags' own message. --flagfile is expanded here
+  // (gflags' own reader would block on a FIFO, read /dev/zero without end and exit 1 on
+  // a missing file): its lines take its place among the arguments.
+  std::vector<std::string> args((*argv) + 1, (*argv) + *argc);
+  int flagfiles = 0;
   std::string text;
-  for (int i = 1; i < *argc; ++i) {
-    std::string arg = (*argv)[i];
+  for (size_t i = 0; i < args.size(); ++i) {
+    std::string arg = args[i];
     if (arg.size() < 2 || arg[0] != '-') {
       ExitWithFlagError(arg, "unexpected positional argument; every option is a --flag");
     }
     arg = arg.substr(arg[1] == '-' ? 2 : 1);
     const size_t equals = arg.find('=');
     std::string name = arg.substr(0, equals);
+    if (name == "flagfile") {
+      if (equals == std::string::npos && i + 1 >= args.size()) {
+        ExitWithFlagError(name, "missing value");
+      }
+      const std::string path = equals == std::string::npos ? args[++i] : arg.substr(equals + 1);
+      if (++flagfiles > kMaxFlagfiles) {
+        ExitWithFlagError(name, "more than " + std::to_string(kMaxFlagfiles) +
+                                    " flagfiles (one includes itself?)");
+      }
+      std::vector<std::string> lines;
+      const Status read = ReadFlagfileLines(path, &lines);
+      if (!read.ok()) ExitWithFlagError(name, read.message());
+      args.insert(args.begin() + static_cast<std::ptrdiff_t>(i) + 1, lines.begin(), lines.end());
+      continue;
+    }
     if (equals == std::string::npos) {
       const bool negated_bool = name.rfind("no", 0) == 0 && IsBoolFlag(name.substr(2));
       if (!FlagExists(name) && !negated_bool) {
         ExitWithFlagError(name, "unknown flag (see --help)");
       }
       if (!IsBoolFlag(name) && !negated_bool) {
-        if (i + 1 >= *argc) ExitWithFlagError(name, "missing value");
-        arg = name + "=" + (*argv)[++i];
+        if (i + 1 >= args.size()) ExitWithFlagError(name, "missing value");
+        arg = name + "=" + args[++i];
       }
     } else if (!FlagExists(name)) {
       ExitWithFlagError(name, "unknown flag (see --help)");
+    }
+    // A line break would start a new line of the flag text below (a second flag).
+    if (arg.find_first_of("\n\r") != std::string::npos) {
+      ExitWithFlagError(name, "a value may not hold a line break");
     }
     CheckFlagValueOrExit(arg);
     text += "--" + arg + "\n";
@@ -149,6 +206,7 @@ void ExitIfError(const Status& status) {
 
 std::vector<std::string> ParseStringListOrExit(const std::string& flag,
                                                const std::string& text) {
+  if (text.empty()) ExitWithFlagError(flag, "expected a non-empty comma-separated list");
   std::vector<std::string> items;
   std::stringstream stream(text);
   std::string item;
@@ -210,8 +268,16 @@ Outputs*& ActiveOutputs() {
   return active;
 }
 
+// Held while outputs are opened, committed or removed, so that the cleanup after a
+// signal never runs in the middle of a commit (it waits for it, then finds it done).
+std::recursive_mutex& OutputsMutex() {
+  static std::recursive_mutex mutex;
+  return mutex;
+}
+
 // Every staging folder is removed however the process ends before the commit.
 void AbortAndDie() {
+  std::lock_guard<std::recursive_mutex> lock(OutputsMutex());
   if (ActiveOutputs() != nullptr) {
     Outputs* outputs = ActiveOutputs();
     ActiveOutputs() = nullptr;
@@ -219,10 +285,58 @@ void AbortAndDie() {
   }
 }
 
+// Signals: the handler only records. It writes the signal number into a pipe (write(2)
+// is async-signal-safe; no malloc, no lock) and, for a fault (SIGSEGV, SIGBUS, SIGFPE,
+// SIGABRT), waits there since returning would repeat the fault. A cleanup thread,
+// blocked on the pipe from the start, removes the staging folders in normal context
+// and then ends the process with the signal's default action. alarm(2) bounds the
+// cleanup: if it cannot finish (a lock held by the interrupted thread), SIGALRM ends
+// the process after 10 s and the next run in that folder sweeps the leftover.
+int g_signal_pipe[2] = {-1, -1};
+volatile std::sig_atomic_t g_signal_seen = 0;
+
 void OnFatalSignal(int signal_number) {
+  const bool fault = signal_number == SIGSEGV || signal_number == SIGBUS ||
+                     signal_number == SIGFPE || signal_number == SIGABRT ||
+                     signal_number == SIGILL;
+  if (g_signal_seen == 0) {
+    g_signal_seen = signal_number;
+    const unsigned char byte = static_cast<unsigned char>(signal_number);
+    const int saved_errno = errno;
+    if (::write(g_signal_pipe[1], &byte, 1) != 1) {
+      // No cleanup thread to tell: end now (leftovers are swept by the next run).
+      ::signal(signal_number, SIG_DFL);
+      ::raise(signal_number);
+    }
+    ::alarm(10);
+    errno = saved_errno;
+  }
+  if (fault) {
+    for (;;) ::pause();
+  }
+}
+
+void CleanupAfterSignal() {
+  // This thread takes none of the signals itself (they go to the program's threads).
+  sigset_t all;
+  sigfillset(&all);
+  pthread_sigmask(SIG_BLOCK, &all, nullptr);
+  unsigned char byte = 0;
+  for (;;) {
+    const ssize_t got = ::read(g_signal_pipe[0], &byte, 1);
+    if (got == 1) break;
+    if (got < 0 && errno == EINTR) continue;
+    return;  // the pipe closed: no signal will come
+  }
+  const int signal_number = byte;
   AbortAndDie();
-  std::signal(signal_number, SIG_DFL);
-  std::raise(signal_number);
+  ::signal(signal_number, SIG_DFL);
+  sigset_t just;
+  sigemptyset(&just);
+  sigaddset(&just, signal_number);
+  pthread_sigmask(SIG_UNBLOCK, &just, nullptr);
+  ::raise(signal_number);
+  std::_Exit(128 + signal_number);
 }
 
 void InstallCleanupHandlers() {
@@ -239,8 +353,16 @@ void InstallCleanupHandlers() {
     AbortAndDie();
     std::abort();
   });
-  for (int signal_number : {SIGINT, SIGTERM, SIGHUP, SIGSEGV, SIGABRT, SIGFPE, SIGBUS}) {
-    std::signal(signal_number, OnFatalSignal);
+  if (::pipe2(g_signal_pipe, O_CLOEXEC) != 0) return;
+  std::thread(CleanupAfterSignal).detach();
+  struct sigaction action;
+  std::memset(&action, 0, sizeof(action));
+  action.sa_handler = OnFatalSignal;
+  sigfillset(&action.sa_mask);  // no second handler inside the first
+  action.sa_flags = SA_RESTART;
+  for (int signal_number :
+       {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGSEGV, SIGABRT, SIGFPE, SIGBUS, SIGILL}) {
+    ::sigaction(signal_number, &action, nullptr);
   }
 }
 
@@ -263,6 +385,7 @@ void CollectFlagInputs(const std::vector<std::string>& output_flags,
       const bool folder = fs::is_directory(item, error);
       const fs::path beside = folder ? fs::path(item) : fs::path(item).parent_path();
       if (!folder) transaction->AddInput(item);
+      if (folder) transaction->AddInputFolder(item);
       // Clips find their skeleton beside them; folders are read for clips.
       if (folder || fs::path(item).extension() == ".amc") {
         for (const fs::directory_entry& entry :
@@ -281,10 +404,12 @@ void CollectFlagInputs(const std::vector<std::string>& output_flags,
 
 Outputs::Outputs() : transaction_(new OutputTransaction) {
   InstallCleanupHandlers();
+  std::lock_guard<std::recursive_mutex> lock(OutputsMutex());
   ActiveOutputs() = this;
 }
 
 Outputs::~Outputs() {
+  std::lock_guard<std::recursive_mutex> lock(OutputsMutex());
   if (transaction_ != nullptr && !transaction_->committed()) transaction_->Abort();
   if (ActiveOutputs() == this) ActiveOutputs() = nullptr;
 }
@@ -308,6 +433,7 @@ void Outputs::DeclareInput(const std::string& path) {
 }
 
 void Outputs::OpenOrExit() {
+  std::lock_guard<std::recursive_mutex> lock(OutputsMutex());
   if (opened_) return;
   opened_ = true;
   std::vector<std::string> output_flags;
@@ -358,7 +484,11 @@ std::string Outputs::FinalPath(const std::string& text) const {
 
 void Outputs::CommitOrExit() {
   OpenOrExit();
-  const Status status = transaction_->Commit();
+  Status status;
+  {
+    std::lock_guard<std::recursive_mutex> lock(OutputsMutex());
+    status = transaction_->Commit();
+  }
   if (!status.ok()) ExitWithInputError(status.message());
 }
 
@@ -520,7 +650,27 @@ const std::vector<FlagBound>& SizeFlagBounds() {
       {"noise_frames", 1, 1000000},      {"pem_max_segments", 1, 1000000},
       {"tolerance", 0, 1000000},         {"order", 0, 1000},
       {"max_order", 0, 1000},            {"segment_length", 0, 10000000},
-      {"near_switch_window", 0, 100000}};
+      {"near_switch_window", 0, 100000}, {"var_order", 0, 1000},
+      {"num_threads", 1, 64},            {"latency", 1, 100000},
+      {"blend_frames", 0, 1000},         {"band_horizon", 1, 100000},
+      {"bootstrap_replicates", 0, 10000}, {"timing_repeats", 1, 1000},
+      {"first_mode", 0, 15}};
+  return kBounds;
+}
+
+const std::vector<NumberFlagBound>& NumberFlagBounds() {
+  // The same for the real-valued flags: NaN is outside every range. An infinite
+  // maximum admits infinity (snr_db: no noise).
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  static const std::vector<NumberFlagBound> kBounds = {
+      {"sample_rate_hz", 0.0, true, 1e5},      {"dt", 1e-4, false, 1.0},
+      {"slope", 0.0, true, 0.05},               {"noise_slope", 0.0, true, 0.05},
+      {"slope_jitter", 0.0, false, 0.01},       {"snr_db", -100.0, false, kInf},
+      {"tie_weight", 0.0, false, 1e12},         {"max_cycle_radius", 0.0, true, 1.0},
+      {"subspace_offset_cycles", 0.0, false, 100.0}, {"run_speed_mps", 0.0, true, 20.0},
+      {"residual_window_seconds", 0.0, true, 1e4}, {"cadence_slack", 0.0, false, 10.0},
+      {"chain_end_fraction", 0.0, false, 1.0},  {"noise_variance", 0.0, true, 1e6},
+      {"gain_scale", 0.0, false, 100.0}};
   return kBounds;
 }
 
@@ -532,6 +682,31 @@ void CheckFlagBoundsOrExit() {
     if (info.filename.find("experiments/") == std::string::npos) continue;
     CheckFlagRangeOrExit(bound.flag, std::strtoll(info.current_value.c_str(), nullptr, 10),
                          bound.minimum, bound.maximum);
+  }
+  for (const NumberFlagBound& bound : NumberFlagBounds()) {
+    gflags::CommandLineFlagInfo info;
+    if (!gflags::GetCommandLineFlagInfo(bound.flag, &info) || info.type != "double") continue;
+    if (info.filename.find("experiments/") == std::string::npos) continue;
+    const double value = std::strtod(info.current_value.c_str(), nullptr);
+    const bool above_minimum = bound.exclusive_minimum ? value > bound.minimum
+                                                       : value >= bound.minimum;
+    if (!(above_minimum && value <= bound.maximum)) {
+      std::ostringstream range;
+      range << (bound.exclusive_minimum ? "(" : "[") << bound.minimum << ", " << bound.maximum
+            << "]";
+      ExitWithFlagError(bound.flag, "expected a number in " + range.str() + ", got " +
+                                        PrintableExcerpt(info.current_value));
+    }
+  }
+  // The memory limit of CheckMemoryOrExit, if set, must be a number of MB.
+  if (const char* text = std::getenv("SLDS_MEMORY_LIMIT_MB")) {
+    char* end = nullptr;
+    const double parsed = std::strtod(text, &end);
+    if (end == text || *end != '\0' || !(parsed >= 1.0 && parsed <= 1e8)) {
+      std::cerr << ProgramName() << ": environment variable SLDS_MEMORY_LIMIT_MB: expected a "
+                << "number of MB in [1, 1e8], got '" << PrintableExcerpt(text) << "'\n";
+      std::exit(2);
+    }
   }
 }
 

@@ -54,7 +54,8 @@ std::string VersionLine();
 // Exits with code 2 and the status message if the status is an error.
 void ExitIfError(const Status& status);
 
-// Comma-separated lists; fail naming the flag if an item is empty or not a number.
+// Comma-separated lists; fail naming the flag if the list or an item is empty or an
+// item is not a number. (Callers for which an empty flag means "none" check first.)
 std::vector<std::string> ParseStringListOrExit(const std::string& flag,
                                                const std::string& text);
 std::vector<int> ParseIntListOrExit(const std::string& flag, const std::string& text);
@@ -151,6 +152,15 @@ struct FlagBound {
   long long maximum;
 };
 const std::vector<FlagBound>& SizeFlagBounds();
+// The range of each real-valued flag: minimum (exclusive if exclusive_minimum) to
+// maximum (inclusive); NaN is refused everywhere.
+struct NumberFlagBound {
+  const char* flag;
+  double minimum;
+  bool exclusive_minimum;
+  double maximum;
+};
+const std::vector<NumberFlagBound>& NumberFlagBounds();
 void CheckFlagBoundsOrExit();
 
 // Estimated memory of a run (bytes) against the limit (SLDS_MEMORY_LIMIT_MB, default

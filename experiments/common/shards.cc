@@ -1,15 +1,20 @@
 #include "experiments/common/shards.h"
 
 #include <algorithm>
+#include <cmath>
+#include <iterator>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include <gflags/gflags.h>
 #include <glog/logging.h>
+
+#include "slds/models/file_util.h"
 
 namespace slds {
 namespace {
@@ -84,8 +89,20 @@ std::string RunIdFromFlags(const std::vector<std::string>& excluded_flags) {
 }
 
 Status CheckShardSet(const std::vector<nlohmann::json>& shards,
-                     const std::vector<std::string>& paths) {
+                     const std::vector<std::string>& paths, const std::string& program) {
   CHECK_EQ(shards.size(), paths.size());
+  for (size_t s = 0; s < shards.size(); ++s) {
+    const nlohmann::json& shard = shards[s];
+    if (!shard.is_object() || !shard.contains("program") || !shard["program"].is_string()) {
+      return Status::Error(paths[s] + ": not a shard of " + program +
+                           " (no \"program\" field; rerun the shard)");
+    }
+    if (shard["program"] != program) {
+      return Status::Error(paths[s] + ": a shard of " +
+                           PrintableExcerpt(shard["program"].get<std::string>()) +
+                           ", expected one of " + program);
+    }
+  }
   std::map<int, std::string> seen;
   std::map<std::string, std::string> files;
   for (size_t s = 0; s < shards.size(); ++s) {
@@ -131,6 +148,129 @@ Status CheckShardSet(const std::vector<nlohmann::json>& shards,
     return Status::Error(paths[0] + ": incomplete shard set: " + std::to_string(seen.size()) +
                          " of " + std::to_string(count) + " shards given, missing shard_index " +
                          missing);
+  }
+  return Status::Ok();
+}
+
+namespace {
+
+// Keys that differ from shard to shard by design.
+bool IsPerShardKey(const std::string& key) {
+  static const char* const kKeys[] = {"errors", "clips", "horizons", "horizons_near_switches",
+                                      "shard_index", "intervals", "errors_by_clip", "seconds",
+                                      "training", "learn_seconds", "failures", "jobs"};
+  return std::find(std::begin(kKeys), std::end(kKeys), key) != std::end(kKeys);
+}
+
+bool Close(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b)) + 1e-300; }
+
+}  // namespace
+
+Status CheckShardErrors(const std::vector<nlohmann::json>& shards,
+                        const std::vector<std::string>& paths, bool same_entries) {
+  CHECK_EQ(shards.size(), paths.size());
+  constexpr double kMaxCount = 1e15;
+  std::set<std::pair<std::string, int64_t>> first_entries;
+  for (size_t s = 0; s < shards.size(); ++s) {
+    const std::string& path = paths[s];
+    const nlohmann::json& shard = shards[s];
+    if (!shard.contains("errors") || !shard["errors"].is_array() || shard["errors"].empty()) {
+      return Status::Error(path + ": \"errors\" must be a non-empty list of sums");
+    }
+    std::set<std::pair<std::string, int64_t>> entries;
+    for (const nlohmann::json& entry : shard["errors"]) {
+      if (!entry.is_object() || !entry.contains("predictor") || !entry["predictor"].is_string() ||
+          !entry.contains("frames") || !entry["frames"].is_number_integer()) {
+        return Status::Error(path + ": errors: every entry needs a predictor and frames");
+      }
+      const std::string predictor = entry["predictor"].get<std::string>();
+      const int64_t frames = entry["frames"].get<int64_t>();
+      const std::string what = path + ": errors of " + PrintableExcerpt(predictor) + " k=" +
+                               std::to_string(frames);
+      if (!entries.insert({predictor, frames}).second) return Status::Error(what + ": given twice");
+      double values[4];
+      const char* const keys[4] = {"squared_error", "count", "near_squared_error", "near_count"};
+      for (int k = 0; k < 4; ++k) {
+        if (!entry.contains(keys[k]) || !entry[keys[k]].is_number()) {
+          return Status::Error(what + ": '" + keys[k] + "' is missing or not a number");
+        }
+        values[k] = entry[keys[k]].get<double>();
+        if (!std::isfinite(values[k]) || values[k] < 0.0) {
+          return Status::Error(what + ": '" + keys[k] + "' must be a finite number >= 0");
+        }
+      }
+      const double squared = values[0], count = values[1], near_squared = values[2],
+                   near_count = values[3];
+      if (count > kMaxCount || near_count > kMaxCount || count != std::floor(count) ||
+          near_count != std::floor(near_count)) {
+        return Status::Error(what + ": counts must be whole numbers of at most 1e15");
+      }
+      if (near_count > count || near_squared > squared * (1.0 + 1e-9) ||
+          (count == 0.0 && squared > 0.0) || (near_count == 0.0 && near_squared > 0.0)) {
+        return Status::Error(what + ": inconsistent sums (the near-switch part exceeds the "
+                                    "whole, or a sum without a count)");
+      }
+      // The shard's own table was computed from these sums.
+      if (shard.contains("horizons") && shard["horizons"].is_array() && count > 0.0) {
+        bool found = false;
+        for (const nlohmann::json& row : shard["horizons"]) {
+          if (!row.is_object() || !row.contains("frames") || row["frames"] != frames) continue;
+          found = row.contains(predictor) && row[predictor].is_number();
+          if (found && !Close(row[predictor].get<double>(), std::sqrt(squared / count))) {
+            return Status::Error(what + ": the sums give RMS " +
+                                 std::to_string(std::sqrt(squared / count)) +
+                                 " but the shard's horizons table says " +
+                                 std::to_string(row[predictor].get<double>()) +
+                                 " (edited or corrupt shard)");
+          }
+        }
+        if (!found) {
+          return Status::Error(what + ": missing from the shard's horizons table");
+        }
+      }
+    }
+    if (shard.contains("intervals")) {
+      if (!shard["intervals"].is_array()) return Status::Error(path + ": intervals: expected a list");
+      for (const nlohmann::json& entry : shard["intervals"]) {
+        if (!entry.is_object() || !entry.contains("count") || !entry["count"].is_number() ||
+            !entry.contains("inside") || !entry["inside"].is_array()) {
+          return Status::Error(path + ": intervals: every entry needs count and inside");
+        }
+        const double count = entry["count"].get<double>();
+        if (!(count >= 0.0 && count <= kMaxCount) || count != std::floor(count)) {
+          return Status::Error(path + ": intervals: count must be a whole number in [0, 1e15]");
+        }
+        for (const nlohmann::json& inside : entry["inside"]) {
+          if (!inside.is_number() || !(inside.get<double>() >= 0.0) ||
+              inside.get<double>() > count) {
+            return Status::Error(path + ": intervals: an inside count is negative or above "
+                                        "its count");
+          }
+        }
+      }
+    }
+    if (!same_entries) continue;
+    if (s == 0) {
+      first_entries = entries;
+      continue;
+    }
+    if (entries != first_entries) {
+      return Status::Error(path + ": its (predictor, horizon) entries differ from " + paths[0] +
+                           "'s (renamed predictor or changed horizons: not one run)");
+    }
+    for (const auto& item : shard.items()) {
+      if (IsPerShardKey(item.key())) continue;
+      if (!shards[0].contains(item.key()) || shards[0][item.key()] != item.value()) {
+        return Status::Error(path + ": field \"" + PrintableExcerpt(item.key()) +
+                             "\" differs from " + paths[0] + "'s (not one run)");
+      }
+    }
+    for (const auto& item : shards[0].items()) {
+      if (!IsPerShardKey(item.key()) && !shard.contains(item.key())) {
+        return Status::Error(path + ": field \"" + PrintableExcerpt(item.key()) +
+                             "\" is missing (present in " + paths[0] + ")");
+      }
+    }
   }
   return Status::Ok();
 }

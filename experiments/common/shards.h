@@ -28,8 +28,20 @@ std::string RunIdFromFlags(const std::vector<std::string>& excluded_flags);
 // Checks that the shards (read from paths) come from the same run (equal "run_id"),
 // are distinct (no shard_index twice, no file twice) and complete (every index of
 // 0 .. num_shards - 1, one num_shards for all). The message names the file.
+// Each shard must also say it was written by program ("program": "slds_evaluate"),
+// so that one program's merge refuses another's shards.
 Status CheckShardSet(const std::vector<nlohmann::json>& shards,
-                     const std::vector<std::string>& paths);
+                     const std::vector<std::string>& paths, const std::string& program);
+
+// Checks what is merged, not just where it comes from (a shard edited by hand keeps
+// its run id): "errors" is a non-empty list; counts are whole numbers of at most 1e15
+// and near-switch parts at most the whole; the shard's own "horizons" table (if any)
+// equals sqrt(squared_error / count) of its sums to 1e-9; "intervals" (if any) count
+// no more inside than in all. With same_entries, every shard holds the same
+// (predictor, horizon) entries and the same keys that are not per-shard (model,
+// bootstrap settings, ...), as shards of one run do.
+Status CheckShardErrors(const std::vector<nlohmann::json>& shards,
+                        const std::vector<std::string>& paths, bool same_entries);
 
 }  // namespace slds
 
