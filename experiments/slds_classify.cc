@@ -10,6 +10,7 @@
 // {label: value}}]}, with --truth also "accuracy" and "confusion" ({"classes", "counts"}
 // with counts[true][predicted]). --figure_png (two labels and --truth): the score
 // (first label minus second) per clip and its ROC curve.
+#include <algorithm>
 #include <iostream>
 #include <set>
 
@@ -59,6 +60,12 @@ int main(int argc, char** argv) {
       slds::ExitWithFlagError("truth", "expected " + std::to_string(specs.size()) +
                                            " labels (one per clip), got " +
                                            std::to_string(truth.size()));
+    }
+    for (const std::string& label : truth) {
+      if (std::find(labels.begin(), labels.end(), label) == labels.end()) {
+        slds::ExitWithFlagError("truth", "label '" + label + "' is not one of --labels=" +
+                                             FLAGS_labels);
+      }
     }
   }
   const std::set<std::string> distinct(labels.begin(), labels.end());

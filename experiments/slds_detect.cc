@@ -146,6 +146,9 @@ int main(int argc, char** argv) {
   std::vector<int> reference;
   if (!FLAGS_reference.empty()) {
     reference = slds::ParseIntListOrExit("reference", FLAGS_reference);
+    for (int frame : reference) {
+      if (frame < 0) slds::ExitWithFlagError("reference", "expected frame numbers >= 0");
+    }
   }
   slds::Outputs outputs;
   outputs.Declare("residual_csv", FLAGS_residual_csv);

@@ -77,19 +77,31 @@ RowRange ParseRowsOrExit(const std::string& flag, const std::string& text, int r
   if (text.empty()) return range;
   const size_t colon = text.find(':');
   if (colon == std::string::npos) ExitWithFlagError(flag, "expected a:b, got '" + text + "'");
+  // a:b, a: (to the last row) or :b (from the first), like a Python slice.
   try {
     size_t used = 0;
-    range.begin = std::stoi(text.substr(0, colon), &used);
-    if (used != colon) throw std::invalid_argument(text);
+    const std::string begin = text.substr(0, colon);
     const std::string end = text.substr(colon + 1);
-    range.end = std::stoi(end, &used);
-    if (used != end.size()) throw std::invalid_argument(text);
+    if (!begin.empty()) {
+      range.begin = std::stoi(begin, &used);
+      if (used != begin.size()) throw std::invalid_argument(text);
+    }
+    if (!end.empty()) {
+      range.end = std::stoi(end, &used);
+      if (used != end.size()) throw std::invalid_argument(text);
+    }
   } catch (const std::exception&) {
-    ExitWithFlagError(flag, "expected a:b with integers a < b, got '" + text + "'");
+    ExitWithFlagError(flag, "expected a:b, a: or :b with integers a < b, got '" + text + "'");
   }
   if (range.begin < 0 || range.end <= range.begin || range.end > rows) {
     ExitWithFlagError(flag, "rows " + text + " are not a non-empty range inside the file's " +
                                 std::to_string(rows) + " rows");
+  }
+  // Identification and the validation fits need the block Hankel rows: 2 i frames.
+  if (range.end - range.begin < 2 * FLAGS_block_rows) {
+    ExitWithFlagError(flag, "rows " + text + " hold " + std::to_string(range.end - range.begin) +
+                                " frames; need at least 2 * --block_rows = " +
+                                std::to_string(2 * FLAGS_block_rows));
   }
   return range;
 }

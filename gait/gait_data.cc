@@ -50,6 +50,10 @@ Status ResolveClipSpecs(const std::string& inputs, const std::string& asf,
   std::vector<std::string> amc_paths;
   if (!data_dir.empty()) {
     // One folder or a comma-separated list of folders, each read in sorted order.
+    if (data_dir.find(",,") != std::string::npos || data_dir.front() == ',' ||
+        data_dir.back() == ',') {
+      return Status::Error("--data_dir: empty item in the list '" + data_dir + "'");
+    }
     for (const std::string& folder : SplitCommas(data_dir)) {
       std::error_code error;
       if (!std::filesystem::is_directory(folder, error)) {
@@ -67,6 +71,9 @@ Status ResolveClipSpecs(const std::string& inputs, const std::string& asf,
   } else {
     amc_paths = SplitCommas(inputs);
     if (amc_paths.empty()) return Status::Error("no clips given (--inputs or --data_dir)");
+    if (inputs.find(",,") != std::string::npos || inputs.front() == ',' || inputs.back() == ',') {
+      return Status::Error("--inputs: empty item in the list '" + inputs + "'");
+    }
   }
   std::vector<ClipSpec> result;
   for (const std::string& amc : amc_paths) {

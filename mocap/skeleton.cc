@@ -14,6 +14,7 @@ namespace {
 
 // Bound on every ASF number (docs/robustness.md).
 constexpr double kMaxAsfMagnitude = 1e6;
+constexpr int kMaxAsfBones = 1000;
 
 // "xyz" -> "XYZ"; true when the result is a permutation of XYZ.
 bool ParseAxisOrder(const std::string& token, std::string* order) {
@@ -415,6 +416,12 @@ Status AsfParser::FinishBone(const TextLine& line) {
   bone_.axis = Eigen::Vector3d(AngleToRadians(bone_axis_raw_[0]),
                                AngleToRadians(bone_axis_raw_[1]),
                                AngleToRadians(bone_axis_raw_[2]));
+  // A bound on the work of every skeleton pass (kinematics, channel lookups): a CMU
+  // skeleton has 31 bones, the largest BVH rigs a few hundred.
+  if (skeleton_.bones.size() + 1 > static_cast<size_t>(kMaxAsfBones)) {
+    return Error(bone_begin_line_, "more than " + std::to_string(kMaxAsfBones) +
+                                       " bones (expected a human skeleton)");
+  }
   bone_lines_[bone_.name] = bone_begin_line_;
   skeleton_.bones.push_back(bone_);
   return Status::Ok();

@@ -666,7 +666,7 @@ const std::vector<NumberFlagBound>& NumberFlagBounds() {
       {"sample_rate_hz", 0.0, true, 1e5},      {"dt", 1e-4, false, 1.0},
       {"slope", 0.0, true, 0.05},               {"noise_slope", 0.0, true, 0.05},
       {"slope_jitter", 0.0, false, 0.01},       {"snr_db", -100.0, false, kInf},
-      {"tie_weight", 0.0, false, 1e12},         {"max_cycle_radius", 0.0, true, 1.0},
+      {"tie_weight", -1e12, false, 1e12},         {"max_cycle_radius", 0.0, true, 1.0},
       {"subspace_offset_cycles", 0.0, false, 100.0}, {"run_speed_mps", 0.0, true, 20.0},
       {"residual_window_seconds", 0.0, true, 1e4}, {"cadence_slack", 0.0, false, 10.0},
       {"chain_end_fraction", 0.0, false, 1.0},  {"noise_variance", 0.0, true, 1e6},

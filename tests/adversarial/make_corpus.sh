@@ -16,6 +16,11 @@ for s in 0 1; do
 done
 "$BIN/walker_simulate" --steps=12 --csv_out=walker_header.csv > /dev/null
 tail -n +2 walker_header.csv > walker.csv
+# Valid detection inputs in other spellings: tab-separated, upper-case extension, none.
+tr ',' '\t' < walker_header.csv > walk_tab.csv
+cp walker_header.csv WALK.CSV
+cp walker_header.csv walk_noext
+cp 35_81.amc 35_81_amc_noext
 "$BIN/sysid" --input=walker.csv --y_cols=0,1 --order=2 --block_rows=4 \
   --model_out=sysid_model.json > /dev/null 2>&1
 rm -f 35.asf 35_01.amc walker.csv walker_header.csv
@@ -55,4 +60,25 @@ dump('shard0_copy.json', s0)
 t = json.dumps(s0, indent=1)
 open('shard_1e999.json', 'w').write(
     t.replace(json.dumps(s0['errors'][0]['squared_error']), '1e999', 1) + '\n')
+# Round two (issue 24): shards edited by hand keep their run id; the merge checks sums.
+s1 = json.load(open('shard1.json'))
+v = json.loads(json.dumps(s1)); v['errors'] = []; dump('shard_empty_errors.json', v)
+v = json.loads(json.dumps(s1))
+for e in v['errors']:
+    if e['predictor'] == 'linear': e['predictor'] = 'linear2'
+dump('shard_renamed.json', v)
+v = json.loads(json.dumps(s1))
+for e in v['errors']:
+    if e['frames'] == 10: e['frames'] = 11
+dump('shard_horizon.json', v)
+v = json.loads(json.dumps(s1)); v['errors'][0]['count'] = 1e300; dump('shard_count_1e300.json', v)
+v = json.loads(json.dumps(s1)); v['intervals'][0]['inside'][0] = v['intervals'][0]['count'] + 5
+dump('shard_inside.json', v)
+v = json.loads(json.dumps(s1)); v['errors'][0]['squared_error'] *= 1.5; dump('shard_edited.json', v)
+v = json.loads(text); v['channels'][3] = 'bogus.rx'; dump('model_bogus_channel.json', v)
+v = json.loads(text); v['channels'][3] = v['channels'][2]; dump('model_duplicate_channel.json', v)
+v = json.loads(text); v['mode_events'][0] = 'heel_strike:middle'; dump('model_bad_event.json', v)
+open('model_version_float.json', 'w').write(
+    text.replace('"format_version": %d' % m['format_version'],
+                 '"format_version": %d.0' % m['format_version'], 1) + '\n')
 PY
