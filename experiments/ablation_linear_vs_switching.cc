@@ -76,7 +76,9 @@ int main(int argc, char** argv) {
   options.base.max_iterations = FLAGS_max_iterations;
   options.evaluate.horizons = slds::ParseIntListOrExit("horizons", FLAGS_horizons);
   for (int k : options.evaluate.horizons) slds::CheckFlagRangeOrExit("horizons", k, 1, 100000);
-  options.variants = slds::ParseStringListOrExit("variants", FLAGS_variants);
+  if (!FLAGS_variants.empty()) {  // empty: every variant
+    options.variants = slds::ParseStringListOrExit("variants", FLAGS_variants);
+  }
   options.run_speed_mps = FLAGS_run_speed_mps;
   std::string error;
   if (!slds::ParseResidualCarry(FLAGS_residual_carry, &options.evaluate.residual_carry)) {
@@ -121,14 +123,6 @@ int main(int argc, char** argv) {
     slds::ExitIfError(slds::LoadGaitClips(specs, &clips));
     nlohmann::json shard;
     slds::ExitIfError(slds::RunAblationJobs(clips, options, FLAGS_shard_index, FLAGS_num_shards, &shard));
-    if (shard.value("jobs_total", 0) == 0) {
-      slds::ExitWithFlagError(
-          FLAGS_inputs.empty() ? "data_dir" : "inputs",
-          "no ablation job: the " + FLAGS_protocol + " protocol holds out one " +
-              FLAGS_protocol + " of a gait and learns from the others, so it needs at least "
-              "two " + FLAGS_protocol + "s of one gait (walk or run); got " +
-              std::to_string(clips.size()) + " clips");
-    }
     shard["run_id"] = slds::RunIdFromFlags({"shard_index", "summary_json", "output_dir"});
     shard["program"] = "ablation_linear_vs_switching";
     ExitIfAllJobsFailed(shard);

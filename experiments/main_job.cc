@@ -139,7 +139,9 @@ void RunLearnStage(Job* job) {
   slds::ExitIfError(slds::LoadGaitClips(specs, &clips));
   ablation.base.state_dim = FLAGS_state_dim;
   ablation.base.max_iterations = FLAGS_max_iterations;
-  ablation.variants = slds::ParseStringListOrExit("variants", FLAGS_variants);
+  if (!FLAGS_variants.empty()) {  // empty: every variant
+    ablation.variants = slds::ParseStringListOrExit("variants", FLAGS_variants);
+  }
   if (!ablation.IsValid(&error)) slds::ExitWithFlagError("variants/state_dim", error);
   report << "## 2. Learning (every clip of each gait)\n\n"
          << "| gait | clips | frames | switching cost (start -> final) | linear cost | Ceres iterations | seconds |\n"

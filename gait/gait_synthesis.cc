@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <sstream>
 
 #include <Eigen/QR>
@@ -42,12 +43,25 @@ nlohmann::json RealismJson(const RealismSummary& r) {
 }
 
 // a / b, null when b is 0 (a ratio to a perfect clip is undefined).
-nlohmann::json Ratio(double a, double b) {
-  return b > 0.0 ? nlohmann::json(a / b) : nlohmann::json(nullptr);
+// A quantity that does not exist (no heel strike in a short synthesis, a zero
+// denominator) is NaN here and left out of the object by DropMissing: never null.
+double Ratio(double a, double b) {
+  return b > 0.0 ? a / b : std::numeric_limits<double>::quiet_NaN();
 }
 
-nlohmann::json Finite(double value) {
-  return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
+double Finite(double value) {
+  return std::isfinite(value) ? value : std::numeric_limits<double>::quiet_NaN();
+}
+
+nlohmann::json DropMissing(nlohmann::json json) {
+  for (auto it = json.begin(); it != json.end();) {
+    if (it->is_number_float() && !std::isfinite(it->get<double>())) {
+      it = json.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  return json;
 }
 
 // Gait statistics, and against the training clips' means: step time, length and speed
@@ -68,12 +82,13 @@ nlohmann::json StatisticsJson(const GaitStatistics& g, const GaitStatistics& tra
         ++count;
       }
     }
-    json["channel_range_ratio"] = count > 0 ? nlohmann::json(ratio / count) : nlohmann::json(nullptr);
+    json["channel_range_ratio"] =
+        count > 0 ? ratio / count : std::numeric_limits<double>::quiet_NaN();
     json["step_time_ratio"] = Finite(g.step_time_s / training.step_time_s);
     json["step_length_ratio"] = Finite(g.step_length_m / training.step_length_m);
     json["speed_ratio"] = Finite(g.speed_mps / training.speed_mps);
   }
-  return json;
+  return DropMissing(json);
 }
 
 nlohmann::json PlantingJson(const FootPlantingSummary& p) {
@@ -513,7 +528,7 @@ nlohmann::json GaitSynthesisJson(const GaitSynthesisOptions& options,
       ratios["linear_penetration"] =
           Ratio(result.linear_realism.penetration_mean_m, t.penetration_mean_m);
     }
-    json["ratios_to_training"] = ratios;
+    json["ratios_to_training"] = DropMissing(ratios);
   }
   json["realism"] = realism;
   return json;

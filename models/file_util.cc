@@ -96,22 +96,6 @@ Status ReadTextFileToString(const std::string& path, std::string* contents) {
   return Status::Ok();
 }
 
-Status CheckRegularInputFile(const std::string& path, std::int64_t max_bytes) {
-  struct stat info;
-  if (::stat(path.c_str(), &info) != 0) {
-    return Status::Error(path + ": cannot open for reading: " + std::strerror(errno));
-  }
-  if (S_ISDIR(info.st_mode)) return Status::Error(path + ": is a folder, expected a file");
-  if (!S_ISREG(info.st_mode)) {
-    return Status::Error(path + ": is a special file (pipe or device), expected a regular file");
-  }
-  if (info.st_size > max_bytes) {
-    return Status::Error(path + ": " + std::to_string(info.st_size) + " bytes, above the " +
-                         std::to_string(max_bytes) + "-byte limit for an input file");
-  }
-  return Status::Ok();
-}
-
 Status WriteFileAtomically(const std::string& path, const std::string& contents) {
   const std::string temporary = path + ".tmp." + std::to_string(::getpid());
   {
@@ -381,9 +365,10 @@ Status CheckFolderWritable(const fs::path& folder) {
 Status CheckMove(const fs::path& staged, const fs::path& target,
                  const std::vector<std::string>& inputs,
                  const std::vector<std::string>& new_folders) {
-  std::error_code error;
+  std::error_code iteration_error;
   SLDS_RETURN_IF_ERROR(CheckFolderWritable(target));
-  for (const fs::directory_entry& entry : fs::directory_iterator(staged, error)) {
+  for (const fs::directory_entry& entry : fs::directory_iterator(staged, iteration_error)) {
+    std::error_code error;  // per entry: a destination that does not exist sets it
     const fs::path destination = target / entry.path().filename();
     const fs::file_status existing = fs::symlink_status(destination, error);
     if (entry.is_directory(error)) {
@@ -424,7 +409,7 @@ Status CheckMove(const fs::path& staged, const fs::path& target,
                            ": cannot be replaced (immutable, chattr +i); nothing moved");
     }
   }
-  if (error) return Status::Error(staged.string() + ": " + error.message());
+  if (iteration_error) return Status::Error(staged.string() + ": " + iteration_error.message());
   return Status::Ok();
 }
 

@@ -48,9 +48,6 @@ Status ReadFileToString(const std::string& path, std::int64_t max_bytes,
 Status ReadTextFileToString(const std::string& path, std::string* contents);
 void NormalizeText(std::string* text);
 
-// The checks of ReadFileToString without reading: path is a regular file of at most
-// max_bytes.
-Status CheckRegularInputFile(const std::string& path, std::int64_t max_bytes = kMaxInputFileBytes);
 
 // Writes contents to path atomically (temporary file, then rename). Creates no
 // directories: the parent must exist.

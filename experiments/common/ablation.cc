@@ -305,6 +305,14 @@ Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions
       for (const auto& [label, held_out] : groups) jobs.push_back({gait, v.name, held_out, label});
     }
   }
+  // Without a held-out job the tables would be empty: refuse before any work.
+  if (std::none_of(jobs.begin(), jobs.end(), [](const Job& job) { return !job.held_out.empty(); })) {
+    const char* unit = options.protocol == AblationProtocol::kLeaveOneSubjectOut ? "subject" : "clip";
+    return Status::Error(std::string("no ablation job: the ") + AblationProtocolName(options.protocol) +
+                         " protocol holds out one " + unit + " of a gait and learns from the others, "
+                         "so it needs at least two " + unit + "s of one gait (walk or run); got " +
+                         std::to_string(clips.size()) + " clips");
+  }
   PredictionErrors errors;
   nlohmann::json training = nlohmann::json::array();
   nlohmann::json learn_seconds = nlohmann::json::array();
