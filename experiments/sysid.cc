@@ -194,6 +194,9 @@ int Run() {
   if (FLAGS_bootstrap_replicates < 0 || FLAGS_bootstrap_replicates == 1) {
     ExitWithFlagError("bootstrap_replicates", "expected 0 or an integer >= 2");
   }
+  // Each replicate identifies and refines again: 15 ms of CPU on dryer (1000 rows), about
+  // 1 s on evaporator (6305 rows, 3 x 3).
+  CheckFlagRangeOrExit("bootstrap_replicates", FLAGS_bootstrap_replicates, 0, 200);
   SubspaceOptions options;
   if (!ParseSubspaceWeighting(FLAGS_weighting, &options.weighting)) {
     ExitWithFlagError("weighting", "expected n4sid, moesp or cva, got '" + FLAGS_weighting + "'");

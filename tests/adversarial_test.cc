@@ -369,18 +369,11 @@ TEST(AdversarialConcurrencyTest, TwoRunsOnOneNewFolderLeaveOneCompleteOutput) {
     for (const fs::directory_entry& entry : fs::directory_iterator(dir + "/p")) {
       files.insert(entry.path().filename().string());
     }
-    // Either both committed one after the other (the second replaced what it wrote in
-    // the then existing folder) or one failed: the folder holds one run's files only,
-    // or (in sequence) the second's over the first's.
-    if (code_a == 0 && code_b == 0) {
-      EXPECT_TRUE(files == alone[0] || files == alone[1] ||
-                  std::includes(files.begin(), files.end(), alone[0].begin(), alone[0].end()))
-          << "trial " << trial;
-    } else {
-      EXPECT_TRUE((code_a == 0 && code_b == 2) || (code_a == 2 && code_b == 0))
-          << "trial " << trial << ": exit codes " << code_a << " and " << code_b;
-      EXPECT_EQ(files, code_a == 0 ? alone[0] : alone[1]) << "trial " << trial;
-    }
+    // Both runs open (and find p new) long before either commits: one wins whole,
+    // the other fails at its commit and moves nothing.
+    EXPECT_TRUE((code_a == 0 && code_b == 2) || (code_a == 2 && code_b == 0))
+        << "trial " << trial << ": exit codes " << code_a << " and " << code_b;
+    EXPECT_EQ(files, code_a == 0 ? alone[0] : alone[1]) << "trial " << trial;
     EXPECT_TRUE(Leftovers(dir).empty()) << "trial " << trial;
     fs::remove_all(dir + "/p");
   }

@@ -632,7 +632,9 @@ const std::vector<FlagBound>& SizeFlagBounds() {
   // ends are the loosest any program accepts; programs check their own stricter ones.
   static const std::vector<FlagBound> kBounds = {
       {"steps", 1, 100000},              {"walker_steps", 1, 1000},
-      {"frames", 2, 100000},             {"synthesis_frames", 2, 100000},
+      // Synthesis: 1e5 frames took 13 s of CPU and 460 MB (all outputs), so the bound is
+      // 5e4 (7 minutes at 120 Hz).
+      {"frames", 2, 50000},              {"synthesis_frames", 2, 50000},
       {"block_rows", 0, 1000},           {"detection_block_rows", 1, 1000},
       {"linearized_block_rows", 1, 1000}, {"noise_block_rows", 1, 1000},
       {"rank", 0, 10000},                {"window", 1, 100001},
@@ -653,7 +655,7 @@ const std::vector<FlagBound>& SizeFlagBounds() {
       {"near_switch_window", 0, 100000}, {"var_order", 0, 1000},
       {"num_threads", 1, 64},            {"latency", 1, 100000},
       {"blend_frames", 0, 1000},         {"band_horizon", 1, 100000},
-      {"bootstrap_replicates", 0, 10000}, {"timing_repeats", 1, 1000},
+      {"bootstrap_replicates", 0, 10000}, {"timing_repeats", 1, 100},
       {"first_mode", 0, 15}};
   return kBounds;
 }

@@ -56,6 +56,8 @@ dump('shard_negative.json', v)
 v = json.loads(json.dumps(s0)); v['run_id'] = '0123456789abcdef'; v['shard_index'] = 1
 dump('shard_other_run.json', v)
 v = json.loads(json.dumps(s0)); del v['run_id']; dump('shard_no_run_id.json', v)
+v = json.loads(json.dumps(s0)); v['program'] = 'ablation_linear_vs_switching'
+dump('ablation_shard0.json', v)
 dump('shard0_copy.json', s0)
 t = json.dumps(s0, indent=1)
 open('shard_1e999.json', 'w').write(
