@@ -214,7 +214,23 @@ TEST(AmcTest, DuplicateFrameNumberIsAnError) {
   EXPECT_EQ(ParseError(Replace(kAmc, "2\n", "1\n")),
             "bad.amc line 8: duplicate frame number 1 (first at line 4)");
   EXPECT_EQ(ParseError(Replace(kAmc, "2\n", "5\n")),
-            "bad.amc line 8: expected frame number 2, found 5");
+            "bad.amc line 8: expected frame number 2, found 5 (3 frames missing; refusing, not "
+            "filling: AMC frames must be consecutive)");
+}
+
+// Valid input other tools write: a UTF-8 byte order mark and CR-only line ends read as
+// the plain file does.
+TEST(AmcTest, ByteOrderMarkAndCarriageReturnLineEndsAreRead) {
+  Skeleton skeleton;
+  ASSERT_TRUE(ParseAsf(kAsf, "test.asf", &skeleton).ok());
+  Motion plain, bom, cr;
+  ASSERT_TRUE(ParseAmc(kAmc, "plain.amc", skeleton, &plain).ok());
+  ASSERT_TRUE(ParseAmc("\xEF\xBB\xBF" + std::string(kAmc), "bom.amc", skeleton, &bom).ok());
+  std::string cr_only = kAmc;
+  std::replace(cr_only.begin(), cr_only.end(), '\n', '\r');
+  ASSERT_TRUE(ParseAmc(cr_only, "cr.amc", skeleton, &cr).ok());
+  EXPECT_EQ(bom.values, plain.values);
+  EXPECT_EQ(cr.values, plain.values);
 }
 
 TEST(AmcTest, FrameNumberAfterIntMaxIsAnErrorNotAnOverflow) {

@@ -98,6 +98,20 @@ TEST(AsfTest, ParsesEveryFieldOfTheTwoBoneSkeleton) {
   EXPECT_EQ(skeleton.parents_first, (std::vector<int>{0, 1, 2}));
 }
 
+// Limits written (max min) are the same interval; a UTF-8 byte order mark is skipped.
+TEST(AsfTest, ReversedLimitsAndByteOrderMarkAreRead) {
+  Skeleton plain, other;
+  ASSERT_TRUE(ParseAsf(kTwoBoneAsf, "two.asf", &plain).ok());
+  const std::string reversed =
+      "\xEF\xBB\xBF" + Replace(kTwoBoneAsf, "limits (-160.0 20.0)", "limits (20.0 -160.0)");
+  const Status status = ParseAsf(reversed, "reversed.asf", &other);
+  ASSERT_TRUE(status.ok()) << status.message();
+  ASSERT_EQ(other.bones.size(), plain.bones.size());
+  for (size_t b = 0; b < plain.bones.size(); ++b) {
+    EXPECT_EQ(other.bones[b].limits, plain.bones[b].limits) << plain.bones[b].name;
+  }
+}
+
 TEST(AsfTest, RadiansAndCrlfAreRead) {
   std::string text = Replace(kTwoBoneAsf, "angle deg", "angle rad");
   text = Replace(text, "axis 0 0 90 XYZ", "axis 0 0 1.5 XYZ");

@@ -1,5 +1,8 @@
 #include "slds/models/file_util.h"
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <filesystem>
 #include <map>
 #include <string>
@@ -175,6 +178,80 @@ TEST(FileUtilTest, FolderGivenAsFileSaysSo) {
   std::string contents;
   const Status status = ReadFileToString(testing::TempPath(""), &contents);
   EXPECT_NE(status.message().find("is a folder, expected a file"), std::string::npos) << status;
+}
+
+// Only regular files are read, without blocking on a FIFO or reading a device.
+TEST(FileUtilTest, SpecialFilesAreRefusedWithoutReading) {
+  const std::string fifo = testing::TempPath("special.fifo");
+  std::filesystem::remove(fifo);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  std::string contents;
+  Status status = ReadFileToString(fifo, &contents);
+  EXPECT_EQ(status.message(), fifo + ": is a pipe, expected a regular file");
+  status = ReadFileToString("/dev/zero", &contents);
+  EXPECT_EQ(status.message(), "/dev/zero: is a character device, expected a regular file");
+  const std::string big = testing::TempPath("big.txt");
+  ASSERT_TRUE(WriteFileAtomically(big, std::string(2000, 'x')).ok());
+  status = ReadFileToString(big, 1000, &contents);
+  EXPECT_NE(status.message().find("2000 bytes, above the 1000-byte limit"), std::string::npos);
+  ASSERT_TRUE(ReadFileToString(big, 2000, &contents).ok());
+  EXPECT_EQ(contents.size(), 2000u);
+}
+
+TEST(FileUtilTest, NormalizeTextDropsByteOrderMarkAndCarriageReturns) {
+  std::string text = "\xEF\xBB\xBF" "a\r\nb\rc\n";
+  NormalizeText(&text);
+  EXPECT_EQ(text, "a\nb\nc\n");
+}
+
+// An output folder equal to or inside an input folder is refused.
+TEST(OutputTransactionTest, RefusesOutputFolderInsideAnInputFolder) {
+  const std::string data = testing::TempPath("input_folder");
+  std::filesystem::create_directories(data + "/sub");
+  OutputTransaction transaction;
+  transaction.AddInputFolder(data);
+  std::string staged;
+  EXPECT_NE(transaction.AddFolder(data, &staged).message().find("is an input folder"),
+            std::string::npos);
+  EXPECT_NE(transaction.AddFolder(data + "/sub/reports", &staged)
+                .message()
+                .find("is inside the input folder"),
+            std::string::npos);
+}
+
+// The second of two transactions creating the same new folder fails at its commit and
+// moves nothing; the first's files stay whole.
+TEST(OutputTransactionTest, SecondCreatorOfANewFolderFails) {
+  const std::string root = testing::TempPath("race");
+  std::filesystem::remove_all(root);
+  std::filesystem::create_directories(root);
+  OutputTransaction first, second;
+  std::string a, b;
+  ASSERT_TRUE(first.AddFolder(root + "/new", &a).ok());
+  ASSERT_TRUE(WriteFileAtomically(a + "/one.csv", "1").ok());
+  // Both staged in the same ancestor by this one process: give the second its own.
+  std::filesystem::rename(root + "/.slds-staging." + std::to_string(::getpid()),
+                          root + "/held");
+  ASSERT_TRUE(second.AddFolder(root + "/new", &b).ok());
+  ASSERT_TRUE(WriteFileAtomically(b + "/two.csv", "2").ok());
+  ASSERT_TRUE(second.Commit().ok());
+  std::filesystem::rename(root + "/held", root + "/.slds-staging." + std::to_string(::getpid()));
+  const Status status = first.Commit();
+  EXPECT_NE(status.message().find("was created by another run meanwhile"), std::string::npos)
+      << status.message();
+  EXPECT_TRUE(std::filesystem::exists(root + "/new/two.csv"));
+  EXPECT_FALSE(std::filesystem::exists(root + "/new/one.csv"));
+}
+
+// A staging folder whose process is gone (SIGKILL) is swept by the next run there.
+TEST(OutputTransactionTest, StaleStagingIsSwept) {
+  const std::string root = testing::TempPath("sweep");
+  std::filesystem::remove_all(root);
+  std::filesystem::create_directories(root + "/.slds-staging.999999999/x");
+  OutputTransaction transaction;
+  std::string staged;
+  ASSERT_TRUE(transaction.AddFile(root + "/out.csv", &staged).ok());
+  EXPECT_FALSE(std::filesystem::exists(root + "/.slds-staging.999999999"));
 }
 
 TEST(GnuplotTest, QuotesSingleQuotes) { EXPECT_EQ(GnuplotQuote("it's"), "'it''s'"); }

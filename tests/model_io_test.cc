@@ -184,6 +184,24 @@ TEST(ModelIoTest, BadFilesNameTheField) {
   }
 }
 
+// Nesting is bounded before the parser runs (no recursion on a file nested 1e6 deep).
+TEST(ModelIoTest, DeepJsonIsRefusedBeforeParsing) {
+  nlohmann::json json;
+  const std::string deep = std::string(1000000, '[') + std::string(1000000, ']');
+  Status status = ParseJson(deep, "deep.json", &json);
+  EXPECT_EQ(status.message(), "deep.json line 1: JSON nested deeper than 64 levels");
+  // Brackets inside strings do not count; 64 levels are fine.
+  ASSERT_TRUE(ParseJson("{\"a\": \"[[[[[[\"}", "s.json", &json).ok());
+  ASSERT_TRUE(ParseJson(std::string(64, '[') + std::string(64, ']'), "ok.json", &json).ok());
+}
+
+TEST(ModelIoTest, FormatVersionMayBeWrittenAsAFloat) {
+  nlohmann::json json = {{"format_version", 2.0}};
+  EXPECT_TRUE(CheckTopLevelFormatVersion(json, "m.json", 2).ok());
+  json["format_version"] = 2.5;
+  EXPECT_FALSE(CheckTopLevelFormatVersion(json, "m.json", 2).ok());
+}
+
 TEST(ModelIoTest, MissingFileIsAnError) {
   SwitchingSystem system;
   const Status status = ReadSwitchingSystem("/nonexistent/model.json", &system);

@@ -85,6 +85,31 @@ TEST(SequenceIoTest, NumericMatrixErrorsNameTheLine) {
   EXPECT_NE(status.message().find("cannot open"), std::string::npos);
 }
 
+// What other tools write: Fortran D exponents (the DaISy files), a header row of
+// names, a UTF-8 byte order mark and CR-only line ends read as the plain numbers.
+TEST(SequenceIoTest, NumericMatrixAcceptsDExponentsHeaderBomAndCr) {
+  Eigen::MatrixXd plain, other;
+  ASSERT_TRUE(ReadNumericMatrix(WriteTemp("p.dat", "1.5E-03 2\n-4E+02 5\n"), &plain).ok());
+  for (const std::string& text :
+       {std::string("1.5D-03 2\n-4d+02 5\n"), std::string("u y\n1.5E-03 2\n-4E+02 5\n"),
+        std::string("\xEF\xBB\xBF" "1.5E-03 2\r-4E+02 5\r")}) {
+    const Status status = ReadNumericMatrix(WriteTemp("o.dat", text), &other);
+    ASSERT_TRUE(status.ok()) << status.message();
+    EXPECT_EQ(other, plain);
+  }
+  // A D that is not an exponent is still an error, and a header only on the first row.
+  EXPECT_FALSE(ReadNumericMatrix(WriteTemp("d.dat", "1D 2\n"), &other).ok());
+  EXPECT_FALSE(ReadNumericMatrix(WriteTemp("h.dat", "1 2\nu y\n"), &other).ok());
+}
+
+TEST(SequenceIoTest, CsvMayBeTabSeparated) {
+  Sequence comma, tab;
+  ASSERT_TRUE(ReadSequenceCsv(WriteTemp("c.csv", "a,b\n1,2\n3,4\n"), &comma).ok());
+  ASSERT_TRUE(ReadSequenceCsv(WriteTemp("t.csv", "a\tb\n1\t2\n3\t4\n"), &tab).ok());
+  EXPECT_EQ(tab.channel_names, comma.channel_names);
+  EXPECT_EQ(tab.samples, comma.samples);
+}
+
 TEST(SequenceIoTest, ReadsTheDryerBenchmark) {
   const std::string dir = testing::SharedSysidDir();
   SLDS_SKIP_IF_EMPTY(dir, "shared DaISy data");
