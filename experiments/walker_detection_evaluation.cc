@@ -290,11 +290,14 @@ int main(int argc, char** argv) {
   if (FLAGS_block_rows < 1) slds::ExitWithFlagError("block_rows", "expected an integer >= 1");
   const std::vector<double> slopes = slds::ParseDoubleListOrExit("slopes", FLAGS_slopes);
   const std::vector<double> snrs = slds::ParseDoubleListOrExit("snr_db", FLAGS_snr_db);
-  // The walker walks on slopes of a few thousandths of a radian (docs/walker.md).
+  // The walker's range (models/passive_walker.h: WalkerOptions::IsValid).
   for (double slope : slopes) {
-    if (!(slope > 0.0 && slope <= 0.05)) {
-      slds::ExitWithFlagError("slopes", "expected slopes in (0, 0.05] radians");
+    if (!(slope >= 0.001 && slope <= 0.015)) {
+      slds::ExitWithFlagError("slopes", "expected slopes in [0.001, 0.015] radians");
     }
+  }
+  if (!(FLAGS_slope_jitter >= 0.0 && FLAGS_slope_jitter <= 0.005)) {
+    slds::ExitWithFlagError("slope_jitter", "expected a number in [0, 0.005]");
   }
   for (double snr : snrs) {
     if (!(snr >= -100.0 && snr <= 300.0)) {

@@ -122,7 +122,7 @@ TEST(SldsDetectTest, OnlineBadInputExitsWithCode2) {
   EXPECT_EQ(testing::RunCommand(program + " --input=" + csv + " --online", &output), 2);
   EXPECT_NE(output.find("--online needs the gait channels"), std::string::npos) << output;
   EXPECT_EQ(testing::RunCommand(program + " --input=" + csv + " --online --latency=0", &output), 2);
-  EXPECT_NE(output.find("--latency: expected an integer >= 1"), std::string::npos) << output;
+  EXPECT_NE(output.find("--latency: expected an integer in [1, 100000]"), std::string::npos) << output;
   EXPECT_EQ(testing::RunCommand(program + " --input=" + csv + " --online --method=paper", &output), 2);
   // Shorter than the warm-up: 40 frames of the four channels.
   Sequence short_clip;

@@ -71,7 +71,7 @@ TEST(SysidProgramTest, BadFlagsAndFilesExitWithCodeTwo) {
                      "--estimation_rows: rows 0:80 are not a non-empty range inside the "
                      "file's 50 rows");
   ExpectOneLineExit2("--input=" + data + " --y_cols=1 --estimation_rows=a:b",
-                     "--estimation_rows: expected a:b with integers a < b, got 'a:b'");
+                     "--estimation_rows: expected a:b, a: or :b with integers a < b, got 'a:b'");
   ExpectOneLineExit2("--input=" + data + " --y_cols=1 --weighting=foo",
                      "--weighting: expected n4sid, moesp or cva, got 'foo'");
   ExpectOneLineExit2("--input=" + data + " --y_cols=1 --u_cols=0 --order=30 --block_rows=10",

@@ -661,13 +661,11 @@ const std::vector<FlagBound>& SizeFlagBounds() {
 }
 
 const std::vector<NumberFlagBound>& NumberFlagBounds() {
-  // The same for the real-valued flags: NaN is outside every range. An infinite
-  // maximum admits infinity (snr_db: no noise).
-  constexpr double kInf = std::numeric_limits<double>::infinity();
+  // The same for the real-valued flags: NaN is outside every range.
   static const std::vector<NumberFlagBound> kBounds = {
-      {"sample_rate_hz", 0.0, true, 1e5},      {"dt", 1e-4, false, 1.0},
-      {"slope", 0.0, true, 0.05},               {"noise_slope", 0.0, true, 0.05},
-      {"slope_jitter", 0.0, false, 0.01},       {"snr_db", -100.0, false, kInf},
+      // dt, slope, slope_jitter and snr_db: the walker programs check them themselves
+      // (models/passive_walker.h WalkerOptions::IsValid).
+      {"sample_rate_hz", 0.0, true, 1e5},       {"noise_slope", 0.001, false, 0.015},
       {"tie_weight", -1e12, false, 1e12},         {"max_cycle_radius", 0.0, true, 1.0},
       {"subspace_offset_cycles", 0.0, false, 100.0}, {"run_speed_mps", 0.0, true, 20.0},
       {"residual_window_seconds", 0.0, true, 1e4}, {"cadence_slack", 0.0, false, 10.0},
