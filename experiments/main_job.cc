@@ -277,6 +277,7 @@ void RunSynthesisStage(Job* job) {
             "step time (s) | speed (m/s) | pose change (deg RMS) |\n"
          << "|---|---|---|---|---|---|---|---|---|\n";
   slds::ExitIfError(slds::MakeDirectories(out + "/synthesis"));
+  std::ostringstream realism_tables;
   for (const auto& [gait, members] : by_gait) {
     slds::GaitModel model;
     const std::string model_path = out + "/models/" + gait + ".json";
@@ -321,6 +322,13 @@ void RunSynthesisStage(Job* job) {
       feet.title = "Switching model synthesis (" + gait + "), planted: the schedule's stance shaded";
       slds::ExitIfError(slds::RenderFootPlot(result.skeleton, result.motion, result.contacts, feet,
                                              base + "_switching_feet.png"));
+      std::vector<slds::AnimationPanel> panels = {
+          {&result.skeleton, &training, result.realism.floor, "training " + slds::FileStem(result.training_amc)},
+          {&result.skeleton, &result.motion, result.realism.floor, "switching model"}};
+      if (result.has_linear) panels.push_back({&result.skeleton, &result.linear_motion, result.realism.floor, "linear model"});
+      slds::AnimationOptions animation;
+      animation.title = gait + ": training clip and syntheses (planted), real time";
+      slds::ExitIfError(slds::RenderAnimation(panels, animation, base + "_animation.gif"));
     }
     nlohmann::json json = slds::GaitSynthesisJson(synthesis, result);
     summary["synthesis"][gait] = json;
@@ -353,8 +361,21 @@ void RunSynthesisStage(Job* job) {
       }
     }
     if (!result.root_warning.empty()) report << "\n" << gait << ": " << result.root_warning << "\n\n";
+    realism_tables << "**" << gait << "** (" << result.switches.size() << " switches, timing "
+                   << result.switch_timing << ", " << result.length_fallbacks
+                   << " segments ended at their drawn length; training values from the "
+                   << result.reference_source << "):\n\n"
+                   << slds::RealismTableMarkdown(result) << "\n";
+    if (result.has_training) {
+      realism_tables << "![" << gait << ": training, switching and linear synthesis, animated](synthesis/" << gait
+                     << "_animation.gif)\n\n";
+    }
   }
-  report << "\n";
+  report << "\nThe realism table (issue 21's protocol): skating and penetration as above, contact fraction, "
+            "the 99th percentile and maximum of the 3-D speed of the four foot points over every frame (a pop "
+            "shows as a maximum above the training clips'), the mean ankle height above the floor at the "
+            "kinematic heel strikes, and the skate ratio.\n\n"
+         << realism_tables.str();
   for (const auto& [gait, members] : by_gait) {
     report << "![" << gait << " training above, synthesis below](synthesis/" << gait << "_comparison_filmstrip.png)\n\n";
     report << "![" << gait << " training feet](synthesis/" << gait << "_training_feet.png)\n\n";

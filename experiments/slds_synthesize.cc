@@ -8,7 +8,12 @@
 //   build/bin/slds_synthesize --model=walk_model.json --frames=600 --seed=3 \
 //       --amc_out=synth.amc --bvh_out=synth.bvh --filmstrip_png=synth.png \
 //       --comparison_filmstrip_png=compare.png --foot_plot_png=feet.png \
-//       --training_foot_plot_png=training_feet.png --summary_json=synth.json
+//       --training_foot_plot_png=training_feet.png --animation_gif=walk.gif \
+//       --summary_json=synth.json
+//
+// The model file is enough (format version 3: skeleton, banks, root model, floor,
+// planting thresholds and the training clips' realism inside); only the training-clip
+// figures need the training files.
 #include <iostream>
 #include <string>
 
@@ -37,7 +42,22 @@ DEFINE_bool(regress_root, true,
             "on the first training clip (false: the model's straight constant-speed line).");
 DEFINE_bool(plant_feet, true,
             "Plant the feet where the mode schedule says a foot stands (version-2 models).");
-DEFINE_int32(blend_frames, 6, "Frames over which each plant blends in and out, >= 0.");
+DEFINE_int32(blend_frames, 6, "Frames over which each plant blends in and out at least, >= 0.");
+DEFINE_double(blend_speed_mps, 0.5,
+              "Lengthen each plant's blends so the correction moves the foot no faster than this "
+              "(m/s; 0: fixed --blend_frames).");
+DEFINE_string(switch_timing, "contact",
+              "When a segment ends: contact (the swing foot's ankle comes down to the training "
+              "landing height) or length (the drawn segment length).");
+DEFINE_string(plant_height, "landed",
+              "Height of a planted ball: landed (where it touched down, not below the stance "
+              "height) or stance (the learned stance height).");
+DEFINE_bool(leave_own_plants, true,
+            "Leave a plant alone where the raw foot is already low and slow by the model's "
+            "learned contact thresholds.");
+DEFINE_string(animation_gif, "",
+              "Animated side-by-side GIF: the first training clip (when its file is readable), "
+              "the switching and the linear model's synthesis.");
 DEFINE_bool(write_raw, false,
             "Write --amc_out, --bvh_out and --linear_amc_out from the raw synthesis instead of "
             "the planted one.");
@@ -85,7 +105,19 @@ int Run() {
   options.regress_root = FLAGS_regress_root;
   options.plant_feet = FLAGS_plant_feet;
   options.planting.blend_frames = FLAGS_blend_frames;
-  if (!options.planting.IsValid(&error)) ExitWithFlagError("blend_frames", error);
+  options.planting.blend_speed_mps = FLAGS_blend_speed_mps;
+  options.planting.plant_height = FLAGS_plant_height;
+  options.switch_timing = FLAGS_switch_timing;
+  options.leave_own_plants = FLAGS_leave_own_plants;
+  if (!options.planting.IsValid(&error)) {
+    ExitWithFlagError(error.rfind("plant_height", 0) == 0 ? "plant_height"
+                      : error.find("blend_speed") != std::string::npos ? "blend_speed_mps"
+                                                                       : "blend_frames",
+                      error);
+  }
+  if (FLAGS_switch_timing != "contact" && FLAGS_switch_timing != "length") {
+    ExitWithFlagError("switch_timing", "expected contact or length, got \"" + FLAGS_switch_timing + "\"");
+  }
   if (!options.IsValid(&error)) {
     ExitWithFlagError(error.substr(0, error.find(' ')), error);
   }
@@ -93,13 +125,14 @@ int Run() {
   for (const char* flag : {"amc_out", "bvh_out", "linear_amc_out", "filmstrip_png",
                            "linear_filmstrip_png", "training_filmstrip_png", "raw_amc_out",
                            "comparison_filmstrip_png", "foot_plot_png", "training_foot_plot_png",
-                           "summary_json"}) {
+                           "animation_gif", "summary_json"}) {
     outputs.Declare(flag, gflags::GetCommandLineFlagInfoOrDie(flag).current_value);
   }
   outputs.OpenOrExit();
   GaitModel model;
   ExitIfError(ReadGaitModel(FLAGS_model, &model));
   ExitIfError(CheckGaitModelForUse(model, FLAGS_allow_unstable).WithContext(FLAGS_model));
+  if (!model.format_warning.empty()) std::cerr << "warning: " << FLAGS_model << ": " << model.format_warning << "\n";
 
   GaitSynthesisResult result;
   const Status status = SynthesizeGait(model, DirectoryOf(FLAGS_model), options, &result);
@@ -136,17 +169,46 @@ int Run() {
   if (result.has_linear) {
     filmstrip(result.linear_motion, "Linear model synthesis", outputs.Path("linear_filmstrip_png"));
   }
+  // Figures of the training clip need its file (the model file holds only its realism).
   const bool training_figures = !FLAGS_training_filmstrip_png.empty() ||
                                 !FLAGS_comparison_filmstrip_png.empty() ||
                                 !FLAGS_training_foot_plot_png.empty();
   Motion training;
-  if (training_figures && result.has_training) {
-    ExitIfError(ReadAmc(result.training_amc, result.skeleton, &training));
+  bool has_training_motion = false;
+  if ((training_figures || !FLAGS_animation_gif.empty()) && result.has_training) {
+    const Status read = model.training_asf.empty()
+                            ? Status::Error("the model names no training clip")
+                            : ReadAmc(result.training_amc, result.skeleton, &training);
+    has_training_motion = read.ok();
+    if (!read.ok() && training_figures) {
+      for (const char* flag : {"training_filmstrip_png", "comparison_filmstrip_png", "training_foot_plot_png"}) {
+        if (!gflags::GetCommandLineFlagInfoOrDie(flag).current_value.empty()) {
+          ExitWithFlagError(flag, "needs the first training clip, which cannot be read: " + read.message());
+        }
+      }
+    }
+    if (!read.ok()) {
+      std::cerr << "warning: --animation_gif: the training clip cannot be read (" << read.message()
+                << "); the animation shows the syntheses only\n";
+    }
     training.sample_rate_hz = model.sample_rate_hz;
-    filmstrip(training, "Training clip " + result.training_amc,
-              outputs.Path("training_filmstrip_png"));
+    if (has_training_motion) {
+      filmstrip(training, "Training clip " + result.training_amc, outputs.Path("training_filmstrip_png"));
+    }
   }
-  if (!FLAGS_comparison_filmstrip_png.empty() && result.has_training) {
+  if (!FLAGS_animation_gif.empty()) {
+    std::vector<AnimationPanel> panels;
+    const Eigen::Vector3d floor = result.realism.floor;
+    if (has_training_motion) panels.push_back({&result.skeleton, &training, floor, "training " + FileStem(result.training_amc)});
+    panels.push_back({&result.skeleton, FLAGS_write_raw ? &result.raw_motion : &result.motion, floor,
+                      "switching, seed " + std::to_string(FLAGS_seed)});
+    if (result.has_linear) {
+      panels.push_back({&result.skeleton, FLAGS_write_raw ? &result.linear_raw_motion : &result.linear_motion,
+                        floor, "linear"});
+    }
+    ExitIfError(RenderAnimation(panels, AnimationOptions(), outputs.Path("animation_gif")));
+  }
+  if (!FLAGS_comparison_filmstrip_png.empty() && has_training_motion) {
     FilmstripOptions top, bottom;
     for (int k = 0; k < FLAGS_filmstrip_frames; ++k) {
       const int frame = k * FLAGS_filmstrip_step;
@@ -169,7 +231,7 @@ int Run() {
     ExitIfError(RenderFootPlot(result.skeleton, result.motion, result.contacts, feet,
                                outputs.Path("foot_plot_png")));
   }
-  if (!FLAGS_training_foot_plot_png.empty() && result.has_training) {
+  if (!FLAGS_training_foot_plot_png.empty() && has_training_motion) {
     ContactMask stance;
     if (model.root_motion.present) {
       ExitIfError(LowAndSlowContacts(result.skeleton, training, model.root_motion,
@@ -183,8 +245,9 @@ int Run() {
   summary["model"] = FLAGS_model;
   WriteSummaryOrExit(FLAGS_summary_json, summary);
   if (!result.root_warning.empty()) std::cerr << "warning: " << result.root_warning << "\n";
+  if (!result.switch_timing_warning.empty()) std::cerr << "warning: " << result.switch_timing_warning << "\n";
   outputs.CommitOrExit();
-  std::cout << result.BriefReport() << "\n";
+  std::cout << result.BriefReport() << "\n" << RealismTableMarkdown(result);
   return 0;
 }
 

@@ -16,7 +16,9 @@ namespace {
 
 struct Plant {
   int begin = 0, end = 0;  // contact frames [begin, end)
+  int blend_in = 0, blend_out = 0;  // ramp frames before and after
   bool has_target = false;
+  bool own = false;        // the raw foot already stands: left alone
   Eigen::Vector3d target = Eigen::Vector3d::Zero();
 };
 
@@ -37,15 +39,23 @@ std::vector<Plant> Runs(const ContactMask& mask, int row, int min_length) {
     }
     int e = t;
     while (e < T && mask(row, e)) ++e;
-    if (e - t >= min_length) runs.push_back(Plant{t, e});
+    if (e - t >= min_length) {
+      Plant plant;
+      plant.begin = t;
+      plant.end = e;
+      runs.push_back(plant);
+    }
     t = e;
   }
   return runs;
 }
 
-// Weight of plant p at frame t (1 inside, ramps over `blend` frames outside).
-double PlantWeight(const Plant& p, int t, int blend) {
+// Weight of plant p at frame t (1 inside, ramps over its blend frames outside; 0 for
+// a plant left alone).
+double PlantWeight(const Plant& p, int t) {
+  if (p.own) return 0.0;
   if (t >= p.begin && t < p.end) return 1.0;
+  const int blend = t < p.begin ? p.blend_in : p.blend_out;
   const int distance = t < p.begin ? p.begin - t : t - p.end + 1;
   return distance > blend ? 0.0 : SmoothStep(1.0 - static_cast<double>(distance) / (blend + 1));
 }
@@ -327,6 +337,15 @@ bool FootPlantingOptions::IsValid(std::string* error) const {
              "swing_clearance_m >= 0";
     return false;
   }
+  if (plant_height != "landed" && plant_height != "stance") {
+    *error = "plant_height must be \"landed\" or \"stance\", got \"" + plant_height + "\"";
+    return false;
+  }
+  if (!(own_plant_height_m >= 0.0) || !(own_plant_speed_mps >= 0.0) || !(blend_speed_mps >= 0.0) ||
+      max_blend_frames < 0) {
+    *error = "own_plant_height_m, own_plant_speed_mps, blend_speed_mps and max_blend_frames must be >= 0";
+    return false;
+  }
   if (left_ball_bone.empty() || right_ball_bone.empty() || left_toe_bone.empty() ||
       right_toe_bone.empty() || left_leg_bones.empty() ||
       right_leg_bones.empty()) {
@@ -339,9 +358,9 @@ bool FootPlantingOptions::IsValid(std::string* error) const {
 std::string FootPlantingSummary::BriefReport() const {
   char buffer[256];
   std::snprintf(buffer, sizeof(buffer),
-                "%d plants over %d frames; pose change %.2f deg RMS (max %.1f), root %.3f m RMS, "
-                "constraint error %.1e m, %d unconverged frames",
-                plants, planted_frames, pose_change_rms_deg, pose_change_max_deg,
+                "%d plants (%d left alone) over %d frames; pose change %.2f deg RMS (max %.1f), "
+                "root %.3f m RMS, constraint error %.1e m, %d unconverged frames",
+                plants, own_plants, planted_frames, pose_change_rms_deg, pose_change_max_deg,
                 root_change_rms_m, max_constraint_error_m, unconverged_frames);
   return buffer;
 }
@@ -374,51 +393,86 @@ std::vector<Constraint> PlantConstraints(const Skeleton& skeleton, const Unknown
   return constraints;
 }
 
-// The plants of every frame (targets fixed as the first pass reaches them) and the
-// first pass's root corrections (3 x T, ASF units).
+// The plant of foot f with the largest weight at frame t, as an ActivePlant (none: weight 0).
+void ActivePlants(const std::vector<Plant> plants[2], int t, std::vector<ActivePlant>* active) {
+  active->clear();
+  for (int f = 0; f < 2; ++f) {
+    const Plant* best = nullptr;
+    double weight = 0.0;
+    for (const Plant& p : plants[f]) {
+      const double w = PlantWeight(p, t);
+      if (w > weight) {
+        weight = w;
+        best = &p;
+      }
+    }
+    if (best != nullptr) active->push_back(ActivePlant{f, weight, best->target});
+  }
+}
+
+// Whether the raw foot already stands through plant p: its ball below own_plant_height_m
+// above the floor and slower than own_plant_speed_mps (horizontal) in every frame.
+bool AlreadyStands(const Eigen::Matrix3Xd& ball, const Plant& p, const Eigen::Vector3d& floor,
+                   double rate, const FootPlantingOptions& options) {
+  if (!(options.own_plant_height_m > 0.0) || !(options.own_plant_speed_mps > 0.0)) return false;
+  const int T = static_cast<int>(ball.cols());
+  for (int t = p.begin; t < p.end; ++t) {
+    const int a = std::max(0, t - 1), c = std::min(T - 1, t + 1);
+    const double speed = Eigen::Vector2d(ball(0, c) - ball(0, a), ball(2, c) - ball(2, a)).norm() *
+                         rate / std::max(1, c - a);
+    const double height = ball(1, t) - FloorAt(floor, ball.col(t));
+    if (speed >= options.own_plant_speed_mps || height >= options.own_plant_height_m || height < 0.0) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// The plants (targets fixed as the first pass reaches them) and the first pass's root
+// corrections (3 x T, ASF units).
 Status FirstPass(const Skeleton& skeleton, const Motion& raw, const Unknowns& unknowns,
                  const ContactMask& contacts, const Eigen::Vector3d& floor,
                  const Eigen::Vector2d& stance_height_m, const FootPlantingOptions& options,
-                 std::vector<std::vector<ActivePlant>>* frames, Eigen::MatrixXd* corrections,
-                 int* plant_count) {
+                 std::vector<Plant> plants[2], Eigen::MatrixXd* corrections, int* own_plants) {
   const int T = raw.num_frames();
-  std::vector<Plant> plants[2] = {Runs(contacts, 0, options.min_plant_frames),
-                                  Runs(contacts, 1, options.min_plant_frames)};
-  *plant_count = static_cast<int>(plants[0].size() + plants[1].size());
-  frames->assign(T, {});
+  *own_plants = 0;
+  JointPositions joints;
+  SLDS_RETURN_IF_ERROR(ComputeJointPositions(skeleton, raw, &joints));
+  for (int f = 0; f < 2; ++f) {
+    plants[f] = Runs(contacts, f, options.min_plant_frames);
+    for (Plant& p : plants[f]) {
+      p.blend_in = p.blend_out = options.blend_frames;
+      p.own = AlreadyStands(joints.positions[unknowns.ball[f]], p, floor, raw.sample_rate_hz, options);
+      *own_plants += p.own ? 1 : 0;
+    }
+  }
   corrections->setZero(3, T);
   const int tx = unknowns.channels[0], tz = unknowns.channels[2];
   Eigen::Vector2d delta = Eigen::Vector2d::Zero();  // carried horizontal root correction
   Pose pose;
+  std::vector<ActivePlant> active;
   for (int t = 0; t < T; ++t) {
     Eigen::VectorXd channels = raw.values.col(t);
     channels[tx] += delta[0];
     channels[tz] += delta[1];
     for (int f = 0; f < 2; ++f) {
-      Plant* best = nullptr;
-      double weight = 0.0;
       for (Plant& p : plants[f]) {
-        const double w = PlantWeight(p, t, options.blend_frames);
-        if (w > weight) {
-          weight = w;
-          best = &p;
-        }
-      }
-      if (best == nullptr) continue;
-      if (!best->has_target) {
+        if (p.has_target || p.own || PlantWeight(p, t) <= 0.0) continue;
         // Where the ball touches down: the raw pose at the plant's first frame, moved
-        // by the correction so far, on the floor at the stance height.
-        Eigen::VectorXd touch = raw.values.col(best->begin);
+        // by the correction so far; its height as landed ("landed", not below the
+        // stance height) or the stance height ("stance").
+        Eigen::VectorXd touch = raw.values.col(p.begin);
         touch[tx] += delta[0];
         touch[tz] += delta[1];
         ComputePose(skeleton, touch, &pose);
-        best->target = pose.end[unknowns.ball[f]];
-        best->target[1] = FloorAt(floor, best->target) + stance_height_m[f];
-        best->has_target = true;
+        p.target = pose.end[unknowns.ball[f]];
+        const double stance = FloorAt(floor, p.target) + stance_height_m[f];
+        p.target[1] = options.plant_height == "stance" ? stance : std::max(p.target[1], stance);
+        p.has_target = true;
       }
-      (*frames)[t].push_back(ActivePlant{f, weight, best->target});
     }
-    const std::vector<Constraint> constraints = PlantConstraints(skeleton, unknowns, (*frames)[t], channels);
+    ActivePlants(plants, t, &active);
+    const std::vector<Constraint> constraints = PlantConstraints(skeleton, unknowns, active, channels);
     SolveFrame(skeleton, unknowns, constraints, true, options, &channels);
     for (int a = 0; a < 3; ++a) {
       (*corrections)(a, t) = channels[unknowns.channels[a]] - raw.values(unknowns.channels[a], t);
@@ -426,6 +480,43 @@ Status FirstPass(const Skeleton& skeleton, const Motion& raw, const Unknowns& un
     delta = Eigen::Vector2d((*corrections)(0, t), (*corrections)(2, t));
   }
   return Status::Ok();
+}
+
+// Lengthens each plant's blends so that the correction it ramps in or out (the distance
+// between its target and the reference ball at its first and last frame) moves the
+// foot no faster than blend_speed_mps: a smooth step over N + 1 frames peaks at
+// 1.5 / (N + 1) of its distance per frame. At most max_blend_frames, and a blend out
+// never reaches past the next plant of the same foot.
+void LengthenBlends(const Skeleton& skeleton, const Motion& raw, const Unknowns& unknowns,
+                    const Eigen::MatrixXd& smooth, const FootPlantingOptions& options,
+                    std::vector<Plant> plants[2]) {
+  if (!(options.blend_speed_mps > 0.0)) return;
+  const double per_frame = options.blend_speed_mps / raw.sample_rate_hz;
+  Pose pose;
+  auto reference_ball = [&](int t, int f) {
+    Eigen::VectorXd reference = raw.values.col(t);
+    for (int a = 0; a < 3; ++a) reference[unknowns.channels[a]] += smooth(a, t);
+    ComputePose(skeleton, reference, &pose);
+    return Eigen::Vector3d(pose.end[unknowns.ball[f]]);
+  };
+  auto frames_for = [&](double distance) {
+    const int n = static_cast<int>(std::ceil(1.5 * distance / per_frame)) - 1;
+    return std::clamp(n, options.blend_frames, std::max(options.blend_frames, options.max_blend_frames));
+  };
+  for (int f = 0; f < 2; ++f) {
+    for (size_t i = 0; i < plants[f].size(); ++i) {
+      Plant& p = plants[f][i];
+      if (p.own || !p.has_target) continue;
+      p.blend_in = frames_for((p.target - reference_ball(p.begin, f)).norm());
+      p.blend_out = frames_for((p.target - reference_ball(p.end - 1, f)).norm());
+      if (i + 1 < plants[f].size()) {
+        p.blend_out = std::min(p.blend_out, std::max(options.blend_frames, plants[f][i + 1].begin - p.end));
+      }
+      if (i > 0) {
+        p.blend_in = std::min(p.blend_in, std::max(options.blend_frames, p.begin - plants[f][i - 1].end));
+      }
+    }
+  }
 }
 
 }  // namespace
@@ -449,14 +540,25 @@ Status PlantFeet(const Skeleton& skeleton, const Motion& raw, const ContactMask&
   Unknowns unknowns;
   SLDS_RETURN_IF_ERROR(FindUnknowns(skeleton, options, &unknowns));
   FootPlantingSummary result;
-  std::vector<std::vector<ActivePlant>> frames;
+  std::vector<Plant> plants[2];
   Eigen::MatrixXd corrections;
   SLDS_RETURN_IF_ERROR(FirstPass(skeleton, raw, unknowns, contacts, floor, stance_height_m, options,
-                                 &frames, &corrections, &result.plants));
-  // Second pass: the smoothed root correction, the legs alone meet the plants and keep
-  // the other foot points above the floor.
+                                 plants, &corrections, &result.own_plants));
+  result.plants = static_cast<int>(plants[0].size() + plants[1].size());
+  // Second pass: the smoothed root correction, the legs alone meet the plants (their
+  // blends lengthened to the correction they ramp) and keep the other foot points
+  // above the floor.
   const Eigen::MatrixXd smooth = SmoothRows(corrections, options.root_smoothing_frames);
+  LengthenBlends(skeleton, raw, unknowns, smooth, options, plants);
+  for (int f = 0; f < 2; ++f) {
+    for (const Plant& p : plants[f]) {
+      if (p.own) continue;
+      result.longest_blend_frames = std::max({result.longest_blend_frames, p.blend_in, p.blend_out});
+    }
+  }
   Motion out = raw;
+  std::vector<std::vector<ActivePlant>> frames(T);
+  for (int t = 0; t < T; ++t) ActivePlants(plants, t, &frames[t]);
   for (int t = 0; t < T; ++t) {
     Eigen::VectorXd reference = raw.values.col(t);
     for (int a = 0; a < 3; ++a) reference[unknowns.channels[a]] += smooth(a, t);

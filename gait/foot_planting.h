@@ -73,6 +73,22 @@ struct FootPlantingOptions {
   // A swinging foot is held this high above the floor instead, times 1 - its plant weight
   // (synthesis sets the model's learned GaitRootModel::swing_clearance_m).
   double swing_clearance_m = 0.0;
+  // Height of a plant's target: "landed", where the ball touched down (raw pose at the
+  // plant's first frame) but not below the stance height (a foot that lands high stays
+  // there instead of dropping); "stance", always the floor plus the stance height.
+  std::string plant_height = "landed";
+  // A plant whose raw ball is lower than own_plant_height_m above the floor (and not
+  // below it) and slower than own_plant_speed_mps horizontally in every frame already
+  // stands: it is left alone (0: never; synthesis sets the model's learned contact
+  // thresholds).
+  double own_plant_height_m = 0.0;
+  double own_plant_speed_mps = 0.0;
+  // > 0: each plant's blend in and out is lengthened so that the correction it ramps
+  // moves the ball no faster than this (m/s), up to max_blend_frames, a blend out
+  // never past the foot's next plant. 0.5 m/s is the skate speed of mocap/realism.h:
+  // a ramp slower than that is not a skate by the GMD definition.
+  double blend_speed_mps = 0.5;
+  int max_blend_frames = 30;
   int min_plant_frames = 3;
   int max_iterations = 30;
   double max_step_deg = 10.0;  // largest change of an unknown per iteration
@@ -84,6 +100,8 @@ struct FootPlantingOptions {
 
 struct FootPlantingSummary {
   int plants = 0;
+  int own_plants = 0;                 // of them, left alone (the raw foot stands)
+  int longest_blend_frames = 0;
   int planted_frames = 0;             // frames with some foot at full weight
   double pose_change_rms_deg = 0.0;   // non-root channels against the raw motion
   double pose_change_max_deg = 0.0;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <utility>
 #include <vector>
@@ -9,6 +10,7 @@
 #include <glog/logging.h>
 #include <nlohmann/json.hpp>
 
+#include "slds/mocap/skeleton_json.h"
 #include "slds/models/file_util.h"
 #include "slds/models/model_io.h"
 
@@ -16,8 +18,125 @@ namespace slds {
 namespace {
 
 constexpr char kFormat[] = "slds.gait_model";
-// Version 2 adds "root_motion" (root outputs of the modes, contact schedule).
-constexpr int kGaitModelFormatVersion = 2;
+// Version 2 adds "root_motion" (root outputs of the modes, contact schedule), version 3
+// "skeleton" and "synthesis_reference" (synthesis without the training files).
+constexpr int kGaitModelFormatVersion = 3;
+
+nlohmann::json NumberOrNull(double value) {
+  return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
+}
+
+nlohmann::json RealismToJson(const RealismSummary& r) {
+  return {{"floor", {r.floor[0], r.floor[1], r.floor[2]}},
+          {"frames", r.frames},
+          {"contact_frames", r.contact_frames},
+          {"skating_mean_mps", r.skating_mean_mps},
+          {"skating_p95_mps", r.skating_p95_mps},
+          {"penetration_mean_m", r.penetration_mean_m},
+          {"penetration_max_m", r.penetration_max_m},
+          {"contact_fraction", r.contact_fraction},
+          {"skate_ratio", r.skate_ratio},
+          {"foot_speed_p99_mps", r.foot_speed_p99_mps},
+          {"foot_speed_max_mps", r.foot_speed_max_mps},
+          {"heel_strikes", r.heel_strikes},
+          {"landing_ankle_height_m", NumberOrNull(r.landing_ankle_height_m)}};
+}
+
+// A number that may be null (NaN: undefined, e.g. no heel strikes).
+bool NumberOrNan(const nlohmann::json& json, double* value) {
+  if (json.is_null()) {
+    *value = std::numeric_limits<double>::quiet_NaN();
+    return true;
+  }
+  if (!json.is_number() || !std::isfinite(json.get<double>())) return false;
+  *value = json.get<double>();
+  return true;
+}
+
+Status RealismFromJson(const nlohmann::json& json, const std::string& field, RealismSummary* r) {
+  const char* numbers[] = {"skating_mean_mps", "skating_p95_mps", "penetration_mean_m",
+                           "penetration_max_m", "contact_fraction", "skate_ratio",
+                           "foot_speed_p99_mps", "foot_speed_max_mps"};
+  double* targets[] = {&r->skating_mean_mps, &r->skating_p95_mps, &r->penetration_mean_m,
+                       &r->penetration_max_m, &r->contact_fraction, &r->skate_ratio,
+                       &r->foot_speed_p99_mps, &r->foot_speed_max_mps};
+  if (!json.is_object()) return Status::Error("field " + field + ": expected an object");
+  for (int i = 0; i < 8; ++i) {
+    if (!json.contains(numbers[i]) || !json[numbers[i]].is_number() ||
+        !std::isfinite(json[numbers[i]].get<double>())) {
+      return Status::Error("field " + field + "." + numbers[i] + ": expected a finite number");
+    }
+    *targets[i] = json[numbers[i]].get<double>();
+  }
+  for (const char* key : {"frames", "contact_frames", "heel_strikes"}) {
+    if (!json.contains(key) || !json[key].is_number_integer() || json[key].get<int64_t>() < 0 ||
+        json[key].get<int64_t>() > 1000000000) {
+      return Status::Error("field " + field + "." + key + ": expected a count");
+    }
+  }
+  r->frames = json["frames"].get<int>();
+  r->contact_frames = json["contact_frames"].get<int>();
+  r->heel_strikes = json["heel_strikes"].get<int>();
+  if (!json.contains("landing_ankle_height_m") ||
+      !NumberOrNan(json["landing_ankle_height_m"], &r->landing_ankle_height_m)) {
+    return Status::Error("field " + field + ".landing_ankle_height_m: expected a number or null");
+  }
+  Eigen::VectorXd floor;
+  if (!json.contains("floor")) return Status::Error("field " + field + ".floor: missing");
+  SLDS_RETURN_IF_ERROR(VectorFromJson(json["floor"], field + ".floor", &floor));
+  if (floor.size() != 3) return Status::Error("field " + field + ".floor: expected 3 numbers");
+  r->floor = floor;
+  return Status::Ok();
+}
+
+nlohmann::json ReferenceToJson(const SynthesisReference& reference) {
+  const GaitStatistics& g = reference.statistics;
+  return {{"clips", reference.clips},
+          {"first_clip", RealismToJson(reference.first_clip)},
+          {"mean", RealismToJson(reference.mean)},
+          {"statistics",
+           {{"heel_strikes", g.heel_strikes},
+            {"step_time_s", NumberOrNull(g.step_time_s)},
+            {"step_length_m", NumberOrNull(g.step_length_m)},
+            {"speed_mps", g.speed_mps},
+            {"channel_mean", VectorToJson(g.channel_mean)},
+            {"channel_range", VectorToJson(g.channel_range)}}}};
+}
+
+Status ReferenceFromJson(const nlohmann::json& json, SynthesisReference* reference) {
+  const std::string field = "synthesis_reference";
+  if (!json.is_object()) return Status::Error("field " + field + ": expected an object");
+  for (const char* key : {"clips", "first_clip", "mean", "statistics"}) {
+    if (!json.contains(key)) return Status::Error("field " + field + "." + key + ": missing");
+  }
+  SynthesisReference result;
+  result.present = true;
+  if (!json["clips"].is_number_integer() || json["clips"].get<int64_t>() < 1 ||
+      json["clips"].get<int64_t>() > 1000000) {
+    return Status::Error("field " + field + ".clips: expected a positive count");
+  }
+  result.clips = json["clips"].get<int>();
+  SLDS_RETURN_IF_ERROR(RealismFromJson(json["first_clip"], field + ".first_clip", &result.first_clip));
+  SLDS_RETURN_IF_ERROR(RealismFromJson(json["mean"], field + ".mean", &result.mean));
+  const nlohmann::json& g = json["statistics"];
+  GaitStatistics& s = result.statistics;
+  if (!g.is_object() || !g.contains("heel_strikes") || !g["heel_strikes"].is_number_integer() ||
+      !g.contains("step_time_s") || !NumberOrNan(g["step_time_s"], &s.step_time_s) ||
+      !g.contains("step_length_m") || !NumberOrNan(g["step_length_m"], &s.step_length_m) ||
+      !g.contains("speed_mps") || !NumberOrNan(g["speed_mps"], &s.speed_mps) ||
+      !g.contains("channel_mean") || !g.contains("channel_range")) {
+    return Status::Error("field " + field + ".statistics: expected heel_strikes, step_time_s, "
+                         "step_length_m, speed_mps, channel_mean and channel_range");
+  }
+  s.heel_strikes = g["heel_strikes"].get<int>();
+  SLDS_RETURN_IF_ERROR(VectorFromJson(g["channel_mean"], field + ".statistics.channel_mean", &s.channel_mean));
+  SLDS_RETURN_IF_ERROR(VectorFromJson(g["channel_range"], field + ".statistics.channel_range", &s.channel_range));
+  if (s.channel_mean.size() != s.channel_range.size()) {
+    return Status::Error("field " + field + ".statistics: channel_mean and channel_range differ in size");
+  }
+  *reference = std::move(result);
+  return Status::Ok();
+}
 
 Status ReadVector3(const nlohmann::json& json, const std::string& field, Eigen::Vector3d* out) {
   Eigen::VectorXd vector;
@@ -235,6 +354,15 @@ bool GaitModel::IsValid(std::string* error) const {
     return false;
   }
   if (root_motion.present && !RootModelIsValid(*this, error)) return false;
+  if (has_skeleton) {
+    const std::vector<std::string> names = skeleton.ChannelNames();
+    for (const std::string& channel : channels) {
+      if (std::find(names.begin(), names.end(), channel) == names.end()) {
+        *error = "gait model: the skeleton has no channel " + channel;
+        return false;
+      }
+    }
+  }
   return true;
 }
 
@@ -298,7 +426,10 @@ Status WriteGaitModel(const GaitModel& model, const std::string& path) {
   if (!model.IsValid(&error)) return Status::Error(path + ": " + error);
   nlohmann::json json;
   json["format"] = kFormat;
-  json["format_version"] = model.root_motion.present ? kGaitModelFormatVersion : 1;
+  // The version of what the model holds: 3 with root motion, skeleton and reference,
+  // 2 with root motion only, 1 with neither (a reader of that version can read it).
+  const bool self_contained = model.root_motion.present && model.has_skeleton && model.reference.present;
+  json["format_version"] = self_contained ? kGaitModelFormatVersion : model.root_motion.present ? 2 : 1;
   json["channels"] = model.channels;
   json["pca_mean"] = VectorToJson(model.pca_mean);
   json["pca_basis"] = MatrixToJson(model.pca_basis);
@@ -327,7 +458,12 @@ Status WriteGaitModel(const GaitModel& model, const std::string& path) {
                   {"mean_orientation", VectorToJson(model.root_mean_orientation)}};
   if (model.root_motion.present) json["root_motion"] = RootModelToJson(model.root_motion);
   if (!model.phase_template.empty()) json["phase_template"] = model.phase_template.ToJson();
-  if (HasNonFiniteNumber(json)) {
+  if (model.has_skeleton) json["skeleton"] = SkeletonToJson(model.skeleton);
+  if (model.reference.present) json["synthesis_reference"] = ReferenceToJson(model.reference);
+  // (null stands for an undefined statistic, e.g. a step time without heel strikes)
+  nlohmann::json checked = json;
+  checked.erase("synthesis_reference");
+  if (HasNonFiniteNumber(checked)) {
     return Status::Error(path + ": the learned model holds a non-finite number (the "
                                 "training data are out of range); nothing written");
   }
@@ -432,7 +568,7 @@ Status GaitModelFromJson(const nlohmann::json& input, const std::string& path,
       version = json["format_version"].get<int>();
       if (version < 1 || version > kGaitModelFormatVersion) {
         status = Status::Error("field format_version: " + std::to_string(version) +
-                               " is not supported (1 or " +
+                               " is not supported (1 to " +
                                std::to_string(kGaitModelFormatVersion) + ")");
       }
     }
@@ -447,6 +583,22 @@ Status GaitModelFromJson(const nlohmann::json& input, const std::string& path,
                           " model without root_motion: synthesis uses the old root rule "
                           "(root from the first training clip, no planted feet); "
                           "relearn with slds_learn for modelled root motion";
+  }
+  if (status.ok() && json.contains("skeleton")) {
+    status = SkeletonFromJson(json["skeleton"], "field skeleton", &result.skeleton);
+    result.has_skeleton = status.ok();
+  }
+  if (status.ok() && json.contains("synthesis_reference")) {
+    status = ReferenceFromJson(json["synthesis_reference"], &result.reference);
+  }
+  if (status.ok() && (!result.has_skeleton || !result.reference.present)) {
+    result.format_warning = "format_version " + std::to_string(version) +
+                            " model file without " +
+                            (result.has_skeleton ? "" : std::string("an embedded skeleton") +
+                                                            (result.reference.present ? "" : " and ")) +
+                            (result.reference.present ? "" : "the training clips' realism") +
+                            ": synthesis reads the training files it names (training_asf, "
+                            "training_amc); relearn with slds_learn for a self-contained file";
   }
   if (!status.ok()) return status.WithContext(path);
   std::string error;

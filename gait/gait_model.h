@@ -14,13 +14,22 @@
 // (GaitRootModel, gait/root_motion.h); version-1 files keep only the mean root
 // velocity, height and orientation of the first clip (the old root rule).
 //
-// File: JSON {"format": "slds.gait_model", "format_version": 2, "channels": [...],
+// Since format_version 3 the file is self-contained for synthesis: it also holds the
+// skeleton of the first training clip (mocap/skeleton_json.h, every Skeleton field)
+// and the realism and gait statistics of the training clips (SynthesisReference), so
+// slds_synthesize reads no training file; the floor, contact and planting thresholds
+// and the initial-state banks were already in it. Version-1 and -2 files are read with
+// model.format_warning saying what they lack (synthesis then reads the training files
+// named in them).
+//
+// File: JSON {"format": "slds.gait_model", "format_version": 3, "channels": [...],
 // "pca_mean": [...], "pca_basis": [[...]], "switching": {slds.switching_system},
 // "linear": {slds.affine_state_space}, "linear_x0": [...], "var": {...},
 // "var_order": 2, "pca_residual_variance": [...] (optional), "segmentation": "robust", "mode_events": ["heel_strike:left", ...],
 // "switch_latency": 10, "sample_rate_hz": 120, "training_amc": [...],
 // "training_asf": [...], "root": {...}, "root_motion": {...},
-// "phase_template": {...} (optional, gait/phase_template.h)}.
+// "phase_template": {...} (optional, gait/phase_template.h), "skeleton": {...},
+// "synthesis_reference": {...}} (the last two since version 3).
 #ifndef SLDS_GAIT_GAIT_MODEL_H_
 #define SLDS_GAIT_GAIT_MODEL_H_
 
@@ -31,6 +40,8 @@
 #include <nlohmann/json.hpp>
 
 #include "slds/gait/phase_template.h"
+#include "slds/mocap/realism.h"
+#include "slds/mocap/skeleton.h"
 #include "slds/models/affine_state_space.h"
 #include "slds/models/cycle_stability.h"
 #include "slds/models/status.h"
@@ -71,6 +82,17 @@ struct GaitRootModel {
   int phase_bins() const {
     return contact_phase.empty() ? 0 : static_cast<int>(contact_phase[0].cols());
   }
+};
+
+// The training clips' realism (mocap/realism.h, default RealismOptions, each clip on
+// its own fitted floor) and gait statistics, what synthesis compares against.
+struct SynthesisReference {
+  bool present = false;
+  RealismSummary first_clip;   // training_amc[0]; its floor scores the syntheses
+  RealismSummary mean;         // mean over the clips (max for penetration_max_m and
+                               // foot_speed_max_mps, sums for the frame counts)
+  GaitStatistics statistics;   // means over the clips (channel names not stored)
+  int clips = 0;
 };
 
 struct GaitModel {
@@ -114,6 +136,12 @@ struct GaitModel {
 
   // Root outputs and contact schedule (absent in version-1 files).
   GaitRootModel root_motion;
+  // Since version 3: the first training clip's skeleton and the training realism.
+  bool has_skeleton = false;
+  Skeleton skeleton;
+  SynthesisReference reference;
+  // Set by ReadGaitModel for files before version 3 (what synthesis must still read).
+  std::string format_warning;
   // Set by ReadGaitModel for files without root_motion (why synthesis uses the old rule).
   std::string root_warning;
 

@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
+#include <random>
+#include <cstdio>
 #include <iomanip>
 #include <sstream>
 
@@ -9,6 +12,8 @@
 #include <glog/logging.h>
 
 #include "slds/gait/root_motion.h"
+#include "slds/mocap/kinematics.h"
+#include "slds/models/random.h"
 #include "slds/models/switching_system.h"
 
 namespace slds {
@@ -26,6 +31,10 @@ std::string ResolveTrainingPath(const std::string& path, const std::string& mode
   return Readable(joined) ? joined : path;
 }
 
+nlohmann::json Finite(double value) {
+  return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
+}
+
 nlohmann::json RealismJson(const RealismSummary& r) {
   return {{"skating_mean_mps", r.skating_mean_mps},
           {"skating_p95_mps", r.skating_p95_mps},
@@ -35,6 +44,10 @@ nlohmann::json RealismJson(const RealismSummary& r) {
           {"frames", r.frames},
           {"contact_fraction", r.contact_fraction},
           {"skate_ratio", r.skate_ratio},
+          {"foot_speed_p99_mps", r.foot_speed_p99_mps},
+          {"foot_speed_max_mps", r.foot_speed_max_mps},
+          {"heel_strikes", r.heel_strikes},
+          {"landing_ankle_height_m", Finite(r.landing_ankle_height_m)},
           {"floor", {r.floor[0], r.floor[1], r.floor[2]}}};
 }
 
@@ -43,9 +56,6 @@ nlohmann::json Ratio(double a, double b) {
   return b > 0.0 ? nlohmann::json(a / b) : nlohmann::json(nullptr);
 }
 
-nlohmann::json Finite(double value) {
-  return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
-}
 
 // Gait statistics, and against the training clips' means: step time, length and speed
 // ratios, the mean absolute difference of the channel means and the mean ratio of the
@@ -91,6 +101,53 @@ std::string Short(double value) {
 
 }  // namespace
 
+std::vector<RealismTableRow> RealismTable(const GaitSynthesisResult& result) {
+  std::vector<RealismTableRow> rows;
+  if (result.has_statistics) {
+    rows.push_back({"training (mean of " + std::to_string(result.training_clips) + " clips)",
+                    result.training_mean_realism});
+  } else if (result.has_training) {
+    rows.push_back({"training clip", result.training_realism});
+  }
+  rows.push_back({"switching, raw", result.raw_realism});
+  if (result.planted) rows.push_back({"switching, planted", result.realism});
+  if (result.has_linear) {
+    rows.push_back({"linear, raw", result.linear_raw_realism});
+    if (result.planted) rows.push_back({"linear, planted", result.linear_realism});
+  }
+  return rows;
+}
+
+std::string RealismTableMarkdown(const GaitSynthesisResult& result) {
+  std::ostringstream text;
+  text << "| motion | skating (m/s) | penetration (mm) | contact fraction | foot speed p99 (m/s) | "
+          "foot speed max (m/s) | landing ankle (cm) | skate ratio |\n"
+       << "|---|---|---|---|---|---|---|---|\n";
+  char buffer[256];
+  for (const RealismTableRow& row : RealismTable(result)) {
+    const RealismSummary& r = row.realism;
+    std::snprintf(buffer, sizeof(buffer), "| %s | %.3f | %.1f | %.2f | %.2f | %.2f | %s | %.3f |\n",
+                  row.label.c_str(), r.skating_mean_mps, 1000.0 * r.penetration_mean_m,
+                  r.contact_fraction, r.foot_speed_p99_mps, r.foot_speed_max_mps,
+                  std::isfinite(r.landing_ankle_height_m) ? Short(100.0 * r.landing_ankle_height_m).c_str() : "-",
+                  r.skate_ratio);
+    text << buffer;
+  }
+  return text.str();
+}
+
+namespace {
+nlohmann::json RealismTableJson(const GaitSynthesisResult& result) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const RealismTableRow& row : RealismTable(result)) {
+    nlohmann::json item = RealismJson(row.realism);
+    item["motion"] = row.label;
+    rows.push_back(item);
+  }
+  return rows;
+}
+}  // namespace
+
 bool GaitSynthesisOptions::IsValid(std::string* error) const {
   CHECK(error != nullptr);
   // Bounded work (docs/robustness.md): 1e5 frames (14 minutes at 120 Hz) synthesize
@@ -102,6 +159,15 @@ bool GaitSynthesisOptions::IsValid(std::string* error) const {
   }
   if (first_mode < 0) {
     *error = "first_mode must be >= 0, got " + std::to_string(first_mode);
+    return false;
+  }
+  if (switch_timing != "length" && switch_timing != "contact") {
+    *error = "switch_timing must be \"length\" or \"contact\", got \"" + switch_timing + "\"";
+    return false;
+  }
+  if (!(contact_window_min > 0.0) || !(contact_window_max > contact_window_min) ||
+      !(contact_window_max <= 10.0)) {
+    *error = "contact_window_min must be > 0 and < contact_window_max <= 10";
     return false;
   }
   if (!planting.IsValid(error)) {
@@ -241,6 +307,10 @@ Status ComponentsToMotion(const GaitModel& model, const Skeleton& skeleton,
 
 namespace {
 
+double FloorAt(const Eigen::Vector3d& floor, const Eigen::Vector3d& p) {
+  return floor[0] + floor[1] * p[0] + floor[2] * p[2];
+}
+
 // Root rows of a motion from a 6 x T block (tx, ty, tz, rx, ry, rz).
 void SetRootChannels(const Eigen::MatrixXd& root, Motion* motion) {
   for (int a = 0; a < 6; ++a) {
@@ -259,53 +329,112 @@ Status ModelledRoot(const GaitModel& model, const Skeleton& skeleton,
   return Status::Ok();
 }
 
-// Realism and gait statistics averaged over every training clip.
+// The foot that swings through a segment of mode l: the one with the lower mean share
+// of contact over the mode's phase bins (a walk's left-stance mode swings the right
+// foot, which lands at the next switch; a run's swings it through its flight too).
+int SwingFoot(const GaitRootModel& root, int l) {
+  const Eigen::MatrixXd& phase = root.contact_phase[l];
+  return phase.row(1).mean() < phase.row(0).mean() ? 1 : 0;
+}
+
+// The paper's synthesis with the switch taken from the body (switch_timing "contact"):
+// segment s of mode l runs from its drawn initial state; its candidate frames k in
+// [contact_window_min mu_l, contact_window_max mu_l) are put on the body (angles, the
+// modelled root) and the segment ends at the first k where the swing foot's ankle comes
+// down to the training clips' landing height above the model's floor (above it at
+// k - 1, at or below it at k). Without such a frame it ends at its drawn length (the
+// length rule) and *fallbacks counts it. Same random draws, in the same order, as
+// models/switching_system.h Synthesize.
+Status SynthesizeByContact(const GaitModel& model, const Skeleton& skeleton,
+                           const GaitSynthesisOptions& options, double landing_height_m,
+                           SwitchingTrajectory* trajectory, int* fallbacks) {
+  const SwitchingSystem& system = model.switching;
+  const GaitRootModel& root = model.root_motion;
+  const std::string* ankles[2] = {&options.realism.left_ankle_bone, &options.realism.right_ankle_bone};
+  int ankle[2];
+  for (int f = 0; f < 2; ++f) {
+    ankle[f] = skeleton.BoneIndex(*ankles[f]);
+    if (ankle[f] < 0) return Status::Error("contact timing: the skeleton has no bone '" + *ankles[f] + "'");
+  }
+  for (int l = 0; l < system.num_modes(); ++l) {
+    if (system.modes[l].initial_states.empty() || !(system.modes[l].length_mean > 0.0)) {
+      return Status::Error("synthesis: mode " + std::to_string(l) +
+                           " has an empty initial-state bank or no positive mean length");
+    }
+  }
+  std::mt19937_64 generator(options.seed);
+  SwitchingTrajectory result;
+  const int T = options.frames;
+  result.outputs.resize(system.output_dim(), T);
+  std::vector<Eigen::VectorXd> x0;
+  int start = 0, mode = options.first_mode;
+  *fallbacks = 0;
+  while (start < T) {
+    const SwitchingMode& current = system.modes[mode];
+    const int bank_index = DrawIndex(static_cast<int>(current.initial_states.size()), &generator);
+    const double drawn = current.length_mean + current.length_stddev * DrawStandardNormal(&generator);
+    const int drawn_length = std::min(std::max(static_cast<int>(std::lround(drawn)), 2), T - start);
+    const Eigen::VectorXd& x = current.initial_states[bank_index];
+    const int candidates =
+        std::min(T - start, static_cast<int>(std::ceil(options.contact_window_max * current.length_mean)));
+    const int earliest = std::max(2, static_cast<int>(std::lround(options.contact_window_min * current.length_mean)));
+    // The candidate frames on the body: everything so far plus this segment's frames.
+    result.segment_starts.push_back(start);
+    result.modes.push_back(mode);
+    result.initial_state_indices.push_back(bank_index);
+    x0.push_back(x);
+    result.outputs.middleCols(start, candidates) = Simulate(current.model, x, candidates);
+    const int end = start + candidates;
+    const Eigen::MatrixXd features =
+        SwitchingRootFeatures(model, result.segment_starts, result.modes, x0, end);
+    Motion motion;
+    SLDS_RETURN_IF_ERROR(ComponentsToMotion(model, skeleton, result.outputs.leftCols(end), nullptr,
+                                            &motion, nullptr));
+    SLDS_RETURN_IF_ERROR(ModelledRoot(model, skeleton, features, &motion));
+    const int foot = SwingFoot(root, mode);
+    // Forward kinematics of the candidate frames only (the ankle's height).
+    JointPositions joints;
+    SLDS_RETURN_IF_ERROR(ComputeJointPositions(skeleton, motion.values.middleCols(start, candidates), &joints));
+    const Eigen::Matrix3Xd& p = joints.positions[ankle[foot]];
+    auto height = [&](int k) { return p(1, k) - FloorAt(root.floor, p.col(k)); };
+    int length = -1;
+    for (int k = std::max(1, earliest); k < candidates && length < 0; ++k) {
+      if (height(k - 1) > landing_height_m && height(k) <= landing_height_m) length = k;
+    }
+    if (length < 0) {
+      if (end == T && drawn_length >= T - start) {
+        length = T - start;  // the synthesis ends inside the segment
+      } else {
+        length = drawn_length;
+        ++*fallbacks;
+        if (length > candidates) {
+          result.outputs.middleCols(start, length) = Simulate(current.model, x, length);
+        }
+      }
+    }
+    start += length;
+    mode = (mode + 1) % system.num_modes();
+  }
+  *trajectory = std::move(result);
+  return Status::Ok();
+}
+
+// Realism and gait statistics of every training clip read from the files (model files
+// before version 3, which do not hold them).
 Status TrainingMeans(const GaitModel& model, const std::string& model_dir,
                      const RealismOptions& options, GaitSynthesisResult* out) {
-  RealismSummary mean;
-  GaitStatistics statistics;
-  const int count = static_cast<int>(model.training_amc.size());
-  for (int i = 0; i < count; ++i) {
-    Skeleton skeleton;
-    Motion motion;
-    SLDS_RETURN_IF_ERROR(ReadAsf(ResolveTrainingPath(model.training_asf[i], model_dir), &skeleton));
-    SLDS_RETURN_IF_ERROR(ReadAmc(ResolveTrainingPath(model.training_amc[i], model_dir), skeleton, &motion));
-    motion.sample_rate_hz = model.sample_rate_hz;
-    RealismOptions own = options;
-    own.fit_floor = true;
-    RealismSummary r;
-    SLDS_RETURN_IF_ERROR(ComputeRealism(skeleton, motion, own, &r));
-    GaitStatistics g;
-    SLDS_RETURN_IF_ERROR(ComputeGaitStatistics(skeleton, motion, &g));
-    const double w = 1.0 / count;
-    mean.frames += r.frames;
-    mean.contact_frames += r.contact_frames;
-    mean.skating_mean_mps += w * r.skating_mean_mps;
-    mean.skating_p95_mps += w * r.skating_p95_mps;
-    mean.penetration_mean_m += w * r.penetration_mean_m;
-    mean.penetration_max_m = std::max(mean.penetration_max_m, r.penetration_max_m);
-    mean.contact_fraction += w * r.contact_fraction;
-    mean.skate_ratio += w * r.skate_ratio;
-    if (i == 0) {
-      statistics = g;
-      statistics.step_time_s = statistics.step_length_m = statistics.speed_mps = 0.0;
-      statistics.channel_mean.setZero();
-      statistics.channel_range.setZero();
-      statistics.heel_strikes = 0;
-    }
-    if (g.channel_mean.size() != statistics.channel_mean.size()) {
-      return Status::Error(model.training_amc[i] + ": channels differ from the first training clip's");
-    }
-    statistics.heel_strikes += g.heel_strikes;
-    statistics.step_time_s += w * g.step_time_s;
-    statistics.step_length_m += w * g.step_length_m;
-    statistics.speed_mps += w * g.speed_mps;
-    statistics.channel_mean += w * g.channel_mean;
-    statistics.channel_range += w * g.channel_range;
+  std::vector<Skeleton> skeletons(model.training_amc.size());
+  std::vector<Motion> motions(model.training_amc.size());
+  for (size_t i = 0; i < model.training_amc.size(); ++i) {
+    SLDS_RETURN_IF_ERROR(ReadAsf(ResolveTrainingPath(model.training_asf[i], model_dir), &skeletons[i]));
+    SLDS_RETURN_IF_ERROR(ReadAmc(ResolveTrainingPath(model.training_amc[i], model_dir), skeletons[i], &motions[i]));
+    motions[i].sample_rate_hz = model.sample_rate_hz;
   }
-  out->training_mean_realism = mean;
-  out->training_statistics = statistics;
-  out->training_clips = count;
+  SynthesisReference reference;
+  SLDS_RETURN_IF_ERROR(ComputeSynthesisReference(skeletons, motions, options, &reference));
+  out->training_mean_realism = reference.mean;
+  out->training_statistics = reference.statistics;
+  out->training_clips = reference.clips;
   return Status::Ok();
 }
 
@@ -360,8 +489,8 @@ Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
   std::string error;
   if (!options.IsValid(&error)) return Status::Error(error);
   if (!model.IsValid(&error)) return Status::Error(error);
-  if (model.training_asf.empty()) {
-    return Status::Error("gait model has no training_asf: synthesis needs the skeleton");
+  if (!model.has_skeleton && model.training_asf.empty()) {
+    return Status::Error("gait model has neither a skeleton nor training_asf: synthesis needs the skeleton");
   }
   if (options.first_mode >= model.switching.num_modes()) {
     return Status::Error("first_mode " + std::to_string(options.first_mode) +
@@ -369,30 +498,56 @@ Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
                          std::to_string(model.switching.num_modes()) + " modes)");
   }
   GaitSynthesisResult out;
-  SLDS_RETURN_IF_ERROR(
-      ReadAsf(ResolveTrainingPath(model.training_asf[0], model_dir), &out.skeleton));
-
-  SynthesisOptions synthesis;
-  synthesis.frames = options.frames;
-  synthesis.seed = options.seed;
-  synthesis.first_mode = options.first_mode;
-  synthesis.add_innovations = options.add_innovations;
-  SwitchingTrajectory trajectory;
-  SLDS_RETURN_IF_ERROR(Synthesize(model.switching, synthesis, &trajectory));
-  out.components = trajectory.outputs;
-  out.switches = trajectory.Switches();
-  out.modes = trajectory.modes;
+  out.format_warning = model.format_warning;
+  if (model.has_skeleton) {
+    out.skeleton = model.skeleton;
+  } else {
+    SLDS_RETURN_IF_ERROR(
+        ReadAsf(ResolveTrainingPath(model.training_asf[0], model_dir), &out.skeleton));
+  }
   const bool modelled = model.root_motion.present && options.regress_root;
   out.root_warning = model.root_warning;
+  if (!model.training_amc.empty()) {
+    out.training_amc = ResolveTrainingPath(model.training_amc[0], model_dir);
+  }
+  // The training clip itself is read only where the model file lacks what is needed:
+  // the realism reference (files before version 3) or the old root map (version 1).
+  const bool stored_reference = model.reference.present;
   Motion training;
   bool has_training_motion = false;
-  if ((options.compare_training || (options.regress_root && !modelled)) &&
+  if (((options.compare_training && !stored_reference) || (options.regress_root && !modelled)) &&
       !model.training_amc.empty()) {
-    out.training_amc = ResolveTrainingPath(model.training_amc[0], model_dir);
     SLDS_RETURN_IF_ERROR(ReadAmc(out.training_amc, out.skeleton, &training));
     training.sample_rate_hz = model.sample_rate_hz;
     has_training_motion = true;
   }
+
+  SwitchingTrajectory trajectory;
+  out.switch_timing = options.switch_timing;
+  const double landing = model.reference.present ? model.reference.mean.landing_ankle_height_m
+                                                 : std::numeric_limits<double>::quiet_NaN();
+  if (options.switch_timing == "contact" && modelled && std::isfinite(landing)) {
+    SLDS_RETURN_IF_ERROR(SynthesizeByContact(model, out.skeleton, options, landing, &trajectory,
+                                             &out.length_fallbacks));
+  } else {
+    if (options.switch_timing == "contact") {
+      out.switch_timing = "length";
+      out.switch_timing_warning =
+          modelled ? "switch_timing contact needs the training landing height (a version-3 model "
+                     "file); the drawn lengths were used"
+                   : "switch_timing contact needs the modelled root (a version-2 model, "
+                     "regress_root); the drawn lengths were used";
+    }
+    SynthesisOptions synthesis;
+    synthesis.frames = options.frames;
+    synthesis.seed = options.seed;
+    synthesis.first_mode = options.first_mode;
+    synthesis.add_innovations = options.add_innovations;
+    SLDS_RETURN_IF_ERROR(Synthesize(model.switching, synthesis, &trajectory));
+  }
+  out.components = trajectory.outputs;
+  out.switches = trajectory.Switches();
+  out.modes = trajectory.modes;
   RootMap root_map;
   const RootMap* root = nullptr;
   out.root_source = modelled ? "modelled" : "line";
@@ -417,6 +572,12 @@ Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
   out.planted = options.plant_feet && model.root_motion.present;
   GaitSynthesisOptions planting_options = options;
   planting_options.planting.swing_clearance_m = model.root_motion.swing_clearance_m;
+  // What the model's own motion must do for a plant to be left alone: the learned
+  // low-and-slow thresholds of a training contact.
+  if (options.leave_own_plants) {
+    planting_options.planting.own_plant_height_m = model.root_motion.contact_height_m;
+    planting_options.planting.own_plant_speed_mps = model.root_motion.contact_speed_mps;
+  }
   if (out.planted) {
     out.contacts = ScheduleContacts(model, trajectory.segment_starts, trajectory.modes, options.frames);
     SLDS_RETURN_IF_ERROR(PlantFeet(out.skeleton, out.raw_motion, out.contacts, model.root_motion.floor,
@@ -427,14 +588,23 @@ Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
   RealismOptions realism = options.realism;
   realism.fit_floor = true;
   out.floor_source = "fitted";
-  if (options.compare_training && has_training_motion) {
-    SLDS_RETURN_IF_ERROR(ComputeRealism(out.skeleton, training, realism, &out.training_realism));
+  if (options.compare_training && (stored_reference || has_training_motion)) {
+    if (stored_reference) {
+      out.training_realism = model.reference.first_clip;
+      out.training_mean_realism = model.reference.mean;
+      out.training_statistics = model.reference.statistics;
+      out.training_clips = model.reference.clips;
+      out.reference_source = "model file";
+    } else {
+      SLDS_RETURN_IF_ERROR(ComputeRealism(out.skeleton, training, realism, &out.training_realism));
+      out.reference_source = "training files";
+    }
     out.has_training = true;
     realism.fit_floor = false;
     realism.floor = out.training_realism.floor;
     out.floor_source = "training";
     if (options.compare_all_training) {
-      SLDS_RETURN_IF_ERROR(TrainingMeans(model, model_dir, options.realism, &out));
+      if (!stored_reference) SLDS_RETURN_IF_ERROR(TrainingMeans(model, model_dir, options.realism, &out));
       out.has_statistics = true;
     }
   }
@@ -465,6 +635,12 @@ nlohmann::json GaitSynthesisJson(const GaitSynthesisOptions& options,
                          {"penetration_max_m", result.realism.penetration_max_m}};
   realism["switching_raw"] = RealismJson(result.raw_realism);
   json["planted"] = result.planted;
+  json["switch_timing"] = result.switch_timing;
+  json["length_fallbacks"] = result.length_fallbacks;
+  if (!result.switch_timing_warning.empty()) json["switch_timing_warning"] = result.switch_timing_warning;
+  if (!result.format_warning.empty()) json["format_warning"] = result.format_warning;
+  if (!result.reference_source.empty()) json["reference_source"] = result.reference_source;
+  json["realism_table"] = RealismTableJson(result);
   if (!result.root_warning.empty()) json["root_warning"] = result.root_warning;
   if (result.planted) {
     json["planting"] = {{"switching", PlantingJson(result.planting)}};

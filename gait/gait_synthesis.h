@@ -1,8 +1,16 @@
 // Gait synthesis from a GaitModel (paper section 4) and its realism.
 //
-// Switching model: models/switching_system.h Synthesize (seeded) runs the modes in
-// their cyclic order, each segment from an initial state drawn from the mode's bank,
-// for a length drawn from N(mu_l, sigma_l). Linear model: the deterministic simulation
+// Switching model: the modes in their cyclic order, each segment from an initial state
+// drawn from the mode's bank. switch_timing "length" (models/switching_system.h
+// Synthesize, seeded) ends a segment at a length drawn from N(mu_l, sigma_l);
+// "contact" (the default) ends it when the body says so: the segment's frames k in
+// [contact_window_min mu_l, contact_window_max mu_l) are put on the body (angles and
+// modelled root, forward kinematics), and the switch comes at the first k where the
+// ankle of the swing foot (the foot with the lower contact share in the mode's
+// schedule) comes down to the training clips' mean landing ankle height above the
+// model's floor (SynthesisReference, version-3 files); a segment without such a frame
+// ends at its drawn length (length_fallbacks counts them). Both draw the same random
+// numbers in the same order. Linear model: the deterministic simulation
 // of model.linear from model.linear_x0 for the same number of frames (what a single
 // linear model generates). Either output y (q x T PCA components) becomes a motion on
 // the training skeleton:
@@ -31,7 +39,9 @@
 // (plant_feet), the feet are planted (gait/foot_planting.h): the switching synthesis
 // where its schedule says a foot stands (ScheduleContacts), the linear model, which has
 // no schedule, where its foot is low and slow by the learned thresholds
-// (LowAndSlowContacts). result.motion and linear_motion are the planted motions,
+// (LowAndSlowContacts); each ball planted where it landed, a plant whose raw foot is
+// already low and slow by the learned thresholds left alone, the blends lengthened so
+// that no correction moves a foot faster than planting.blend_speed_mps. result.motion and linear_motion are the planted motions,
 // raw_motion and linear_raw_motion the raw ones. A version-1 model is synthesized
 // with the old rule, unplanted, and result.root_warning says so.
 //
@@ -43,8 +53,16 @@
 // (each on its own floor) and gait statistics (step time, step length, speed,
 // per-channel mean and range) of the training clips and of the syntheses.
 //
-// Training files (training_asf[0], training_amc[0]) are found as given, or else
-// relative to the folder of the model file (model_dir).
+// A version-3 model file holds the skeleton and the training clips' realism
+// (gait_model.h): synthesis then reads no training file, and the training rows are the
+// stored ones (reference_source "model file"). Older files are synthesized from their
+// training files (training_asf[0], training_amc[0], found as given, or else relative to
+// the folder of the model file, model_dir), with format_warning set.
+//
+// The realism table (RealismTable, RealismTableMarkdown, "realism_table" in the JSON):
+// skating, penetration, contact fraction, foot-speed p99 and maximum, landing ankle
+// height and skate ratio of the training clips (mean), the switching and the linear
+// model, raw and planted.
 //
 //   slds::GaitModel model;
 //   SLDS_RETURN_IF_ERROR(slds::ReadGaitModel("walk_model.json", &model));
@@ -84,6 +102,14 @@ struct GaitSynthesisOptions {
   bool compare_linear = true;    // synthesize and score the linear model too
   bool regress_root = true;      // root from the model (above); false: the straight line
   bool plant_feet = true;        // version-2 models: plant the feet (above)
+  // When a segment ends: "length" (at its drawn length, the paper's rule) or
+  // "contact" (when the swing foot reaches the ground, below; needs a version-3 model).
+  std::string switch_timing = "contact";
+  // Leave a plant alone where the raw foot already stands by the learned thresholds.
+  bool leave_own_plants = true;
+  // "contact": the switch is searched in [min, max) times the mode's mean length.
+  double contact_window_min = 0.5;
+  double contact_window_max = 1.5;
   FootPlantingOptions planting;
   // Realism and gait statistics of every training clip (their mean), not just the first.
   bool compare_all_training = true;
@@ -124,6 +150,11 @@ struct GaitSynthesisResult {
   std::string floor_source;          // "training" or "fitted"
   std::string root_source;           // "modelled", "regressed" or "line"
   std::string root_warning;          // why a version-1 model was synthesized the old way
+  std::string format_warning;        // a model file before version 3 (what it lacks)
+  std::string switch_timing;         // the rule used: "length" or "contact"
+  std::string switch_timing_warning; // why "contact" was asked for and "length" used
+  int length_fallbacks = 0;          // "contact": segments without a landing in the window
+  std::string reference_source;      // training realism from the "model file" or "training files"
 
   // "600 frames, 9 switches; skating 0.10 m/s (training 0.08, linear 0.4), ..."
   std::string BriefReport() const;
@@ -143,6 +174,17 @@ Status ComponentsToMotion(const GaitModel& model, const Skeleton& skeleton,
 
 Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
                       const GaitSynthesisOptions& options, GaitSynthesisResult* result);
+
+// The realism table of a result: the training clips' mean (or the first clip), the
+// switching model raw and planted, the linear model raw and planted.
+struct RealismTableRow {
+  std::string label;
+  RealismSummary realism;
+};
+std::vector<RealismTableRow> RealismTable(const GaitSynthesisResult& result);
+// As a Markdown table: skating, penetration (mm), contact fraction, foot speed p99 and
+// max, landing ankle (cm), skate ratio.
+std::string RealismTableMarkdown(const GaitSynthesisResult& result);
 
 // The summary object: frames, switches, modes, seed, realism {switching, linear,
 // training, switching_raw, linear_raw, training_mean} (each skating_mean_mps,

@@ -612,7 +612,77 @@ Status LearnRootMotion(const std::vector<GaitClip>& clips,
   root.present = true;
   model->root_motion = std::move(root);
   model->root_warning.clear();
+  std::vector<Skeleton> skeletons;
+  std::vector<Motion> motions;
+  for (const GaitClip& clip : clips) {
+    skeletons.push_back(clip.skeleton);
+    motions.push_back(clip.motion);
+    motions.back().sample_rate_hz = clip.sample_rate_hz;
+  }
+  SLDS_RETURN_IF_ERROR(ComputeSynthesisReference(skeletons, motions, RealismOptions(), &model->reference));
+  model->skeleton = clips[0].skeleton;
+  model->has_skeleton = true;
+  model->format_warning.clear();
   *summary = std::move(result);
+  return Status::Ok();
+}
+
+Status ComputeSynthesisReference(const std::vector<Skeleton>& skeletons,
+                                 const std::vector<Motion>& motions,
+                                 const RealismOptions& options, SynthesisReference* reference) {
+  CHECK(reference != nullptr);
+  if (skeletons.empty() || skeletons.size() != motions.size()) {
+    return Status::Error("synthesis reference: expected one skeleton per motion, at least one");
+  }
+  SynthesisReference result;
+  RealismSummary& mean = result.mean;
+  GaitStatistics& statistics = result.statistics;
+  const int count = static_cast<int>(motions.size());
+  const double w = 1.0 / count;
+  double landing = 0.0;
+  for (int i = 0; i < count; ++i) {
+    RealismOptions own = options;
+    own.fit_floor = true;
+    RealismSummary r;
+    SLDS_RETURN_IF_ERROR(ComputeRealism(skeletons[i], motions[i], own, &r));
+    GaitStatistics g;
+    SLDS_RETURN_IF_ERROR(ComputeGaitStatistics(skeletons[i], motions[i], &g));
+    if (i == 0) {
+      result.first_clip = r;
+      mean.floor = r.floor;
+      statistics.channel_names = g.channel_names;
+      statistics.channel_mean = Eigen::VectorXd::Zero(g.channel_mean.size());
+      statistics.channel_range = Eigen::VectorXd::Zero(g.channel_range.size());
+      statistics.step_time_s = statistics.step_length_m = statistics.speed_mps = 0.0;
+    }
+    if (g.channel_mean.size() != statistics.channel_mean.size()) {
+      return Status::Error("synthesis reference: clip " + std::to_string(i) +
+                           " has other channels than the first clip");
+    }
+    mean.frames += r.frames;
+    mean.contact_frames += r.contact_frames;
+    mean.heel_strikes += r.heel_strikes;
+    mean.skating_mean_mps += w * r.skating_mean_mps;
+    mean.skating_p95_mps += w * r.skating_p95_mps;
+    mean.penetration_mean_m += w * r.penetration_mean_m;
+    mean.penetration_max_m = std::max(mean.penetration_max_m, r.penetration_max_m);
+    mean.contact_fraction += w * r.contact_fraction;
+    mean.skate_ratio += w * r.skate_ratio;
+    mean.foot_speed_p99_mps += w * r.foot_speed_p99_mps;
+    mean.foot_speed_max_mps = std::max(mean.foot_speed_max_mps, r.foot_speed_max_mps);
+    if (r.heel_strikes > 0) landing += r.landing_ankle_height_m * r.heel_strikes;
+    statistics.heel_strikes += g.heel_strikes;
+    statistics.step_time_s += w * g.step_time_s;
+    statistics.step_length_m += w * g.step_length_m;
+    statistics.speed_mps += w * g.speed_mps;
+    statistics.channel_mean += w * g.channel_mean;
+    statistics.channel_range += w * g.channel_range;
+  }
+  mean.landing_ankle_height_m = mean.heel_strikes > 0 ? landing / mean.heel_strikes
+                                                      : std::numeric_limits<double>::quiet_NaN();
+  result.clips = count;
+  result.present = true;
+  *reference = std::move(result);
   return Status::Ok();
 }
 

@@ -53,6 +53,7 @@
 #include "slds/gait/gait_model.h"
 #include "slds/gait/gait_pipeline.h"
 #include "slds/mocap/motion.h"
+#include "slds/mocap/realism.h"
 #include "slds/mocap/skeleton.h"
 #include "slds/models/status.h"
 
@@ -114,7 +115,9 @@ struct RootMotionSummary {
 // Fills model->root_motion from the clips (their motions and skeletons) and their
 // segmentations (one per clip, e.g. GaitLearnSummary::segmentations), the model's
 // switching, linear and PCA parts already learned. Also sets the version-1 root fields
-// (the first clip's line) so old readers keep working.
+// (the first clip's line) so old readers keep working, and what makes the file
+// self-contained (version 3): model->skeleton (the first clip's) and model->reference
+// (ComputeSynthesisReference with default RealismOptions).
 Status LearnRootMotion(const std::vector<GaitClip>& clips,
                        const std::vector<ClipSegmentation>& segmentations,
                        const RootMotionOptions& options, GaitModel* model,
@@ -128,6 +131,15 @@ Eigen::MatrixXd SwitchingRootFeatures(const GaitModel& model,
                                       const std::vector<int>& segment_starts,
                                       const std::vector<int>& modes,
                                       const std::vector<Eigen::VectorXd>& x0, int frames);
+
+// The training clips' realism and gait statistics (gait_model.h SynthesisReference):
+// each clip on its own fitted floor (options.fit_floor is forced), first_clip the
+// first one; mean the mean over clips of the rates and fractions, the maximum of
+// penetration_max_m and foot_speed_max_mps, the sum of the counts, the landing ankle
+// height averaged over all heel strikes; statistics the means over clips.
+Status ComputeSynthesisReference(const std::vector<Skeleton>& skeletons,
+                                 const std::vector<Motion>& motions,
+                                 const RealismOptions& options, SynthesisReference* reference);
 
 // Phase bin of frame k of a segment of length T_s with B bins.
 int PhaseBin(int k, double segment_length, int bins);

@@ -156,6 +156,96 @@ Status RenderFilmstripComparison(const Skeleton& top_skeleton, const Motion& top
                           png_path, plot);
 }
 
+bool AnimationOptions::IsValid(std::string* error) const {
+  if (frame_step < 1 || max_frames < 1 || delay_centiseconds < 0 || panel_width < 50 ||
+      height < 50 || panel_width > 4000 || height > 4000) {
+    *error = "frame_step and max_frames must be >= 1, delay_centiseconds >= 0, panel_width and "
+             "height in [50, 4000]";
+    return false;
+  }
+  return true;
+}
+
+Status RenderAnimation(const std::vector<AnimationPanel>& panels, const AnimationOptions& options,
+                       const std::string& gif_path) {
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("AnimationOptions: " + error);
+  if (panels.empty()) return Status::Error("animation: no panels");
+  std::vector<JointPositions> joints(panels.size());
+  std::vector<Eigen::Vector2d> travel(panels.size());
+  int longest = 0;
+  double top = 0.0;
+  double rate = 0.0;
+  for (size_t i = 0; i < panels.size(); ++i) {
+    if (panels[i].skeleton == nullptr || panels[i].motion == nullptr) {
+      return Status::Error("animation: panel " + std::to_string(i) + " has no skeleton or motion");
+    }
+    SLDS_RETURN_IF_ERROR(ComputeJointPositions(*panels[i].skeleton, *panels[i].motion, &joints[i]));
+    const int n = joints[i].num_frames();
+    if (n < 1) return Status::Error("animation: panel " + std::to_string(i) + " has no frames");
+    longest = std::max(longest, n);
+    rate = std::max(rate, panels[i].motion->sample_rate_hz);
+    const Eigen::Matrix3Xd& root = joints[i].positions[0];
+    Eigen::Vector2d d(root(0, n - 1) - root(0, 0), root(2, n - 1) - root(2, 0));
+    if (d.norm() < 1e-6) d = Eigen::Vector2d(1.0, 0.0);
+    travel[i] = d.normalized();
+    for (const Eigen::Matrix3Xd& p : joints[i].positions) {
+      const Eigen::Vector3d& floor = panels[i].floor;
+      for (int t = 0; t < n; ++t) {
+        top = std::max(top, p(1, t) - (floor[0] + floor[1] * p(0, t) + floor[2] * p(2, t)));
+      }
+    }
+  }
+  const int frames = std::min(options.max_frames, (longest + options.frame_step - 1) / options.frame_step);
+  const int delay = options.delay_centiseconds > 0
+                        ? options.delay_centiseconds
+                        : std::max(1, static_cast<int>(std::lround(100.0 * options.frame_step /
+                                                                   (rate > 0 ? rate : 120.0))));
+  const double half_width = 1.0;  // metres either side of the root
+  std::string script = "set size ratio -1\nunset key\nunset ytics\nunset xtics\nunset border\n";
+  script += "set yrange [-0.1:" + Number(top + 0.15) + "]\nset xrange [" + Number(-half_width) + ":" +
+            Number(half_width) + "]\n";
+  const int columns = static_cast<int>(panels.size());
+  for (int k = 0; k < frames; ++k) {
+    script += "set multiplot layout 1," + std::to_string(columns);
+    if (!options.title.empty()) script += " title " + GnuplotQuote(options.title);
+    script += "\n";
+    for (size_t i = 0; i < panels.size(); ++i) {
+      const int n = joints[i].num_frames();
+      const int t = std::min(n - 1, k * options.frame_step);
+      const Eigen::Matrix3Xd& root = joints[i].positions[0];
+      const Eigen::Vector3d& floor = panels[i].floor;
+      const double ground = floor[0] + floor[1] * root(0, t) + floor[2] * root(2, t);
+      auto u = [&](const Eigen::Vector3d& p) {
+        return travel[i].dot(Eigen::Vector2d(p[0] - root(0, t), p[2] - root(2, t)));
+      };
+      std::string blocks[3];
+      const Skeleton& skeleton = *panels[i].skeleton;
+      for (int b = 1; b < skeleton.num_bones(); ++b) {
+        const Eigen::Vector3d a = joints[i].positions[skeleton.bones[b].parent].col(t);
+        const Eigen::Vector3d e = joints[i].positions[b].col(t);
+        blocks[LimbOf(skeleton.bones[b].name)] += Number(u(a)) + " " + Number(a[1] - ground) + "\n" +
+                                                  Number(u(e)) + " " + Number(e[1] - ground) + "\n\n";
+      }
+      script += "set title " + GnuplotQuote(panels[i].title + "  frame " + std::to_string(t)) + "\n";
+      script += "unset arrow\nset arrow from " + Number(-half_width) + ",0 to " + Number(half_width) +
+                ",0 nohead lc rgb 'gray50'\n";
+      script += "plot '-' with lines lw 3 lc rgb 'black', '-' with lines lw 3 lc rgb '#1f5fbf', "
+                "'-' with lines lw 3 lc rgb '#d62728'\n";
+      for (const int block : {2, 0, 1}) {
+        script += blocks[block].empty() ? "0 0\n" : blocks[block];
+        script += "e\n";
+      }
+    }
+    script += "unset multiplot\n";
+  }
+  PlotOptions plot;
+  plot.width = options.panel_width * columns;
+  plot.height = options.height;
+  plot.keep_script = false;
+  return RenderGnuplotGif(script, gif_path, delay, plot);
+}
+
 bool FootPlotOptions::IsValid(std::string* error) const {
   if (left_ball_bone.empty() || right_ball_bone.empty()) {
     *error = "ball bones must be named";

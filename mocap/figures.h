@@ -51,6 +51,31 @@ Status RenderFilmstripComparison(const Skeleton& top_skeleton, const Motion& top
                                  const FilmstripOptions& bottom_options,
                                  const std::string& png_path);
 
+// Animated side-by-side (a GIF, models/gnuplot.h RenderGnuplotGif): panels of motions
+// (e.g. a training clip, the switching and the linear model's synthesis) played
+// together, each seen from the side along its own overall direction of travel, the
+// camera following its root horizontally, its floor drawn as a line (the plane's
+// height under the root). Frame k of the animation shows frame k * frame_step of every
+// panel (a shorter motion holds its last frame); frames over the longest panel, at
+// most max_frames.
+struct AnimationPanel {
+  const Skeleton* skeleton = nullptr;
+  const Motion* motion = nullptr;
+  Eigen::Vector3d floor = Eigen::Vector3d::Zero();  // y = f0 + f1 x + f2 z, metres
+  std::string title;
+};
+struct AnimationOptions {
+  int frame_step = 4;            // 4 at 120 Hz: 30 pictures per second
+  int max_frames = 240;
+  int delay_centiseconds = 0;    // 0: real time (100 frame_step / sample rate)
+  int panel_width = 320;
+  int height = 360;
+  std::string title;
+  bool IsValid(std::string* error) const;
+};
+Status RenderAnimation(const std::vector<AnimationPanel>& panels, const AnimationOptions& options,
+                       const std::string& gif_path);
+
 // Foot plot: the height above the floor plane y = f0 + f1 x + f2 z and the horizontal
 // speed (central differences) of each foot's ball point against time, two panels,
 // with stance frames (a 2 x T mask, row 0 left; may be empty) shaded.

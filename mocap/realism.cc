@@ -41,12 +41,14 @@ bool RealismOptions::IsValid(std::string* error) const {
 }
 
 std::string RealismSummary::BriefReport() const {
-  char buffer[256];
+  char buffer[320];
   std::snprintf(buffer, sizeof(buffer),
                 "skating %.3f m/s (p95 %.3f), penetration mean %.4f m max %.4f m, "
-                "%d contact frames of %d",
+                "%d contact frames of %d, foot speed p99 %.2f max %.2f m/s, landing ankle "
+                "%.3f m",
                 skating_mean_mps, skating_p95_mps, penetration_mean_m, penetration_max_m,
-                contact_frames, frames);
+                contact_frames, frames, foot_speed_p99_mps, foot_speed_max_mps,
+                landing_ankle_height_m);
   return buffer;
 }
 
@@ -169,6 +171,35 @@ Status ComputeRealism(const Skeleton& skeleton, const JointPositions& joints,
     skating_frames += skid ? 1 : 0;
   }
   result.skate_ratio = static_cast<double>(skating_frames) / n;
+  // Foot speed over every frame of the four foot points.
+  std::vector<double> foot_speeds;
+  foot_speeds.reserve(4 * n);
+  for (int i = 0; i < 4; ++i) {
+    for (int t = 0; t < n; ++t) foot_speeds.push_back(speed(*points[i], t, false));
+  }
+  result.foot_speed_max_mps = *std::max_element(foot_speeds.begin(), foot_speeds.end());
+  const size_t k99 = std::min(foot_speeds.size() - 1, static_cast<size_t>(0.99 * foot_speeds.size()));
+  std::nth_element(foot_speeds.begin(), foot_speeds.begin() + k99, foot_speeds.end());
+  result.foot_speed_p99_mps = foot_speeds[k99];
+  // Ankle height at the kinematic heel strikes.
+  ContactReferenceOptions reference_options;
+  reference_options.left_ankle_bone = options.left_ankle_bone;
+  reference_options.right_ankle_bone = options.right_ankle_bone;
+  reference_options.left_toe_bone = options.left_ball_bone;
+  reference_options.right_toe_bone = options.right_ball_bone;
+  ContactReference reference;
+  SLDS_RETURN_IF_ERROR(
+      ComputeContactReference(skeleton, joints, sample_rate_hz, reference_options, &reference));
+  double landing = 0.0;
+  for (const ContactEvent& e : reference.events) {
+    if (e.kind != ContactKind::kHeelStrike) continue;
+    const Eigen::Vector3d p = (e.side == Side::kLeft ? *skate_points[0] : *skate_points[2]).col(e.frame);
+    landing += p[1] - floor_at(p);
+    ++result.heel_strikes;
+  }
+  result.landing_ankle_height_m = result.heel_strikes > 0
+                                      ? landing / result.heel_strikes
+                                      : std::numeric_limits<double>::quiet_NaN();
   if (!skating.empty()) {
     double sum = 0.0;
     for (const double s : skating) sum += s;

@@ -23,6 +23,12 @@
 //                the foot-skating ratio of motion-generation papers (Karunratanakul et
 //                al. 2023, "Guided Motion Diffusion", ICCV: a foot below 5 cm that
 //                slides more than 2.5 cm per frame at 20 fps, i.e. 0.5 m/s)
+//   foot speed:   the 3-D speed (central differences) of the four foot points over
+//                every frame; its 99th percentile and maximum (pops: a foot jumping
+//                to or from a plant shows as a maximum far above the training clips')
+//   landing ankle: mean height of the ankle (end of the tibia) above the floor at the
+//                heel strikes of the kinematic contact reference (mocap/
+//                contact_reference.h, default options); NaN without heel strikes
 //
 // Gait statistics (ComputeGaitStatistics): heel strikes of the kinematic contact
 // reference (mocap/contact_reference.h, both feet); step time = mean time between
@@ -83,6 +89,10 @@ struct RealismSummary {
   double penetration_max_m = 0.0;
   double contact_fraction = 0.0;     // contact_frames / frames
   double skate_ratio = 0.0;          // share of frames with a skating foot joint
+  double foot_speed_p99_mps = 0.0;   // 3-D speed of the four foot points, every frame
+  double foot_speed_max_mps = 0.0;
+  int heel_strikes = 0;              // of the contact reference
+  double landing_ankle_height_m = 0.0;  // mean at the heel strikes; NaN without any
   // "skating 0.051 m/s (p95 0.160), penetration mean 0.0012 m max 0.0100 m, 310 contact
   // frames of 316"
   std::string BriefReport() const;

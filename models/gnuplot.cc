@@ -40,15 +40,17 @@ std::string GnuplotDataBlock(const std::string& name,
   return text + "EOD\n";
 }
 
-Status RenderGnuplotPng(const std::string& script, const std::string& png_path,
-                        const PlotOptions& options) {
-  const std::string temporary_png = png_path + ".tmp." + std::to_string(::getpid()) + ".png";
+namespace {
+
+// Runs the script with the terminal line, output to png_path (atomically).
+Status RenderGnuplot(const std::string& terminal, const std::string& script,
+                     const std::string& png_path, const PlotOptions& options) {
+  const size_t dot = png_path.rfind('.');
+  const std::string extension = dot == std::string::npos ? "" : png_path.substr(dot);
+  const std::string temporary_png = png_path + ".tmp." + std::to_string(::getpid()) + extension;
   const std::string script_path = png_path + ".gp";
-  const std::string full_script =
-      "set terminal pngcairo size " + std::to_string(options.width) + "," +
-      std::to_string(options.height) + " font " + GnuplotQuote(options.font) +
-      " noenhanced\nset output " + GnuplotQuote(temporary_png) + "\n" + script +
-      "\nunset output\n";
+  const std::string full_script = terminal + "\nset output " + GnuplotQuote(temporary_png) +
+                                  "\n" + script + "\nunset output\n";
   SLDS_RETURN_IF_ERROR(WriteFileAtomically(script_path, full_script));
   const std::string log_path = png_path + ".log";
   const std::string command = "gnuplot " + GnuplotQuote(script_path) + " > " +
@@ -72,6 +74,27 @@ Status RenderGnuplotPng(const std::string& script, const std::string& png_path,
     return Status::Error(png_path + ": cannot write the figure");
   }
   return Status::Ok();
+}
+
+}  // namespace
+
+Status RenderGnuplotPng(const std::string& script, const std::string& png_path,
+                        const PlotOptions& options) {
+  return RenderGnuplot("set terminal pngcairo size " + std::to_string(options.width) + "," +
+                           std::to_string(options.height) + " font " + GnuplotQuote(options.font) +
+                           " noenhanced",
+                       script, png_path, options);
+}
+
+Status RenderGnuplotGif(const std::string& script, const std::string& gif_path,
+                        int delay_centiseconds, const PlotOptions& options) {
+  if (delay_centiseconds < 1 || delay_centiseconds > 10000) {
+    return Status::Error(gif_path + ": the frame delay must be 1 to 10000 centiseconds");
+  }
+  return RenderGnuplot("set terminal gif animate delay " + std::to_string(delay_centiseconds) +
+                           " loop 0 optimize size " + std::to_string(options.width) + "," +
+                           std::to_string(options.height) + " noenhanced",
+                       script, gif_path, options);
 }
 
 }  // namespace slds

@@ -34,6 +34,11 @@ struct PlotOptions {
 Status RenderGnuplotPng(const std::string& script, const std::string& png_path,
                         const PlotOptions& options = PlotOptions());
 
+// The same with gnuplot's animated GIF terminal (libgd): every plot command of the
+// script is one frame, shown for delay_centiseconds; the animation loops.
+Status RenderGnuplotGif(const std::string& script, const std::string& gif_path,
+                        int delay_centiseconds, const PlotOptions& options = PlotOptions());
+
 // An inline data block: "$name << EOD\n" then one line per row of columns, "EOD\n".
 // Column j of the block is columns[j]; all must have the same length.
 std::string GnuplotDataBlock(const std::string& name,

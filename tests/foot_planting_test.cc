@@ -62,6 +62,8 @@ TEST_F(FootPlantingTest, APlantedBallStaysOnItsTargetAndFramesBeforeItAreUntouch
   const Eigen::Vector3d floor(lowest - 0.005, 0.0, 0.0);
   const Eigen::Vector2d stance(0.03, 0.035);
   FootPlantingOptions options;
+  options.plant_height = "stance";
+  options.blend_speed_mps = 0.0;  // fixed blends (the lengthening is tested below)
   Motion planted;
   FootPlantingSummary summary;
   const Status status = PlantFeet(skeleton_, raw, contacts, floor, stance, options, &planted, &summary);
@@ -149,6 +151,103 @@ TEST_F(FootPlantingTest, AFootAlreadyStandingOnItsTargetIsNotMoved) {
   EXPECT_EQ(summary.planted_frames, 20);
 }
 
+// The horizontal speed of a ball track at frame t (central differences, m/s).
+double Speed(const Eigen::Matrix3Xd& p, int t, double rate) {
+  const int a = std::max(0, t - 1), c = std::min(static_cast<int>(p.cols()) - 1, t + 1);
+  return Eigen::Vector2d(p(0, c) - p(0, a), p(2, c) - p(2, a)).norm() * rate / (c - a);
+}
+
+TEST_F(FootPlantingTest, ALandedBallStaysAtTheHeightItTouchedDownAt) {
+  Motion raw = motion_;
+  for (int t = 0; t < raw.num_frames(); ++t) raw.values(0, t) += 0.05 * t;
+  ContactMask contacts = ContactMask::Constant(2, raw.num_frames(), false);
+  const int begin = 60, end = 110;
+  contacts.row(0).segment(begin, end - begin).setConstant(true);
+  double lowest = 1e9;
+  for (int f = 0; f < 2; ++f) {
+    lowest = std::min({lowest, Ball(raw, f).row(1).minCoeff(), Toe(raw, f).row(1).minCoeff()});
+  }
+  const Eigen::Vector3d floor(lowest - 0.005, 0.0, 0.0);
+  // A stance height of 0: the ball landed above it, so it stays where it landed
+  // ("landed"); "stance" would drop it to the floor.
+  FootPlantingOptions options;
+  Motion planted;
+  FootPlantingSummary summary;
+  ASSERT_TRUE(PlantFeet(skeleton_, raw, contacts, floor, Eigen::Vector2d::Zero(), options, &planted,
+                        &summary).ok());
+  const Eigen::Matrix3Xd left = Ball(planted, 0), raw_left = Ball(raw, 0);
+  ASSERT_GT(raw_left(1, begin), floor[0] + 0.01);
+  for (int t = begin; t < end; ++t) {
+    EXPECT_LT((left.col(t) - raw_left.col(begin)).cwiseAbs().maxCoeff(), 1e-9) << t;
+  }
+}
+
+TEST_F(FootPlantingTest, LongerBlendsRampTheCorrectionMoreSlowly) {
+  // The root dragged 6 m/s: at lift-off the planted ball is far from where the raw
+  // pose would put it, and a 6-frame blend releases it in a jump.
+  Motion raw = motion_;
+  for (int t = 0; t < raw.num_frames(); ++t) raw.values(0, t) += 0.05 * t;
+  ContactMask contacts = ContactMask::Constant(2, raw.num_frames(), false);
+  const int begin = 60, end = 100;
+  contacts.row(0).segment(begin, end - begin).setConstant(true);
+  const Eigen::Vector3d floor(Ball(raw, 0).row(1).minCoeff() - 0.02, 0.0, 0.0);
+  FootPlantingOptions fixed, lengthened;
+  fixed.blend_speed_mps = 0.0;
+  lengthened.max_blend_frames = 60;
+  Motion a, b;
+  FootPlantingSummary sa, sb;
+  ASSERT_TRUE(PlantFeet(skeleton_, raw, contacts, floor, Eigen::Vector2d(0.02, 0.02), fixed, &a, &sa).ok());
+  ASSERT_TRUE(PlantFeet(skeleton_, raw, contacts, floor, Eigen::Vector2d(0.02, 0.02), lengthened, &b, &sb).ok());
+  EXPECT_EQ(sa.longest_blend_frames, fixed.blend_frames);
+  EXPECT_GT(sb.longest_blend_frames, fixed.blend_frames);
+  EXPECT_LE(sb.longest_blend_frames, 60);
+  // The fastest ball frame after lift-off, against the raw ball's own speed there.
+  const Eigen::Matrix3Xd fa = Ball(a, 0), fb = Ball(b, 0), fr = Ball(raw, 0);
+  double jump_a = 0.0, jump_b = 0.0;
+  for (int t = end; t < std::min(raw.num_frames(), end + 60); ++t) {
+    jump_a = std::max(jump_a, Speed(fa, t, raw.sample_rate_hz) - Speed(fr, t, raw.sample_rate_hz));
+    jump_b = std::max(jump_b, Speed(fb, t, raw.sample_rate_hz) - Speed(fr, t, raw.sample_rate_hz));
+  }
+  EXPECT_LT(jump_b, 0.5 * jump_a) << jump_a << " " << jump_b;
+}
+
+TEST_F(FootPlantingTest, APlantWhereTheRawFootAlreadyStandsIsLeftAlone) {
+  // The captured walk: find a run of 20 frames where the left ball is slow and low.
+  const Eigen::Matrix3Xd ball = Ball(motion_, 0);
+  const double floor_height = std::min(Ball(motion_, 0).row(1).minCoeff(), Toe(motion_, 0).row(1).minCoeff()) - 0.002;
+  const double rate = motion_.sample_rate_hz;
+  int begin = -1;
+  for (int t = 1; t + 20 < motion_.num_frames() && begin < 0; ++t) {
+    bool stands = true;
+    for (int k = t; k < t + 20 && stands; ++k) {
+      stands = Speed(ball, k, rate) < 0.3 && ball(1, k) - floor_height < 0.06;
+    }
+    if (stands) begin = t;
+  }
+  ASSERT_GE(begin, 0) << "no standing left foot in 35_01";
+  ContactMask contacts = ContactMask::Constant(2, motion_.num_frames(), false);
+  contacts.row(0).segment(begin, 20).setConstant(true);
+  const Eigen::Vector3d floor(floor_height, 0.0, 0.0);
+  FootPlantingOptions options;
+  options.own_plant_height_m = 0.06;
+  options.own_plant_speed_mps = 0.3;
+  Motion planted;
+  FootPlantingSummary summary;
+  ASSERT_TRUE(PlantFeet(skeleton_, motion_, contacts, floor, Eigen::Vector2d(0.02, 0.02), options,
+                        &planted, &summary).ok());
+  EXPECT_EQ(summary.plants, 1);
+  EXPECT_EQ(summary.own_plants, 1);
+  EXPECT_EQ(summary.planted_frames, 0);
+  // keep_above_floor may still lift a toe below the floor: none is, by the floor chosen.
+  EXPECT_LT((planted.values - motion_.values).cwiseAbs().maxCoeff(), 1e-12);
+  // Without the thresholds the same plant is enforced (the captured foot creeps).
+  options.own_plant_height_m = options.own_plant_speed_mps = 0.0;
+  ASSERT_TRUE(PlantFeet(skeleton_, motion_, contacts, floor, Eigen::Vector2d(0.02, 0.02), options,
+                        &planted, &summary).ok());
+  EXPECT_EQ(summary.own_plants, 0);
+  EXPECT_GT((planted.values - motion_.values).cwiseAbs().maxCoeff(), 1e-6);
+}
+
 TEST_F(FootPlantingTest, BadInputGetsAClearError) {
   Motion planted;
   FootPlantingSummary summary;
@@ -164,6 +263,13 @@ TEST_F(FootPlantingTest, BadInputGetsAClearError) {
                      options, &planted, &summary);
   ASSERT_FALSE(status.ok());
   EXPECT_NE(status.message().find("no_such_bone"), std::string::npos) << status.message();
+  options = FootPlantingOptions();
+  options.plant_height = "floating";
+  status = PlantFeet(skeleton_, motion_, contacts, Eigen::Vector3d::Zero(), Eigen::Vector2d::Zero(),
+                     options, &planted, &summary);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("plant_height must be \"landed\" or \"stance\""), std::string::npos)
+      << status.message();
 }
 
 }  // namespace

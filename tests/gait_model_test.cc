@@ -1,6 +1,8 @@
 #include "slds/gait/gait_model.h"
 
+#include <cmath>
 #include <functional>
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -96,8 +98,92 @@ TEST(GaitModelTest, RootMotionRoundTripsAsVersionTwo) {
   ASSERT_TRUE(WriteFileAtomically(path, json.dump()).ok());
   bad = ReadGaitModel(path, &loaded);
   ASSERT_FALSE(bad.ok());
-  EXPECT_NE(bad.message().find("format_version: expected an integer from 1 to 2, found 7"), std::string::npos)
+  EXPECT_NE(bad.message().find("format_version: expected an integer from 1 to 3, found 7"), std::string::npos)
       << bad.message();
+}
+
+// A root and three bones a, b, c carrying SmallModel's channels a.rx, b.rx, c.rz.
+Skeleton SmallSkeleton() {
+  Skeleton skeleton;
+  skeleton.name = "small";
+  skeleton.length_unit = 0.45;
+  Bone root;
+  root.name = "root";
+  root.dofs = {Dof::kTx, Dof::kTy, Dof::kTz, Dof::kRx, Dof::kRy, Dof::kRz};
+  skeleton.bones.push_back(root);
+  const char* names[3] = {"a", "b", "c"};
+  for (int b = 0; b < 3; ++b) {
+    Bone bone;
+    bone.name = names[b];
+    bone.id = b + 1;
+    bone.direction = Eigen::Vector3d(0, -1, 0);
+    bone.length = 2.5 + b;
+    bone.axis = Eigen::Vector3d(0.1 * b, 0, 0);
+    bone.dofs = {b == 2 ? Dof::kRz : Dof::kRx};
+    bone.limits = {{-90.0, b == 1 ? std::numeric_limits<double>::infinity() : 45.0}};
+    bone.parent = b;
+    skeleton.bones.push_back(bone);
+    skeleton.bones[b].children.push_back(b + 1);
+  }
+  skeleton.parents_first = {0, 1, 2, 3};
+  return skeleton;
+}
+
+TEST(GaitModelTest, SkeletonAndSynthesisReferenceMakeAVersionThreeFile) {
+  GaitModel model = SmallModelWithRoot();
+  model.skeleton = SmallSkeleton();
+  model.has_skeleton = true;
+  SynthesisReference& reference = model.reference;
+  reference.present = true;
+  reference.clips = 2;
+  reference.first_clip.skating_mean_mps = 0.2;
+  reference.first_clip.floor = Eigen::Vector3d(0.01, 0.0, 0.0);
+  reference.first_clip.landing_ankle_height_m = 0.063;
+  reference.first_clip.heel_strikes = 4;
+  reference.mean = reference.first_clip;
+  reference.mean.foot_speed_max_mps = 14.3;
+  reference.mean.landing_ankle_height_m = std::numeric_limits<double>::quiet_NaN();
+  reference.statistics.step_time_s = std::numeric_limits<double>::quiet_NaN();
+  reference.statistics.speed_mps = 1.2;
+  reference.statistics.channel_mean = Eigen::Vector3d(1, 2, 3);
+  reference.statistics.channel_range = Eigen::Vector3d(4, 5, 6);
+  const std::string path = testing::TempPath("gait_model_v3.json");
+  ASSERT_TRUE(WriteGaitModel(model, path).ok());
+  nlohmann::json json;
+  ASSERT_TRUE(ReadJsonFile(path, &json).ok());
+  EXPECT_EQ(json["format_version"].get<int>(), 3);
+  GaitModel loaded;
+  Status status = ReadGaitModel(path, &loaded);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_TRUE(loaded.format_warning.empty()) << loaded.format_warning;
+  ASSERT_TRUE(loaded.has_skeleton);
+  EXPECT_EQ(loaded.skeleton.ChannelNames(), model.skeleton.ChannelNames());
+  EXPECT_EQ(loaded.skeleton.bones[2].limits, model.skeleton.bones[2].limits);
+  EXPECT_EQ(loaded.skeleton.bones[3].axis, model.skeleton.bones[3].axis);
+  ASSERT_TRUE(loaded.reference.present);
+  EXPECT_EQ(loaded.reference.clips, 2);
+  EXPECT_EQ(loaded.reference.first_clip.landing_ankle_height_m, 0.063);
+  EXPECT_EQ(loaded.reference.mean.foot_speed_max_mps, 14.3);
+  EXPECT_TRUE(std::isnan(loaded.reference.mean.landing_ankle_height_m));
+  EXPECT_TRUE(std::isnan(loaded.reference.statistics.step_time_s));
+  EXPECT_EQ(loaded.reference.statistics.channel_range, model.reference.statistics.channel_range);
+  EXPECT_EQ(loaded.reference.first_clip.floor, model.reference.first_clip.floor);
+
+  // A skeleton without the model's channels is refused, naming the channel.
+  json["skeleton"]["bones"][3]["dofs"] = {"rx"};
+  ASSERT_TRUE(WriteFileAtomically(path, json.dump()).ok());
+  status = ReadGaitModel(path, &loaded);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("the skeleton has no channel c.rz"), std::string::npos) << status.message();
+
+  // The version-2 file (no skeleton, no reference) reads with a warning saying so.
+  const std::string old_path = testing::TempPath("gait_model_v2_warning.json");
+  ASSERT_TRUE(WriteGaitModel(SmallModelWithRoot(), old_path).ok());
+  ASSERT_TRUE(ReadGaitModel(old_path, &loaded).ok());
+  EXPECT_EQ(loaded.format_warning,
+            "format_version 2 model file without an embedded skeleton and the training clips' "
+            "realism: synthesis reads the training files it names (training_asf, training_amc); "
+            "relearn with slds_learn for a self-contained file");
 }
 
 TEST(GaitModelTest, VersionOneFileIsReadWithTheOldRootRuleAndAWarning) {

@@ -29,7 +29,8 @@ TEST(MainJobTest, WritesTheReportWithEveryStage) {
                            "/walker/walker_figure2.png", "/synthesis/walk.amc", "/synthesis/run.bvh",
                            "/synthesis/walk_switching_filmstrip.png",
                            "/synthesis/walk_comparison_filmstrip.png", "/synthesis/walk_training_feet.png",
-                           "/synthesis/run_switching_feet.png"}) {
+                           "/synthesis/run_switching_feet.png", "/synthesis/walk_animation.gif",
+                           "/synthesis/run_animation.gif"}) {
     EXPECT_TRUE(std::ifstream(dir + file).good()) << file;
   }
   nlohmann::json summary;
@@ -49,6 +50,13 @@ TEST(MainJobTest, WritesTheReportWithEveryStage) {
   std::stringstream text;
   text << report.rdbuf();
   EXPECT_NE(text.str().find("ablation/figure5_walk.png"), std::string::npos);
+  // The animated comparison and the realism table (with the training row) per gait.
+  EXPECT_NE(text.str().find("(synthesis/walk_animation.gif)"), std::string::npos);
+  EXPECT_NE(text.str().find("(synthesis/run_animation.gif)"), std::string::npos);
+  EXPECT_NE(text.str().find("| foot speed p99 (m/s) | foot speed max (m/s) | landing ankle (cm) |"),
+            std::string::npos);
+  EXPECT_NE(text.str().find("| training (mean of 4 clips) |"), std::string::npos);
+  EXPECT_TRUE(summary["synthesis"]["walk"]["realism_table"].is_array());
 }
 
 }  // namespace

@@ -1,3 +1,5 @@
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "slds/mocap/realism.h"
@@ -85,6 +87,48 @@ TEST(MocapRealismTest, SharedWalkIsRealistic) {
   EXPECT_LT(summary.skating_mean_mps, 0.4);
   EXPECT_LT(summary.penetration_max_m, 0.03);
   EXPECT_GT(summary.contact_frames, motion.num_frames() / 2);
+}
+
+TEST(MocapRealismTest, APopOfTenCentimetresIsAFootSpeedOfSixMetresPerSecond) {
+  Skeleton skeleton;
+  Motion motion;
+  StandingMotion(&skeleton, &motion);
+  motion.values = Eigen::MatrixXd::Zero(skeleton.NumChannels(), 100);
+  const int tx = skeleton.ChannelOffsets()[0];  // root.tx
+  // The whole body jumps 10 cm forward between frames 49 and 50: the central
+  // differences of every foot point are 0.1 m / 2 frames = 6 m/s at 120 Hz at frames 49
+  // and 50 and zero elsewhere, 8 of the 400 foot-point frames (2 %, so the 99th
+  // percentile is a pop too).
+  motion.values.row(tx).tail(50).setConstant(0.1 / skeleton.MetresPerUnit());
+  RealismSummary summary;
+  ASSERT_TRUE(ComputeRealism(skeleton, motion, RealismOptions(), &summary).ok());
+  EXPECT_NEAR(summary.foot_speed_max_mps, 6.0, 1e-9);
+  EXPECT_NEAR(summary.foot_speed_p99_mps, 6.0, 1e-9);
+  // Standing still: no direction of travel, no heel strike, no landing height.
+  EXPECT_EQ(summary.heel_strikes, 0);
+  EXPECT_TRUE(std::isnan(summary.landing_ankle_height_m));
+  // Without the jump nothing moves.
+  motion.values.setZero();
+  ASSERT_TRUE(ComputeRealism(skeleton, motion, RealismOptions(), &summary).ok());
+  EXPECT_NEAR(summary.foot_speed_max_mps, 0.0, 1e-12);
+}
+
+TEST(MocapRealismTest, CapturedWalkLandsOnItsHeelsAFewCentimetresUp) {
+  Skeleton skeleton;
+  Motion motion;
+  ASSERT_TRUE(ReadAsfAmc(testing::RepoCmuDir() + "/35.asf", testing::RepoCmuDir() + "/35_01.amc",
+                         &skeleton, &motion)
+                  .ok());
+  RealismSummary summary;
+  ASSERT_TRUE(ComputeRealism(skeleton, motion, RealismOptions(), &summary).ok());
+  // A 2.6 s walk has about 4 heel strikes; the ankle (above the heel) lands between
+  // 3 and 12 cm above the floor, and no foot point moves faster than 15 m/s.
+  EXPECT_GE(summary.heel_strikes, 3);
+  EXPECT_GT(summary.landing_ankle_height_m, 0.03);
+  EXPECT_LT(summary.landing_ankle_height_m, 0.12);
+  EXPECT_GT(summary.foot_speed_p99_mps, 1.0);
+  EXPECT_LE(summary.foot_speed_p99_mps, summary.foot_speed_max_mps);
+  EXPECT_LT(summary.foot_speed_max_mps, 15.0);
 }
 
 TEST(MocapRealismTest, ErrorsAreNamed) {

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "slds/estimation/pca.h"
+#include "slds/gait/root_motion.h"
 #include "slds/mocap/bvh.h"
 #include "slds/mocap/motion.h"
 #include "slds/models/file_util.h"
@@ -366,6 +367,63 @@ TEST_F(SldsSynthesizeTest, ProgramWritesReadableFilesAndIsSeeded) {
             ReadText(testing::TempPath("synth_b.json")));
   ASSERT_EQ(RunProgram("synth_c", 8, 240, &output), 0) << output;
   EXPECT_NE(ReadText(testing::TempPath("synth_a.amc")), ReadText(testing::TempPath("synth_c.amc")));
+}
+
+// A version-3 model is enough: with its training files deleted the program still
+// synthesizes and scores against the training realism stored in it, while the same
+// model without skeleton and reference (a version-2 file) cannot.
+TEST_F(SldsSynthesizeTest, RunsFromTheModelFileAloneWithTheTrainingFilesDeleted) {
+  AddRootMotion(&model_);
+  const std::string asf = testing::TempPath("deleted_35.asf"), amc = testing::TempPath("deleted_35_01.amc");
+  ASSERT_TRUE(WriteFileAtomically(asf, ReadText(asf_)).ok());
+  ASSERT_TRUE(WriteFileAtomically(amc, ReadText(amc_)).ok());
+  model_.training_asf = {asf};
+  model_.training_amc = {amc};
+  const std::string old_path = testing::TempPath("deleted_model_v2.json");
+  ASSERT_TRUE(WriteGaitModel(model_, old_path).ok());
+  Skeleton skeleton;
+  Motion motion;
+  ASSERT_TRUE(ReadAsfAmc(asf, amc, &skeleton, &motion).ok());
+  ASSERT_TRUE(ComputeSynthesisReference({skeleton}, {motion}, RealismOptions(), &model_.reference).ok());
+  model_.skeleton = skeleton;
+  model_.has_skeleton = true;
+  const std::string path = testing::TempPath("deleted_model_v3.json");
+  ASSERT_TRUE(WriteGaitModel(model_, path).ok());
+  // With the files: the reference scores are those of the clip itself.
+  std::string output;
+  const std::string stem = testing::TempPath("deleted_synth");
+  const std::string flags = " --frames=150 --seed=4 --amc_out=" + stem + ".amc --bvh_out=" + stem +
+                            ".bvh --summary_json=" + stem + ".json";
+  ASSERT_EQ(testing::RunCommand(testing::ProgramPath("slds_synthesize") + " --model=" + path + flags, &output), 0)
+      << output;
+  const std::string with_files = ReadText(stem + ".amc");
+  std::remove(asf.c_str());
+  std::remove(amc.c_str());
+  ASSERT_FALSE(std::ifstream(amc).good());
+  ASSERT_EQ(testing::RunCommand(testing::ProgramPath("slds_synthesize") + " --model=" + path + flags, &output), 0)
+      << output;
+  EXPECT_EQ(ReadText(stem + ".amc"), with_files);
+  const nlohmann::json json = testing::ReadJsonOrFail(stem + ".json");
+  EXPECT_EQ(json["reference_source"], "model file");
+  EXPECT_FALSE(json.contains("format_warning"));
+  ASSERT_TRUE(json["realism"].contains("training"));
+  EXPECT_EQ(json["realism"]["training"]["skating_mean_mps"].get<double>(),
+            model_.reference.first_clip.skating_mean_mps);
+  ASSERT_GE(json["realism_table"].size(), 5u);
+  EXPECT_EQ(json["realism_table"][0]["motion"], "training (mean of 1 clips)");
+  EXPECT_TRUE(json["realism_table"][1].contains("foot_speed_p99_mps"));
+  EXPECT_TRUE(json["realism_table"][1].contains("landing_ankle_height_m"));
+  EXPECT_NE(output.find("| motion | skating (m/s)"), std::string::npos) << output;
+  // A training figure needs the training file: refused, naming the flag.
+  EXPECT_EQ(testing::RunCommand(testing::ProgramPath("slds_synthesize") + " --model=" + path + flags +
+                                    " --comparison_filmstrip_png=" + stem + ".png",
+                                &output),
+            2);
+  EXPECT_NE(output.find("--comparison_filmstrip_png"), std::string::npos) << output;
+  // The version-2 file warns and then cannot find its skeleton.
+  EXPECT_EQ(testing::RunCommand(testing::ProgramPath("slds_synthesize") + " --model=" + old_path + flags, &output), 2);
+  EXPECT_NE(output.find("format_version 2 model file without an embedded skeleton"), std::string::npos) << output;
+  EXPECT_NE(output.find("deleted_35.asf"), std::string::npos) << output;
 }
 
 TEST_F(SldsSynthesizeTest, BadModelFileIsOneLineAndExitTwo) {
