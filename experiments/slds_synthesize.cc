@@ -43,18 +43,18 @@ DEFINE_bool(regress_root, true,
 DEFINE_bool(plant_feet, true,
             "Plant the feet where the mode schedule says a foot stands (version-2 models).");
 DEFINE_int32(blend_frames, 6, "Frames over which each plant blends in and out at least, >= 0.");
-DEFINE_double(blend_speed_mps, 0.5,
-              "Lengthen each plant's blends so the correction moves the foot no faster than this "
-              "(m/s; 0: fixed --blend_frames).");
-DEFINE_string(switch_timing, "contact",
+DEFINE_int32(switch_blend_frames, 12,
+             "Frames over which each switch cross-fades the previous segment into the new one "
+             "(0: none).");
+DEFINE_string(switch_timing, "length",
               "When a segment ends: contact (the swing foot's ankle comes down to the training "
               "landing height) or length (the drawn segment length).");
-DEFINE_string(plant_height, "landed",
-              "Height of a planted ball: landed (where it touched down, not below the stance "
-              "height) or stance (the learned stance height).");
+DEFINE_string(plant_height, "stance",
+              "Height of a planted ball: stance (the learned stance height) or landed (where it "
+              "touched down, not below the stance height).");
 DEFINE_bool(leave_own_plants, true,
-            "Leave a plant alone where the raw foot is already low and slow by the model's "
-            "learned contact thresholds.");
+            "Leave a plant alone where the raw foot already stands (below the learned contact "
+            "height, no faster than the training feet skate).");
 DEFINE_string(animation_gif, "",
               "Animated side-by-side GIF: the first training clip (when its file is readable), "
               "the switching and the linear model's synthesis.");
@@ -105,15 +105,12 @@ int Run() {
   options.regress_root = FLAGS_regress_root;
   options.plant_feet = FLAGS_plant_feet;
   options.planting.blend_frames = FLAGS_blend_frames;
-  options.planting.blend_speed_mps = FLAGS_blend_speed_mps;
   options.planting.plant_height = FLAGS_plant_height;
   options.switch_timing = FLAGS_switch_timing;
   options.leave_own_plants = FLAGS_leave_own_plants;
+  options.switch_blend_frames = FLAGS_switch_blend_frames;
   if (!options.planting.IsValid(&error)) {
-    ExitWithFlagError(error.rfind("plant_height", 0) == 0 ? "plant_height"
-                      : error.find("blend_speed") != std::string::npos ? "blend_speed_mps"
-                                                                       : "blend_frames",
-                      error);
+    ExitWithFlagError(error.rfind("plant_height", 0) == 0 ? "plant_height" : "blend_frames", error);
   }
   if (FLAGS_switch_timing != "contact" && FLAGS_switch_timing != "length") {
     ExitWithFlagError("switch_timing", "expected contact or length, got \"" + FLAGS_switch_timing + "\"");

@@ -281,7 +281,8 @@ double SolveFrame(const Skeleton& skeleton, const Unknowns& unknowns,
 // plus its clearance[f]. Each becomes a height constraint at that level (active set).
 bool AddFloorConstraints(const Skeleton& skeleton, const Unknowns& unknowns,
                          const Eigen::Vector3d& floor, const double clearance[2],
-                         const Eigen::VectorXd& channels, std::vector<Constraint>* constraints) {
+                         const bool planted[2], const Eigen::VectorXd& channels,
+                         std::vector<Constraint>* constraints) {
   Pose pose;
   ComputePose(skeleton, channels, &pose);
   bool added = false;
@@ -295,7 +296,16 @@ bool AddFloorConstraints(const Skeleton& skeleton, const Unknowns& unknowns,
       Constraint c;
       c.foot = f;
       c.bone = bone;
-      c.vertical = true;
+      // A point of a swinging foot (no plant weight) is held in place horizontally too:
+      // a height-only constraint lets the least-change leg solution swing the foot
+      // forward or back (near a straight knee by decimetres in a frame), a pop of 20 m/s
+      // where the raw foot grazes the floor. A planted foot's toe tip only lifts (its
+      // ball is fixed already; fixing both could be out of the leg's reach), and so does
+      // a second point of a swinging foot (two points lifted to one level at fixed
+      // horizontal places would change their distance).
+      bool fixed = false;
+      for (const Constraint& other : *constraints) fixed = fixed || (other.foot == f && !other.vertical);
+      c.vertical = planted[f] || fixed;
       c.target = Eigen::Vector3d(p[0], level, p[2]);
       constraints->push_back(c);
       added = true;
@@ -341,9 +351,8 @@ bool FootPlantingOptions::IsValid(std::string* error) const {
     *error = "plant_height must be \"landed\" or \"stance\", got \"" + plant_height + "\"";
     return false;
   }
-  if (!(own_plant_height_m >= 0.0) || !(own_plant_speed_mps >= 0.0) || !(blend_speed_mps >= 0.0) ||
-      max_blend_frames < 0) {
-    *error = "own_plant_height_m, own_plant_speed_mps, blend_speed_mps and max_blend_frames must be >= 0";
+  if (!(own_plant_height_m >= 0.0) || !(own_plant_speed_mps >= 0.0)) {
+    *error = "own_plant_height_m and own_plant_speed_mps must be >= 0";
     return false;
   }
   if (left_ball_bone.empty() || right_ball_bone.empty() || left_toe_bone.empty() ||
@@ -482,43 +491,6 @@ Status FirstPass(const Skeleton& skeleton, const Motion& raw, const Unknowns& un
   return Status::Ok();
 }
 
-// Lengthens each plant's blends so that the correction it ramps in or out (the distance
-// between its target and the reference ball at its first and last frame) moves the
-// foot no faster than blend_speed_mps: a smooth step over N + 1 frames peaks at
-// 1.5 / (N + 1) of its distance per frame. At most max_blend_frames, and a blend out
-// never reaches past the next plant of the same foot.
-void LengthenBlends(const Skeleton& skeleton, const Motion& raw, const Unknowns& unknowns,
-                    const Eigen::MatrixXd& smooth, const FootPlantingOptions& options,
-                    std::vector<Plant> plants[2]) {
-  if (!(options.blend_speed_mps > 0.0)) return;
-  const double per_frame = options.blend_speed_mps / raw.sample_rate_hz;
-  Pose pose;
-  auto reference_ball = [&](int t, int f) {
-    Eigen::VectorXd reference = raw.values.col(t);
-    for (int a = 0; a < 3; ++a) reference[unknowns.channels[a]] += smooth(a, t);
-    ComputePose(skeleton, reference, &pose);
-    return Eigen::Vector3d(pose.end[unknowns.ball[f]]);
-  };
-  auto frames_for = [&](double distance) {
-    const int n = static_cast<int>(std::ceil(1.5 * distance / per_frame)) - 1;
-    return std::clamp(n, options.blend_frames, std::max(options.blend_frames, options.max_blend_frames));
-  };
-  for (int f = 0; f < 2; ++f) {
-    for (size_t i = 0; i < plants[f].size(); ++i) {
-      Plant& p = plants[f][i];
-      if (p.own || !p.has_target) continue;
-      p.blend_in = frames_for((p.target - reference_ball(p.begin, f)).norm());
-      p.blend_out = frames_for((p.target - reference_ball(p.end - 1, f)).norm());
-      if (i + 1 < plants[f].size()) {
-        p.blend_out = std::min(p.blend_out, std::max(options.blend_frames, plants[f][i + 1].begin - p.end));
-      }
-      if (i > 0) {
-        p.blend_in = std::min(p.blend_in, std::max(options.blend_frames, p.begin - plants[f][i - 1].end));
-      }
-    }
-  }
-}
-
 }  // namespace
 
 Status PlantFeet(const Skeleton& skeleton, const Motion& raw, const ContactMask& contacts,
@@ -545,17 +517,9 @@ Status PlantFeet(const Skeleton& skeleton, const Motion& raw, const ContactMask&
   SLDS_RETURN_IF_ERROR(FirstPass(skeleton, raw, unknowns, contacts, floor, stance_height_m, options,
                                  plants, &corrections, &result.own_plants));
   result.plants = static_cast<int>(plants[0].size() + plants[1].size());
-  // Second pass: the smoothed root correction, the legs alone meet the plants (their
-  // blends lengthened to the correction they ramp) and keep the other foot points
-  // above the floor.
+  // Second pass: the smoothed root correction, the legs alone meet the plants and keep
+  // the other foot points above the floor.
   const Eigen::MatrixXd smooth = SmoothRows(corrections, options.root_smoothing_frames);
-  LengthenBlends(skeleton, raw, unknowns, smooth, options, plants);
-  for (int f = 0; f < 2; ++f) {
-    for (const Plant& p : plants[f]) {
-      if (p.own) continue;
-      result.longest_blend_frames = std::max({result.longest_blend_frames, p.blend_in, p.blend_out});
-    }
-  }
   Motion out = raw;
   std::vector<std::vector<ActivePlant>> frames(T);
   for (int t = 0; t < T; ++t) ActivePlants(plants, t, &frames[t]);
@@ -568,9 +532,13 @@ Status PlantFeet(const Skeleton& skeleton, const Motion& raw, const ContactMask&
     // The swing clearance scales with 1 - w_f: it ramps in as a plant blends out and
     // out as the next blends in (a foot lifting off or landing is on the floor).
     double clearance[2] = {options.swing_clearance_m, options.swing_clearance_m};
-    for (const ActivePlant& plant : frames[t]) clearance[plant.foot] *= 1.0 - plant.weight;
+    bool planted[2] = {false, false};
+    for (const ActivePlant& plant : frames[t]) {
+      clearance[plant.foot] *= 1.0 - plant.weight;
+      planted[plant.foot] = plant.weight > 0.0;
+    }
     for (int round = 0; options.keep_above_floor && round < 3 &&
-                        AddFloorConstraints(skeleton, unknowns, floor, clearance, channels,
+                        AddFloorConstraints(skeleton, unknowns, floor, clearance, planted, channels,
                                             &constraints);
          ++round) {
       channels = reference;

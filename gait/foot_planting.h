@@ -8,8 +8,11 @@
 // each foot's ball point (end of lfoot / rfoot) above it. A plant is a run of contact
 // frames [b, e) of one foot (at least min_plant_frames long); its target is where the
 // ball would be at b (raw pose at b, moved by the root correction carried so far) at
-// height floor(x, z) + h_f. Weights w_f(t) are 1 inside a plant and ramp down smoothly
-// over blend_frames before and after it.
+// height floor(x, z) + h_f (plant_height "stance"; "landed" keeps the height it touched
+// down at, not below that). A plant whose raw ball already stands (low and slow by
+// own_plant_height_m / own_plant_speed_mps in every frame) is left alone. Weights
+// w_f(t) are 1 inside a plant and ramp down smoothly over blend_frames before and
+// after it.
 //
 // Two passes, as Kovar et al. adjust the root, smooth it and then solve the legs.
 // First pass, frames in order: z are the root translation and the rotation dofs of
@@ -23,7 +26,8 @@
 // (Gaussian, root_smoothing_frames). Second pass: the root fixed at the raw root plus
 // the smoothed correction, the same problem over the leg dofs alone, plus (active set,
 // keep_above_floor) a height constraint on the floor for each toe tip, and each ball
-// of an unplanted foot, that would be below it. Inside a plant the ball is therefore
+// of an unplanted foot, that would be below it, held where it is horizontally (a
+// height-only constraint let the leg swing the foot by decimetres in a frame). Inside a plant the ball is therefore
 // fixed to tolerance_m wherever the leg reaches (unconverged_frames counts the rest).
 //
 // Pose change: RMS over frames and non-root channels of theta - theta_raw (degrees).
@@ -73,22 +77,17 @@ struct FootPlantingOptions {
   // A swinging foot is held this high above the floor instead, times 1 - its plant weight
   // (synthesis sets the model's learned GaitRootModel::swing_clearance_m).
   double swing_clearance_m = 0.0;
-  // Height of a plant's target: "landed", where the ball touched down (raw pose at the
-  // plant's first frame) but not below the stance height (a foot that lands high stays
-  // there instead of dropping); "stance", always the floor plus the stance height.
-  std::string plant_height = "landed";
+  // Height of a plant's target: "stance", the floor plus the learned stance height;
+  // "landed", where the ball touched down (raw pose at the plant's first frame) but not
+  // below the stance height (measured: the feet then stand 2-4 cm high, half the
+  // walk's contact frames lost; docs/synthesis.md).
+  std::string plant_height = "stance";
   // A plant whose raw ball is lower than own_plant_height_m above the floor (and not
   // below it) and slower than own_plant_speed_mps horizontally in every frame already
-  // stands: it is left alone (0: never; synthesis sets the model's learned contact
-  // thresholds).
+  // stands: it is left alone (0: never; synthesis sets the learned contact height and
+  // the training clips' own skating speed).
   double own_plant_height_m = 0.0;
   double own_plant_speed_mps = 0.0;
-  // > 0: each plant's blend in and out is lengthened so that the correction it ramps
-  // moves the ball no faster than this (m/s), up to max_blend_frames, a blend out
-  // never past the foot's next plant. 0.5 m/s is the skate speed of mocap/realism.h:
-  // a ramp slower than that is not a skate by the GMD definition.
-  double blend_speed_mps = 0.5;
-  int max_blend_frames = 30;
   int min_plant_frames = 3;
   int max_iterations = 30;
   double max_step_deg = 10.0;  // largest change of an unknown per iteration
@@ -101,7 +100,6 @@ struct FootPlantingOptions {
 struct FootPlantingSummary {
   int plants = 0;
   int own_plants = 0;                 // of them, left alone (the raw foot stands)
-  int longest_blend_frames = 0;
   int planted_frames = 0;             // frames with some foot at full weight
   double pose_change_rms_deg = 0.0;   // non-root channels against the raw motion
   double pose_change_max_deg = 0.0;

@@ -165,6 +165,10 @@ bool GaitSynthesisOptions::IsValid(std::string* error) const {
     *error = "switch_timing must be \"length\" or \"contact\", got \"" + switch_timing + "\"";
     return false;
   }
+  if (switch_blend_frames < 0 || switch_blend_frames > 1000) {
+    *error = "switch_blend_frames must be in [0, 1000], got " + std::to_string(switch_blend_frames);
+    return false;
+  }
   if (!(contact_window_min > 0.0) || !(contact_window_max > contact_window_min) ||
       !(contact_window_max <= 10.0)) {
     *error = "contact_window_min must be > 0 and < contact_window_max <= 10";
@@ -419,6 +423,46 @@ Status SynthesizeByContact(const GaitModel& model, const Skeleton& skeleton,
   return Status::Ok();
 }
 
+// Each segment starts from a drawn initial state, not where the previous one ended: the
+// pose and the root features jump at every switch (a pop of every foot point). Over the
+// first `blend` frames of segment s the outputs and root features become
+//   (1 - w_k) z_prev[k] + w_k z[t_s + k],   w_k = smoothstep((k + 1) / (blend + 1)),
+// z_prev the previous segment's deterministic run continued k frames past its end (its
+// state map; a phase map holds its last bin).
+void BlendSwitches(const GaitModel& model, const std::vector<int>& starts, const std::vector<int>& modes,
+                   const std::vector<Eigen::VectorXd>& x0, int blend, Eigen::MatrixXd* components,
+                   Eigen::MatrixXd* features) {
+  const int T = static_cast<int>(components->cols());
+  for (size_t s = 1; s < starts.size(); ++s) {
+    const int begin = starts[s];
+    const int end = s + 1 < starts.size() ? starts[s + 1] : T;
+    const int K = std::min(blend, end - begin);
+    if (K < 1) continue;
+    const int l = modes[s - 1];
+    const int previous = begin - starts[s - 1];
+    Eigen::MatrixXd states;
+    const Eigen::MatrixXd y = Simulate(model.switching.modes[l].model, x0[s - 1], previous + K,
+                                       Eigen::MatrixXd(), &states);
+    Eigen::MatrixXd r;
+    if (features != nullptr) {
+      const RootOutputMap& map = model.root_motion.modes[l];
+      if (model.root_motion.kind == "phase") {
+        r = map.phase_mean.col(map.phase_mean.cols() - 1).replicate(1, K);
+      } else {
+        r = (map.C * states.middleCols(previous, K)).colwise() + map.d;
+      }
+    }
+    for (int k = 0; k < K; ++k) {
+      double w = (k + 1.0) / (K + 1.0);
+      w = w * w * (3.0 - 2.0 * w);
+      components->col(begin + k) = (1.0 - w) * y.col(previous + k) + w * components->col(begin + k);
+      if (features != nullptr) {
+        features->col(begin + k) = (1.0 - w) * r.col(k) + w * features->col(begin + k);
+      }
+    }
+  }
+}
+
 // Realism and gait statistics of every training clip read from the files (model files
 // before version 3, which do not hold them).
 Status TrainingMeans(const GaitModel& model, const std::string& model_dir,
@@ -548,6 +592,18 @@ Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
   out.components = trajectory.outputs;
   out.switches = trajectory.Switches();
   out.modes = trajectory.modes;
+  std::vector<Eigen::VectorXd> segment_x0;
+  for (size_t s = 0; s < trajectory.modes.size(); ++s) {
+    segment_x0.push_back(model.switching.modes[trajectory.modes[s]]
+                             .initial_states[trajectory.initial_state_indices[s]]);
+  }
+  Eigen::MatrixXd features;
+  if (modelled) {
+    features = SwitchingRootFeatures(model, trajectory.segment_starts, trajectory.modes, segment_x0,
+                                     options.frames);
+  }
+  BlendSwitches(model, trajectory.segment_starts, trajectory.modes, segment_x0, options.switch_blend_frames,
+                &out.components, modelled ? &features : nullptr);
   RootMap root_map;
   const RootMap* root = nullptr;
   out.root_source = modelled ? "modelled" : "line";
@@ -558,25 +614,16 @@ Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
   }
   SLDS_RETURN_IF_ERROR(ComponentsToMotion(model, out.skeleton, out.components, root,
                                           &out.raw_motion, &out.missing_channels));
-  if (modelled) {
-    std::vector<Eigen::VectorXd> x0;
-    for (size_t s = 0; s < trajectory.modes.size(); ++s) {
-      x0.push_back(model.switching.modes[trajectory.modes[s]]
-                       .initial_states[trajectory.initial_state_indices[s]]);
-    }
-    const Eigen::MatrixXd features = SwitchingRootFeatures(
-        model, trajectory.segment_starts, trajectory.modes, x0, options.frames);
-    SLDS_RETURN_IF_ERROR(ModelledRoot(model, out.skeleton, features, &out.raw_motion));
-  }
+  if (modelled) SLDS_RETURN_IF_ERROR(ModelledRoot(model, out.skeleton, features, &out.raw_motion));
   out.motion = out.raw_motion;
   out.planted = options.plant_feet && model.root_motion.present;
   GaitSynthesisOptions planting_options = options;
   planting_options.planting.swing_clearance_m = model.root_motion.swing_clearance_m;
-  // What the model's own motion must do for a plant to be left alone: the learned
-  // low-and-slow thresholds of a training contact.
-  if (options.leave_own_plants) {
+  // What the model's own motion must do for a plant to be left alone: below the
+  // learned contact height and no faster than the training feet themselves skate.
+  if (options.leave_own_plants && model.reference.present) {
     planting_options.planting.own_plant_height_m = model.root_motion.contact_height_m;
-    planting_options.planting.own_plant_speed_mps = model.root_motion.contact_speed_mps;
+    planting_options.planting.own_plant_speed_mps = model.reference.mean.skating_mean_mps;
   }
   if (out.planted) {
     out.contacts = ScheduleContacts(model, trajectory.segment_starts, trajectory.modes, options.frames);

@@ -10,7 +10,11 @@
 // schedule) comes down to the training clips' mean landing ankle height above the
 // model's floor (SynthesisReference, version-3 files); a segment without such a frame
 // ends at its drawn length (length_fallbacks counts them). Both draw the same random
-// numbers in the same order. Linear model: the deterministic simulation
+// numbers in the same order. Each segment starts from its drawn initial state, not
+// where the previous one ended, so pose and root jump at every switch (pops of 15-45
+// m/s at the feet); over the first switch_blend_frames frames of each segment the PCA
+// components and root features cross-fade, (1 - w_k) z_prev[k] + w_k z[k] with w_k a
+// smooth step, z_prev the previous segment's deterministic run continued past its end. Linear model: the deterministic simulation
 // of model.linear from model.linear_x0 for the same number of frames (what a single
 // linear model generates). Either output y (q x T PCA components) becomes a motion on
 // the training skeleton:
@@ -39,9 +43,9 @@
 // (plant_feet), the feet are planted (gait/foot_planting.h): the switching synthesis
 // where its schedule says a foot stands (ScheduleContacts), the linear model, which has
 // no schedule, where its foot is low and slow by the learned thresholds
-// (LowAndSlowContacts); each ball planted where it landed, a plant whose raw foot is
-// already low and slow by the learned thresholds left alone, the blends lengthened so
-// that no correction moves a foot faster than planting.blend_speed_mps. result.motion and linear_motion are the planted motions,
+// (LowAndSlowContacts); a plant whose raw ball already stands (below the learned
+// contact height, slower than the training clips' own skating) is left alone
+// (leave_own_plants). result.motion and linear_motion are the planted motions,
 // raw_motion and linear_raw_motion the raw ones. A version-1 model is synthesized
 // with the old rule, unplanted, and result.root_warning says so.
 //
@@ -104,8 +108,13 @@ struct GaitSynthesisOptions {
   bool plant_feet = true;        // version-2 models: plant the feet (above)
   // When a segment ends: "length" (at its drawn length, the paper's rule) or
   // "contact" (when the swing foot reaches the ground, below; needs a version-3 model).
-  std::string switch_timing = "contact";
-  // Leave a plant alone where the raw foot already stands by the learned thresholds.
+  // "length" is the default by the measurements in docs/synthesis.md (six models, four
+  // people: "contact" raises the foot-speed percentiles).
+  std::string switch_timing = "length";
+  // Each switch cross-fades the previous segment, continued past its end, into the new
+  // one over this many frames (0: none; below).
+  int switch_blend_frames = 12;
+  // Leave a plant alone where the raw foot already stands (above).
   bool leave_own_plants = true;
   // "contact": the switch is searched in [min, max) times the mode's mean length.
   double contact_window_min = 0.5;

@@ -62,8 +62,6 @@ TEST_F(FootPlantingTest, APlantedBallStaysOnItsTargetAndFramesBeforeItAreUntouch
   const Eigen::Vector3d floor(lowest - 0.005, 0.0, 0.0);
   const Eigen::Vector2d stance(0.03, 0.035);
   FootPlantingOptions options;
-  options.plant_height = "stance";
-  options.blend_speed_mps = 0.0;  // fixed blends (the lengthening is tested below)
   Motion planted;
   FootPlantingSummary summary;
   const Status status = PlantFeet(skeleton_, raw, contacts, floor, stance, options, &planted, &summary);
@@ -171,6 +169,7 @@ TEST_F(FootPlantingTest, ALandedBallStaysAtTheHeightItTouchedDownAt) {
   // A stance height of 0: the ball landed above it, so it stays where it landed
   // ("landed"); "stance" would drop it to the floor.
   FootPlantingOptions options;
+  options.plant_height = "landed";
   Motion planted;
   FootPlantingSummary summary;
   ASSERT_TRUE(PlantFeet(skeleton_, raw, contacts, floor, Eigen::Vector2d::Zero(), options, &planted,
@@ -182,39 +181,15 @@ TEST_F(FootPlantingTest, ALandedBallStaysAtTheHeightItTouchedDownAt) {
   }
 }
 
-TEST_F(FootPlantingTest, LongerBlendsRampTheCorrectionMoreSlowly) {
-  // The root dragged 6 m/s: at lift-off the planted ball is far from where the raw
-  // pose would put it, and a 6-frame blend releases it in a jump.
-  Motion raw = motion_;
-  for (int t = 0; t < raw.num_frames(); ++t) raw.values(0, t) += 0.05 * t;
-  ContactMask contacts = ContactMask::Constant(2, raw.num_frames(), false);
-  const int begin = 60, end = 100;
-  contacts.row(0).segment(begin, end - begin).setConstant(true);
-  const Eigen::Vector3d floor(Ball(raw, 0).row(1).minCoeff() - 0.02, 0.0, 0.0);
-  FootPlantingOptions fixed, lengthened;
-  fixed.blend_speed_mps = 0.0;
-  lengthened.max_blend_frames = 60;
-  Motion a, b;
-  FootPlantingSummary sa, sb;
-  ASSERT_TRUE(PlantFeet(skeleton_, raw, contacts, floor, Eigen::Vector2d(0.02, 0.02), fixed, &a, &sa).ok());
-  ASSERT_TRUE(PlantFeet(skeleton_, raw, contacts, floor, Eigen::Vector2d(0.02, 0.02), lengthened, &b, &sb).ok());
-  EXPECT_EQ(sa.longest_blend_frames, fixed.blend_frames);
-  EXPECT_GT(sb.longest_blend_frames, fixed.blend_frames);
-  EXPECT_LE(sb.longest_blend_frames, 60);
-  // The fastest ball frame after lift-off, against the raw ball's own speed there.
-  const Eigen::Matrix3Xd fa = Ball(a, 0), fb = Ball(b, 0), fr = Ball(raw, 0);
-  double jump_a = 0.0, jump_b = 0.0;
-  for (int t = end; t < std::min(raw.num_frames(), end + 60); ++t) {
-    jump_a = std::max(jump_a, Speed(fa, t, raw.sample_rate_hz) - Speed(fr, t, raw.sample_rate_hz));
-    jump_b = std::max(jump_b, Speed(fb, t, raw.sample_rate_hz) - Speed(fr, t, raw.sample_rate_hz));
-  }
-  EXPECT_LT(jump_b, 0.5 * jump_a) << jump_a << " " << jump_b;
-}
-
 TEST_F(FootPlantingTest, APlantWhereTheRawFootAlreadyStandsIsLeftAlone) {
   // The captured walk: find a run of 20 frames where the left ball is slow and low.
   const Eigen::Matrix3Xd ball = Ball(motion_, 0);
-  const double floor_height = std::min(Ball(motion_, 0).row(1).minCoeff(), Toe(motion_, 0).row(1).minCoeff()) - 0.002;
+  // The floor 2 mm below every foot point, so that no point needs holding above it.
+  double floor_height = 1e9;
+  for (int f = 0; f < 2; ++f) {
+    floor_height = std::min({floor_height, Ball(motion_, f).row(1).minCoeff(), Toe(motion_, f).row(1).minCoeff()});
+  }
+  floor_height -= 0.002;
   const double rate = motion_.sample_rate_hz;
   int begin = -1;
   for (int t = 1; t + 20 < motion_.num_frames() && begin < 0; ++t) {

@@ -369,6 +369,52 @@ TEST_F(SldsSynthesizeTest, ProgramWritesReadableFilesAndIsSeeded) {
   EXPECT_NE(ReadText(testing::TempPath("synth_a.amc")), ReadText(testing::TempPath("synth_c.amc")));
 }
 
+// The cross-fade at the switches: identical outside the first switch_blend_frames of
+// each segment, and there (1 - w) times the previous segment continued plus w times the
+// new one, so the jump from a segment's last frame into the next shrinks.
+TEST_F(SldsSynthesizeTest, SwitchesCrossFadeFromThePreviousSegmentContinued) {
+  AddRootMotion(&model_);
+  GaitSynthesisOptions options;
+  options.frames = 300;
+  options.seed = 3;
+  options.switch_blend_frames = 0;
+  GaitSynthesisResult sharp, blended;
+  ASSERT_TRUE(SynthesizeGait(model_, "", options, &sharp).ok());
+  options.switch_blend_frames = 12;
+  ASSERT_TRUE(SynthesizeGait(model_, "", options, &blended).ok());
+  ASSERT_EQ(sharp.switches, blended.switches);
+  ASSERT_GE(sharp.switches.size(), 3u);
+  std::vector<int> starts = {0};
+  for (int t : sharp.switches) starts.push_back(t);
+  for (size_t s = 1; s < starts.size(); ++s) {
+    const int t0 = starts[s];
+    const int previous = t0 - starts[s - 1];
+    // The previous segment's own run (the bank state that reproduces it), continued.
+    const SwitchingMode& mode = model_.switching.modes[sharp.modes[s - 1]];
+    Eigen::MatrixXd continued;
+    for (const Eigen::VectorXd& x0 : mode.initial_states) {
+      const Eigen::MatrixXd run = Simulate(mode.model, x0, previous + 12);
+      if ((run.leftCols(previous) - sharp.components.middleCols(starts[s - 1], previous)).norm() < 1e-9) {
+        continued = run;
+      }
+    }
+    ASSERT_EQ(continued.cols(), previous + 12) << "no bank state reproduces segment " << s - 1;
+    for (int k = 0; k < 12 && t0 + k < 300; ++k) {
+      const double v = (k + 1.0) / 13.0, w = v * v * (3 - 2 * v);
+      const Eigen::VectorXd expected = (1 - w) * continued.col(previous + k) + w * sharp.components.col(t0 + k);
+      EXPECT_LT((blended.components.col(t0 + k) - expected).cwiseAbs().maxCoeff(), 1e-9) << t0 + k;
+    }
+    if (s + 1 < starts.size() && starts[s + 1] - t0 > 12) {
+      for (int t = t0 + 12; t < starts[s + 1]; ++t) {
+        EXPECT_EQ(blended.components.col(t), sharp.components.col(t)) << t;
+      }
+    }
+    const double jump_sharp = (sharp.components.col(t0) - sharp.components.col(t0 - 1)).norm();
+    const double jump_blended = (blended.components.col(t0) - blended.components.col(t0 - 1)).norm();
+    EXPECT_LT(jump_blended, jump_sharp) << t0;
+  }
+}
+
 // A version-3 model is enough: with its training files deleted the program still
 // synthesizes and scores against the training realism stored in it, while the same
 // model without skeleton and reference (a version-2 file) cannot.
