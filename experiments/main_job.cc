@@ -17,7 +17,9 @@
 //                filmstrips (training above, synthesis below), foot plots, realism
 //                (foot skating, penetration, contact fraction, skate ratio) and gait
 //                statistics beside the training clips and the linear model, raw and
-//                planted.
+//                planted; the realism table (with foot-speed p99 and maximum and the
+//                landing ankle) and an animated GIF (training | switching | linear) per
+//                gait.
 //   5. report    results/report.md with every figure and table.
 #include <chrono>
 #include <cmath>
