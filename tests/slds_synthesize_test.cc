@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "slds/estimation/pca.h"
+#include "slds/gait/root_motion.h"
 #include "slds/mocap/bvh.h"
 #include "slds/mocap/motion.h"
 #include "slds/models/file_util.h"
@@ -366,6 +367,109 @@ TEST_F(SldsSynthesizeTest, ProgramWritesReadableFilesAndIsSeeded) {
             ReadText(testing::TempPath("synth_b.json")));
   ASSERT_EQ(RunProgram("synth_c", 8, 240, &output), 0) << output;
   EXPECT_NE(ReadText(testing::TempPath("synth_a.amc")), ReadText(testing::TempPath("synth_c.amc")));
+}
+
+// The cross-fade at the switches: identical outside the first switch_blend_frames of
+// each segment, and there (1 - w) times the previous segment continued plus w times the
+// new one, so the jump from a segment's last frame into the next shrinks.
+TEST_F(SldsSynthesizeTest, SwitchesCrossFadeFromThePreviousSegmentContinued) {
+  AddRootMotion(&model_);
+  GaitSynthesisOptions options;
+  options.frames = 300;
+  options.seed = 3;
+  options.switch_blend_frames = 0;
+  GaitSynthesisResult sharp, blended;
+  ASSERT_TRUE(SynthesizeGait(model_, "", options, &sharp).ok());
+  options.switch_blend_frames = 12;
+  ASSERT_TRUE(SynthesizeGait(model_, "", options, &blended).ok());
+  ASSERT_EQ(sharp.switches, blended.switches);
+  ASSERT_GE(sharp.switches.size(), 3u);
+  std::vector<int> starts = {0};
+  for (int t : sharp.switches) starts.push_back(t);
+  for (size_t s = 1; s < starts.size(); ++s) {
+    const int t0 = starts[s];
+    const int previous = t0 - starts[s - 1];
+    // The previous segment's own run (the bank state that reproduces it), continued.
+    const SwitchingMode& mode = model_.switching.modes[sharp.modes[s - 1]];
+    Eigen::MatrixXd continued;
+    for (const Eigen::VectorXd& x0 : mode.initial_states) {
+      const Eigen::MatrixXd run = Simulate(mode.model, x0, previous + 12);
+      if ((run.leftCols(previous) - sharp.components.middleCols(starts[s - 1], previous)).norm() < 1e-9) {
+        continued = run;
+      }
+    }
+    ASSERT_EQ(continued.cols(), previous + 12) << "no bank state reproduces segment " << s - 1;
+    for (int k = 0; k < 12 && t0 + k < 300; ++k) {
+      const double v = (k + 1.0) / 13.0, w = v * v * (3 - 2 * v);
+      const Eigen::VectorXd expected = (1 - w) * continued.col(previous + k) + w * sharp.components.col(t0 + k);
+      EXPECT_LT((blended.components.col(t0 + k) - expected).cwiseAbs().maxCoeff(), 1e-9) << t0 + k;
+    }
+    if (s + 1 < starts.size() && starts[s + 1] - t0 > 12) {
+      for (int t = t0 + 12; t < starts[s + 1]; ++t) {
+        EXPECT_EQ(blended.components.col(t), sharp.components.col(t)) << t;
+      }
+    }
+    const double jump_sharp = (sharp.components.col(t0) - sharp.components.col(t0 - 1)).norm();
+    const double jump_blended = (blended.components.col(t0) - blended.components.col(t0 - 1)).norm();
+    EXPECT_LT(jump_blended, jump_sharp) << t0;
+  }
+}
+
+// A version-3 model is enough: with its training files deleted the program still
+// synthesizes and scores against the training realism stored in it, while the same
+// model without skeleton and reference (a version-2 file) cannot.
+TEST_F(SldsSynthesizeTest, RunsFromTheModelFileAloneWithTheTrainingFilesDeleted) {
+  AddRootMotion(&model_);
+  const std::string asf = testing::TempPath("deleted_35.asf"), amc = testing::TempPath("deleted_35_01.amc");
+  ASSERT_TRUE(WriteFileAtomically(asf, ReadText(asf_)).ok());
+  ASSERT_TRUE(WriteFileAtomically(amc, ReadText(amc_)).ok());
+  model_.training_asf = {asf};
+  model_.training_amc = {amc};
+  const std::string old_path = testing::TempPath("deleted_model_v2.json");
+  ASSERT_TRUE(WriteGaitModel(model_, old_path).ok());
+  Skeleton skeleton;
+  Motion motion;
+  ASSERT_TRUE(ReadAsfAmc(asf, amc, &skeleton, &motion).ok());
+  ASSERT_TRUE(ComputeSynthesisReference({skeleton}, {motion}, RealismOptions(), &model_.reference).ok());
+  model_.skeleton = skeleton;
+  model_.has_skeleton = true;
+  const std::string path = testing::TempPath("deleted_model_v3.json");
+  ASSERT_TRUE(WriteGaitModel(model_, path).ok());
+  // With the files: the reference scores are those of the clip itself.
+  std::string output;
+  const std::string stem = testing::TempPath("deleted_synth");
+  const std::string flags = " --frames=150 --seed=4 --amc_out=" + stem + ".amc --bvh_out=" + stem +
+                            ".bvh --summary_json=" + stem + ".json";
+  ASSERT_EQ(testing::RunCommand(testing::ProgramPath("slds_synthesize") + " --model=" + path + flags, &output), 0)
+      << output;
+  const std::string with_files = ReadText(stem + ".amc");
+  std::remove(asf.c_str());
+  std::remove(amc.c_str());
+  ASSERT_FALSE(std::ifstream(amc).good());
+  ASSERT_EQ(testing::RunCommand(testing::ProgramPath("slds_synthesize") + " --model=" + path + flags, &output), 0)
+      << output;
+  EXPECT_EQ(ReadText(stem + ".amc"), with_files);
+  const nlohmann::json json = testing::ReadJsonOrFail(stem + ".json");
+  EXPECT_EQ(json["reference_source"], "model file");
+  EXPECT_FALSE(json.contains("format_warning"));
+  ASSERT_TRUE(json["realism"].contains("training"));
+  EXPECT_EQ(json["realism"]["training"]["skating_mean_mps"].get<double>(),
+            model_.reference.first_clip.skating_mean_mps);
+  ASSERT_GE(json["realism_table"].size(), 5u);
+  EXPECT_EQ(json["realism_table"][0]["motion"], "training (mean of 1 clips)");
+  EXPECT_TRUE(json["realism_table"][1].contains("foot_speed_p99_mps"));
+  EXPECT_TRUE(json["realism_table"][1].contains("landing_ankle_height_m"));
+  EXPECT_NE(output.find("| motion | skating (m/s)"), std::string::npos) << output;
+  // A training figure needs the training file: refused, naming the flag.
+  EXPECT_EQ(testing::RunCommand(testing::ProgramPath("slds_synthesize") + " --model=" + path + flags +
+                                    " --comparison_filmstrip_png=" + stem + ".png",
+                                &output),
+            2);
+  EXPECT_NE(output.find("--comparison_filmstrip_png"), std::string::npos) << output;
+  // The version-2 file warns and then cannot find its skeleton.
+  EXPECT_EQ(testing::RunCommand(testing::ProgramPath("slds_synthesize") + " --model=" + old_path + flags, &output), 2);
+  EXPECT_NE(output.find("format_version 2 model file without an embedded skeleton"), std::string::npos) << output;
+  EXPECT_NE(output.find("deleted_35.asf"), std::string::npos) << output;
 }
 
 TEST_F(SldsSynthesizeTest, BadModelFileIsOneLineAndExitTwo) {
