@@ -16,6 +16,8 @@ option(SLDS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SLDS_BUILD_EXPERIMENTS "Build the experiment programs" ON)
 option(SLDS_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(SLDS_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+option(SLDS_BUILD_PYTHON "Build the Python module slds in build/python (needs pybind11)" ON)
+# BUILD_SHARED_LIBS (CMake's own switch, default OFF) makes libslds a shared library.
 
 # Never -march=native: the packaged Ceres is built without it and Eigen's alignment
 # assumptions then differ between our objects and libceres (docs/design.md, "Measured facts").
@@ -35,6 +37,26 @@ endforeach()
 file(GLOB SLDS_SOURCES CONFIGURE_DEPENDS ${SLDS_SOURCE_GLOBS})
 add_library(slds ${SLDS_SOURCES})
 add_library(slds::slds ALIAS slds)
+# Versions of a 0.x library: every minor release may change the API and the ABI (the
+# semantic-versioning rule for 0.x, and this project's practice: 0.1 -> 0.2 moved headers
+# into gait/, made Status [[nodiscard]] and changed the model file format), patch releases
+# do not. So a consumer asking for 0.2 accepts 0.2.x only (SameMinorVersion; with
+# SameMajorVersion 0.9 would satisfy a request for 0.2), and the shared library's soname
+# carries major.minor (libslds.so.0.2). From 1.0 on, the major version alone.
+if(PROJECT_VERSION_MAJOR EQUAL 0)
+  set(SLDS_VERSION_COMPATIBILITY SameMinorVersion)
+  set(SLDS_SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+else()
+  set(SLDS_VERSION_COMPATIBILITY SameMajorVersion)
+  set(SLDS_SOVERSION ${PROJECT_VERSION_MAJOR})
+endif()
+set_target_properties(slds PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${SLDS_SOVERSION})
+get_target_property(SLDS_LIBRARY_TYPE slds TYPE)
+if(SLDS_LIBRARY_TYPE STREQUAL "SHARED_LIBRARY")
+  # Every symbol the library uses is resolved at its own link (a missing dependency fails
+  # here, not in a consumer).
+  target_link_options(slds PRIVATE LINKER:--no-undefined)
+endif()
 # Headers are included as "slds/<folder>/<name>.h", in the build tree as once installed:
 # build/include/slds is a link to the source tree, so only library folders are reachable
 # by that prefix and nothing outside them is on the library's include path.
@@ -47,6 +69,19 @@ endif()
 # directory of generated headers, and is installed as slds/models/version.h.
 set(SLDS_GENERATED_INCLUDE_DIR ${CMAKE_BINARY_DIR}/generated)
 configure_file(cmake/version.h.in ${SLDS_GENERATED_INCLUDE_DIR}/slds/models/version.h @ONLY)
+# The umbrella header slds/slds.h includes every public header (those installed below), so
+# it cannot fall behind the folders: it is generated from their headers at configure time.
+set(SLDS_HEADER_GLOBS "")
+foreach(dir ${SLDS_LIBRARY_FOLDERS})
+  list(APPEND SLDS_HEADER_GLOBS ${PROJECT_SOURCE_DIR}/${dir}/*.h)
+endforeach()
+file(GLOB SLDS_PUBLIC_HEADERS CONFIGURE_DEPENDS ${SLDS_HEADER_GLOBS})
+set(SLDS_UMBRELLA_INCLUDES "#include \"slds/models/version.h\"\n")
+foreach(header ${SLDS_PUBLIC_HEADERS})
+  file(RELATIVE_PATH relative ${PROJECT_SOURCE_DIR} ${header})
+  string(APPEND SLDS_UMBRELLA_INCLUDES "#include \"slds/${relative}\"\n")
+endforeach()
+configure_file(cmake/slds.h.in ${SLDS_GENERATED_INCLUDE_DIR}/slds/slds.h @ONLY)
 target_include_directories(slds PUBLIC
   $<BUILD_INTERFACE:${SLDS_BUILD_INCLUDE_DIR}>
   $<BUILD_INTERFACE:${SLDS_GENERATED_INCLUDE_DIR}>
@@ -68,6 +103,9 @@ if(SLDS_BUILD_TESTS)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
+if(SLDS_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 if(SLDS_BUILD_FUZZERS AND EXISTS ${PROJECT_SOURCE_DIR}/mocap/fuzz/CMakeLists.txt)
   add_subdirectory(mocap/fuzz)
 endif()
@@ -77,7 +115,8 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS slds EXPORT sldsTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # Public headers only: fuzzing helpers (mocap/fuzz) are not part of the library's API.
 foreach(dir ${SLDS_LIBRARY_FOLDERS})
   install(DIRECTORY ${dir}/ DESTINATION include/slds/${dir} FILES_MATCHING PATTERN "*.h"
@@ -85,12 +124,30 @@ foreach(dir ${SLDS_LIBRARY_FOLDERS})
 endforeach()
 install(FILES ${SLDS_GENERATED_INCLUDE_DIR}/slds/models/version.h
         DESTINATION include/slds/models)
+install(FILES ${SLDS_GENERATED_INCLUDE_DIR}/slds/slds.h DESTINATION include/slds)
+# pkg-config (slds.pc), relocatable: the prefix is found from the file's own folder, so
+# `cmake --install build --prefix DIR` gives a working DIR/.../pkgconfig/slds.pc.
+# Ceres ships no .pc file: it is named by -lceres (a shared library on Debian, which
+# brings its own dependencies). A static libslds needs it in Libs, a shared one only in
+# Libs.private.
+set(SLDS_PKGCONFIG_DIR ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+file(RELATIVE_PATH SLDS_PKGCONFIG_TO_PREFIX /prefix/${SLDS_PKGCONFIG_DIR} /prefix)
+string(REGEX REPLACE "/$" "" SLDS_PKGCONFIG_TO_PREFIX "${SLDS_PKGCONFIG_TO_PREFIX}")
+if(SLDS_LIBRARY_TYPE STREQUAL "SHARED_LIBRARY")
+  set(SLDS_PKGCONFIG_LIBS "-L\${libdir} -lslds")
+  set(SLDS_PKGCONFIG_LIBS_PRIVATE "-lceres")
+else()
+  set(SLDS_PKGCONFIG_LIBS "-L\${libdir} -lslds -lceres")
+  set(SLDS_PKGCONFIG_LIBS_PRIVATE "")
+endif()
+configure_file(cmake/slds.pc.in ${CMAKE_BINARY_DIR}/slds.pc @ONLY)
+install(FILES ${CMAKE_BINARY_DIR}/slds.pc DESTINATION ${SLDS_PKGCONFIG_DIR})
 install(FILES LICENSE CHANGELOG.md DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/slds)
 install(EXPORT sldsTargets NAMESPACE slds:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/slds)
 configure_package_config_file(cmake/sldsConfig.cmake.in
   ${CMAKE_BINARY_DIR}/sldsConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/slds)
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/sldsConfigVersion.cmake
-  COMPATIBILITY SameMajorVersion)
+  COMPATIBILITY ${SLDS_VERSION_COMPATIBILITY})
 install(FILES ${CMAKE_BINARY_DIR}/sldsConfig.cmake ${CMAKE_BINARY_DIR}/sldsConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/slds)

@@ -98,6 +98,7 @@ int main(int argc, char** argv) {
   slds::Outputs outputs;
   outputs.DeclareFolder("output_dir", FLAGS_num_shards > 1 && FLAGS_report_from.empty()
                                           ? std::string() : FLAGS_output_dir);
+  outputs.DeclareFigures("output_dir");  // the report's PNG figures
   outputs.Declare("summary_json", FLAGS_summary_json);
   outputs.OpenOrExit();
   std::vector<nlohmann::json> shards;

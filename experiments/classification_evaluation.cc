@@ -186,6 +186,7 @@ int main(int argc, char** argv) {
   const std::vector<std::string> tasks = slds::ParseStringListOrExit("tasks", FLAGS_tasks);
   slds::RequireFlagsOrExit({"output_dir"});
   slds::Outputs outputs;
+  outputs.DeclareFigures("output_dir");
   g_output_dir = outputs.OpenReportFolderOrExit(FLAGS_output_dir, FLAGS_summary_json);  // staged
   Load(FLAGS_cmu_dir, {"07_01", "07_02", "07_05", "07_09", "07_11", "35_01", "35_02", "35_03", "35_04"},
        "walk", true);

@@ -262,6 +262,7 @@ int main(int argc, char** argv) {
     slds::ExitWithFlagError("lag_unit", "expected frames or step_fraction");
   }
   slds::Outputs outputs;
+  if (FLAGS_figures) outputs.DeclareFigures("output_dir");
   OutputDir() = outputs.OpenReportFolderOrExit(FLAGS_output_dir, FLAGS_summary_json);  // staged
   const std::vector<Clip> clips = LoadClips();
   // Calibrations: all clips, and the two leave-one-subject-out folds.

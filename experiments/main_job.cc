@@ -375,6 +375,7 @@ int main(int argc, char** argv) {
   const auto job_start = std::chrono::steady_clock::now();
   slds::Outputs outputs;
   outputs.DeclareFolder("output_dir", FLAGS_output_dir);
+  outputs.DeclareFigures("output_dir");
   outputs.Declare("summary_json", FLAGS_summary_json);
   outputs.OpenOrExit();
   const std::string out = outputs.Path("output_dir");  // staged until the job succeeds

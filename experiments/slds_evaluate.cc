@@ -108,6 +108,7 @@ int main(int argc, char** argv) {
   slds::Outputs outputs;
   outputs.DeclareFolder("predictions_out", FLAGS_predictions_out);
   outputs.DeclareFolder("figures_out", FLAGS_figures_out);
+  outputs.DeclareFigures("figures_out");
   outputs.Declare("summary_json", FLAGS_summary_json);
   outputs.OpenOrExit();
   slds::GaitModel model;

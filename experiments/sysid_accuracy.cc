@@ -110,6 +110,7 @@ int Run() {
   const std::set<std::string> daisy_sets = ParseDaisySetsOrExit();
   Outputs outputs;
   outputs.DeclareFolder("output_dir", FLAGS_output_dir);
+  outputs.DeclareFigures("output_dir");
   outputs.Declare("summary_json", FLAGS_summary_json);
   outputs.OpenOrExit();
   const std::string output_dir = outputs.Path("output_dir");  // staged until the run succeeds

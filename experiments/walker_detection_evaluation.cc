@@ -291,6 +291,7 @@ int main(int argc, char** argv) {
   const std::vector<double> slopes = slds::ParseDoubleListOrExit("slopes", FLAGS_slopes);
   const std::vector<double> snrs = slds::ParseDoubleListOrExit("snr_db", FLAGS_snr_db);
   slds::Outputs outputs;
+  outputs.DeclareFigures("output_dir");
   OutputDir() = outputs.OpenReportFolderOrExit(FLAGS_output_dir, FLAGS_summary_json);  // staged
   std::ostringstream report;
   nlohmann::json summary;

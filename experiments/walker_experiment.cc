@@ -77,6 +77,7 @@ int Run() {
   if (FLAGS_output_dir.empty()) ExitWithFlagError("output_dir", "must not be empty");
   Outputs outputs;
   outputs.DeclareFolder("output_dir", FLAGS_output_dir);
+  outputs.DeclareFigures("output_dir");
   outputs.Declare("summary_json", FLAGS_summary_json);
   outputs.OpenOrExit();
 

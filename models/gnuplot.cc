@@ -12,6 +12,22 @@
 
 namespace slds {
 
+Status CheckGnuplotAvailable() {
+  const char* path = std::getenv("PATH");
+  const std::string directories = path == nullptr ? "" : path;
+  size_t start = 0;
+  while (start <= directories.size()) {
+    const size_t colon = directories.find(':', start);
+    std::string directory = directories.substr(
+        start, colon == std::string::npos ? std::string::npos : colon - start);
+    if (directory.empty()) directory = ".";  // an empty PATH entry is the working folder
+    if (::access((directory + "/gnuplot").c_str(), X_OK) == 0) return Status::Ok();
+    if (colon == std::string::npos) break;
+    start = colon + 1;
+  }
+  return Status::Error("gnuplot is not on PATH (apt-get install gnuplot-nox)");
+}
+
 std::string GnuplotQuote(const std::string& text) {
   std::string quoted = "'";
   for (char c : text) {

@@ -29,6 +29,11 @@ struct PlotOptions {
   bool keep_script = true;
 };
 
+// Ok when an executable "gnuplot" is on PATH (what RenderGnuplotPng runs), else an error
+// "gnuplot is not on PATH (apt-get install gnuplot-nox)". Programs call it before any
+// work when asked for a PNG, so that a figure that cannot be drawn fails at once.
+Status CheckGnuplotAvailable();
+
 // Runs gnuplot on the script with a pngcairo terminal and the output set. Fails with a
 // clear message if gnuplot is not installed or reports an error.
 Status RenderGnuplotPng(const std::string& script, const std::string& png_path,

@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # Installs what the build needs (Debian 12 packages, with apt-get; as root or via sudo),
-# then configures and builds the project in build/ (Release). Safe to run again.
+# then configures and builds the project in build/ (Release), the Python module included
+# (build/python: PYTHONPATH=build/python python3 -c "import slds"). Safe to run again.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake pkg-config libceres-dev libeigen3-dev libgoogle-glog-dev
           libgflags-dev libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
-          gnuplot-nox)
+          gnuplot-nox python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest)
 missing=()
 for package in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" ||

@@ -51,5 +51,39 @@ add_test(NAME consumer_project_builds_against_installed_package
     -DSLDS_SOURCE_DIR=${PROJECT_SOURCE_DIR}
     -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
     -DWORK_DIR=${CMAKE_BINARY_DIR}/consumer_test
+    -DCXX=${CMAKE_CXX_COMPILER}
+    -DEXPECTED_SOVERSION=${SLDS_SOVERSION}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(consumer_project_builds_against_installed_package PROPERTIES TIMEOUT 600)
+
+# The shared library (-DBUILD_SHARED_LIBS=ON). In a static build it is linked here from the
+# static library's own objects (compiled position-independent, CMAKE_POSITION_INDEPENDENT_CODE),
+# with the same VERSION and SOVERSION, so that CI checks the shared build, that it links with
+# every symbol resolved, and that a program runs against it, without compiling the library a
+# second time. A build configured with BUILD_SHARED_LIBS=ON checks its own libslds.so.
+get_target_property(SLDS_TYPE slds TYPE)
+if(SLDS_TYPE STREQUAL "SHARED_LIBRARY")
+  set(SLDS_SHARED_TARGET slds)
+else()
+  set(SLDS_SHARED_TARGET slds_shared_check)
+  add_library(slds_shared_check SHARED $<TARGET_OBJECTS:slds>)
+  set_target_properties(slds_shared_check PROPERTIES
+    OUTPUT_NAME slds VERSION ${PROJECT_VERSION} SOVERSION ${SLDS_SOVERSION}
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/shared_check)
+  target_link_libraries(slds_shared_check PUBLIC Eigen3::Eigen Ceres::ceres glog::glog
+                        nlohmann_json::nlohmann_json)
+  target_include_directories(slds_shared_check PUBLIC
+    $<TARGET_PROPERTY:slds,INTERFACE_INCLUDE_DIRECTORIES>)
+  target_link_options(slds_shared_check PRIVATE LINKER:--no-undefined)
+endif()
+# The README's C++ example, linked against the shared library and run on the shipped clips.
+add_executable(quickstart_shared ${PROJECT_SOURCE_DIR}/examples/quickstart.cc)
+target_link_libraries(quickstart_shared PRIVATE ${SLDS_SHARED_TARGET})
+add_test(NAME shared_library_runs_the_quickstart
+  COMMAND ${CMAKE_COMMAND}
+    -DPROGRAM=$<TARGET_FILE:quickstart_shared>
+    -DLIBRARY=$<TARGET_FILE:${SLDS_SHARED_TARGET}>
+    -DEXPECTED_SOVERSION=${SLDS_SOVERSION}
+    -DDATA_DIR=${PROJECT_SOURCE_DIR}/data/cmu
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_shared_test.cmake)
+set_tests_properties(shared_library_runs_the_quickstart PROPERTIES TIMEOUT 300)

@@ -1,14 +1,17 @@
 // Every program of build/bin behaves like a tool: --version prints "PROGRAM (slds)
 // VERSION", --helpon=PROGRAM names the program and its flags, and a program run with no
 // arguments either prints its usage and exits with code 2 or (walker_simulate only) runs
-// a quick default; none writes a file into the working directory.
+// a quick default; none writes a file into the working directory. Summaries carry the
+// library version, and a PNG output that cannot be drawn (no gnuplot) is refused first.
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <set>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "slds/models/version.h"
 #include "tests/testing/test_util.h"
@@ -103,6 +106,63 @@ TEST(ProgramToolsTest, LongJobsNeedTheirOutputFolder) {
     EXPECT_EQ(output, name + ": --output_dir: required (see --help)\n");
     EXPECT_TRUE(fs::is_empty(dir)) << name;
   }
+}
+
+TEST(ProgramToolsTest, SummariesCarryTheLibraryVersion) {
+  const std::string dir = EmptyFolder("version_summary");
+  const std::string summary = dir + "/summary.json";
+  std::string output;
+  ASSERT_EQ(testing::RunCommand(testing::ProgramPath("slds_detect") + " --input=" +
+                                    testing::RepoCmuDir() + "/35_01.amc --asf=" +
+                                    testing::RepoCmuDir() + "/35.asf --summary_json=" + summary,
+                                &output),
+            0)
+      << output;
+  std::ifstream file(summary);
+  const nlohmann::json json = nlohmann::json::parse(file);
+  EXPECT_EQ(json.at("slds_version").get<std::string>(), kVersion);
+}
+
+// Without gnuplot on PATH a PNG output is refused up front: exit 2, one line naming the
+// flag, nothing written (not the summary either, which the program would write later).
+TEST(ProgramToolsTest, APngThatCannotBeDrawnIsRefusedBeforeAnyWork) {
+  const std::string cmu = testing::RepoCmuDir();
+  const std::string no_gnuplot = EmptyFolder("no_gnuplot_bin");
+  struct Case {
+    std::string program, flags, flag;
+  };
+  const std::vector<Case> cases = {
+      {"slds_detect", "--input=" + cmu + "/35_01.amc --asf=" + cmu + "/35.asf",
+       "figure_png"},
+      {"mocap_info", "--asf=" + cmu + "/35.asf --amc=" + cmu + "/35_01.amc", "filmstrip_png"},
+  };
+  for (const Case& c : cases) {
+    const std::string dir = EmptyFolder("no_gnuplot_" + c.program);
+    std::string output;
+    const int code = testing::RunCommand(
+        "cd " + dir + " && /usr/bin/env PATH=" + no_gnuplot + " " +
+            testing::ProgramPath(c.program) + " " + c.flags + " --" + c.flag + "=" + dir +
+            "/figure.png --summary_json=" + dir + "/summary.json",
+        &output);
+    EXPECT_EQ(code, 2) << c.program << ":\n" << output;
+    EXPECT_EQ(output, c.program + ": --" + c.flag +
+                          ": cannot draw this PNG: gnuplot is not on PATH (apt-get install "
+                          "gnuplot-nox)\n")
+        << c.program;
+    EXPECT_TRUE(fs::is_empty(dir)) << c.program << " wrote before refusing";
+  }
+  // A folder of figures too (slds_evaluate --figures_out), before the model is read.
+  const std::string dir = EmptyFolder("no_gnuplot_slds_evaluate");
+  std::string output;
+  EXPECT_EQ(testing::RunCommand("cd " + dir + " && /usr/bin/env PATH=" + no_gnuplot + " " +
+                                    testing::ProgramPath("slds_evaluate") + " --model=" + dir +
+                                    "/missing.json --inputs=" + cmu + "/35_01.amc --figures_out=" +
+                                    dir + "/figures",
+                                &output),
+            2);
+  EXPECT_EQ(output, "slds_evaluate: --figures_out: cannot draw its figures: gnuplot is not on "
+                    "PATH (apt-get install gnuplot-nox)\n");
+  EXPECT_TRUE(fs::is_empty(dir));
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include <glog/logging.h>
 
 #include "slds/models/file_util.h"
+#include "slds/models/gnuplot.h"
 #include "slds/models/version.h"
 
 namespace slds {
@@ -299,6 +300,11 @@ void Outputs::DeclareFolder(const std::string& flag, const std::string& path) {
   entries_.push_back({flag, path, true, ""});
 }
 
+void Outputs::DeclareFigures(const std::string& flag) {
+  CHECK(!opened_) << "DeclareFigures before OpenOrExit";
+  figure_flags_.push_back(flag);
+}
+
 void Outputs::DeclareInput(const std::string& path) {
   if (opened_) {
     transaction_->AddInput(path);
@@ -317,6 +323,20 @@ void Outputs::OpenOrExit() {
   // Folders first, so that a file inside a new output folder is staged with it.
   std::stable_sort(entries_.begin(), entries_.end(),
                    [](const Entry& a, const Entry& b) { return a.folder > b.folder; });
+  // A PNG that cannot be drawn is refused before any work (not after it, at the figure).
+  for (const Entry& entry : entries_) {
+    const bool png = !entry.folder && entry.path.size() >= 4 &&
+                     entry.path.compare(entry.path.size() - 4, 4, ".png") == 0;
+    const bool figures = std::find(figure_flags_.begin(), figure_flags_.end(), entry.flag) !=
+                         figure_flags_.end();
+    if (entry.path.empty() || !(png || figures)) continue;
+    const Status gnuplot = CheckGnuplotAvailable();
+    if (!gnuplot.ok()) {
+      ExitWithFlagError(entry.flag, std::string(png ? "cannot draw this PNG: "
+                                                    : "cannot draw its figures: ") +
+                                        gnuplot.message());
+    }
+  }
   for (Entry& entry : entries_) {
     if (entry.path.empty()) continue;
     const Status status = entry.folder ? transaction_->AddFolder(entry.path, &entry.staged)
@@ -416,6 +436,7 @@ bool HasNonFinite(nlohmann::json* json, std::string* where) {
 std::string StagedSummaryText(const std::string& path, const nlohmann::json& summary,
                               std::string* staged_path) {
   nlohmann::json copy = summary;
+  if (copy.is_object() && !copy.contains("slds_version")) copy["slds_version"] = kVersion;
   std::string where;
   if (HasNonFinite(&copy, &where)) {
     ExitWithInputError(path + ": the summary holds a non-finite number at " + where +

@@ -62,7 +62,8 @@ std::vector<double> ParseDoubleListOrExit(const std::string& flag, const std::st
 
 // Writes the JSON object (pretty-printed) atomically to path if path is not empty: to
 // its staged path when path is a declared output (Outputs below), with staged paths in
-// strings replaced by final ones. Keys whose value is NaN or Inf are left out (a
+// strings replaced by final ones. An object summary gains "slds_version" (the library's
+// version, unless the program set it). Keys whose value is NaN or Inf are left out (a
 // quantity that does not exist); a non-finite number inside a list exits with code 2.
 void WriteSummaryOrExit(const std::string& path, const nlohmann::json& summary);
 
@@ -93,6 +94,9 @@ class Outputs {
 
   void Declare(const std::string& flag, const std::string& path);
   void DeclareFolder(const std::string& flag, const std::string& path);
+  // The output of --flag (declared before or after) draws PNG figures: OpenOrExit refuses
+  // it when gnuplot is not on PATH. Outputs whose path ends in .png need no call.
+  void DeclareFigures(const std::string& flag);
   // An input not named by a flag (e.g. a clip resolved from a folder).
   void DeclareInput(const std::string& path);
 
@@ -126,6 +130,7 @@ class Outputs {
   };
   std::vector<Entry> entries_;
   std::vector<std::string> extra_inputs_;
+  std::vector<std::string> figure_flags_;
   std::unique_ptr<OutputTransaction> transaction_;
   bool opened_ = false;
 };
