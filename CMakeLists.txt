@@ -50,7 +50,11 @@ else()
   set(SLDS_VERSION_COMPATIBILITY SameMajorVersion)
   set(SLDS_SOVERSION ${PROJECT_VERSION_MAJOR})
 endif()
-set_target_properties(slds PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${SLDS_SOVERSION})
+# No slds_EXPORTS define (the library marks no symbols for export): the objects of a shared
+# build are then those of the static one, which tests/CMakeLists.txt links into its
+# shared-library check.
+set_target_properties(slds PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${SLDS_SOVERSION}
+                      DEFINE_SYMBOL "")
 get_target_property(SLDS_LIBRARY_TYPE slds TYPE)
 if(SLDS_LIBRARY_TYPE STREQUAL "SHARED_LIBRARY")
   # Every symbol the library uses is resolved at its own link (a missing dependency fails

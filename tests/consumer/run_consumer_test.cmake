@@ -115,6 +115,10 @@ execute_process(COMMAND ${CXX} -std=c++17 ${SLDS_SOURCE_DIR}/examples/quickstart
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "c++ quickstart.cc $(pkg-config --cflags --libs slds) failed:\n${err}")
 endif()
+# A shared libslds in a prefix outside the loader's path is found as a user would find it.
+execute_process(COMMAND pkg-config --variable=libdir slds OUTPUT_VARIABLE pc_libdir
+                OUTPUT_STRIP_TRAILING_WHITESPACE)
+set(ENV{LD_LIBRARY_PATH} ${pc_libdir})
 execute_process(COMMAND ${WORK_DIR}/quickstart ${SLDS_SOURCE_DIR}/data/cmu
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 message(STATUS "quickstart (pkg-config) printed:\n${out}${err}")
