@@ -9,7 +9,7 @@
 //   >>> slds.detect_contacts(clip)["heel_strikes"]      # slds_detect's "switches"
 //   >>> model = slds.learn([clip, slds.load_clip("data/cmu/35_02.amc")], pca_components=4)
 //   >>> model.evaluate(slds.load_clip("data/cmu/35_03.amc"), horizons=[1, 10])["switching"]
-//   {1: 0.87..., 10: 2.9...}
+//   {1: 0.8704..., 10: 2.7569...}
 //   >>> model.synthesize(240, seed=1).write_bvh("walk.bvh")
 //   >>> model.save("walk.json"); slds.load_model("walk.json")
 //
