@@ -33,7 +33,6 @@
 #include <string>
 #include <vector>
 
-#include <glog/logging.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -87,6 +86,12 @@ std::shared_ptr<Clip> LoadClip(const std::string& path, const py::object& asf,
     throw py::value_error("load_clip: skeleton_map: this build of slds reads CMU ASF/AMC "
                           "clips only, whose joints it knows; skeleton maps arrive with "
                           "BVH support (pass None)");
+  }
+  // A path names one file: the clip-list syntax of the programs (commas, folders) is theirs.
+  if (path.empty()) throw py::value_error("load_clip: path is empty");
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) {
+    throw py::value_error("load_clip: " + path + " is a folder (expected one clip file)");
   }
   const std::string asf_path = asf.is_none() ? std::string() : asf.cast<std::string>();
   auto result = std::make_shared<Clip>();
@@ -397,13 +402,15 @@ std::shared_ptr<Model> LoadModel(const std::string& path) {
 
 PYBIND11_MODULE(slds, m) {
   m.doc() = "Switching linear dynamical systems of human gait (switches at ground contacts).";
-  // The library logs through glog; the module names itself once, unless its host did.
-  if (!google::IsGoogleLoggingInitialized()) google::InitGoogleLogging("slds");
+  // glog is not initialized here: slds logs only on request (log_progress) and Ceres
+  // rarely, to stderr either way, while another extension of the same process may
+  // initialize glog itself (a second InitGoogleLogging aborts).
   m.attr("__version__") = slds::kVersion;
 
-  static py::exception<std::runtime_error> error(m, "Error", PyExc_RuntimeError);
-  g_error_type = error.ptr();
-  error.doc() = "A failed library call; the message is the library's one-line Status.";
+  // Kept for the life of the process (a static would release it after the interpreter).
+  auto* error = new py::exception<std::runtime_error>(m, "Error", PyExc_RuntimeError);
+  g_error_type = error->ptr();
+  error->doc() = "A failed library call; the message is the library's one-line Status.";
 
   py::class_<Clip, std::shared_ptr<Clip>>(m, "Clip",
                                           "A gait clip: joint angles (degrees) of one trial.")

@@ -32,6 +32,16 @@ def test_a_clip_that_is_not_amc_names_its_line(tmp_path):
     assert message.startswith(str(bad)) and "\n" not in message
 
 
+def test_a_path_names_one_clip_file():
+    with pytest.raises(ValueError, match="path is empty"):
+        slds.load_clip("")
+    folder = clip_path("35_01").replace("/35_01.amc", "")
+    with pytest.raises(ValueError, match="is a folder"):
+        slds.load_clip(folder)
+    with pytest.raises(slds.Error, match="names 2 clips"):
+        slds.load_clip(clip_path("35_01") + "," + clip_path("35_02"))
+
+
 def test_skeleton_map_is_refused_until_bvh_support():
     with pytest.raises(ValueError, match="skeleton_map"):
         slds.load_clip(clip_path("35_01"), skeleton_map="map.json")
