@@ -1,6 +1,6 @@
 // Line and token helpers shared by the ASF, AMC and BVH readers (internal to mocap/).
 //
-// SplitTextLines cuts a file into lines (LF or CRLF; a lone trailing CR is dropped),
+// SplitTextLines cuts a file into lines (LF, CRLF or CR alone; a UTF-8 byte order mark at the start is skipped),
 // numbering them from 1, and refuses binary content: any byte below 0x20 other than
 // tab, CR and LF, or 0x7f, gives "PATH line N: unexpected byte 0x00 (expected ASCII
 // text)". Tokens are whitespace separated.
@@ -8,8 +8,8 @@
 //   std::vector<slds::TextLine> lines;
 //   SLDS_RETURN_IF_ERROR(slds::SplitTextLines(contents, "07.asf", &lines));
 //   std::vector<std::string> tokens = slds::SplitTokens(lines[0].text);
-#ifndef SLDS_MOCAP_TEXT_LINES_H_
-#define SLDS_MOCAP_TEXT_LINES_H_
+#ifndef SLDS_MOCAP_INTERNAL_TEXT_LINES_H_
+#define SLDS_MOCAP_INTERNAL_TEXT_LINES_H_
 
 #include <string>
 #include <vector>
@@ -47,4 +47,4 @@ std::string QuoteToken(const std::string& token);
 
 }  // namespace slds
 
-#endif  // SLDS_MOCAP_TEXT_LINES_H_
+#endif  // SLDS_MOCAP_INTERNAL_TEXT_LINES_H_
