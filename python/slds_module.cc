@@ -16,10 +16,11 @@
 // Which library call each Python call is (and so which program it agrees with):
 //   load_clip        ResolveClipSpecs + LoadGaitClip (gait/gait_data.h), as slds_learn and
 //                    slds_evaluate load their --inputs (angle-continuity repair included);
-//   detect_contacts  DetectClipEvents with the robust detector (gait/gait_pipeline.h) on the
-//                    clip's four leg angles: what slds_detect --input=CLIP reports;
+//   detect_contacts  DetectClipEvents with the robust detector (gait/gait_segmentation.h)
+//                    on the clip's four leg angles: what slds_detect --input=CLIP reports;
 //   learn            LearnGaitModel with GaitLearnOptions (keyword names = field names,
-//                    enums by the programs' spellings, e.g. mode_family="state_space");
+//                    enums by the programs' spellings, e.g. mode_family="state_space";
+//                    as in slds_learn, options the mode family never reads are refused);
 //   Model.evaluate   CheckGaitModelForUse + EvaluateGaitClip, slds_evaluate's defaults;
 //   Model.synthesize CheckGaitModelForUse + SynthesizeGait, slds_synthesize's defaults.
 //
@@ -322,6 +323,20 @@ std::shared_ptr<Model> Learn(const py::object& clips, const py::kwargs& kwargs) 
   const std::vector<const Clip*> list = ClipList(clips);
   slds::GaitLearnOptions options;
   ApplyOptions("learn", LearnSetters(), kwargs, &options);
+  // As slds_learn: an option the chosen mode family never reads is refused, not ignored.
+  const bool var_modes = options.mode_family == slds::ModeFamily::kAutoregressive;
+  for (const char* name :
+       {"mode_start", "refine_switch_times", "switch_window", "switching_max_iterations"}) {
+    if (var_modes && kwargs.contains(name)) {
+      throw py::value_error(std::string("learn(): ") + name +
+                            " has no effect with mode_family='var' (closed-form VAR modes, no "
+                            "joint Ceres problem); pass mode_family='state_space' to use it");
+    }
+  }
+  if (!var_modes && kwargs.contains("tie_weight")) {
+    throw py::value_error("learn(): tie_weight has no effect with mode_family='state_space' (it "
+                          "ties VAR modes)");
+  }
   auto model = std::make_shared<Model>();
   slds::Status status;
   {

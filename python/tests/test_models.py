@@ -128,6 +128,11 @@ def test_learn_options_by_name():
         slds.learn([clip], pca_components=0)
     with pytest.raises(ValueError, match="mode_family: expected var or state_space"):
         slds.learn([clip], mode_family="hmm")
+    # As slds_learn: options the mode family never reads are refused.
+    with pytest.raises(ValueError, match="switching_max_iterations has no effect"):
+        slds.learn([clip], switching_max_iterations=3)
+    with pytest.raises(ValueError, match="tie_weight has no effect"):
+        slds.learn([clip], mode_family="state_space", tie_weight=1.0)
     with pytest.raises(ValueError, match="no clips"):
         slds.learn([])
     with pytest.raises(TypeError, match="Clip"):
