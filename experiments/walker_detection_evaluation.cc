@@ -305,6 +305,7 @@ int main(int argc, char** argv) {
     }
   }
   slds::Outputs outputs;
+  outputs.DeclareFigures("output_dir");
   OutputDir() = outputs.OpenReportFolderOrExit(FLAGS_output_dir, FLAGS_summary_json);  // staged
   std::ostringstream report;
   nlohmann::json summary;
