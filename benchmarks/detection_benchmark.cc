@@ -20,27 +20,13 @@
 #include "slds/detection/projection_residual.h"
 #include "slds/detection/switch_detector.h"
 #include "slds/models/sequence.h"
+#include "../tests/testing/switching_benchmark_data.h"
 
 namespace {
 
-// m x T outputs: two modes (rotations of different frequencies mixed into m channels),
-// switching every 97 frames, plus small noise.
-Eigen::MatrixXd SwitchingData(int m, int T) {
-  Eigen::MatrixXd mix = Eigen::MatrixXd::Random(m, 4);
-  Eigen::MatrixXd y(m, T);
-  Eigen::Vector4d x(1.0, 0.0, 0.5, -0.3);
-  const double c0 = std::cos(0.1), s0 = std::sin(0.1), c1 = std::cos(0.23), s1 = std::sin(0.23);
-  for (int t = 0; t < T; ++t) {
-    const bool mode = (t / 97) % 2 == 1;
-    const double c = mode ? c1 : c0, s = mode ? s1 : s0;
-    const Eigen::Vector4d next(c * x(0) - s * x(1), s * x(0) + c * x(1),
-                               0.99 * x(2) + (mode ? 0.05 : -0.05), 0.98 * x(3));
-    x = next;
-    y.col(t) = mix * x;
-  }
-  y += 1e-3 * Eigen::MatrixXd::Random(m, T);
-  return y;
-}
+// m x T outputs: two modes switching every 97 frames, plus noise (shared with
+// tests/switch_detector_test.cc, which checks the robust detector's switches on it).
+Eigen::MatrixXd SwitchingData(int m, int T) { return slds::testing::SwitchingBenchmarkData(m, T); }
 
 void BM_ProjectionResidual(benchmark::State& state, int m, int i) {
   const int T = static_cast<int>(state.range(0));
@@ -73,6 +59,10 @@ void BM_Detect(benchmark::State& state, slds::DetectionMethod method, int m, int
   }
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(T));
   state.SetComplexityN(T);
+  // Robust: refits of M_hat, and how many were downdated from the plain fit (the rest
+  // re-factor their kept rows).
+  state.counters["refits"] = detection.refits;
+  state.counters["downdated"] = detection.refits_downdated;
 }
 
 void RegisterAll() {

@@ -24,6 +24,10 @@ std::vector<int> WindowMaxima(const Eigen::Ref<const Eigen::VectorXd>& x, int ha
   const int T = static_cast<int>(x.size());
   std::vector<int> peaks;
   for (int s = 0; s < T; ++s) {
+    // Most samples fail against a neighbour: test those first (the same condition).
+    if (half_width > 0 && ((s > 0 && x(s - 1) >= x(s)) || (s + 1 < T && x(s + 1) > x(s)))) {
+      continue;
+    }
     bool is_peak = true;
     for (int u = std::max(0, s - half_width); u <= std::min(T - 1, s + half_width); ++u) {
       // Earlier samples must be strictly lower, later ones not higher: a plateau

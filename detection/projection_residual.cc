@@ -8,6 +8,7 @@
 #include <sstream>
 #include <utility>
 
+#include <Eigen/Cholesky>
 #include <Eigen/QR>
 #include <Eigen/SVD>
 #include <glog/logging.h>
@@ -327,30 +328,26 @@ class HankelRowStream {
         ++rows;
       }
       if (rows == 0) break;
-      const int stride = ((rows + kLanes - 1) / kLanes) * kLanes;
-      std::fill(B, B + rows, 1.0);
-      int at = 0;
-      for (const auto& [first, length] : runs_) {
-        // Channel c of frames first .. first + length + depth - 2: the run's rows hold it
-        // at offsets c, c + m, .., c + (depth - 1) m, each one frame further on (the
-        // Hankel structure), so each of B's columns is a contiguous copy of part of it.
-        for (int c = 0; c < m_; ++c) {
-          const double* source = data_ + static_cast<Eigen::Index>(first) * m_ + c;
-          for (int u = 0; u < length + depth_ - 1; ++u) {
-            channel_[u] = source[static_cast<Eigen::Index>(u) * m_];
-          }
-          for (int d = 0; d < depth_; ++d) {
-            std::copy(channel_.begin() + d, channel_.begin() + d + length,
-                      B + static_cast<Eigen::Index>(1 + d * m_ + c) * stride + at);
-          }
+      GatherAndFold(rows, B, R);
+    }
+  }
+
+  // Folds the rows listed in `rows` (increasing) into R, as Fold does.
+  void FoldRows(const std::vector<int>& rows, double* R) {
+    double* B = buffer_.doubles();
+    size_t k = 0;
+    while (k < rows.size()) {
+      const size_t first = k;
+      runs_.clear();
+      for (; k < rows.size() && static_cast<int>(k - first) < block_; ++k) {
+        const int t = rows[k];
+        if (!runs_.empty() && runs_.back().first + runs_.back().second == t) {
+          ++runs_.back().second;
+        } else {
+          runs_.emplace_back(t, 1);
         }
-        at += length;
       }
-      for (int k = 0; k < n_; ++k) {
-        std::fill(B + static_cast<Eigen::Index>(k) * stride + rows,
-                  B + static_cast<Eigen::Index>(k + 1) * stride, 0.0);
-      }
-      FoldBlockIntoR(n_, stride / kLanes, R, B);
+      GatherAndFold(static_cast<int>(k - first), B, R);
     }
   }
 
@@ -362,6 +359,35 @@ class HankelRowStream {
       double* column = B + static_cast<Eigen::Index>(k) * stride;
       std::fill(column, column + stride, 0.0);
       std::copy(S.col(k).data(), S.col(k).data() + k + 1, column);
+    }
+    FoldBlockIntoR(n_, stride / kLanes, R, B);
+  }
+
+  // The `rows` rows of the runs in runs_ gathered into B (a short block zero-padded to a
+  // multiple of 4 rows, which changes nothing) and folded into R.
+  void GatherAndFold(int rows, double* B, double* R) {
+    const int stride = ((rows + kLanes - 1) / kLanes) * kLanes;
+    std::fill(B, B + rows, 1.0);
+    int at = 0;
+    for (const auto& [first, length] : runs_) {
+      // Channel c of frames first .. first + length + depth - 2: the run's rows hold it
+      // at offsets c, c + m, .., c + (depth - 1) m, each one frame further on (the
+      // Hankel structure), so each of B's columns is a contiguous copy of part of it.
+      for (int c = 0; c < m_; ++c) {
+        const double* source = data_ + static_cast<Eigen::Index>(first) * m_ + c;
+        for (int u = 0; u < length + depth_ - 1; ++u) {
+          channel_[u] = source[static_cast<Eigen::Index>(u) * m_];
+        }
+        for (int d = 0; d < depth_; ++d) {
+          std::copy(channel_.begin() + d, channel_.begin() + d + length,
+                    B + static_cast<Eigen::Index>(1 + d * m_ + c) * stride + at);
+        }
+      }
+      at += length;
+    }
+    for (int k = 0; k < n_; ++k) {
+      std::fill(B + static_cast<Eigen::Index>(k) * stride + rows,
+                B + static_cast<Eigen::Index>(k + 1) * stride, 0.0);
     }
     FoldBlockIntoR(n_, stride / kLanes, R, B);
   }
@@ -399,7 +425,10 @@ Eigen::MatrixXd HankelR(const double* data, int m, int T, int depth, int chunk_r
                      static_cast<int>(cache->excluded_columns.size()) == rows_total;
   // Without a cache one segment's R at a time (memory O(n^2 + block n)).
   Eigen::MatrixXd local;
-  if (cache != nullptr && !reuse) cache->segment_R.assign(segments, Eigen::MatrixXd());
+  if (cache != nullptr && !reuse) {
+    cache->segment_R.assign(segments, Eigen::MatrixXd());
+    cache->top.resize(0, 0);  // it belonged to other samples
+  }
   Eigen::MatrixXd R = Eigen::MatrixXd::Zero(n, n);
   for (int s = 0; s < segments; ++s) {
     const int begin = s * segment_rows;
@@ -421,6 +450,64 @@ Eigen::MatrixXd HankelR(const double* data, int m, int T, int depth, int chunk_r
     cache->excluded_columns = std::move(flags);
   }
   return R;
+}
+
+// The top rows [R11 R12] (p x n) of the R factor of the rows of H not flagged in
+// `excluded`, from those of the cache's last fit (cache.top, for cache.top_excluded)
+// when that is well conditioned (else false): the rows the new mask keeps and the last
+// one excluded are folded in (an update, backward stable), then the rows the new mask
+// excludes and the last one kept are taken out. With S the R factor of those rows
+// alone and P = S11 R11^-1 (them in the coordinates that whiten W_p over the rows
+// before the downdate), the remaining rows' Gram matrix is R11' (I - P'P) R11 for W_p
+// and R11' (R12 - P' S12) against Y_f, so with I - P'P = L L' (Cholesky):
+//   R11_kept = L' R11,   R12_kept = L^-1 (R12 - P' S12).
+// The eigenvalues of P'P are the removed rows' share of each direction of W_p; the
+// downdate is used only while the largest is at most max_share, so that rounding is
+// amplified by at most 1 / (1 - max_share) (1000 at the default 0.999), and R11 must
+// have full numerical rank.
+// Only the top p rows of R enter (the Householder steps of W_p's columns never touch
+// R's lower rows), so cache.top keeps p rows.
+bool UpdateTop(const double* data, int m, int T, int depth, int chunk_rows,
+               const std::vector<bool>& excluded, double rank_tolerance, double max_share,
+               ProjectionResidualCache* cache, Eigen::MatrixXd* top) {
+  const int n = 1 + depth * m;
+  const int p = 1 + (depth / 2) * m;
+  const int q = n - p;
+  const int rows_total = T - depth + 1;
+  if (cache->data != data || cache->channels != m || cache->frames != T ||
+      cache->depth != depth || cache->top.rows() != p || cache->top.cols() != n ||
+      static_cast<int>(cache->top_excluded.size()) != rows_total) {
+    return false;
+  }
+  std::vector<int> added, removed;
+  for (int t = 0; t < rows_total; ++t) {
+    const bool before = cache->top_excluded[t], now = excluded[t];
+    if (before && !now) added.push_back(t);
+    if (!before && now) removed.push_back(t);
+  }
+  HankelRowStream stream(data, m, depth, std::min(chunk_rows, rows_total));
+  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(n, n);
+  R.topRows(p) = cache->top;
+  stream.FoldRows(added, R.data());
+  const Eigen::MatrixXd R11 = R.topLeftCorner(p, p);
+  const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(R11).singularValues();
+  if (!(sv(p - 1) > rank_tolerance * sv(0))) return false;
+  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(n, n);
+  stream.FoldRows(removed, S.data());
+  // P = S11 R11^-1, from P R11 = S11.
+  const Eigen::MatrixXd P =
+      R11.triangularView<Eigen::Upper>().solve<Eigen::OnTheRight>(S.topLeftCorner(p, p));
+  const double largest = Eigen::JacobiSVD<Eigen::MatrixXd>(P).singularValues()(0);
+  cache->last_share = largest * largest;
+  if (!(largest * largest <= max_share)) return false;
+  Eigen::LLT<Eigen::MatrixXd> llt(Eigen::MatrixXd::Identity(p, p) - P.transpose() * P);
+  if (llt.info() != Eigen::Success) return false;
+  const Eigen::MatrixXd L = llt.matrixL();
+  top->resize(p, n);
+  top->leftCols(p) = L.transpose().triangularView<Eigen::Upper>() * R11;
+  top->rightCols(q) = L.triangularView<Eigen::Lower>().solve(
+      R.topRightCorner(p, q) - P.transpose() * S.topRightCorner(p, q));
+  return true;
 }
 
 Status CheckFinite(const Eigen::Ref<const Eigen::MatrixXd>& y) {
@@ -485,6 +572,10 @@ bool ProjectionResidualOptions::IsValid(std::string* error) const {
   }
   if (min_extra_columns < 0) {
     *error = "min_extra_columns must be >= 0";
+    return false;
+  }
+  if (!(max_downdate_share >= 0.0 && max_downdate_share < 1.0)) {
+    *error = "max_downdate_share must be in [0, 1)";
     return false;
   }
   return true;
@@ -557,12 +648,28 @@ Status ComputeProjectionResidual(const Eigen::Ref<const Eigen::MatrixXd>& y_in,
                            std::to_string(p + options.min_extra_columns) + " are needed");
     }
   }
-  const Eigen::MatrixXd R = HankelR(data, m, T, 2 * i, options.chunk_columns,
-                                    options.excluded_columns,
-                                    // A copy's address says nothing about its samples.
-                                    copy.size() == 0 ? cache : nullptr);
-  const Eigen::MatrixXd R11 = R.topLeftCorner(p, p);
-  const Eigen::MatrixXd R12 = R.topRightCorner(p, q);
+  // A copy's address says nothing about its samples: no cache for it.
+  ProjectionResidualCache* usable = copy.size() == 0 ? cache : nullptr;
+  Eigen::MatrixXd top;  // [R11 R12], p x (p + q)
+  if (usable != nullptr) {
+    std::vector<bool> mask = options.excluded_columns;
+    if (mask.empty()) mask.assign(j, false);
+    if (options.max_downdate_share > 0.0 &&
+        UpdateTop(data, m, T, 2 * i, options.chunk_columns, mask, options.rank_tolerance,
+                  options.max_downdate_share, usable, &top)) {
+      ++usable->downdates;
+    } else {
+      top = HankelR(data, m, T, 2 * i, options.chunk_columns, options.excluded_columns, usable)
+                .topRows(p);
+    }
+    usable->top = top;
+    usable->top_excluded = std::move(mask);
+  } else {
+    top = HankelR(data, m, T, 2 * i, options.chunk_columns, options.excluded_columns, nullptr)
+              .topRows(p);
+  }
+  const Eigen::MatrixXd R11 = top.leftCols(p);
+  const Eigen::MatrixXd R12 = top.rightCols(q);
   Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod;
   cod.setThreshold(options.rank_tolerance);
   cod.compute(R11);

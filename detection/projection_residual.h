@@ -93,6 +93,16 @@ struct ProjectionResidualOptions {
   // M_hat the between-switch predictor, so E_hat is (for exact data) zero away from
   // switches and its impulses are not smeared by the fit (a robust refit).
   std::vector<bool> excluded_columns;
+  // A fit through a ProjectionResidualCache that holds an earlier fit of the same
+  // samples takes its R factor from that fit, updated by the rows whose exclusion
+  // changed (ProjectionResidualCache explains how), when the rows taken out hold at
+  // most this share of every direction of W_p; a larger share, a rank-deficient W_p,
+  // or 0 here re-factors the kept rows (bit-identical to no cache). The result agrees
+  // with re-factoring to rounding (at most 1 / (1 - max_downdate_share) times more of
+  // it); in [0, 1). On the benchmark data (m = 4, i = 3) the robust detector's first
+  // refit removes 0.991 of one direction (its impulse columns hold most of the windows
+  // that straddle a switch), its later ones 0.03-0.11.
+  double max_downdate_share = 0.999;
 
   bool IsValid(std::string* error) const;
 };
@@ -117,15 +127,32 @@ struct ProjectionResidual {
 // (the same, unchanged data: only its address and size are checked) with the same
 // block_rows and chunk_columns, it re-factors only the segments whose excluded columns
 // changed (and does not check the samples for non-finite values again); samples that
-// are not contiguous columns (they are copied) do not use it. The result is the same,
+// are not contiguous columns (they are copied) do not use it. That much is the same,
 // bit for bit, as without the cache. Memory: one
 // n x n matrix per segment, n = 2 i m + 1 (1.2 MB for T = 1e6, m = 4, i = 3).
+//
+// Updating (options.max_downdate_share > 0): the cache also keeps the top rows
+// [R11 R12] of the last fit's R factor and its excluded columns. A refit then folds in
+// the rows it keeps that the last fit excluded (an update) and takes out the rows it
+// excludes that the last fit kept (a downdate), instead of re-factoring: with S =
+// [S11 S12; 0 S22] the R factor of the rows taken out, P = S11 R11^-1 (them in the
+// coordinates that whiten W_p) and I - P'P = L L', R11_kept = L' R11 and
+// R12_kept = L^-1 (R12 - P' S12) have the kept rows' Gram matrices. The eigenvalues of
+// P'P are the removed rows' share of each direction of W_p: the downdate is used only
+// while the largest is at most max_downdate_share (the rounding it adds is then at most
+// 1 / (1 - share) times QR's) and R11 is of full numerical rank; otherwise the kept
+// rows are re-factored. An updated refit is not bit-identical to re-factoring: it
+// agrees to rounding.
 struct ProjectionResidualCache {
   // What the segments were factored for (internal to ComputeProjectionResidual).
   const double* data = nullptr;
   int channels = 0, frames = 0, depth = 0, block = 0;
   std::vector<bool> excluded_columns;
   std::vector<Eigen::MatrixXd> segment_R;
+  Eigen::MatrixXd top;            // [R11 R12] of the last fit (empty until one)
+  std::vector<bool> top_excluded; // its excluded columns (all false: none)
+  int downdates = 0;              // fits updated from the last one (diagnostics, tests)
+  double last_share = 0.0;        // largest share of the last update tried
 };
 
 // y is m x T (one column per frame). Fails with a message for: i < 1, rank out of

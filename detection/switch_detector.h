@@ -139,6 +139,8 @@ struct SwitchDetection {
   std::vector<std::string> channels;  // the channels the residual used
   bool fell_back = false;          // robust path reported the paper's peaks (noise)
   std::string note;                // why, when it did
+  int refits = 0;                  // robust residual path: refits of M_hat computed
+  int refits_downdated = 0;        // of which downdated (ProjectionResidualCache)
   std::string BriefReport() const;
 };
 

@@ -1,5 +1,7 @@
 #include "slds/detection/projection_residual.h"
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 #include <string>
 #include <vector>
@@ -186,6 +188,7 @@ TEST(ProjectionResidualTest, CachedRefitEqualsUncachedRefitExactly) {
   }
   ProjectionResidualOptions options;
   options.block_rows = 3;
+  options.max_downdate_share = 0.0;  // segment reuse only (the downdate: next test)
   const int j = static_cast<int>(y.cols()) - 5;
   ProjectionResidualCache cache;
   ProjectionResidual plain, cached, uncached;
@@ -220,6 +223,101 @@ TEST(ProjectionResidualTest, CachedRefitEqualsUncachedRefitExactly) {
   ASSERT_TRUE(ComputeProjectionResidual(taller.topRows(4), options, &cached, &cache).ok());
   ASSERT_TRUE(ComputeProjectionResidual(y, options, &uncached).ok());
   EXPECT_TRUE(cached.column_norms == uncached.column_norms);
+}
+
+// A refit updated from the cache's last fit (rows it now keeps folded in, rows it now
+// excludes taken out by the whitened downdate) solves the same least-squares problem
+// as re-factoring the kept rows: M_hat and every column norm agree to rounding, on
+// noisy switching data, with a rank constraint, and on exact switching data. Rows that
+// hold most of a
+// direction of W_p (share above max_downdate_share) are re-factored instead,
+// bit-identical to no cache.
+TEST(ProjectionResidualTest, UpdatedRefitMatchesRefactoredRefit) {
+  struct Case {
+    const char* what;
+    Eigen::MatrixXd y;
+    int rank;
+  };
+  std::vector<Case> cases;
+  std::vector<int> switches;
+  Eigen::MatrixXd noisy = SwitchingData(4, 4, 2, 60, 31, &switches);
+  std::mt19937_64 generator(5);
+  std::normal_distribution<double> normal(0.0, 1e-3);
+  for (int t = 0; t < noisy.cols(); ++t) {
+    for (int c = 0; c < noisy.rows(); ++c) noisy(c, t) += normal(generator);
+  }
+  cases.push_back({"noisy", noisy, 0});
+  cases.push_back({"noisy rank 6", noisy, 6});
+  // 2 modes of 6 states and the constant fill the 13 rows of W_p (full rank, exact).
+  cases.push_back({"exact", SwitchingData(6, 4, 2, 60, 32, &switches), 0});
+  for (const Case& c : cases) {
+    ProjectionResidualOptions options;
+    options.block_rows = 3;
+    options.rank = c.rank;
+    const int j = static_cast<int>(c.y.cols()) - 5;
+    ProjectionResidualCache cache;
+    ProjectionResidual plain, updated, refactored;
+    ASSERT_TRUE(ComputeProjectionResidual(c.y, options, &plain, &cache).ok()) << c.what;
+    // The columns around the largest tenth of the residual, as the robust refit does.
+    std::vector<double> sorted(plain.column_norms.data(), plain.column_norms.data() + j);
+    std::nth_element(sorted.begin(), sorted.begin() + 9 * j / 10, sorted.end());
+    const double level = sorted[9 * j / 10];
+    std::vector<bool> mask(j, false);
+    for (int t = 0; t < j; ++t) {
+      if (plain.column_norms(t) <= level) continue;
+      for (int u = std::max(0, t - 4); u <= std::min(j - 1, t + 4); ++u) mask[u] = true;
+    }
+    // Three refits: the mask, one column fewer excluded and another more, a run of 12
+    // columns moved around a switch (exclusions both added and removed).
+    std::vector<std::vector<bool>> masks = {mask};
+    mask[j / 2] = !mask[j / 2];
+    mask[j / 3] = !mask[j / 3];
+    masks.push_back(mask);
+    const int s = switches[switches.size() / 2] - 8;
+    for (int u = s - 6; u < s + 6; ++u) mask[u] = !mask[u];
+    masks.push_back(mask);
+    int before = 0;
+    for (size_t k = 0; k < masks.size(); ++k) {
+      options.excluded_columns = masks[k];
+      ASSERT_TRUE(ComputeProjectionResidual(c.y, options, &updated, &cache).ok()) << c.what;
+      ASSERT_TRUE(ComputeProjectionResidual(c.y, options, &refactored).ok()) << c.what;
+      // After the first refit, the changes are a few columns: always an update.
+      if (k > 0) EXPECT_EQ(cache.downdates, before + 1) << c.what << ", refit " << k;
+      before = cache.downdates;
+      const double scale = refactored.M_hat.norm();
+      EXPECT_LT((updated.M_hat - refactored.M_hat).norm(), 1e-9 * scale)
+          << c.what << ", refit " << k;
+      const double peak = refactored.column_norms.maxCoeff();
+      EXPECT_LT((updated.column_norms - refactored.column_norms).lpNorm<Eigen::Infinity>(),
+                1e-10 * peak)
+          << c.what << ", refit " << k;
+      EXPECT_EQ(updated.wp_rank, refactored.wp_rank) << c.what;
+    }
+  }
+  // Most of the rows excluded: they hold more than half of W_p, above a bound of 0.5,
+  // so the kept rows are re-factored (bit-identical to no cache).
+  ProjectionResidualOptions options;
+  options.block_rows = 3;
+  options.max_downdate_share = 0.5;
+  ProjectionResidualCache cache;
+  ProjectionResidual plain, cached, uncached;
+  ASSERT_TRUE(ComputeProjectionResidual(noisy, options, &plain, &cache).ok());
+  const int j = static_cast<int>(noisy.cols()) - 5;
+  options.excluded_columns.assign(j, true);
+  for (int t = 0; t < j; t += 5) options.excluded_columns[t] = false;
+  ASSERT_TRUE(ComputeProjectionResidual(noisy, options, &cached, &cache).ok());
+  ASSERT_TRUE(ComputeProjectionResidual(noisy, options, &uncached).ok());
+  EXPECT_EQ(cache.downdates, 0);
+  EXPECT_GT(cache.last_share, 0.5);
+  EXPECT_TRUE(cached.column_norms == uncached.column_norms);
+  EXPECT_TRUE(cached.M_hat == uncached.M_hat);
+  // max_downdate_share must lie in [0, 1).
+  for (double bad : {-0.1, 1.0, std::nan("")}) {
+    options.max_downdate_share = bad;
+    const Status status = ComputeProjectionResidual(noisy, options, &cached, &cache);
+    EXPECT_FALSE(status.ok());
+    EXPECT_NE(status.message().find("max_downdate_share"), std::string::npos) << status.message();
+  }
 }
 
 TEST(ProjectionResidualTest, RankConstraintIsBestApproximationOfTheProjection) {
