@@ -212,6 +212,23 @@ std::vector<int> CadenceSwitches(const Eigen::VectorXd& signal,
     }
     peaks.push_back(best);
   }
+  // An end of the chain is held by one spacing only, so noise (or a record edge that
+  // cuts an impulse) joins it within the interior's slack: an end whose spacing to its
+  // neighbour differs from the chain's median spacing by more than chain_end_slack of
+  // it is dropped, until the ends agree with the cadence.
+  if (options.chain_end_slack > 0.0 && peaks.size() >= 3) {
+    std::vector<double> spacings;
+    for (size_t k = 1; k < peaks.size(); ++k) spacings.push_back(peaks[k] - peaks[k - 1]);
+    const double typical = Median(spacings);
+    const double limit = options.chain_end_slack * typical;
+    while (peaks.size() >= 3 && std::abs(peaks[1] - peaks[0] - typical) > limit) {
+      peaks.erase(peaks.begin());
+    }
+    while (peaks.size() >= 3 &&
+           std::abs(peaks[peaks.size() - 1] - peaks[peaks.size() - 2] - typical) > limit) {
+      peaks.pop_back();
+    }
+  }
   return peaks;
 }
 
@@ -393,6 +410,10 @@ bool SwitchDetectorOptions::IsValid(std::string* error) const {
   }
   if (!(fallback_fraction >= 0.0 && fallback_fraction <= 1.0)) {
     *error = "fallback_fraction must be in [0, 1]";
+    return false;
+  }
+  if (!(chain_end_slack >= 0.0)) {
+    *error = "chain_end_slack must be >= 0 (0 = off)";
     return false;
   }
   if (min_separation < 0) {

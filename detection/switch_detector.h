@@ -111,6 +111,11 @@ struct SwitchDetectorOptions {
   // A first or last switch of the chain with less impulse energy than this fraction
   // of the chain's median is dropped (record-edge transients).
   double chain_end_fraction = 0.5;
+  // A first or last switch of the chain whose spacing to its neighbour differs from the
+  // chain's median spacing by more than this fraction of it is dropped (repeatedly; 0 =
+  // off). Chosen on the passive walker at 40 dB, seeds 1011-1040 (0.15 and 0.2 tie:
+  // mean F1 +-3 0.957 against 0.948 without); docs/detection.md, section 5.
+  double chain_end_slack = 0.2;
   // The period is read from the autocorrelation of the first cadence_window samples
   // (lags 4i .. cadence_window / 2), which bounds its cost; >= 16.
   int cadence_window = 4096;

@@ -48,6 +48,9 @@ DEFINE_int32(linearized_block_rows, 4,
              "the constant, so i m + 1 >= 9).");
 DEFINE_double(cadence_slack, 0.4, "Robust detector: spacing slack of the cadence chain (periods).");
 DEFINE_double(chain_end_fraction, 0.5, "Robust detector: weak chain ends dropped below this.");
+DEFINE_double(chain_end_slack, 0.2,
+              "Robust detector: chain ends whose spacing is off the median by more than this "
+              "fraction of it are dropped (0 = off).");
 DEFINE_string(summary_json, "", "Writes the summary JSON here.");
 
 namespace {
@@ -94,6 +97,7 @@ slds::SwitchDetection Detect(const slds::Sequence& sequence, slds::DetectionMeth
   options.residual.block_rows = block_rows;
   options.cadence_slack = FLAGS_cadence_slack;
   options.chain_end_fraction = FLAGS_chain_end_fraction;
+  options.chain_end_slack = FLAGS_chain_end_slack;
   slds::SwitchDetection detection;
   slds::ExitIfError(slds::DetectSwitches(sequence, options, &detection));
   return detection;

@@ -1,5 +1,6 @@
 #include "slds/detection/switch_detector.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -92,6 +93,51 @@ TEST(SwitchDetectorTest, DowndatedRefitsGiveTheSameSwitchesOnThePassiveWalker) {
     }
   }
   EXPECT_GT(downdated, 0);
+}
+
+// The cadence chain's ends: with chain_end_slack each end's spacing to its neighbour is
+// within that fraction of the median spacing; without it the 40 dB walker keeps ends
+// that are not (chained noise near the record's ends), so the rule is what holds them.
+TEST(SwitchDetectorTest, ChainEndsKeepTheCadence) {
+  int loose_ends = 0;
+  for (uint64_t seed = 1001; seed <= 1010; ++seed) {
+    PassiveWalkerOptions walker;
+    walker.steps = 20;
+    walker.snr_db = 40.0;
+    walker.seed = seed;
+    PassiveWalkerData data;
+    ASSERT_TRUE(SimulatePassiveWalker(walker, &data).ok());
+    for (double slack : {0.2, 0.0}) {
+      SwitchDetectorOptions options;
+      options.chain_end_slack = slack;
+      SwitchDetection detection;
+      ASSERT_TRUE(DetectSwitches(data.sequence, options, &detection).ok());
+      ASSERT_FALSE(detection.fell_back) << seed;
+      const std::vector<int>& s = detection.switches;
+      ASSERT_GE(s.size(), 3u) << seed;
+      std::vector<double> spacings;
+      for (size_t k = 1; k < s.size(); ++k) spacings.push_back(s[k] - s[k - 1]);
+      std::sort(spacings.begin(), spacings.end());
+      const double median = spacings.size() % 2 == 1
+                                ? spacings[spacings.size() / 2]
+                                : 0.5 * (spacings[spacings.size() / 2 - 1] +
+                                         spacings[spacings.size() / 2]);
+      const double front = std::abs(s[1] - s[0] - median);
+      const double back = std::abs(s[s.size() - 1] - s[s.size() - 2] - median);
+      if (slack > 0.0) {
+        EXPECT_LE(front, slack * median + 1e-9) << seed;
+        EXPECT_LE(back, slack * median + 1e-9) << seed;
+      } else {
+        loose_ends += (front > 0.2 * median) + (back > 0.2 * median);
+      }
+    }
+  }
+  EXPECT_GT(loose_ends, 0);
+  SwitchDetectorOptions options;
+  options.chain_end_slack = -0.1;
+  std::string error;
+  EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_NE(error.find("chain_end_slack"), std::string::npos) << error;
 }
 
 TEST(SwitchDetectorTest, DowndatedRefitsGiveTheSameSwitchesOnMotionCapture) {
