@@ -4,8 +4,9 @@
 #include <cmath>
 #include <map>
 #include <set>
+#include <utility>
 
-#include "slds/mocap/text_lines.h"
+#include "slds/mocap/internal/text_lines.h"
 #include "slds/models/file_util.h"
 
 namespace slds {
@@ -13,6 +14,7 @@ namespace {
 
 // Bound on every ASF number (docs/robustness.md).
 constexpr double kMaxAsfMagnitude = 1e6;
+constexpr int kMaxAsfBones = 1000;
 
 // "xyz" -> "XYZ"; true when the result is a permutation of XYZ.
 bool ParseAxisOrder(const std::string& token, std::string* order) {
@@ -310,7 +312,8 @@ Status AsfParser::ParseBoneLine(const TextLine& line, const std::vector<std::str
       if (!ParseDoubleOrInfinity(values[i], &lo) || !ParseDoubleOrInfinity(values[i + 1], &hi)) {
         return Error(line.number, "limits: expected '(min max)' with two numbers");
       }
-      if (lo > hi) return Error(line.number, "limits: min is larger than max");
+      // Some exporters write (max min): the limit is the same interval.
+      if (lo > hi) std::swap(lo, hi);
       bone_.limits.emplace_back(lo, hi);
       --limits_expected_;
     }
@@ -367,6 +370,10 @@ Status AsfParser::ParseBoneLine(const TextLine& line, const std::vector<std::str
     for (size_t i = 1; i < tokens.size(); ++i) {
       Dof dof;
       if (!ParseDof(tokens[i], &dof)) {
+        if (ToLower(tokens[i]) == "l") {
+          return Error(line.number, "dof: 'l' (a bone whose length changes per frame) is not "
+                                    "supported (expected rx, ry or rz: rigid bones)");
+        }
         return Error(line.number, "dof: expected rx, ry or rz, found " + QuoteToken(tokens[i]));
       }
       if (!IsRotation(dof)) {
@@ -409,6 +416,12 @@ Status AsfParser::FinishBone(const TextLine& line) {
   bone_.axis = Eigen::Vector3d(AngleToRadians(bone_axis_raw_[0]),
                                AngleToRadians(bone_axis_raw_[1]),
                                AngleToRadians(bone_axis_raw_[2]));
+  // A bound on the work of every skeleton pass (kinematics, channel lookups): a CMU
+  // skeleton has 31 bones, the largest BVH rigs a few hundred.
+  if (skeleton_.bones.size() + 1 > static_cast<size_t>(kMaxAsfBones)) {
+    return Error(bone_begin_line_, "more than " + std::to_string(kMaxAsfBones) +
+                                       " bones (expected a human skeleton)");
+  }
   bone_lines_[bone_.name] = bone_begin_line_;
   skeleton_.bones.push_back(bone_);
   return Status::Ok();
