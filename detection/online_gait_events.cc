@@ -231,66 +231,108 @@ void OnlineGaitDetector::OnCue(int side, int cue, int sample,
     reported->push_back({{frame, EventKind::kToeOff, event_side}, now, gait_});
     return;
   }
-  if (!options_.gait.calibration[static_cast<int>(gait_)][cue].use) return;
+  // Every heel-strike cue joins a cluster, whichever gait is in force: the gait may be
+  // revised before the cluster is reported, and the estimate is formed then, from the
+  // cues that gait uses with its lags.
   const double estimate = sample + CueLag(cue);
   const double window = options_.gait.fusion_window * 0.5 * stride_;
   for (Cluster& cluster : clusters_) {
     if (cluster.side != side) continue;
-    if (std::abs(estimate - WeightedMedian(cluster.cues)) <= window) {
-      cluster.cues.emplace_back(estimate, CueWeight(cue));
+    if (std::abs(estimate - ClusterCenter(cluster, false)) <= window) {
+      cluster.cues.emplace_back(sample, 1.0);
       cluster.kinds.push_back(cue);
       return;
     }
   }
   // A late cue of a strike already reported.
   if (std::abs(estimate - last_strike_side_[side]) <= window) return;
-  clusters_.push_back({side, {{estimate, CueWeight(cue)}}, {cue}});
+  clusters_.push_back({side, {{static_cast<double>(sample), 1.0}}, {cue}});
+}
+
+// The weighted median of a cluster's cue estimates (sample + lag, weight 1 / spread^2)
+// with the lags of the gait in force: over the cues that gait uses (used_only; NaN if
+// none), or over all of them (to gather cues into clusters).
+double OnlineGaitDetector::ClusterCenter(const Cluster& cluster, bool used_only) const {
+  std::vector<std::pair<double, double>> estimates;
+  for (size_t k = 0; k < cluster.cues.size(); ++k) {
+    const int cue = cluster.kinds[k];
+    if (used_only && !options_.gait.calibration[static_cast<int>(gait_)][cue].use) continue;
+    estimates.emplace_back(cluster.cues[k].first + CueLag(cue), CueWeight(cue));
+  }
+  if (estimates.empty()) return std::numeric_limits<double>::quiet_NaN();
+  return WeightedMedian(estimates);
 }
 
 void OnlineGaitDetector::EmitDue(int frame, bool flush, std::vector<OnlineGaitEvent>* reported) {
   const double step = 0.5 * stride_;
   const int used = UsedHeelStrikeCues();
-  std::sort(clusters_.begin(), clusters_.end(), [](const Cluster& a, const Cluster& b) {
-    return WeightedMedian(a.cues) < WeightedMedian(b.cues);
-  });
-  auto weight = [](const Cluster& c) {
-    double w = 0.0;
-    for (const auto& cue : c.cues) w += cue.second;
-    return w;
+  // Before the gait is decided from its defining feature (the first support phase), a
+  // cluster waits for its deadline, so that a decision that arrives within the latency
+  // still sets the lags and cues its strike is placed with.
+  const bool decided = !support_.empty() || options_.gait.force_gait >= 0;
+  struct Pending {
+    double estimate;  // from the cues in use (NaN: none)
+    double center;    // from all cues
+    double weight;    // of the cues in use
+    int count;        // cues in use
   };
-  for (size_t k = 0; k < clusters_.size();) {
-    const Cluster& cluster = clusters_[k];
-    const double estimate = WeightedMedian(cluster.cues);
-    const bool complete = static_cast<int>(cluster.cues.size()) >= used;
-    const bool due = frame >= estimate + options_.latency - 1e-9;
-    if (!(flush || complete || due)) {
-      ++k;
-      continue;
+  std::vector<Pending> pending;
+  for (const Cluster& cluster : clusters_) {
+    Pending p{ClusterCenter(cluster, true), ClusterCenter(cluster, false), 0.0, 0};
+    for (int cue : cluster.kinds) {
+      if (!options_.gait.calibration[static_cast<int>(gait_)][cue].use) continue;
+      p.weight += CueWeight(cue);
+      ++p.count;
     }
+    pending.push_back(p);
+  }
+  std::vector<size_t> order(clusters_.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::sort(order.begin(), order.end(),
+            [&](size_t a, size_t b) {
+              const double x = std::isfinite(pending[a].estimate) ? pending[a].estimate
+                                                                   : pending[a].center;
+              const double y = std::isfinite(pending[b].estimate) ? pending[b].estimate
+                                                                   : pending[b].center;
+              return x < y;
+            });
+  std::vector<bool> erase(clusters_.size(), false);
+  for (size_t k : order) {
+    const Cluster& cluster = clusters_[k];
+    const Pending& p = pending[k];
+    const bool usable = std::isfinite(p.estimate);
+    const double estimate = usable ? p.estimate : p.center;
+    const bool complete = usable && decided && p.count >= used;
+    const bool due = frame >= estimate + options_.latency - 1e-9;
+    if (!(flush || complete || due)) continue;
+    erase[k] = true;
+    if (!usable) continue;  // no cue the gait in force uses
     // A better supported pending cluster within the minimum step wins (offline pruning).
     bool beaten = false;
     for (size_t l = 0; l < clusters_.size(); ++l) {
-      if (l == k) continue;
-      if (std::abs(WeightedMedian(clusters_[l].cues) - estimate) <
-              options_.gait.min_step_fraction * step &&
-          weight(clusters_[l]) > weight(cluster)) {
+      if (l == k || erase[l] || !std::isfinite(pending[l].estimate)) continue;
+      if (std::abs(pending[l].estimate - estimate) < options_.gait.min_step_fraction * step &&
+          pending[l].weight > p.weight) {
         beaten = true;
       }
     }
     // At the end of the stream a strike predicted past the last frame is not reported.
-    if (!beaten && !(flush && estimate > frame)) {
-      int event_frame = static_cast<int>(std::lround(estimate));
-      event_frame = std::max(event_frame, frame - options_.latency);
-      if (event_frame - last_strike_ >= options_.gait.min_step_fraction * step) {
-        reported->push_back({{event_frame, EventKind::kHeelStrike,
-                              cluster.side == 0 ? EventSide::kLeft : EventSide::kRight},
-                             frame, gait_});
-        last_strike_ = event_frame;
-        last_strike_side_[cluster.side] = event_frame;
-      }
+    if (beaten || (flush && estimate > frame)) continue;
+    int event_frame = static_cast<int>(std::lround(estimate));
+    event_frame = std::max(event_frame, frame - options_.latency);
+    if (event_frame - last_strike_ >= options_.gait.min_step_fraction * step) {
+      reported->push_back({{event_frame, EventKind::kHeelStrike,
+                            cluster.side == 0 ? EventSide::kLeft : EventSide::kRight},
+                           frame, gait_});
+      last_strike_ = event_frame;
+      last_strike_side_[cluster.side] = event_frame;
     }
-    clusters_.erase(clusters_.begin() + k);
   }
+  std::vector<Cluster> kept;
+  for (size_t k = 0; k < clusters_.size(); ++k) {
+    if (!erase[k]) kept.push_back(std::move(clusters_[k]));
+  }
+  clusters_ = std::move(kept);
 }
 
 // A confirmed extremum of detector d at sample f: stride, features, cues.

@@ -17,8 +17,12 @@
 // the cues in use (at least 1, at most B). Heel-strike cues of one side within
 // fusion_window steps form a pending cluster; a cluster is reported (weighted median of
 // its cues, the offline fusion) when every cue in use has joined it or at its deadline
-// c + L, whichever comes first; a strike within min_step_fraction steps of the last one
-// reported is dropped. Toe-offs are reported when their cue is confirmed.
+// c + L, whichever comes first, and only at its deadline until the first support phase
+// has decided the gait; every heel-strike cue is kept, and the estimate is formed when
+// the cluster is reported, from the cues and lags of the gait then in force (so a run
+// decided within the latency places its first strikes as a run); a strike within
+// min_step_fraction steps of the last one reported is dropped. Toe-offs are reported
+// when their cue is confirmed.
 //
 // The gait decision (GaitDecision of gait_events.h) is re-evaluated whenever a feature
 // observation arrives: the support phase (the other hip's peak extension against the
@@ -105,8 +109,8 @@ class OnlineGaitDetector {
   };
   struct Cluster {
     int side = 0;
-    std::vector<std::pair<double, double>> cues;  // (event frame, weight)
-    std::vector<int> kinds;
+    std::vector<std::pair<double, double>> cues;  // (cue sample, unused)
+    std::vector<int> kinds;                       // the cue of each
   };
   // Returns true and the sample when an extremum is confirmed at sample s.
   bool PushExtremum(Extremum* detector, int s, double value, int forward, int* confirmed);
@@ -114,6 +118,7 @@ class OnlineGaitDetector {
   void OnExtremum(int detector, int sample, std::vector<OnlineGaitEvent>* reported);
   bool Prominent(int which, double sign, int f, int s) const;
   void EmitDue(int frame, bool flush, std::vector<OnlineGaitEvent>* reported);
+  double ClusterCenter(const Cluster& cluster, bool used_only) const;
   void AddStrideInterval(int side, int kind, int sample);
   void AddObservation(int feature, double value);
   void AddSupportPhase(int side, int sample, double value);

@@ -87,6 +87,54 @@ TEST(OnlineGaitEventsTest, StrideIsMeasuredAndTheDecisionRevised) {
   EXPECT_EQ(detector.decisions().front().frame, 0);
 }
 
+// A decision that arrives within the latency sets the cues and lags of the strikes
+// still pending: with the walk and run calibrations differing only in the shank cue's
+// lag (0 and 3 frames) and every measured support phase deciding run, the strikes of a
+// detector that starts as a walk (revised at the first support phase) equal those of
+// one told the gait is a run, including a strike whose cue came before the decision.
+TEST(OnlineGaitEventsTest, PendingStrikesTakeTheGaitDecidedWithinTheLatency) {
+  const Eigen::MatrixXd angles = SyntheticAngles(720, 100.0);
+  OnlineGaitOptions options;
+  options.gait.lag_unit = LagUnit::kFrames;
+  for (int gait = 0; gait < 2; ++gait) {
+    for (int cue = 0; cue < kNumGaitCues; ++cue) {
+      CueCalibration& c = options.gait.calibration[gait][cue];
+      c.lag = cue == kCueShankForward ? 3.0 * gait : 0.0;
+      c.spread = 1.0;
+      c.use = cue == kCueShankForward;
+    }
+  }
+  options.gait.decision.feature = kFeatureSupportPhase;
+  options.gait.decision.direction = -1.0;  // run if below the threshold: always
+  options.gait.decision.threshold = 10.0;
+  options.gait.decision.fallback_step_seconds = 0.01;  // walk until a support phase
+  OnlineGaitDetector revised;
+  const Status reset = revised.Reset(options);
+  ASSERT_TRUE(reset.ok()) << reset.message();
+  std::vector<OnlineGaitEvent> events;
+  for (int t = 0; t < 720; ++t) ASSERT_TRUE(revised.AddFrame(angles.col(t), &events).ok());
+  revised.Finish(&events);
+  ASSERT_GE(revised.decisions().size(), 2u);
+  EXPECT_EQ(revised.decisions()[0].gait, Gait::kWalk);
+  EXPECT_EQ(revised.decisions()[1].gait, Gait::kRun);
+  const int decided_at = revised.decisions()[1].frame;
+  options.gait.force_gait = static_cast<int>(Gait::kRun);
+  const std::vector<OnlineGaitEvent> told = Stream(angles, options, 720, true);
+  std::vector<int> strikes, told_strikes;
+  bool pending_at_decision = false;
+  for (const OnlineGaitEvent& e : events) {
+    if (e.event.kind != EventKind::kHeelStrike) continue;
+    strikes.push_back(e.event.frame);
+    EXPECT_LE(e.reported_at, e.event.frame + options.latency);
+    pending_at_decision |= e.event.frame - 3 < decided_at && e.reported_at >= decided_at;
+  }
+  for (const OnlineGaitEvent& e : told) {
+    if (e.event.kind == EventKind::kHeelStrike) told_strikes.push_back(e.event.frame);
+  }
+  EXPECT_TRUE(pending_at_decision) << "no strike was pending when the gait was decided";
+  EXPECT_EQ(strikes, told_strikes);
+}
+
 TEST(OnlineGaitEventsTest, BadInputMessages) {
   OnlineGaitDetector detector;
   std::vector<OnlineGaitEvent> events;
