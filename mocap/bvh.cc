@@ -1,7 +1,11 @@
 #include "slds/mocap/bvh.h"
 
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
+
+#include <set>
 
 #include "slds/mocap/kinematics.h"
 #include "slds/mocap/text_lines.h"
@@ -192,6 +196,123 @@ Status BvhParser::Parse(BvhMotion* bvh) {
   return Status::Ok();
 }
 
+
+bool IsPosition(BvhChannel c) {
+  return c == BvhChannel::kXposition || c == BvhChannel::kYposition || c == BvhChannel::kZposition;
+}
+int ChannelAxis(BvhChannel c) {
+  switch (c) {
+    case BvhChannel::kXposition: case BvhChannel::kXrotation: return 0;
+    case BvhChannel::kYposition: case BvhChannel::kYrotation: return 1;
+    case BvhChannel::kZposition: case BvhChannel::kZrotation: return 2;
+  }
+  return 0;
+}
+BvhChannel RotationChannel(int axis) {
+  return axis == 0 ? BvhChannel::kXrotation : axis == 1 ? BvhChannel::kYrotation : BvhChannel::kZrotation;
+}
+BvhChannel PositionChannel(int axis) {
+  return axis == 0 ? BvhChannel::kXposition : axis == 1 ? BvhChannel::kYposition : BvhChannel::kZposition;
+}
+Dof RotationDof(int axis) { return axis == 0 ? Dof::kRx : axis == 1 ? Dof::kRy : Dof::kRz; }
+Dof TranslationDof(int axis) { return axis == 0 ? Dof::kTx : axis == 1 ? Dof::kTy : Dof::kTz; }
+
+// The BVH of a skeleton that BvhToSkeleton built: one joint per bone except connectors
+// (zero-dof bones whose parent has a zero vector, folded into their children's
+// offsets), rotation channels = the bone's dofs reversed, lengths times scale.
+Status SourceLayoutBvh(const Skeleton& skeleton, const Motion& motion, double scale,
+                       BvhMotion* bvh) {
+  const int n = skeleton.num_bones();
+  const std::vector<int> offsets = skeleton.ChannelOffsets();
+  auto vector_of = [&](int b) -> Eigen::Vector3d {
+    return skeleton.bones[b].length * skeleton.bones[b].direction;
+  };
+  for (int b = 0; b < n; ++b) {
+    if (skeleton.bones[b].axis.cwiseAbs().maxCoeff() != 0.0) {
+      return Status::Error("bvh: bone '" + skeleton.bones[b].name +
+                           "' has a local axis; a skeleton read from a BVH has none");
+    }
+  }
+  std::vector<bool> folded(n, false);
+  for (int b = 1; b < n; ++b) {
+    const Bone& bone = skeleton.bones[b];
+    folded[b] = bone.dofs.empty() && !bone.children.empty() &&
+                vector_of(bone.parent).squaredNorm() == 0.0;
+  }
+  BvhMotion result;
+  result.frame_time = 1.0 / motion.sample_rate_hz;
+  std::vector<int> joint_of_bone(n, -1);
+  std::vector<std::vector<int>> rows;  // Motion row of each channel, per joint.
+  // Depth-first order so that FormatBvh can nest the joints.
+  std::vector<int> stack = {0};
+  while (!stack.empty()) {
+    const int b = stack.back();
+    stack.pop_back();
+    const Bone& bone = skeleton.bones[b];
+    for (auto it = bone.children.rbegin(); it != bone.children.rend(); ++it) stack.push_back(*it);
+    if (folded[b]) continue;
+    BvhJoint joint;
+    std::vector<int> joint_rows;
+    if (b == 0) {
+      joint.name = skeleton.root_name.empty() ? "root" : skeleton.root_name;
+      joint.offset = scale * skeleton.root_position;
+      for (size_t i = 0; i < bone.dofs.size(); ++i) {
+        if (IsRotation(bone.dofs[i])) continue;
+        joint.channels.push_back(PositionChannel(DofAxis(bone.dofs[i])));
+        joint_rows.push_back(offsets[b] + static_cast<int>(i));
+        joint.offset[DofAxis(bone.dofs[i])] = 0.0;  // Absolute positions in the channel.
+      }
+    } else {
+      joint.name = bone.name;
+      // Offset from the nearest unfolded ancestor: the vectors along the way.
+      Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+      int a = bone.parent;
+      while (true) {
+        offset += vector_of(a);
+        if (!folded[a]) break;
+        a = skeleton.bones[a].parent;
+      }
+      joint.parent = joint_of_bone[a];
+      joint.offset = scale * offset;
+    }
+    for (int i = static_cast<int>(bone.dofs.size()) - 1; i >= 0; --i) {
+      if (!IsRotation(bone.dofs[i])) continue;
+      joint.channels.push_back(RotationChannel(DofAxis(bone.dofs[i])));
+      joint_rows.push_back(offsets[b] + i);
+    }
+    if (bone.children.empty()) {
+      joint.has_end_site = true;
+      joint.end_site = scale * vector_of(b);
+    }
+    joint_of_bone[b] = static_cast<int>(result.joints.size());
+    result.joints.push_back(joint);
+    rows.push_back(joint_rows);
+  }
+  result.values.resize(result.NumChannels(), motion.num_frames());
+  int row = 0;
+  for (size_t j = 0; j < result.joints.size(); ++j) {
+    for (size_t i = 0; i < rows[j].size(); ++i) {
+      const int source = rows[j][i];
+      const bool position = IsPosition(result.joints[j].channels[i]);
+      const int axis = ChannelAxis(result.joints[j].channels[i]);
+      for (int t = 0; t < motion.num_frames(); ++t) {
+        const double v = motion.values(source, t);
+        result.values(row, t) = position ? scale * (skeleton.root_position[axis] + v) : v;
+      }
+      ++row;
+    }
+  }
+  *bvh = std::move(result);
+  return Status::Ok();
+}
+
+// Sample rate of a Frame Time: 1 / frame_time, the nearest integer within 1e-5.
+double SampleRate(double frame_time) {
+  const double rate = 1.0 / frame_time;
+  const double rounded = std::round(rate);
+  return rounded > 0.0 && std::abs(rate - rounded) <= 1e-5 * rate ? rounded : rate;
+}
+
 }  // namespace
 
 int BvhMotion::NumChannels() const {
@@ -233,6 +354,10 @@ Status MotionToBvh(const Skeleton& skeleton, const Motion& motion, const BvhWrit
   if (!options.IsValid(&error)) return Status::Error("BvhWriteOptions: " + error);
   SLDS_RETURN_IF_ERROR(motion.Validate(skeleton));
   SLDS_RETURN_IF_ERROR(skeleton.Validate());
+  if (skeleton.source == SkeletonSource::kBvh) {
+    return SourceLayoutBvh(skeleton, motion, options.length_scale > 0.0 ? options.length_scale : 1.0,
+                           bvh);
+  }
   const double scale = options.length_scale > 0.0 ? options.length_scale : skeleton.MetresPerUnit();
   BvhMotion result;
   result.frame_time = 1.0 / motion.sample_rate_hz;
@@ -282,6 +407,246 @@ Status MotionToBvh(const Skeleton& skeleton, const Motion& motion, const BvhWrit
     }
   }
   *bvh = std::move(result);
+  return Status::Ok();
+}
+
+bool BvhSkeletonOptions::IsValid(std::string* error) const {
+  if (!(metres_per_unit >= 0.0) || !std::isfinite(metres_per_unit)) {
+    *error = "metres_per_unit must be >= 0 (0: inferred from the body's size)";
+    return false;
+  }
+  return true;
+}
+
+std::string BvhSkeletonSummary::BriefReport() const {
+  char buffer[160];
+  std::string text = std::to_string(connector_bones) + " connector bones";
+  for (const std::string& name : dropped_joints) text += ", dropped identity root " + name;
+  std::snprintf(buffer, sizeof(buffer), ", %g m per unit", metres_per_unit);
+  text += buffer;
+  if (unit_inferred) {
+    std::snprintf(buffer, sizeof(buffer), " (inferred: body %.1f units)", body_size_units);
+    text += buffer;
+  }
+  std::snprintf(buffer, sizeof(buffer), ", %g Hz", sample_rate_hz);
+  return text + buffer;
+}
+
+Status BvhToSkeleton(const BvhMotion& bvh, const BvhSkeletonOptions& options, Skeleton* skeleton,
+                     Motion* motion, BvhSkeletonSummary* summary) {
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("BvhSkeletonOptions: " + error);
+  const int count = static_cast<int>(bvh.joints.size());
+  const int T = bvh.num_frames();
+  if (count == 0) return Status::Error("bvh: no joints");
+  if (T < 1) return Status::Error("bvh: no frames (expected at least one)");
+  if (bvh.values.rows() != bvh.NumChannels()) return Status::Error("bvh: values do not match channels");
+  std::vector<int> first_row(count, 0);
+  std::vector<std::vector<int>> children(count);
+  for (int j = 0, row = 0; j < count; ++j) {
+    first_row[j] = row;
+    row += static_cast<int>(bvh.joints[j].channels.size());
+    if (j > 0) {
+      if (bvh.joints[j].parent < 0 || bvh.joints[j].parent >= j) {
+        return Status::Error("bvh: joint '" + bvh.joints[j].name + "' must follow its parent");
+      }
+      children[bvh.joints[j].parent].push_back(j);
+    }
+  }
+  auto channel_values = [&](int j, size_t i) {
+    return bvh.values.row(first_row[j] + static_cast<int>(i));
+  };
+  BvhSkeletonSummary result_summary;
+  // Leading identity roots.
+  int root = 0;
+  while (true) {
+    const BvhJoint& joint = bvh.joints[root];
+    bool identity = joint.offset.squaredNorm() == 0.0 && children[root].size() == 1;
+    for (size_t i = 0; identity && i < joint.channels.size(); ++i) {
+      identity = channel_values(root, i).cwiseAbs().maxCoeff() == 0.0;
+    }
+    if (!identity) break;
+    result_summary.dropped_joints.push_back(joint.name);
+    root = children[root][0];
+  }
+  // Effective offsets: constant position channels of non-root joints replace the offset.
+  std::vector<Eigen::Vector3d> offset(count);
+  for (int j = 0; j < count; ++j) {
+    const BvhJoint& joint = bvh.joints[j];
+    offset[j] = joint.offset;
+    for (size_t i = 0; i < joint.channels.size(); ++i) {
+      if (!IsPosition(joint.channels[i])) continue;
+      const auto values = channel_values(j, i);
+      if (j == root) {
+        offset[j][ChannelAxis(joint.channels[i])] = 0.0;  // Moves with the channel.
+        continue;
+      }
+      const double first = values(0);
+      if ((values.array() - first).abs().maxCoeff() > 1e-9 * (1.0 + std::abs(first))) {
+        return Status::Error("bvh: joint '" + joint.name + "' translates (its " +
+                             ChannelName(joint.channels[i]) +
+                             " channel varies over the clip); only the root joint may");
+      }
+      offset[j][ChannelAxis(joint.channels[i])] = first;
+    }
+  }
+  // Bones.
+  Skeleton result;
+  result.source = SkeletonSource::kBvh;
+  result.root_name = bvh.joints[root].name;
+  result.angles_in_degrees = true;
+  std::vector<int> channel_rows;  // Motion row -> BVH row, in skeleton channel order.
+  std::vector<int> bone_of_joint(count, -1);
+  std::vector<Eigen::Vector3d> raw_vector(count, Eigen::Vector3d::Zero());
+  std::set<std::string> names = {"root"};
+  auto add_bone = [&](Bone bone, int parent) -> Status {
+    if (bone.name.empty() || !names.insert(bone.name).second) {
+      return Status::Error("bvh: joint name '" + bone.name + "' is empty or repeated");
+    }
+    bone.parent = parent;
+    bone.id = result.num_bones();
+    const int index = result.num_bones();
+    if (parent >= 0) result.bones[parent].children.push_back(index);
+    result.bones.push_back(bone);
+    result.parents_first.push_back(index);
+    return Status::Ok();
+  };
+  auto set_vector = [](const Eigen::Vector3d& v, Bone* bone) {
+    bone->length = v.norm();
+    bone->direction = bone->length > 0.0 ? Eigen::Vector3d(v / bone->length) : Eigen::Vector3d(0, 1, 0);
+  };
+  // Visit joints depth-first from the root (file order is depth-first).
+  std::vector<int> stack = {root};
+  while (!stack.empty()) {
+    const int j = stack.back();
+    stack.pop_back();
+    for (auto it = children[j].rbegin(); it != children[j].rend(); ++it) stack.push_back(*it);
+    const BvhJoint& joint = bvh.joints[j];
+    Bone bone;
+    bone.name = j == root ? "root" : joint.name;
+    if (j != root && joint.name == "root") {
+      return Status::Error("bvh: joint name 'root' is reserved for the root joint");
+    }
+    if (j == root) {
+      for (size_t i = 0; i < joint.channels.size(); ++i) {
+        if (!IsPosition(joint.channels[i])) continue;
+        bone.dofs.push_back(TranslationDof(ChannelAxis(joint.channels[i])));
+        channel_rows.push_back(first_row[j] + static_cast<int>(i));
+      }
+    }
+    for (int i = static_cast<int>(joint.channels.size()) - 1; i >= 0; --i) {
+      if (IsPosition(joint.channels[i])) continue;
+      const Dof dof = RotationDof(ChannelAxis(joint.channels[i]));
+      if (std::find(bone.dofs.begin(), bone.dofs.end(), dof) != bone.dofs.end()) {
+        return Status::Error("bvh: joint '" + joint.name + "' repeats " + ChannelName(joint.channels[i]));
+      }
+      bone.dofs.push_back(dof);
+      channel_rows.push_back(first_row[j] + i);
+    }
+    // The bone's vector: the one offset all children share (a leaf: its End Site).
+    bool shared = j != root;
+    if (children[j].empty()) {
+      raw_vector[j] = joint.has_end_site ? joint.end_site : Eigen::Vector3d::Zero();
+    } else {
+      for (const int c : children[j]) shared = shared && offset[c] == offset[children[j][0]];
+      raw_vector[j] = shared ? offset[children[j][0]] : Eigen::Vector3d::Zero();
+    }
+    set_vector(raw_vector[j], &bone);
+    int parent = -1;
+    if (j != root) {
+      const int p = joint.parent;
+      parent = bone_of_joint[p];
+      // The parent's vector as it was given (length * direction may round differently).
+      const bool direct = raw_vector[p] == offset[j];
+      if (!direct) {
+        // The parent's children differ in offset (its vector is zero): a connector.
+        Bone connector;
+        connector.name = bvh.joints[p].name + ">" + joint.name;
+        if (p == root) connector.name = result.root_name + ">" + joint.name;
+        set_vector(offset[j], &connector);
+        SLDS_RETURN_IF_ERROR(add_bone(connector, parent));
+        parent = result.num_bones() - 1;
+        ++result_summary.connector_bones;
+      }
+    }
+    if (j == root) {
+      bone.id = 0;
+      result.bones.push_back(bone);
+      result.parents_first.push_back(0);
+    } else {
+      SLDS_RETURN_IF_ERROR(add_bone(bone, parent));
+    }
+    bone_of_joint[j] = result.num_bones() - 1;
+  }
+  // Root position: the offset where no channel moves it.
+  Eigen::Vector3d root_position = offset[root];
+  // Motion.
+  Motion result_motion;
+  result_motion.values.resize(static_cast<int>(channel_rows.size()), T);
+  for (size_t c = 0; c < channel_rows.size(); ++c) {
+    result_motion.values.row(static_cast<int>(c)) = bvh.values.row(channel_rows[c]);
+  }
+  result_motion.sample_rate_hz = SampleRate(bvh.frame_time);
+  result_summary.sample_rate_hz = result_motion.sample_rate_hz;
+  // Length unit.
+  double metres_per_unit = options.metres_per_unit;
+  result.root_position = root_position;
+  result.length_unit = 1.0;  // Units for the size estimate below.
+  result_motion.channel_names = result.ChannelNames();
+  SLDS_RETURN_IF_ERROR(result.Validate());
+  if (!(metres_per_unit > 0.0)) {
+    JointPositions joints;
+    // MetresPerUnit() = 0.0254 here; divide it out to measure in file units.
+    SLDS_RETURN_IF_ERROR(ComputeJointPositions(result, result_motion.values, &joints));
+    std::vector<double> sizes(T);
+    for (int t = 0; t < T; ++t) {
+      Eigen::Vector3d low = Eigen::Vector3d::Constant(1e300), high = -low;
+      for (const Eigen::Matrix3Xd& p : joints.positions) {
+        low = low.cwiseMin(p.col(t));
+        high = high.cwiseMax(p.col(t));
+      }
+      sizes[t] = (high - low).maxCoeff() / result.MetresPerUnit();
+    }
+    std::nth_element(sizes.begin(), sizes.begin() + T / 2, sizes.end());
+    const double size = sizes[T / 2];
+    result_summary.body_size_units = size;
+    result_summary.unit_inferred = true;
+    const double units[4] = {1.0, 0.01, 0.001, 0.0254};
+    int matches = 0;
+    for (const double u : units) {
+      if (size * u >= 1.0 && size * u <= 2.5) {
+        metres_per_unit = u;
+        ++matches;
+      }
+    }
+    if (matches != 1) {
+      char buffer[200];
+      std::snprintf(buffer, sizeof(buffer),
+                    "bvh: cannot tell the length unit: the body is %.4g units tall, which is "
+                    "1.0-2.5 m in %s of m, cm, mm and inches; give the metres per unit",
+                    size, matches == 0 ? "none" : "more than one");
+      return Status::Error(buffer);
+    }
+  }
+  result.length_unit = 0.0254 / metres_per_unit;
+  result_summary.metres_per_unit = metres_per_unit;
+  SLDS_RETURN_IF_ERROR(result_motion.Validate(result));
+  *skeleton = std::move(result);
+  *motion = std::move(result_motion);
+  if (summary != nullptr) *summary = std::move(result_summary);
+  return Status::Ok();
+}
+
+Status ReadBvhClip(const std::string& path, const BvhSkeletonOptions& options, Skeleton* skeleton,
+                   Motion* motion, BvhSkeletonSummary* summary) {
+  BvhMotion bvh;
+  SLDS_RETURN_IF_ERROR(ReadBvh(path, &bvh));
+  Skeleton result;
+  Motion result_motion;
+  SLDS_RETURN_IF_ERROR(BvhToSkeleton(bvh, options, &result, &result_motion, summary).WithContext(path));
+  result.name = std::filesystem::path(path).stem().string();
+  *skeleton = std::move(result);
+  *motion = std::move(result_motion);
   return Status::Ok();
 }
 
@@ -385,9 +750,10 @@ void ComputeBvhPositions(const BvhMotion& bvh, std::vector<Eigen::Matrix3Xd>* jo
       for (const BvhChannel c : joint.channels) {
         const double v = bvh.values(row++, t);
         switch (c) {
-          case BvhChannel::kXposition: translation[0] += v; break;
-          case BvhChannel::kYposition: translation[1] += v; break;
-          case BvhChannel::kZposition: translation[2] += v; break;
+          // A position channel replaces that component of the offset.
+          case BvhChannel::kXposition: translation[0] = v; break;
+          case BvhChannel::kYposition: translation[1] = v; break;
+          case BvhChannel::kZposition: translation[2] = v; break;
           case BvhChannel::kXrotation: local = local * AxisRotation(0, v * M_PI / 180.0); break;
           case BvhChannel::kYrotation: local = local * AxisRotation(1, v * M_PI / 180.0); break;
           case BvhChannel::kZrotation: local = local * AxisRotation(2, v * M_PI / 180.0); break;

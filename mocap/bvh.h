@@ -21,6 +21,46 @@
 //   SLDS_RETURN_IF_ERROR(slds::ReadBvh("walk.bvh", &bvh));
 //   std::vector<Eigen::Matrix3Xd> joints, end_sites;
 //   slds::ComputeBvhPositions(bvh, &joints, &end_sites);   // metres
+//
+// BVH in (BvhToSkeleton): any BVH becomes the library's Skeleton + Motion, so forward
+// kinematics, contact reference, realism, foot planting and synthesis work unchanged.
+// BVH forward kinematics is
+//
+//   G_j = G_parent(j) * R(c_1) R(c_2) R(c_3),   p_j = p_parent(j) + G_parent(j) * o_j,
+//
+// (c_1 c_2 c_3 the joint's rotation channels in file order, o_j its OFFSET; a position
+// channel replaces that component of the OFFSET, as the Bandai-Namco files need: their
+// non-root joints carry position channels equal to their offsets). An Acclaim bone
+// rotates its own vector, a BVH joint its children's offsets, so BVH joint j becomes
+// bone j with
+//
+//   dofs    = the rotation channels in REVERSED file order (Acclaim "dof rx ry rz" is
+//             Rz Ry Rx), axis zero (C = I), so L_j = M_j = the BVH local rotation;
+//   vector  = the offset of j's children when they all share one (a leaf: its End
+//             Site), else zero; then each child c with a nonzero offset hangs from a
+//             zero-dof connector bone "j>c" whose vector is o_c.
+//
+// so the end of bone j is the BVH position of j's children (the end of "LowerLeg_L" is
+// the Foot_L joint, the ankle, as the end of "ltibia" in an ASF). The root joint is
+// bones[0] "root" (Skeleton::root_name keeps the file's name) with its position
+// channels as tx ty tz. A root joint with a zero OFFSET, one child and every channel
+// zero in every frame (Bandai's joint_Root) is the identity and is dropped, its child
+// becoming the root. Position channels of other joints must be constant over the clip
+// (they become the offset); a joint that translates is refused. The sample rate is
+// 1 / Frame Time, rounded to the nearest integer when within 1e-5 relative (files print
+// 0.0333333 for 30 Hz). The length unit is not in a BVH file: metres_per_unit gives it,
+// or 0 infers it from the body's size (see BvhSkeletonOptions).
+//
+// BVH out: MotionToBvh of a skeleton that came from a BVH writes that file's layout
+// (joint names, rotation channel orders, offsets in the file's unit; connectors folded
+// back into offsets, dropped identity roots not restored, non-root position channels
+// not written), so a BVH-learned model synthesizes BVH on its training skeleton.
+//
+//   slds::Skeleton skeleton;
+//   slds::Motion motion;
+//   slds::BvhSkeletonSummary summary;
+//   SLDS_RETURN_IF_ERROR(slds::ReadBvhClip("walk.bvh", slds::BvhSkeletonOptions(),
+//                                          &skeleton, &motion, &summary));
 #ifndef SLDS_MOCAP_BVH_H_
 #define SLDS_MOCAP_BVH_H_
 
@@ -55,12 +95,15 @@ struct BvhMotion {
 };
 
 struct BvhWriteOptions {
-  double length_scale = 0.0;  // Units per ASF unit; 0 means skeleton.MetresPerUnit().
+  // Units per skeleton length unit; 0 means metres (skeleton.MetresPerUnit()) for an ASF
+  // skeleton and the file's own unit (1) for a skeleton read from a BVH.
+  double length_scale = 0.0;
   int precision = 9;          // Significant digits.
   bool IsValid(std::string* error) const;
 };
 
-// Builds the BVH of a skeleton and motion (see the mapping above).
+// Builds the BVH of a skeleton and motion (see the mappings above: one joint per bone
+// for an ASF skeleton, the source layout for a BVH one).
 Status MotionToBvh(const Skeleton& skeleton, const Motion& motion, const BvhWriteOptions& options,
                    BvhMotion* bvh);
 Status FormatBvh(const BvhMotion& bvh, int precision, std::string* text);
@@ -77,6 +120,35 @@ Status ParseBvh(const std::string& contents, const std::string& path, BvhMotion*
 // matrices for joints without one), in the file's length unit.
 void ComputeBvhPositions(const BvhMotion& bvh, std::vector<Eigen::Matrix3Xd>* joints,
                          std::vector<Eigen::Matrix3Xd>* end_sites);
+
+struct BvhSkeletonOptions {
+  // Metres per file length unit (0.01: centimetres, 1: metres). 0 infers it: the body's
+  // size is the median over frames of the largest extent (max - min over joints along
+  // one axis) of the posed joints, and the unit is the one of metres, centimetres,
+  // millimetres and inches that puts it in [1.0, 2.5] m; none or several is an error
+  // asking for the unit.
+  double metres_per_unit = 0.0;
+  bool IsValid(std::string* error) const;
+};
+
+struct BvhSkeletonSummary {
+  double metres_per_unit = 0.0;
+  bool unit_inferred = false;
+  double body_size_units = 0.0;             // The extent the unit was inferred from.
+  std::vector<std::string> dropped_joints;  // Identity roots removed.
+  int connector_bones = 0;
+  double sample_rate_hz = 0.0;
+  // "25 joints, 3 connector bones, dropped identity root joint_Root, 0.01 m per unit
+  // (inferred: body 172.3 units), 30 Hz".
+  std::string BriefReport() const;
+};
+
+// Converts a BVH into a skeleton (source kBvh) and its motion; see the mapping above.
+Status BvhToSkeleton(const BvhMotion& bvh, const BvhSkeletonOptions& options,
+                     Skeleton* skeleton, Motion* motion, BvhSkeletonSummary* summary);
+// ReadBvh then BvhToSkeleton (skeleton name: the file stem). Errors name the file.
+Status ReadBvhClip(const std::string& path, const BvhSkeletonOptions& options,
+                   Skeleton* skeleton, Motion* motion, BvhSkeletonSummary* summary);
 
 // Euler angles (x, y, z), radians, with R = Rz(z) Ry(y) Rx(x).
 Eigen::Vector3d EulerZyxAngles(const Eigen::Matrix3d& rotation);

@@ -54,6 +54,7 @@ int Skeleton::BoneIndex(const std::string& name) const {
   for (int b = 0; b < num_bones(); ++b) {
     if (bones[b].name == name) return b;
   }
+  if (!bones.empty() && !root_name.empty() && name == root_name) return 0;
   return -1;
 }
 

@@ -61,8 +61,16 @@ struct Bone {
   std::vector<int> children;
 };
 
+// Which file a skeleton was read from: an ASF, or the HIERARCHY of a BVH converted by
+// mocap/bvh.h (BvhToSkeleton). Synthesized motion is written in the same format.
+enum class SkeletonSource { kAsf, kBvh };
+
 struct Skeleton {
   std::string name;                 // ":name".
+  SkeletonSource source = SkeletonSource::kAsf;
+  // The file's name of the root joint ("root" in an ASF, e.g. "Hips" in a BVH); bones[0]
+  // is always called "root", and BoneIndex(root_name) also finds it.
+  std::string root_name = "root";
   double mass_unit = 1.0;           // ":units mass".
   double length_unit = 1.0;         // ":units length" (CMU 0.45).
   bool angles_in_degrees = true;    // ":units angle deg|rad" (axis, limits, orientation).
@@ -71,7 +79,7 @@ struct Skeleton {
   std::vector<int> parents_first;   // Every bone index, parents before children.
 
   int num_bones() const { return static_cast<int>(bones.size()); }
-  // Index of the named bone, or -1.
+  // Index of the named bone, or -1 (root_name and "root" both give 0).
   int BoneIndex(const std::string& name) const;
   double MetresPerUnit() const { return 0.0254 / length_unit; }
 

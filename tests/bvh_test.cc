@@ -169,5 +169,172 @@ TEST(BvhTest, ReaderAcceptsASmallFileAndRejectsBrokenOnes) {
             "bad.bvh line 14: expected frame 2 to start a new line");
 }
 
+// The converted skeleton's Acclaim forward kinematics puts every BVH joint where the
+// BVH's own forward kinematics puts it: joint j is the start of bone j (the end of its
+// parent bone or connector), an end site the end of its leaf bone.
+double WorstConversionError(const BvhMotion& bvh, const Skeleton& skeleton, const Motion& motion,
+                            double metres_per_unit) {
+  JointPositions amc;
+  EXPECT_TRUE(ComputeJointPositions(skeleton, motion, &amc).ok());
+  std::vector<Eigen::Matrix3Xd> joints, end_sites;
+  ComputeBvhPositions(bvh, &joints, &end_sites);
+  double worst = 0.0;
+  for (size_t j = 0; j < bvh.joints.size(); ++j) {
+    const int b = skeleton.BoneIndex(bvh.joints[j].name);
+    if (b < 0) {
+      ADD_FAILURE() << "no bone for joint " << bvh.joints[j].name;
+      continue;
+    }
+    const Bone& bone = skeleton.bones[b];
+    const Eigen::Matrix3Xd& start = amc.positions[bone.parent < 0 ? b : bone.parent];
+    const double error = (joints[j] * metres_per_unit - start).cwiseAbs().maxCoeff();
+    if (error > 1e-9) std::cout << "joint " << bvh.joints[j].name << ": " << error << " m\n";
+    worst = std::max(worst, error);
+    if (bvh.joints[j].has_end_site) {
+      worst = std::max(worst,
+                       (end_sites[j] * metres_per_unit - amc.positions[b]).cwiseAbs().maxCoeff());
+    }
+  }
+  return worst;
+}
+
+const char kBranchingBvh[] =
+    "HIERARCHY\n"
+    "ROOT pelvis\n{\n  OFFSET 1 2 3\n"
+    "  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+    "  JOINT leg_l\n  {\n    OFFSET 10 -5 0\n    CHANNELS 3 Xrotation Yrotation Zrotation\n"
+    "    JOINT shin_l\n    {\n      OFFSET 0 -40 1\n      CHANNELS 2 Zrotation Xrotation\n"
+    "      End Site\n      {\n        OFFSET 0 -42 0\n      }\n    }\n  }\n"
+    "  JOINT leg_r\n  {\n    OFFSET -10 -5 0\n    CHANNELS 3 Yrotation Zrotation Xrotation\n"
+    "    End Site\n    {\n      OFFSET 0 -80 0\n    }\n  }\n"
+    "  JOINT spine\n  {\n    OFFSET 0 0 0\n    CHANNELS 3 Zrotation Yrotation Xrotation\n"
+    "    JOINT neck\n    {\n      OFFSET 0 50 0\n      CHANNELS 1 Yrotation\n"
+    "      End Site\n      {\n        OFFSET 0 10 0\n      }\n    }\n"
+    "    JOINT arm\n    {\n      OFFSET 20 45 0\n      CHANNELS 0\n"
+    "      End Site\n      {\n        OFFSET 30 0 0\n      }\n    }\n  }\n"
+    "}\n"
+    "MOTION\nFrames: 2\nFrame Time: 0.0333333\n";
+
+TEST(BvhTest, ConvertedSkeletonReproducesBvhKinematics) {
+  // Random angles and root positions on a skeleton with branching offsets (connectors),
+  // an identity-offset child, mixed channel orders, a zero-channel joint and end sites.
+  std::string text = kBranchingBvh;
+  BvhMotion shape;
+  ASSERT_TRUE(ParseBvh(text + "0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n"
+                              "0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n",
+                       "b.bvh", &shape)
+                  .ok());
+  BvhMotion bvh = shape;
+  std::mt19937_64 generator(5);
+  std::uniform_real_distribution<double> uniform(-170.0, 170.0);
+  bvh.values.resize(bvh.NumChannels(), 30);
+  for (int i = 0; i < bvh.values.size(); ++i) bvh.values(i) = uniform(generator);
+  BvhSkeletonOptions options;
+  options.metres_per_unit = 0.01;
+  Skeleton skeleton;
+  Motion motion;
+  BvhSkeletonSummary summary;
+  const Status status = BvhToSkeleton(bvh, options, &skeleton, &motion, &summary);
+  ASSERT_TRUE(status.ok()) << status;
+  EXPECT_EQ(skeleton.source, SkeletonSource::kBvh);
+  EXPECT_EQ(skeleton.root_name, "pelvis");
+  EXPECT_EQ(skeleton.BoneIndex("pelvis"), 0);
+  EXPECT_EQ(motion.sample_rate_hz, 30.0);  // 0.0333333 s rounds to 30 Hz.
+  // Root: 3 connectors (leg_l, leg_r; spine has offset 0); spine: 2 (neck, arm).
+  EXPECT_EQ(summary.connector_bones, 4);
+  EXPECT_GE(skeleton.BoneIndex("pelvis>leg_l"), 0);
+  EXPECT_EQ(skeleton.BoneIndex("pelvis>spine"), -1);
+  // Rotation dofs are the channels reversed: "Zrotation Xrotation" -> dof rx rz.
+  const Bone& shin = skeleton.bones[skeleton.BoneIndex("shin_l")];
+  ASSERT_EQ(shin.dofs.size(), 2u);
+  EXPECT_EQ(shin.dofs[0], Dof::kRx);
+  EXPECT_EQ(shin.dofs[1], Dof::kRz);
+  EXPECT_LT(WorstConversionError(bvh, skeleton, motion, 0.01), 1e-9);
+
+  // Written back (the source layout) and read again: the same file, same kinematics.
+  BvhMotion back;
+  ASSERT_TRUE(MotionToBvh(skeleton, motion, BvhWriteOptions(), &back).ok());
+  ASSERT_EQ(back.joints.size(), bvh.joints.size());
+  for (size_t j = 0; j < bvh.joints.size(); ++j) {
+    EXPECT_EQ(back.joints[j].name, bvh.joints[j].name);
+    EXPECT_EQ(back.joints[j].parent, bvh.joints[j].parent);
+    EXPECT_EQ(back.joints[j].channels, bvh.joints[j].channels) << bvh.joints[j].name;
+  }
+  std::vector<Eigen::Matrix3Xd> a, a_sites, b, b_sites;
+  ComputeBvhPositions(bvh, &a, &a_sites);
+  ComputeBvhPositions(back, &b, &b_sites);
+  for (size_t j = 0; j < a.size(); ++j) EXPECT_LT((a[j] - b[j]).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_EQ((back.values - bvh.values).cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(BvhTest, ConverterRefusesWhatTheSkeletonCannotHold) {
+  const std::string text = kBranchingBvh;
+  const std::string frames =
+      "0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n";
+  auto convert = [](const std::string& contents, double metres_per_unit) {
+    BvhMotion bvh;
+    EXPECT_TRUE(ParseBvh(contents, "b.bvh", &bvh).ok());
+    BvhSkeletonOptions options;
+    options.metres_per_unit = metres_per_unit;
+    Skeleton skeleton;
+    Motion motion;
+    return BvhToSkeleton(bvh, options, &skeleton, &motion, nullptr).message();
+  };
+  // A non-root joint whose position channel moves.
+  std::string moving = testing::Replace(text, "CHANNELS 1 Yrotation", "CHANNELS 2 Xposition Yrotation");
+  EXPECT_EQ(convert(moving + "0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n"
+                             "0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 3 0\n", 0.01),
+            "bvh: joint 'neck' translates (its Xposition channel varies over the clip); only "
+            "the root joint may");
+  // The body above is 147 units tall: centimetres. One 0.3 units tall has no plausible unit.
+  {
+    BvhMotion bvh;
+    ASSERT_TRUE(ParseBvh(text + frames, "b.bvh", &bvh).ok());
+    Skeleton skeleton;
+    Motion motion;
+    BvhSkeletonSummary summary;
+    ASSERT_TRUE(BvhToSkeleton(bvh, BvhSkeletonOptions(), &skeleton, &motion, &summary).ok());
+    EXPECT_EQ(summary.metres_per_unit, 0.01);
+    EXPECT_NEAR(summary.body_size_units, 147.0, 1e-12);
+  }
+  EXPECT_EQ(convert("HIERARCHY\nROOT a\n{\n  OFFSET 0 0 0\n  CHANNELS 3 Xposition Yposition "
+                    "Zposition\n  JOINT b\n  {\n    OFFSET 0 0.3 0\n    CHANNELS 1 Xrotation\n"
+                    "    End Site\n    {\n      OFFSET 0 0 0\n    }\n  }\n}\nMOTION\nFrames: 1\n"
+                    "Frame Time: 0.01\n0 1 0 0\n",
+                    0.0),
+            "bvh: cannot tell the length unit: the body is 0.3 units tall, which is 1.0-2.5 m "
+            "in none of m, cm, mm and inches; give the metres per unit");
+}
+
+TEST(BvhTest, BandaiClipsConvertAndKeepTheirKinematics) {
+  const std::string dir = testing::SharedBandaiDir();
+  SLDS_SKIP_IF_EMPTY(dir, "../shared/data/bandai");
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".bvh") continue;
+    BvhMotion bvh;
+    ASSERT_TRUE(ReadBvh(entry.path().string(), &bvh).ok());
+    Skeleton skeleton;
+    Motion motion;
+    BvhSkeletonSummary summary;
+    const Status status =
+        ReadBvhClip(entry.path().string(), BvhSkeletonOptions(), &skeleton, &motion, &summary);
+    ASSERT_TRUE(status.ok()) << status;
+    // SOURCES.md: centimetres, 30 fps, joint_Root an identity above Hips.
+    EXPECT_EQ(summary.metres_per_unit, 0.01) << entry.path() << ": " << summary.BriefReport();
+    EXPECT_EQ(motion.sample_rate_hz, 30.0);
+    ASSERT_EQ(summary.dropped_joints, std::vector<std::string>{"joint_Root"});
+    EXPECT_EQ(skeleton.root_name, "Hips");
+    // The dropped root has no bone; every other joint does.
+    bvh.joints.erase(bvh.joints.begin());
+    for (BvhJoint& joint : bvh.joints) --joint.parent;
+    Eigen::MatrixXd values = bvh.values.bottomRows(bvh.values.rows() - 6);
+    bvh.values = values;
+    EXPECT_LT(WorstConversionError(bvh, skeleton, motion, 0.01), 1e-9) << entry.path();
+    ++files;
+  }
+  EXPECT_EQ(files, 14);  // SOURCES.md: 14 files.
+}
+
 }  // namespace
 }  // namespace slds

@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 #include <Eigen/QR>
@@ -20,6 +21,14 @@ std::string ExistingDirOrEmpty(const std::string& path) {
   return std::filesystem::is_directory(path) ? path : std::string();
 }
 
+// ../shared/data next to the source tree, or $SLDS_SHARED_DATA when set (a git worktree
+// elsewhere).
+std::string SharedDataDir() {
+  const char* env = std::getenv("SLDS_SHARED_DATA");
+  return env != nullptr && *env != '\0' ? std::string(env)
+                                        : std::string(SLDS_SOURCE_DIR) + "/../shared/data";
+}
+
 }  // namespace
 
 nlohmann::json ReadJsonOrFail(const std::string& path) {
@@ -29,12 +38,9 @@ nlohmann::json ReadJsonOrFail(const std::string& path) {
   return json;
 }
 
-std::string SharedCmuDir() {
-  return ExistingDirOrEmpty(std::string(SLDS_SOURCE_DIR) + "/../shared/data/cmu");
-}
-std::string SharedSysidDir() {
-  return ExistingDirOrEmpty(std::string(SLDS_SOURCE_DIR) + "/../shared/data/sysid");
-}
+std::string SharedCmuDir() { return ExistingDirOrEmpty(SharedDataDir() + "/cmu"); }
+std::string SharedSysidDir() { return ExistingDirOrEmpty(SharedDataDir() + "/sysid"); }
+std::string SharedBandaiDir() { return ExistingDirOrEmpty(SharedDataDir() + "/bandai"); }
 std::string RepoCmuDir() { return std::string(SLDS_SOURCE_DIR) + "/data/cmu"; }
 
 std::string TempPath(const std::string& name) {

@@ -12,10 +12,12 @@
 namespace slds {
 namespace testing {
 
-// ../shared/data/cmu and ../shared/data/sysid next to the source tree; empty string if
-// the folder is absent (tests then GTEST_SKIP with a clear message).
+// ../shared/data/cmu, sysid and bandai next to the source tree ($SLDS_SHARED_DATA
+// instead of ../shared/data when set); empty string if the folder is absent (tests then
+// GTEST_SKIP with a clear message).
 std::string SharedCmuDir();
 std::string SharedSysidDir();
+std::string SharedBandaiDir();
 // data/cmu inside the repository (the shipped subject-35 sample).
 std::string RepoCmuDir();
 
