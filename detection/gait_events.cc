@@ -172,6 +172,24 @@ GaitEventOptions::GaitEventOptions() {
   decision.fallback_step_seconds = 0.453;
 }
 
+GaitEventOptions GaitEventOptions::AtRate(double sample_rate_hz) const {
+  GaitEventOptions result = *this;
+  if (sample_rate_hz == calibration_rate_hz || !(sample_rate_hz > 0.0)) return result;
+  const double f = sample_rate_hz / calibration_rate_hz;
+  const int width = static_cast<int>(std::lround(0.5 * (f * smoothing_width - 1.0)));
+  result.smoothing_width = 2 * std::max(0, width) + 1;
+  if (lag_unit == LagUnit::kFrames) {
+    for (auto& gait : result.calibration) {
+      for (CueCalibration& cue : gait) {
+        cue.lag *= f;
+        cue.spread *= f;
+      }
+    }
+  }
+  result.calibration_rate_hz = sample_rate_hz;
+  return result;
+}
+
 const char* GaitFeatureName(int feature) {
   switch (feature) {
     case kFeatureSupportPhase: return "support_phase";
@@ -260,11 +278,12 @@ GaitFeatures ComputeGaitFeatures(
 }
 
 Status ComputeClipGaitFeatures(const Eigen::Ref<const Eigen::MatrixXd>& angles,
-                               double sample_rate_hz, const GaitEventOptions& options,
+                               double sample_rate_hz, const GaitEventOptions& raw_options,
                                GaitFeatures* features) {
   CHECK(features != nullptr);
   std::string error;
-  if (!options.IsValid(&error)) return Status::Error("gait features: " + error);
+  if (!raw_options.IsValid(&error)) return Status::Error("gait features: " + error);
+  const GaitEventOptions options = raw_options.AtRate(sample_rate_hz);
   CueAnalysis analysis;
   SLDS_RETURN_IF_ERROR(AnalyzeCues(angles, sample_rate_hz, options, &analysis));
   *features = ComputeGaitFeatures(analysis.hip, analysis.knee, analysis.cue_frames,
@@ -345,6 +364,10 @@ Status LearnGaitDecision(const std::vector<GaitFeatures>& features,
 }
 
 bool GaitEventOptions::IsValid(std::string* error) const {
+  if (!(calibration_rate_hz > 0.0) || !std::isfinite(calibration_rate_hz)) {
+    *error = "calibration_rate_hz must be positive";
+    return false;
+  }
   if (smoothing_width < 1 || smoothing_width % 2 == 0) {
     *error = "smoothing_width must be an odd number >= 1";
     return false;
@@ -424,10 +447,11 @@ double EstimatePeriod(const Eigen::Ref<const Eigen::VectorXd>& x, int min_lag, i
 
 Status DetectGaitEvents(const Eigen::Ref<const Eigen::MatrixXd>& angles,
                         double sample_rate_hz, GaitMethod method,
-                        const GaitEventOptions& options, GaitEvents* events) {
+                        const GaitEventOptions& raw_options, GaitEvents* events) {
   CHECK(events != nullptr);
   std::string error;
-  if (!options.IsValid(&error)) return Status::Error("gait events: " + error);
+  if (!raw_options.IsValid(&error)) return Status::Error("gait events: " + error);
+  const GaitEventOptions options = raw_options.AtRate(sample_rate_hz);
   CueAnalysis analysis;
   SLDS_RETURN_IF_ERROR(AnalyzeCues(angles, sample_rate_hz, options, &analysis));
   const int T = static_cast<int>(angles.cols());
@@ -557,6 +581,17 @@ Status LearnGaitCalibration(const std::vector<GaitTrainingClip>& clips,
   std::string error;
   if (!options->IsValid(&error)) return Status::Error("gait calibration: " + error);
   if (clips.empty()) return Status::Error("gait calibration: no training clips");
+  for (size_t k = 1; k < clips.size(); ++k) {
+    if (clips[k].sample_rate_hz != clips[0].sample_rate_hz) {
+      return Status::Error("gait calibration: training clip " + std::to_string(k) + " is at " +
+                           std::to_string(clips[k].sample_rate_hz) + " Hz, clip 0 at " +
+                           std::to_string(clips[0].sample_rate_hz) +
+                           " Hz (clips must share a frame rate)");
+    }
+  }
+  *options = options->AtRate(clips[0].sample_rate_hz);
+  // Spreads are floored at half a frame at 120 Hz (4 ms).
+  const double rate_factor = clips[0].sample_rate_hz / 120.0;
   GaitCalibrationSummary result;
   std::vector<Gait> labels;
   for (size_t k = 0; k < clips.size(); ++k) {
@@ -594,7 +629,7 @@ Status LearnGaitCalibration(const std::vector<GaitTrainingClip>& clips,
       calibration.lag = Median(offsets);
       std::vector<double> deviations;
       for (double o : offsets) deviations.push_back(std::abs(o - calibration.lag));
-      const double floor = options->lag_unit == LagUnit::kFrames ? 0.5 : 0.01;
+      const double floor = options->lag_unit == LagUnit::kFrames ? 0.5 * rate_factor : 0.01;
       calibration.spread = std::max(floor, 1.4826 * Median(deviations));
       if (cue != kCueToeOffHip) best_spread = std::min(best_spread, calibration.spread);
     }

@@ -125,7 +125,13 @@ struct GaitDecision {
 Gait DecideGait(const GaitFeatures& features, const GaitDecision& decision, double* margin);
 
 struct GaitEventOptions {
-  // Moving-average width for the angles (frames, odd).
+  // Frame counts below (smoothing_width, and the lags and spreads of the calibration
+  // when lag_unit is kFrames) are frames at calibration_rate_hz: a time in seconds
+  // times that rate. DetectGaitEvents, ComputeClipGaitFeatures and LearnGaitCalibration
+  // convert them to the clip's rate first (AtRate), so the defaults, learned on CMU at
+  // 120 Hz, mean the same times at 30 Hz; at 120 Hz nothing changes.
+  double calibration_rate_hz = 120.0;
+  // Moving-average width for the angles (frames at calibration_rate_hz, odd; 5 = 42 ms).
   int smoothing_width = 5;
   // Extrema of a cue closer than this fraction of the stride period are one extremum.
   double min_extremum_spacing = 0.6;
@@ -157,6 +163,11 @@ struct GaitEventOptions {
 
   GaitEventOptions();
   bool IsValid(std::string* error) const;
+  // The same times at another rate: factor f = sample_rate_hz / calibration_rate_hz,
+  // smoothing_width -> the nearest odd integer to f * width (>= 1), kFrames lags and
+  // spreads times f, calibration_rate_hz = sample_rate_hz. An unchanged copy when the
+  // rates are equal.
+  GaitEventOptions AtRate(double sample_rate_hz) const;
 };
 
 struct GaitEvents {
@@ -232,7 +243,8 @@ struct GaitCalibrationSummary {
 // Fits every cue's lag (median offset) and spread (1.4826 MAD, at least 0.5 frame or
 // its fraction) per gait, with the given lag unit, and the walk/run decision
 // (LearnGaitDecision, when both gaits are present). options->calibration and decision
-// are overwritten; other fields kept.
+// are overwritten; other fields kept, converted to the clips' rate (which they must
+// share; calibration_rate_hz becomes it).
 Status LearnGaitCalibration(const std::vector<GaitTrainingClip>& clips,
                             GaitEventOptions* options, GaitCalibrationSummary* summary);
 

@@ -50,7 +50,8 @@ bool OnlineGaitOptions::IsValid(std::string* error) const {
 int OnlineGaitDetector::WarmUpFrames(const OnlineGaitOptions& options) {
   const int min_lag =
       std::max(2, static_cast<int>(options.gait.min_stride_seconds * options.sample_rate_hz));
-  return static_cast<int>(1.5 * min_lag) + options.gait.smoothing_width;
+  return static_cast<int>(1.5 * min_lag) +
+         options.gait.AtRate(options.sample_rate_hz).smoothing_width;
 }
 
 Status OnlineGaitDetector::Reset(const OnlineGaitOptions& options) {
@@ -58,9 +59,11 @@ Status OnlineGaitDetector::Reset(const OnlineGaitOptions& options) {
   if (!options.IsValid(&error)) return Status::Error("online gait events: " + error);
   *this = OnlineGaitDetector();
   options_ = options;
-  half_ = options.gait.smoothing_width / 2;
+  // Frame counts of the gait options are at their calibration rate: convert them.
+  options_.gait = options.gait.AtRate(options.sample_rate_hz);
+  half_ = options_.gait.smoothing_width / 2;
   const int needed = static_cast<int>(options.gait.max_stride_seconds * options.sample_rate_hz) +
-                     options.latency + options.gait.smoothing_width + 8;
+                     options.latency + options_.gait.smoothing_width + 8;
   capacity_ = 64;
   while (capacity_ < needed) capacity_ *= 2;
   raw_.assign(capacity_, Eigen::Vector4d::Zero());

@@ -295,6 +295,9 @@ Status SelectGaitAngles(const Sequence& sequence, const SwitchDetectorOptions& o
   Sequence selected;
   SLDS_RETURN_IF_ERROR(sequence.SelectChannels(options.gait_channels, &selected));
   *angles = selected.samples;
+  for (int i = 0; i < 4; ++i) {
+    if (options.gait_signs[i] != 1.0) angles->row(i) *= options.gait_signs[i];
+  }
   return Status::Ok();
 }
 

@@ -57,6 +57,7 @@
 #ifndef SLDS_DETECTION_SWITCH_DETECTOR_H_
 #define SLDS_DETECTION_SWITCH_DETECTOR_H_
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -81,6 +82,9 @@ struct SwitchDetectorOptions {
   // Gait channels (left hip, right hip, left knee, right knee sagittal angles).
   std::vector<std::string> gait_channels = {"lfemur.rx", "rfemur.rx", "ltibia.rx",
                                             "rtibia.rx"};
+  // Each gait channel is multiplied by its sign so that hips read negative in flexion
+  // and knees positive, as CMU's (mocap/skeleton_map.h gives them for other skeletons).
+  std::array<double, 4> gait_signs = {1.0, 1.0, 1.0, 1.0};
   // Residual: i, rank r (0 = none), etc.
   ProjectionResidualOptions residual;
   // Peak picking: window (odd frames) and threshold; automatic_threshold uses median +

@@ -1,9 +1,14 @@
-// mocap_info: what is in a CMU trial. Prints frames, bones, channels, duration, speed,
+// mocap_info: what is in a motion clip (CMU ASF/AMC, or BVH with --bvh). Prints frames, bones, channels, duration, speed,
 // the kinematic contact reference (heel strikes and toe-offs per foot, step times) and
 // the realism figures (foot skating, ground penetration), as text and as JSON.
 //
 //   build/bin/mocap_info --asf=../shared/data/cmu/07.asf --amc=../shared/data/cmu/07_01.amc \
 //       --summary_json=07_01.json --filmstrip_png=07_01_strip.png --plot_png=07_01_hips.png
+//   build/bin/mocap_info --bvh=../shared/data/bandai/walk_normal_001.bvh
+//
+// A BVH brings its skeleton and frame rate (mocap/bvh.h); the contact reference and the
+// realism figures use the skeleton map's feet (mocap/skeleton_map.h: built-in for CMU's
+// ASF, CMU's BVH and Bandai-Namco, --skeleton_map=FILE.json otherwise).
 //
 // Bad input (unreadable or malformed files, bad flags): one line, exit code 2.
 #include <cmath>
@@ -21,17 +26,22 @@
 #include "slds/mocap/kinematics.h"
 #include "slds/mocap/motion.h"
 #include "slds/mocap/realism.h"
+#include "slds/mocap/skeleton_map.h"
 
-DEFINE_string(asf, "", "ASF skeleton (required)");
-DEFINE_string(amc, "", "AMC motion of that skeleton (required)");
-DEFINE_double(sample_rate_hz, 120.0, "frame rate (AMC files do not record it; CMU: 120)");
+DEFINE_string(asf, "", "ASF skeleton (with --amc)");
+DEFINE_string(amc, "", "AMC motion of that skeleton (with --asf)");
+DEFINE_string(bvh, "", "instead of --asf/--amc: a BVH clip (skeleton and frame rate inside)");
+DEFINE_string(skeleton_map, "", "JSON skeleton map (default: a built-in one by joint names)");
+DEFINE_double(sample_rate_hz, 120.0, "frame rate of an AMC (AMC files do not record it; CMU: 120)");
 DEFINE_string(summary_json, "", "write the summary here as JSON");
 DEFINE_string(filmstrip_png, "", "stick-figure filmstrip of the clip (PNG)");
 DEFINE_int32(filmstrip_frames, 8, "frames in the filmstrip, evenly spaced");
 DEFINE_string(plot_png, "", "plot of --plot_channels over time with contacts marked (PNG)");
-DEFINE_string(plot_channels, "lfemur.rx,rfemur.rx,ltibia.rx,rtibia.rx",
-              "comma list of bone.dof channels for --plot_png");
-DEFINE_string(bvh_out, "", "also write the motion as BVH (metres) here");
+DEFINE_string(plot_channels, "",
+              "comma list of bone.dof channels for --plot_png (default: the skeleton map's "
+              "sagittal hip and knee channels, CMU lfemur.rx,rfemur.rx,ltibia.rx,rtibia.rx)");
+DEFINE_string(bvh_out, "", "also write the motion as BVH here (metres for an ASF skeleton, "
+                           "the input's layout and unit for a BVH one)");
 DEFINE_bool(quiet, false, "print nothing on stdout (only write the outputs)");
 
 namespace slds {
@@ -53,16 +63,22 @@ std::string FramesText(const std::vector<int>& frames) {
 }
 
 int Main() {
-  if (FLAGS_asf.empty()) ExitWithFlagError("asf", "required (an ASF skeleton)");
-  if (FLAGS_amc.empty()) ExitWithFlagError("amc", "required (an AMC motion)");
+  const bool bvh = !FLAGS_bvh.empty();
+  if (bvh && (!FLAGS_asf.empty() || !FLAGS_amc.empty())) {
+    ExitWithFlagError("bvh", "give either --bvh or --asf with --amc, not both");
+  }
+  if (bvh && !gflags::GetCommandLineFlagInfoOrDie("sample_rate_hz").is_default) {
+    ExitWithFlagError("sample_rate_hz", "a BVH gives its own frame rate (Frame Time)");
+  }
+  if (!bvh && FLAGS_asf.empty()) ExitWithFlagError("asf", "required (an ASF skeleton), or --bvh");
+  if (!bvh && FLAGS_amc.empty()) ExitWithFlagError("amc", "required (an AMC motion), or --bvh");
+  const std::string input = bvh ? FLAGS_bvh : FLAGS_amc;
   if (!(FLAGS_sample_rate_hz > 0.0) || !std::isfinite(FLAGS_sample_rate_hz)) {
     ExitWithFlagError("sample_rate_hz", "expected a positive number");
   }
   if (FLAGS_filmstrip_frames < 1 || FLAGS_filmstrip_frames > 100) {
     ExitWithFlagError("filmstrip_frames", "expected an integer in [1, 100]");
   }
-  const std::vector<std::string> plot_channels =
-      ParseStringListOrExit("plot_channels", FLAGS_plot_channels);
 
   Outputs outputs;
   outputs.Declare("summary_json", FLAGS_summary_json);
@@ -72,12 +88,30 @@ int Main() {
   outputs.OpenOrExit();
   Skeleton skeleton;
   Motion motion;
-  ExitIfError(ReadAsfAmc(FLAGS_asf, FLAGS_amc, &skeleton, &motion));
-  motion.sample_rate_hz = FLAGS_sample_rate_hz;
+  BvhSkeletonSummary bvh_summary;
+  if (bvh) {
+    ExitIfError(ReadBvhClip(FLAGS_bvh, BvhSkeletonOptions(), &skeleton, &motion, &bvh_summary));
+  } else {
+    ExitIfError(ReadAsfAmc(FLAGS_asf, FLAGS_amc, &skeleton, &motion));
+    motion.sample_rate_hz = FLAGS_sample_rate_hz;
+  }
+  SkeletonMap map;
+  if (FLAGS_skeleton_map.empty()) {
+    ExitIfError(FindSkeletonMap(skeleton, &map).WithContext(input));
+  } else {
+    ExitIfError(ReadSkeletonMap(FLAGS_skeleton_map, &map));
+    ExitIfError(CheckSkeletonMap(skeleton, map).WithContext(input));
+  }
+  std::vector<std::string> plot_channels;
+  if (FLAGS_plot_channels.empty()) {
+    for (const std::string& c : map.DetectionChannels()) plot_channels.push_back(c);
+  } else {
+    plot_channels = ParseStringListOrExit("plot_channels", FLAGS_plot_channels);
+  }
   // Everything below reads the repaired angles (mocap/angle_continuity.h).
   AngleContinuitySummary continuity;
   ExitIfError(RepairAngleContinuity(skeleton, AngleContinuityOptions(), &motion, &continuity)
-                  .WithContext(FLAGS_amc));
+                  .WithContext(input));
   JointPositions joints;
   ExitIfError(ComputeJointPositions(skeleton, motion, &joints));
   const int frames = motion.num_frames();
@@ -94,6 +128,7 @@ int Main() {
 
   nlohmann::json summary = {{"asf", FLAGS_asf},
                             {"amc", FLAGS_amc},
+                            {"skeleton_map", map.name},
                             {"frames", frames},
                             {"bones", skeleton.num_bones()},
                             {"bones_with_dofs", bones_with_dofs},
@@ -107,12 +142,23 @@ int Main() {
   text << "frames " << frames << ", bones " << skeleton.num_bones() << " (" << bones_with_dofs
        << " with dofs), channels " << motion.num_channels() << ", duration " << duration
        << " s at " << motion.sample_rate_hz << " Hz, speed " << speed << " m/s\n"
-       << "angle continuity: " << continuity.BriefReport() << "\n";
+       << "angle continuity: " << continuity.BriefReport() << "\n"
+       << "skeleton map: " << map.name << "\n";
+  if (bvh) {
+    summary["bvh"] = FLAGS_bvh;
+    summary["bvh_conversion"] = bvh_summary.BriefReport();
+    summary["metres_per_unit"] = bvh_summary.metres_per_unit;
+    text << "bvh: " << bvh_summary.BriefReport() << "\n";
+  }
+  ContactReferenceOptions reference_options;
+  ApplySkeletonMap(map, &reference_options);
+  RealismOptions realism_options;
+  ApplySkeletonMap(map, &realism_options);
 
   ContactReference reference;
   const Status contacts =
       frames >= 3 ? ComputeContactReference(skeleton, joints, motion.sample_rate_hz,
-                                            ContactReferenceOptions(), &reference)
+                                            reference_options, &reference)
                   : Status::Error("contact reference: fewer than 3 frames");
   if (contacts.ok()) {
     std::vector<int> strikes = reference.Frames(ContactKind::kHeelStrike);
@@ -144,7 +190,7 @@ int Main() {
   }
   RealismSummary realism;
   const Status realism_status =
-      frames >= 3 ? ComputeRealism(skeleton, joints, motion.sample_rate_hz, RealismOptions(),
+      frames >= 3 ? ComputeRealism(skeleton, joints, motion.sample_rate_hz, realism_options,
                                    &realism)
                   : Status::Error("realism: fewer than 3 frames");
   if (realism_status.ok()) {
@@ -163,7 +209,7 @@ int Main() {
   if (!FLAGS_filmstrip_png.empty()) {
     FilmstripOptions options;
     options.num_frames = FLAGS_filmstrip_frames;
-    options.title = FLAGS_amc;
+    options.title = input;
     ExitIfError(RenderFilmstrip(skeleton, motion, options, outputs.Path("filmstrip_png")));
   }
   if (!FLAGS_plot_png.empty()) {
@@ -171,7 +217,7 @@ int Main() {
     ExitIfError(MotionToSequence(skeleton, motion, &sequence));
     ChannelPlotOptions options;
     options.channels = plot_channels;
-    options.title = FLAGS_amc;
+    options.title = input;
     ExitIfError(RenderChannelPlot(sequence, reference, options, outputs.Path("plot_png")));
   }
   if (!FLAGS_bvh_out.empty()) ExitIfError(WriteBvh(outputs.Path("bvh_out"), skeleton, motion));
@@ -185,7 +231,7 @@ int Main() {
 }  // namespace slds
 
 int main(int argc, char** argv) {
-  slds::ParseFlagsOrExit("Prints what is in an ASF/AMC trial: frames, bones, channels, "
+  slds::ParseFlagsOrExit("Prints what is in an ASF/AMC or BVH clip: frames, bones, channels, "
                          "duration, speed, contacts, realism.",
                          &argc, &argv);
   slds::RequireFlagsOrExit({});  // its own checks name what is missing

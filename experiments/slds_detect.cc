@@ -4,8 +4,10 @@
 //   build/bin/slds_detect --input=35_01.amc --asf=35.asf --method=paper --rank=8 \
 //       --residual_csv=residual.csv --figure_png=35_01.png
 //
-// Input: .amc (with --asf; default channels lfemur.rx,rfemur.rx,ltibia.rx,rtibia.rx)
-// or .csv with a header row (default: every column). Summary keys: switches (heel
+// Input: .amc (with --asf) or .bvh (skeleton and frame rate inside; default channels:
+// the skeleton map's four sagittal leg angles, CMU lfemur.rx,rfemur.rx,ltibia.rx,
+// rtibia.rx; --skeleton_map=FILE.json for a skeleton no built-in map fits) or .csv with
+// a header row (default: every column; quoted names as R's write.csv writes them). Summary keys: switches (heel
 // strikes, or every switch for data without a gait), events ({frame, kind, side}),
 // block_rows, frames, threshold, method, channels. --online --latency=L runs the
 // streaming detector (detection/online_gait_events.h) on the four leg angles: each event
@@ -29,8 +31,10 @@
 #include "slds/models/file_util.h"
 #include "slds/models/sequence_io.h"
 
-DEFINE_string(input, "", "Motion: .amc (needs --asf) or .csv with a header row.");
+DEFINE_string(input, "", "Motion: .amc (needs --asf), .bvh or .csv with a header row.");
 DEFINE_string(asf, "", "Skeleton for an .amc input.");
+DEFINE_string(skeleton_map, "", "JSON skeleton map for an .amc/.bvh skeleton no built-in map "
+                                "fits (mocap/skeleton_map.h).");
 DEFINE_string(method, "robust", "robust (default), paper or hip_extremum.");
 DEFINE_string(channels, "", "Comma list of channels for the residual (default: the four "
                             "leg angles for AMC, every column for CSV).");
@@ -60,6 +64,9 @@ nlohmann::json DetectOnline(const slds::DetectionInput& input,
   if (!status.ok()) {
     slds::ExitWithInputError(FLAGS_input + ": --online needs the gait channels lfemur.rx, "
                              "rfemur.rx, ltibia.rx, rtibia.rx (" + status.message() + ")");
+  }
+  for (int i = 0; i < 4; ++i) {
+    if (options.gait_signs[i] != 1.0) angles.samples.row(i) *= options.gait_signs[i];
   }
   slds::OnlineGaitOptions online;
   online.latency = FLAGS_latency;
@@ -106,6 +113,7 @@ int main(int argc, char** argv) {
   slds::DetectionInputOptions input_options;
   input_options.input = FLAGS_input;
   input_options.asf = FLAGS_asf;
+  input_options.skeleton_map = FLAGS_skeleton_map;
   input_options.sample_rate_hz = FLAGS_sample_rate_hz;
   slds::SwitchDetectorOptions options;
   if (!slds::ParseDetectionMethod(FLAGS_method, &options.method)) {
@@ -155,6 +163,10 @@ int main(int argc, char** argv) {
   slds::DetectionInput input;
   slds::ExitIfError(slds::ReadDetectionInput(input_options, &input));
   if (options.channels.empty()) options.channels = input.default_channels;
+  if (input.is_amc) {
+    options.gait_channels = input.gait_channels;
+    options.gait_signs = input.gait_signs;
+  }
   // The block Hankel matrices and their factorization: about 4 copies of (2 i q + 1) x T.
   slds::CheckMemoryOrExit("block_rows", 4.0 * 8.0 * (2.0 * FLAGS_block_rows *
                                                      options.channels.size() + 1.0) *
@@ -171,6 +183,8 @@ int main(int argc, char** argv) {
     summary["switches"] = strikes;
     summary["block_rows"] = FLAGS_block_rows;
     summary["frames"] = input.sequence.num_frames();
+  summary["sample_rate_hz"] = input.sequence.sample_rate_hz;
+    summary["sample_rate_hz"] = input.sequence.sample_rate_hz;
     summary["threshold"] = 0.0;
     summary["channels"] = options.gait_channels;
     summary["used_gait_cues"] = true;
@@ -208,6 +222,7 @@ int main(int argc, char** argv) {
   summary["block_rows"] = FLAGS_block_rows;
   summary["rank"] = FLAGS_rank;
   summary["frames"] = input.sequence.num_frames();
+  summary["sample_rate_hz"] = input.sequence.sample_rate_hz;
   summary["threshold"] = detection.threshold;
   summary["channels"] = detection.channels;
   summary["wp_rank"] = detection.residual.wp_rank;

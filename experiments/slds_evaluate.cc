@@ -38,9 +38,11 @@
 #include "experiments/common/uncertainty_figures.h"
 
 DEFINE_string(model, "", "Gait model JSON from slds_learn (required).");
-DEFINE_string(inputs, "", "Comma-separated AMC clips to evaluate on.");
+DEFINE_string(inputs, "", "Comma-separated AMC or BVH clips to evaluate on.");
 DEFINE_string(asf, "", "ASF skeleton of every clip (empty: SUBJECT.asf next to each clip).");
-DEFINE_string(data_dir, "", "Instead of --inputs: every .amc in this folder (or comma list of folders).");
+DEFINE_string(data_dir, "", "Instead of --inputs: every .amc and .bvh in this folder (or comma list of folders).");
+DEFINE_string(skeleton_map, "", "JSON skeleton map for a skeleton no built-in map fits "
+                                "(mocap/skeleton_map.h; CMU ASF, CMU BVH and Bandai are built in).");
 DEFINE_string(horizons, "1,10,20,40,48,120", "Prediction horizons in frames.");
 DEFINE_int32(near_radius, 5, "Frames around reference heel strikes scored separately.");
 DEFINE_int32(first_frame, 10, "First start frame scored (filter warm-up).");
@@ -114,7 +116,7 @@ int main(int argc, char** argv) {
   slds::ExitIfError(slds::ReadGaitModel(FLAGS_model, &model));
   slds::ExitIfError(slds::CheckGaitModelForUse(model, FLAGS_allow_unstable).WithContext(FLAGS_model));
   std::vector<slds::ClipSpec> specs;
-  slds::ExitIfError(slds::ResolveClipSpecs(FLAGS_inputs, FLAGS_asf, FLAGS_data_dir, &specs));
+  slds::ExitIfError(slds::ResolveClipSpecs(FLAGS_inputs, FLAGS_asf, FLAGS_data_dir, &specs, FLAGS_skeleton_map));
   if (specs.empty()) slds::ExitWithFlagError("inputs", "no clips given");
   specs = slds::SelectShard(specs, FLAGS_shard_index, FLAGS_num_shards);
 
@@ -190,6 +192,9 @@ int main(int argc, char** argv) {
   slds::ExitIfError(slds::AddComparisonIntervals(by_clip, {"linear", "var"}, bootstrap, &horizons));
   slds::WriteSummaryOrExit(FLAGS_summary_json,
                            {{"model", FLAGS_model},
+                            // Horizons are frames at this rate (first_frame and the
+                            // near-switch radius are frames at 120 Hz, converted).
+                            {"sample_rate_hz", model.sample_rate_hz},
                             // Scored against the angles after the continuity repair.
                             {"truth", "angles after the continuity repair (mocap/angle_continuity.h)"},
                             {"horizons", horizons},

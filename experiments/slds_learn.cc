@@ -19,9 +19,11 @@
 // Every default is the library's (GaitLearnOptions), so the two cannot drift apart.
 static const slds::GaitLearnOptions kDefaults;
 
-DEFINE_string(inputs, "", "Comma-separated AMC clips to learn from.");
+DEFINE_string(inputs, "", "Comma-separated AMC or BVH clips to learn from.");
 DEFINE_string(asf, "", "ASF skeleton of every clip (empty: SUBJECT.asf next to each clip).");
-DEFINE_string(data_dir, "", "Instead of --inputs: every .amc in this folder (or comma list of folders).");
+DEFINE_string(data_dir, "", "Instead of --inputs: every .amc and .bvh in this folder (or comma list of folders).");
+DEFINE_string(skeleton_map, "", "JSON skeleton map for a skeleton no built-in map fits "
+                                "(mocap/skeleton_map.h; CMU ASF, CMU BVH and Bandai are built in).");
 DEFINE_int32(modes, kDefaults.num_modes, "Modes: 2 (left/right stance) or 4 (double and single support).");
 DEFINE_int32(pca_components, kDefaults.pca_components, "PCA components the models see.");
 DEFINE_int32(state_dim, kDefaults.state_dim, "State dimension n of each mode and of the linear model.");
@@ -105,7 +107,7 @@ int main(int argc, char** argv) {
   outputs.Declare("summary_json", FLAGS_summary_json);
   outputs.OpenOrExit();
   std::vector<slds::ClipSpec> specs;
-  slds::ExitIfError(slds::ResolveClipSpecs(FLAGS_inputs, FLAGS_asf, FLAGS_data_dir, &specs));
+  slds::ExitIfError(slds::ResolveClipSpecs(FLAGS_inputs, FLAGS_asf, FLAGS_data_dir, &specs, FLAGS_skeleton_map));
   if (specs.empty()) slds::ExitWithFlagError("inputs", "no clips given");
   std::vector<slds::GaitClip> clips;
   slds::ExitIfError(slds::LoadGaitClips(specs, &clips));

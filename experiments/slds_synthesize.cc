@@ -41,7 +41,7 @@ DEFINE_int32(blend_frames, 6, "Frames over which each plant blends in and out, >
 DEFINE_bool(write_raw, false,
             "Write --amc_out, --bvh_out and --linear_amc_out from the raw synthesis instead of "
             "the planted one.");
-DEFINE_string(amc_out, "", "Synthesized motion as AMC (on the training skeleton).");
+DEFINE_string(amc_out, "", "Synthesized motion as AMC (on the training skeleton; an ASF one).");
 DEFINE_string(raw_amc_out, "", "The raw (unplanted) synthesis as AMC (optional).");
 DEFINE_string(comparison_filmstrip_png, "",
               "Filmstrips of the first training clip (above) and the synthesis (below).");
@@ -100,6 +100,15 @@ int Run() {
   GaitModel model;
   ExitIfError(ReadGaitModel(FLAGS_model, &model));
   ExitIfError(CheckGaitModelForUse(model, FLAGS_allow_unstable).WithContext(FLAGS_model));
+  // A model learned on BVH clips has a BVH skeleton: AMC needs an ASF one.
+  if (!model.training_asf.empty() && model.training_asf[0].empty()) {
+    for (const char* flag : {"amc_out", "raw_amc_out", "linear_amc_out"}) {
+      if (!gflags::GetCommandLineFlagInfoOrDie(flag).current_value.empty()) {
+        ExitWithFlagError(flag, "the model's training skeleton is a BVH one (" +
+                                    model.training_amc[0] + "): write --bvh_out instead");
+      }
+    }
+  }
 
   GaitSynthesisResult result;
   const Status status = SynthesizeGait(model, DirectoryOf(FLAGS_model), options, &result);

@@ -430,6 +430,15 @@ Status FirstPass(const Skeleton& skeleton, const Motion& raw, const Unknowns& un
 
 }  // namespace
 
+void ApplySkeletonMap(const SkeletonMap& map, FootPlantingOptions* options) {
+  options->left_ball_bone = map.left.ankle;
+  options->right_ball_bone = map.right.ankle;
+  options->left_toe_bone = map.left.toe;
+  options->right_toe_bone = map.right.toe;
+  options->left_leg_bones = {map.left.hip, map.left.knee, map.left.ankle, map.left.toe};
+  options->right_leg_bones = {map.right.hip, map.right.knee, map.right.ankle, map.right.toe};
+}
+
 Status PlantFeet(const Skeleton& skeleton, const Motion& raw, const ContactMask& contacts,
                  const Eigen::Vector3d& floor, const Eigen::Vector2d& stance_height_m,
                  const FootPlantingOptions& options, Motion* planted,

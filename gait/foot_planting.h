@@ -43,6 +43,7 @@
 #include "slds/gait/gait_model.h"
 #include "slds/mocap/motion.h"
 #include "slds/mocap/skeleton.h"
+#include "slds/mocap/skeleton_map.h"
 #include "slds/models/status.h"
 
 namespace slds {
@@ -93,6 +94,10 @@ struct FootPlantingSummary {
   // "12 plants over 540 frames; pose change 0.8 deg RMS (max 6.1), root 0.05 m RMS"
   std::string BriefReport() const;
 };
+
+// The map's feet and legs (ball = ankle bone, toe = toe bone, legs = hip, knee, ankle,
+// toe) in the options; other fields untouched.
+void ApplySkeletonMap(const SkeletonMap& map, FootPlantingOptions* options);
 
 Status PlantFeet(const Skeleton& skeleton, const Motion& raw, const ContactMask& contacts,
                  const Eigen::Vector3d& floor, const Eigen::Vector2d& stance_height_m,

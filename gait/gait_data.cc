@@ -1,10 +1,15 @@
 #include "slds/gait/gait_data.h"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include <glog/logging.h>
 
+#include "slds/mocap/bvh.h"
+#include "slds/mocap/text_lines.h"
 #include "slds/models/file_util.h"
 
 namespace slds {
@@ -37,12 +42,15 @@ std::string SubjectAsf(const std::string& amc_path) {
 
 }  // namespace
 
+bool ClipSpec::is_bvh() const { return ToLower(std::filesystem::path(amc_path).extension().string()) == ".bvh"; }
+
 std::string ClipSubject(const std::string& clip_name) {
   return clip_name.substr(0, clip_name.find('_'));
 }
 
 Status ResolveClipSpecs(const std::string& inputs, const std::string& asf,
-                        const std::string& data_dir, std::vector<ClipSpec>* specs) {
+                        const std::string& data_dir, std::vector<ClipSpec>* specs,
+                        const std::string& skeleton_map) {
   CHECK(specs != nullptr);
   if (!inputs.empty() && !data_dir.empty()) {
     return Status::Error("give clips by --inputs or by --data_dir, not both");
@@ -57,10 +65,11 @@ Status ResolveClipSpecs(const std::string& inputs, const std::string& asf,
       }
       std::vector<std::string> in_folder;
       for (const auto& entry : std::filesystem::directory_iterator(folder, error)) {
-        if (entry.path().extension() == ".amc") in_folder.push_back(entry.path().string());
+        const std::string extension = ToLower(entry.path().extension().string());
+        if (extension == ".amc" || extension == ".bvh") in_folder.push_back(entry.path().string());
       }
       std::sort(in_folder.begin(), in_folder.end());
-      if (in_folder.empty()) return Status::Error(folder + ": no .amc files (--data_dir)");
+      if (in_folder.empty()) return Status::Error(folder + ": no .amc or .bvh files (--data_dir)");
       amc_paths.insert(amc_paths.end(), in_folder.begin(), in_folder.end());
     }
     if (amc_paths.empty()) return Status::Error("no folders given (--data_dir)");
@@ -72,11 +81,21 @@ Status ResolveClipSpecs(const std::string& inputs, const std::string& asf,
   for (const std::string& amc : amc_paths) {
     ClipSpec spec;
     spec.amc_path = amc;
-    spec.asf_path = asf.empty() ? SubjectAsf(amc) : asf;
     spec.name = FileStem(amc);
+    spec.skeleton_map = skeleton_map;
     if (!std::filesystem::exists(spec.amc_path)) {
       return Status::Error(spec.amc_path + ": no such file");
     }
+    const std::string extension = ToLower(std::filesystem::path(amc).extension().string());
+    if (extension != ".amc" && extension != ".bvh") {
+      return Status::Error(amc + ": expected a .amc or .bvh clip");
+    }
+    if (spec.is_bvh()) {
+      // The skeleton is in the file; --asf names the skeleton of .amc clips only.
+      result.push_back(spec);
+      continue;
+    }
+    spec.asf_path = asf.empty() ? SubjectAsf(amc) : asf;
     if (!std::filesystem::exists(spec.asf_path)) {
       return Status::Error(spec.asf_path + ": no such file (the skeleton of " + spec.name +
                            "; name it with --asf)");
@@ -98,12 +117,48 @@ std::vector<ClipSpec> SelectShard(const std::vector<ClipSpec>& specs, int shard_
   return shard;
 }
 
+Status ReadClipFile(const std::string& asf_path, const std::string& motion_path,
+                    Skeleton* skeleton, Motion* motion) {
+  if (ToLower(std::filesystem::path(motion_path).extension().string()) == ".bvh") {
+    if (!asf_path.empty()) {
+      return Status::Error(motion_path + ": a BVH clip carries its skeleton (no ASF " + asf_path + ")");
+    }
+    return ReadBvhClip(motion_path, BvhSkeletonOptions(), skeleton, motion, nullptr);
+  }
+  return ReadAsfAmc(asf_path, motion_path, skeleton, motion);
+}
+
+int FramesAtRate(int frames_at_120hz, double sample_rate_hz, int minimum) {
+  if (sample_rate_hz == 120.0) return frames_at_120hz;
+  const long frames = std::lround(frames_at_120hz * (sample_rate_hz / 120.0));
+  return std::max(minimum, static_cast<int>(frames));
+}
+
+Status CheckSameRate(const std::vector<std::string>& names, const std::vector<double>& rates_hz) {
+  CHECK_EQ(names.size(), rates_hz.size());
+  for (size_t i = 1; i < rates_hz.size(); ++i) {
+    if (rates_hz[i] != rates_hz[0]) {
+      char buffer[64];
+      std::snprintf(buffer, sizeof(buffer), "%g Hz, but %s is at %g Hz", rates_hz[i],
+                    names[0].c_str(), rates_hz[0]);
+      return Status::Error(names[i] + ": " + buffer +
+                           " (clips of one run must share a frame rate; resample them first)");
+    }
+  }
+  return Status::Ok();
+}
+
 Status LoadGaitClip(const ClipSpec& spec, GaitClip* clip) {
   CHECK(clip != nullptr);
   GaitClip result;
   result.spec = spec;
-  SLDS_RETURN_IF_ERROR(ReadAsf(spec.asf_path, &result.skeleton));
-  SLDS_RETURN_IF_ERROR(ReadAmc(spec.amc_path, result.skeleton, &result.motion));
+  SLDS_RETURN_IF_ERROR(ReadClipFile(spec.asf_path, spec.amc_path, &result.skeleton, &result.motion));
+  if (spec.skeleton_map.empty()) {
+    SLDS_RETURN_IF_ERROR(FindSkeletonMap(result.skeleton, &result.map).WithContext(spec.amc_path));
+  } else {
+    SLDS_RETURN_IF_ERROR(ReadSkeletonMap(spec.skeleton_map, &result.map));
+    SLDS_RETURN_IF_ERROR(CheckSkeletonMap(result.skeleton, result.map).WithContext(spec.amc_path));
+  }
   // Impossible frame-to-frame jumps (Euler branch flips, wraps) are repaired before any
   // stage sees the angles; models are learned and scored on the repaired truth.
   SLDS_RETURN_IF_ERROR(RepairAngleContinuity(result.skeleton, AngleContinuityOptions(), &result.motion,
@@ -119,16 +174,17 @@ Status LoadGaitClip(const ClipSpec& spec, GaitClip* clip) {
   }
   result.angles.resize(rows.size(), result.motion.num_frames());
   for (size_t i = 0; i < rows.size(); ++i) result.angles.row(i) = result.motion.values.row(rows[i]);
-  for (const char* channel : kDetectionChannels) {
+  for (const std::string& channel : result.map.DetectionChannels()) {
     if (std::find(result.angle_names.begin(), result.angle_names.end(), channel) ==
         result.angle_names.end()) {
       return Status::Error(spec.amc_path + ": the skeleton has no channel " + channel +
                            " (needed for contact detection)");
     }
   }
+  ContactReferenceOptions reference_options;
+  ApplySkeletonMap(result.map, &reference_options);
   const Status reference = ComputeContactReference(result.skeleton, result.motion,
-                                                   ContactReferenceOptions(),
-                                                   &result.reference);
+                                                   reference_options, &result.reference);
   if (!reference.ok()) return reference.WithContext(spec.amc_path);
   *clip = std::move(result);
   return Status::Ok();
@@ -146,11 +202,13 @@ Status LoadGaitClips(const std::vector<ClipSpec>& specs, std::vector<GaitClip>* 
 
 Eigen::MatrixXd DetectionChannels(const GaitClip& clip) {
   Eigen::MatrixXd channels(4, clip.num_frames());
+  const std::array<std::string, 4> names = clip.map.DetectionChannels();
+  const std::array<double, 4> signs = clip.map.DetectionSigns();
   for (int i = 0; i < 4; ++i) {
-    const auto it = std::find(clip.angle_names.begin(), clip.angle_names.end(),
-                              kDetectionChannels[i]);
+    const auto it = std::find(clip.angle_names.begin(), clip.angle_names.end(), names[i]);
     CHECK(it != clip.angle_names.end());
     channels.row(i) = clip.angles.row(it - clip.angle_names.begin());
+    if (signs[i] != 1.0) channels.row(i) *= signs[i];
   }
   return channels;
 }

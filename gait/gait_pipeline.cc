@@ -32,7 +32,8 @@ namespace {
 
 // Contacts closer than this are one contact (67 ms at 120 Hz); also the shortest
 // segment the identification uses (>= 2 i + 2 for i <= 3).
-constexpr int kMinSegmentFrames = 8;
+constexpr int kMinSegmentFrames = 8;  // frames at 120 Hz (67 ms): MinSegmentFrames
+int MinSegmentFrames(double sample_rate_hz) { return FramesAtRate(kMinSegmentFrames, sample_rate_hz, 2); }
 // Nested cross-validation scores predictions from this frame on (as the evaluation's
 // default first_frame), so that every predictor has warmed up.
 constexpr int kCrossValidationFirstFrame = 10;
@@ -765,7 +766,8 @@ Status SegmentGaitClips(const std::vector<GaitClip>& clips, const GaitLearnOptio
   result->segmentations.resize(clips.size());
   for (size_t c = 0; c < clips.size(); ++c) {
     SLDS_RETURN_IF_ERROR(SegmentFromEvents(clip_events[c], *mode_events, clips[c].num_frames(),
-                                           kMinSegmentFrames, &result->segmentations[c]));
+                                           MinSegmentFrames(clips[c].sample_rate_hz),
+                                           &result->segmentations[c]));
     result->segments_total += static_cast<int>(result->segmentations[c].segment_modes.size());
   }
   return Status::Ok();
@@ -916,13 +918,13 @@ int LinearModelCache::misses() const {
   return misses_;
 }
 
-Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions& options,
+Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions& raw_options,
                       GaitModel* model, GaitLearnSummary* summary, LinearModelCache* cache) {
   CHECK(model != nullptr);
   CHECK(summary != nullptr);
   const auto start = std::chrono::steady_clock::now();
   std::string error;
-  if (!options.IsValid(&error)) return Status::Error("GaitLearnOptions: " + error);
+  if (!raw_options.IsValid(&error)) return Status::Error("GaitLearnOptions: " + error);
   if (clips.empty()) return Status::Error("no clips to learn from");
   for (const GaitClip& clip : clips) {
     if (clip.angle_names != clips[0].angle_names) {
@@ -930,6 +932,19 @@ Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions
                            " (every clip must use the same skeleton channels)");
     }
   }
+  {
+    std::vector<std::string> names;
+    std::vector<double> rates;
+    for (const GaitClip& clip : clips) {
+      names.push_back(clip.spec.amc_path);
+      rates.push_back(clip.sample_rate_hz);
+    }
+    SLDS_RETURN_IF_ERROR(CheckSameRate(names, rates));
+  }
+  // Frame counts of the options are frames at 120 Hz (CMU): the same times at this rate.
+  GaitLearnOptions options = raw_options;
+  options.switch_latency = FramesAtRate(raw_options.switch_latency, clips[0].sample_rate_hz, 0);
+  options.switch_window = FramesAtRate(raw_options.switch_window, clips[0].sample_rate_hz, 1);
   const int L = options.num_modes;
   const int q = options.pca_components;
   const int n = options.state_dim;
@@ -938,7 +953,7 @@ Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions
                          std::to_string(clips[0].angle_names.size()) + " angle channels");
   }
   const int i = options.block_rows > 0 ? options.block_rows : AutomaticBlockRows(q, n);
-  const int min_length = std::max(kMinSegmentFrames, 2 * i + 2);
+  const int min_length = std::max(MinSegmentFrames(clips[0].sample_rate_hz), 2 * i + 2);
 
   GaitLearnSummary result;
   result.block_rows = i;
@@ -1049,7 +1064,9 @@ Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions
   }
   // Root outputs of the modes and the contact schedule, from every clip.
   RootMotionSummary root_summary;
-  SLDS_RETURN_IF_ERROR(LearnRootMotion(clips, result.segmentations, RootMotionOptions(),
+  RootMotionOptions root_options;
+  ApplySkeletonMap(clips[0].map, &root_options);
+  SLDS_RETURN_IF_ERROR(LearnRootMotion(clips, result.segmentations, root_options,
                                        &learned, &root_summary)
                            .WithContext("root motion"));
   if (!learned.IsValid(&error)) return Status::Error("learned model invalid: " + error);
@@ -1067,8 +1084,8 @@ Status SegmentWithModel(const GaitModel& model, const GaitClip& clip,
   }
   std::vector<GaitEvent> events;
   SLDS_RETURN_IF_ERROR(DetectClipEvents(clip, source, &events));
-  return SegmentFromEvents(events, model.mode_events, clip.num_frames(), kMinSegmentFrames,
-                           segmentation);
+  return SegmentFromEvents(events, model.mode_events, clip.num_frames(),
+                           MinSegmentFrames(clip.sample_rate_hz), segmentation);
 }
 
 Status ComputeTrainingResiduals(const GaitModel& model, const GaitClip& clip,
@@ -1218,11 +1235,21 @@ bool GaitEvaluateOptions::IsValid(std::string* error) const {
 }
 
 Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
-                        const GaitEvaluateOptions& options, PredictionErrors* errors,
+                        const GaitEvaluateOptions& raw_options, PredictionErrors* errors,
                         ClipPredictions* predictions) {
   CHECK(errors != nullptr);
   std::string error;
-  if (!options.IsValid(&error)) return Status::Error("GaitEvaluateOptions: " + error);
+  if (!raw_options.IsValid(&error)) return Status::Error("GaitEvaluateOptions: " + error);
+  if (clip.sample_rate_hz != model.sample_rate_hz) {
+    char buffer[96];
+    std::snprintf(buffer, sizeof(buffer), ": %g Hz, but the model was learned at %g Hz",
+                  clip.sample_rate_hz, model.sample_rate_hz);
+    return Status::Error(clip.spec.amc_path + buffer + " (resample the clip first)");
+  }
+  // Frame counts of the options are frames at 120 Hz (CMU): the same times at this rate.
+  GaitEvaluateOptions options = raw_options;
+  options.near_radius = FramesAtRate(raw_options.near_radius, clip.sample_rate_hz, 0);
+  options.first_frame = FramesAtRate(raw_options.first_frame, clip.sample_rate_hz, 0);
   if (clip.angle_names != model.channels) {
     return Status::Error(clip.spec.amc_path + ": channels differ from the model's (" +
                          std::to_string(clip.angle_names.size()) + " vs " +
@@ -1236,7 +1263,8 @@ Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
     std::vector<GaitEvent> events;
     std::vector<int> reported_at;
     SLDS_RETURN_IF_ERROR(DetectClipEventsOnline(clip, std::max(1, model.switch_latency), &events, &reported_at));
-    SLDS_RETURN_IF_ERROR(SegmentFromEvents(events, model.mode_events, clip.num_frames(), kMinSegmentFrames,
+    SLDS_RETURN_IF_ERROR(SegmentFromEvents(events, model.mode_events, clip.num_frames(),
+                                           MinSegmentFrames(clip.sample_rate_hz),
                                            &segmentation));
   } else {
     SLDS_RETURN_IF_ERROR(SegmentWithModel(model, clip, &segmentation));

@@ -164,6 +164,8 @@ struct GaitLearnOptions {
   // Learn contact reset maps. Without: the state carries over a contact unchanged
   // (kFromLinear) or restarts from the next mode's bank mean (kSubspacePerMode).
   bool reset_maps = true;
+  // switch_window and switch_latency are frames at 120 Hz (CMU); LearnGaitModel converts
+  // them to the clips' rate (gait_data.h FramesAtRate) and stores the converted latency.
   int switch_latency = 10;    // stored in the model for causal evaluation
   bool log_progress = false;  // one line per Ceres iteration
   bool IsValid(std::string* error) const;
@@ -288,6 +290,8 @@ const char* ResidualCarryName(ResidualCarry carry);
 
 struct GaitEvaluateOptions {
   std::vector<int> horizons = {1, 10, 20, 40, 48, 120};
+  // near_radius and first_frame are frames at 120 Hz (CMU): a clip at another rate uses
+  // the same times (gait_data.h FramesAtRate). Horizons are frames at the clip's rate.
   int near_radius = 5;            // frames around reference heel strikes
   int first_frame = 10;           // predictions from this start frame on are scored
   double min_stride_seconds = 0.5;  // previous-stride period search

@@ -26,6 +26,23 @@ std::string ResolveTrainingPath(const std::string& path, const std::string& mode
   return Readable(joined) ? joined : path;
 }
 
+// The skeleton and motion of training clip i (an ASF/AMC pair, or a BVH with no ASF).
+Status ReadTrainingClip(const GaitModel& model, int i, const std::string& model_dir,
+                        Skeleton* skeleton, Motion* motion) {
+  const std::string asf = model.training_asf[i].empty()
+                              ? std::string()
+                              : ResolveTrainingPath(model.training_asf[i], model_dir);
+  return ReadClipFile(asf, ResolveTrainingPath(model.training_amc[i], model_dir), skeleton, motion);
+}
+
+// The contact reference options of a skeleton's built-in map.
+Status MappedContactOptions(const Skeleton& skeleton, ContactReferenceOptions* options) {
+  SkeletonMap map;
+  SLDS_RETURN_IF_ERROR(FindSkeletonMap(skeleton, &map));
+  ApplySkeletonMap(map, options);
+  return Status::Ok();
+}
+
 nlohmann::json RealismJson(const RealismSummary& r) {
   return {{"skating_mean_mps", r.skating_mean_mps},
           {"skating_p95_mps", r.skating_p95_mps},
@@ -268,15 +285,19 @@ Status TrainingMeans(const GaitModel& model, const std::string& model_dir,
   for (int i = 0; i < count; ++i) {
     Skeleton skeleton;
     Motion motion;
-    SLDS_RETURN_IF_ERROR(ReadAsf(ResolveTrainingPath(model.training_asf[i], model_dir), &skeleton));
-    SLDS_RETURN_IF_ERROR(ReadAmc(ResolveTrainingPath(model.training_amc[i], model_dir), skeleton, &motion));
+    SLDS_RETURN_IF_ERROR(ReadTrainingClip(model, i, model_dir, &skeleton, &motion));
     motion.sample_rate_hz = model.sample_rate_hz;
+    SkeletonMap map;
+    SLDS_RETURN_IF_ERROR(FindSkeletonMap(skeleton, &map).WithContext(model.training_amc[i]));
     RealismOptions own = options;
+    ApplySkeletonMap(map, &own);
     own.fit_floor = true;
     RealismSummary r;
     SLDS_RETURN_IF_ERROR(ComputeRealism(skeleton, motion, own, &r));
+    ContactReferenceOptions contacts;
+    ApplySkeletonMap(map, &contacts);
     GaitStatistics g;
-    SLDS_RETURN_IF_ERROR(ComputeGaitStatistics(skeleton, motion, &g));
+    SLDS_RETURN_IF_ERROR(ComputeGaitStatistics(skeleton, motion, &g, contacts));
     const double w = 1.0 / count;
     mean.frames += r.frames;
     mean.contact_frames += r.contact_frames;
@@ -313,7 +334,11 @@ Status TrainingMeans(const GaitModel& model, const std::string& model_dir,
 Status Score(const Skeleton& skeleton, const Motion& motion, const RealismOptions& realism,
              bool statistics, RealismSummary* summary, GaitStatistics* gait) {
   SLDS_RETURN_IF_ERROR(ComputeRealism(skeleton, motion, realism, summary));
-  if (statistics) SLDS_RETURN_IF_ERROR(ComputeGaitStatistics(skeleton, motion, gait));
+  if (statistics) {
+    ContactReferenceOptions contacts;
+    SLDS_RETURN_IF_ERROR(MappedContactOptions(skeleton, &contacts));
+    SLDS_RETURN_IF_ERROR(ComputeGaitStatistics(skeleton, motion, gait, contacts));
+  }
   return Status::Ok();
 }
 
@@ -355,8 +380,9 @@ Status SynthesizeLinear(const GaitModel& model, const GaitSynthesisOptions& opti
 }  // namespace
 
 Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
-                      const GaitSynthesisOptions& options, GaitSynthesisResult* result) {
+                      const GaitSynthesisOptions& given_options, GaitSynthesisResult* result) {
   CHECK(result != nullptr);
+  GaitSynthesisOptions options = given_options;
   std::string error;
   if (!options.IsValid(&error)) return Status::Error(error);
   if (!model.IsValid(&error)) return Status::Error(error);
@@ -369,8 +395,18 @@ Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
                          std::to_string(model.switching.num_modes()) + " modes)");
   }
   GaitSynthesisResult out;
-  SLDS_RETURN_IF_ERROR(
-      ReadAsf(ResolveTrainingPath(model.training_asf[0], model_dir), &out.skeleton));
+  if (model.training_asf[0].empty()) {  // A BVH clip: the skeleton is in the file.
+    Motion unused;
+    SLDS_RETURN_IF_ERROR(ReadTrainingClip(model, 0, model_dir, &out.skeleton, &unused));
+  } else {
+    SLDS_RETURN_IF_ERROR(
+        ReadAsf(ResolveTrainingPath(model.training_asf[0], model_dir), &out.skeleton));
+  }
+  // The feet and legs of the training skeleton (CMU's names for a CMU skeleton).
+  SkeletonMap skeleton_map;
+  SLDS_RETURN_IF_ERROR(FindSkeletonMap(out.skeleton, &skeleton_map).WithContext(model.training_amc[0]));
+  ApplySkeletonMap(skeleton_map, &options.realism);
+  ApplySkeletonMap(skeleton_map, &options.planting);
 
   SynthesisOptions synthesis;
   synthesis.frames = options.frames;
@@ -389,7 +425,12 @@ Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
   if ((options.compare_training || (options.regress_root && !modelled)) &&
       !model.training_amc.empty()) {
     out.training_amc = ResolveTrainingPath(model.training_amc[0], model_dir);
-    SLDS_RETURN_IF_ERROR(ReadAmc(out.training_amc, out.skeleton, &training));
+    if (model.training_asf[0].empty()) {
+      Skeleton unused;
+      SLDS_RETURN_IF_ERROR(ReadTrainingClip(model, 0, model_dir, &unused, &training));
+    } else {
+      SLDS_RETURN_IF_ERROR(ReadAmc(out.training_amc, out.skeleton, &training));
+    }
     training.sample_rate_hz = model.sample_rate_hz;
     has_training_motion = true;
   }

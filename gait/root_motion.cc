@@ -507,6 +507,13 @@ void HeldOutErrors(const std::vector<ModeSamples>& samples, const GaitModel& mod
 
 }  // namespace
 
+void ApplySkeletonMap(const SkeletonMap& map, RootMotionOptions* options) {
+  options->left_ball_bone = map.left.ankle;
+  options->right_ball_bone = map.right.ankle;
+  options->left_toe_bone = map.left.toe;
+  options->right_toe_bone = map.right.toe;
+}
+
 Status LearnRootMotion(const std::vector<GaitClip>& clips,
                        const std::vector<ClipSegmentation>& segmentations,
                        const RootMotionOptions& options, GaitModel* model,

@@ -90,6 +90,9 @@ struct RootMotionOptions {
   bool IsValid(std::string* error) const;
 };
 
+// The map's feet (ball = ankle bone, toe = toe bone) in the options.
+void ApplySkeletonMap(const SkeletonMap& map, RootMotionOptions* options);
+
 struct RootMotionSummary {
   std::string kind;                 // the map chosen
   // Leave-one-clip-out error of the root features (sum over the 6 of MSE / variance;

@@ -366,7 +366,7 @@ Status MotionToBvh(const Skeleton& skeleton, const Motion& motion, const BvhWrit
   for (const int b : skeleton.parents_first) {
     const Bone& bone = skeleton.bones[b];
     BvhJoint joint;
-    joint.name = bone.name;
+    joint.name = bone.parent < 0 && !skeleton.root_name.empty() ? skeleton.root_name : bone.name;
     if (bone.parent >= 0) {
       const Bone& parent = skeleton.bones[bone.parent];
       joint.parent = joint_of_bone[bone.parent];

@@ -38,8 +38,8 @@ bool ContactReferenceOptions::IsValid(std::string* error) const {
     *error = "floor_window_seconds must be > 0";
     return false;
   }
-  if (min_gap_frames < 0 || min_contact_frames < 1) {
-    *error = "min_gap_frames must be >= 0 and min_contact_frames >= 1";
+  if (!(min_gap_seconds >= 0.0) || !(min_contact_seconds > 0.0)) {
+    *error = "min_gap_seconds must be >= 0 and min_contact_seconds > 0";
     return false;
   }
   return true;
@@ -151,10 +151,13 @@ std::vector<ContactInterval> ContactIntervals(const Eigen::Matrix3Xd& ankle,
     }
   }
   // Fill short gaps between contacts.
+  const int min_gap_frames = static_cast<int>(std::lround(options.min_gap_seconds * sample_rate_hz));
+  const int min_contact_frames = std::max(
+      1, static_cast<int>(std::lround(options.min_contact_seconds * sample_rate_hz)));
   int last_down = -1;
   for (int t = 0; t < n; ++t) {
     if (!down[t]) continue;
-    if (last_down >= 0 && t - last_down - 1 > 0 && t - last_down - 1 < options.min_gap_frames) {
+    if (last_down >= 0 && t - last_down - 1 > 0 && t - last_down - 1 < min_gap_frames) {
       for (int u = last_down + 1; u < t; ++u) down[u] = true;
     }
     last_down = t;
@@ -167,7 +170,7 @@ std::vector<ContactInterval> ContactIntervals(const Eigen::Matrix3Xd& ankle,
     }
     int end = t;
     while (end < n && down[end]) ++end;
-    if (end - t >= options.min_contact_frames) intervals.push_back(ContactInterval{t, end, side});
+    if (end - t >= min_contact_frames) intervals.push_back(ContactInterval{t, end, side});
     t = end;
   }
   return intervals;

@@ -18,8 +18,9 @@
 // Contact intervals: foot f touches the ground at frame t when its ankle or its toe is
 // both low (height above that point's own floor level, its lowest height within
 // +-floor_window_seconds, below contact_height_m) and slow (3-D speed below
-// contact_speed_mps); gaps shorter than min_gap_frames are filled and intervals shorter
-// than min_contact_frames dropped.
+// contact_speed_mps); gaps shorter than min_gap_seconds are filled and intervals shorter
+// than min_contact_seconds dropped (both rounded to frames at the clip's rate; at
+// 120 Hz they are CMU's former 6 and 5 frames).
 //
 //   slds::ContactReference reference;
 //   SLDS_RETURN_IF_ERROR(slds::ComputeContactReference(skeleton, motion,
@@ -77,8 +78,8 @@ struct ContactReferenceOptions {
   double contact_height_m = 0.05;
   double contact_speed_mps = 0.6;
   double floor_window_seconds = 1.0;
-  int min_gap_frames = 6;
-  int min_contact_frames = 5;
+  double min_gap_seconds = 0.05;             // 6 frames at 120 Hz
+  double min_contact_seconds = 5.0 / 120.0;  // 5 frames at 120 Hz
 
   bool IsValid(std::string* error) const;
 };

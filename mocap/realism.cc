@@ -189,11 +189,12 @@ std::string GaitStatistics::BriefReport() const {
 }
 
 Status ComputeGaitStatistics(const Skeleton& skeleton, const Motion& motion,
-                             GaitStatistics* statistics) {
+                             GaitStatistics* statistics,
+                             const ContactReferenceOptions& reference_options) {
   CHECK(statistics != nullptr);
   JointPositions joints;
   SLDS_RETURN_IF_ERROR(ComputeJointPositions(skeleton, motion, &joints));
-  const ContactReferenceOptions options;
+  const ContactReferenceOptions& options = reference_options;
   ContactReference reference;
   SLDS_RETURN_IF_ERROR(ComputeContactReference(skeleton, joints, motion.sample_rate_hz, options, &reference));
   const int left = skeleton.BoneIndex(options.left_ankle_bone);

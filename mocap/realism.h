@@ -46,6 +46,7 @@
 
 #include <Eigen/Core>
 
+#include "slds/mocap/contact_reference.h"
 #include "slds/mocap/kinematics.h"
 #include "slds/mocap/motion.h"
 #include "slds/mocap/skeleton.h"
@@ -106,8 +107,10 @@ struct GaitStatistics {
   std::string BriefReport() const;
 };
 
+// reference_options names the feet (mocap/skeleton_map.h ApplySkeletonMap); CMU's by default.
 Status ComputeGaitStatistics(const Skeleton& skeleton, const Motion& motion,
-                             GaitStatistics* statistics);
+                             GaitStatistics* statistics,
+                             const ContactReferenceOptions& reference_options = ContactReferenceOptions());
 
 }  // namespace slds
 

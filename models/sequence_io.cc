@@ -34,6 +34,56 @@ std::vector<std::string> SplitFields(const std::string& line, bool comma_separat
   return fields;
 }
 
+// A comma-separated line with RFC 4180 quoting: a field that starts (after blanks) with
+// '"' runs to the matching '"', "" inside it being one quote. quoted[i] tells which
+// fields were quoted. False on an unterminated quote or text after a closing quote.
+bool SplitQuotedFields(const std::string& line, std::vector<std::string>* fields,
+                       std::vector<bool>* quoted) {
+  fields->clear();
+  quoted->clear();
+  size_t i = 0;
+  while (true) {
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
+    std::string field;
+    bool is_quoted = false;
+    if (i < line.size() && line[i] == '"') {
+      is_quoted = true;
+      ++i;
+      while (true) {
+        if (i >= line.size()) return false;
+        if (line[i] == '"') {
+          if (i + 1 < line.size() && line[i + 1] == '"') {
+            field += '"';
+            i += 2;
+            continue;
+          }
+          ++i;
+          break;
+        }
+        field += line[i++];
+      }
+      while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
+      if (i < line.size() && line[i] != ',') return false;
+    } else {
+      const size_t comma = line.find(',', i);
+      field = line.substr(i, comma == std::string::npos ? std::string::npos : comma - i);
+      const size_t last = field.find_last_not_of(" \t");
+      field = last == std::string::npos ? std::string() : field.substr(0, last + 1);
+      i = comma == std::string::npos ? line.size() : comma;
+    }
+    fields->push_back(field);
+    quoted->push_back(is_quoted);
+    if (i >= line.size()) break;
+    ++i;  // the comma
+    if (i == line.size()) {  // a trailing comma: one more, empty field
+      fields->emplace_back();
+      quoted->push_back(false);
+      break;
+    }
+  }
+  return true;
+}
+
 // Values beyond this make the squared sums of projections, PCA and identification
 // overflow downstream (1e12 squared over 1e7 samples stays far below 1.8e308);
 // docs/robustness.md.
@@ -65,13 +115,19 @@ Status ReadSequenceCsv(const std::string& path, Sequence* sequence) {
   std::string line;
   int line_number = 0;
   std::vector<std::string> names;
+  std::vector<bool> quoted;
   while (names.empty() && std::getline(stream, line)) {
     ++line_number;
     StripLineEnd(&line);
     if (line.find_first_not_of(" \t") == std::string::npos) continue;
-    names = SplitFields(line, true);
+    if (!SplitQuotedFields(line, &names, &quoted)) {
+      return Status::Error(Where(path, line_number) + ": unterminated or misplaced '\"' in the header");
+    }
   }
   if (names.empty()) return Status::Error(path + ": empty file, expected a header row");
+  // R's write.csv: a first column "" holds row names.
+  const bool row_names = names.size() > 1 && names[0].empty() && quoted[0];
+  if (row_names) names.erase(names.begin());
   for (const std::string& name : names) {
     double unused;
     if (name.empty()) return Status::Error(Where(path, line_number) + ": empty column name");
@@ -87,7 +143,11 @@ Status ReadSequenceCsv(const std::string& path, Sequence* sequence) {
     ++line_number;
     StripLineEnd(&line);
     if (line.find_first_not_of(" \t") == std::string::npos) continue;
-    const std::vector<std::string> fields = SplitFields(line, true);
+    std::vector<std::string> fields;
+    if (!SplitQuotedFields(line, &fields, &quoted)) {
+      return Status::Error(Where(path, line_number) + ": unterminated or misplaced '\"'");
+    }
+    if (row_names && !fields.empty()) fields.erase(fields.begin());
     if (fields.size() != names.size()) {
       return Status::Error(Where(path, line_number) + ": expected " +
                            std::to_string(names.size()) + " values, found " +

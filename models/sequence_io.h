@@ -24,8 +24,10 @@
 namespace slds {
 
 // Reads a CSV file with a header row of channel names. Every row must have as many
-// finite numbers as the header has names. sample_rate_hz is left at its default
-// unless the caller sets it afterwards.
+// finite numbers as the header has names. Fields may be quoted ("lfemur.rx", "1.5"; a
+// doubled quote inside is one quote), as R's write.csv and spreadsheets write them; a
+// first column whose quoted header is empty ("") is R's row names and is skipped.
+// sample_rate_hz is left at its default unless the caller sets it afterwards.
 Status ReadSequenceCsv(const std::string& path, Sequence* sequence);
 
 // Writes the header and one row per frame, numbers with 17 significant digits (exact

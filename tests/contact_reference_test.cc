@@ -1,3 +1,4 @@
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -143,6 +144,13 @@ TEST(ContactReferenceTest, MissingBoneIsAnError) {
   const Status status = ComputeContactReference(skeleton, motion, options, &reference);
   ASSERT_FALSE(status.ok());
   EXPECT_EQ(status.message(), "contact reference: the skeleton has no bone 'lankle'");
+}
+
+TEST(ContactReferenceTest, SecondsRoundToTheFormerFrameCountsAt120Hz) {
+  const ContactReferenceOptions options;
+  EXPECT_EQ(std::lround(options.min_gap_seconds * 120.0), 6);
+  EXPECT_EQ(std::lround(options.min_contact_seconds * 120.0), 5);
+  EXPECT_EQ(std::lround(options.min_gap_seconds * 30.0), 2);  // 1.5 rounds up
 }
 
 }  // namespace

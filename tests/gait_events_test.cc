@@ -199,5 +199,29 @@ TEST(GaitEventsTest, DecisionPicksTheSeparatingFeatureNotTheStepTime) {
   EXPECT_TRUE(std::isnan(margin));
 }
 
+TEST(GaitEventsTest, OptionsConvertToOtherRatesAndStayPutAt120Hz) {
+  const GaitEventOptions options;
+  const GaitEventOptions same = options.AtRate(120.0);
+  EXPECT_EQ(same.smoothing_width, options.smoothing_width);
+  for (int g = 0; g < 2; ++g) {
+    for (int c = 0; c < kNumGaitCues; ++c) {
+      EXPECT_EQ(same.calibration[g][c].lag, options.calibration[g][c].lag);
+      EXPECT_EQ(same.calibration[g][c].spread, options.calibration[g][c].spread);
+    }
+  }
+  const GaitEventOptions slow = options.AtRate(30.0);
+  EXPECT_EQ(slow.calibration_rate_hz, 30.0);
+  EXPECT_EQ(slow.smoothing_width, 1);  // 42 ms: 1.25 frames -> the nearest odd width
+  EXPECT_EQ(options.AtRate(240.0).smoothing_width, 11);  // 10 frames -> odd 11 (nearest: 9 or 11)
+  const int run = static_cast<int>(Gait::kRun);
+  EXPECT_EQ(slow.calibration[run][kCueHipFlexion].lag,
+            options.calibration[run][kCueHipFlexion].lag / 4.0);
+  // Step-fraction lags have no unit to convert.
+  GaitEventOptions fractions;
+  fractions.lag_unit = LagUnit::kStepFraction;
+  EXPECT_EQ(fractions.AtRate(30.0).calibration[run][kCueHipFlexion].lag,
+            fractions.calibration[run][kCueHipFlexion].lag);
+}
+
 }  // namespace
 }  // namespace slds

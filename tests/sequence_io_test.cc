@@ -35,6 +35,27 @@ TEST(SequenceIoTest, CsvAcceptsCrlfAndBlankLines) {
   EXPECT_EQ(loaded.samples(1, 1), 4);
 }
 
+TEST(SequenceIoTest, CsvReadsQuotedHeadersAsTheSameChannels) {
+  // R's write.csv: quoted names, a "" row-names column, quoted row names.
+  const std::string r = WriteTemp("r.csv",
+                                  "\"\",\"lfemur.rx\",\"a \"\"b\"\"\"\n\"1\",1.5,2\n\"2\",3,\"4\"\n");
+  Sequence loaded;
+  const Status status = ReadSequenceCsv(r, &loaded);
+  ASSERT_TRUE(status.ok()) << status;
+  EXPECT_EQ(loaded.channel_names, (std::vector<std::string>{"lfemur.rx", "a \"b\""}));
+  ASSERT_EQ(loaded.num_frames(), 2);
+  EXPECT_EQ(loaded.samples(0, 0), 1.5);
+  EXPECT_EQ(loaded.samples(1, 1), 4.0);
+  // write.csv(row.names = FALSE): quoted names only; same as the unquoted file.
+  Sequence plain, quoted;
+  ASSERT_TRUE(ReadSequenceCsv(WriteTemp("p.csv", "x,y\n1,2\n"), &plain).ok());
+  ASSERT_TRUE(ReadSequenceCsv(WriteTemp("q.csv", "\"x\", \"y\"\n1,2\n"), &quoted).ok());
+  EXPECT_EQ(quoted.channel_names, plain.channel_names);
+  EXPECT_EQ(quoted.samples, plain.samples);
+  EXPECT_EQ(ReadSequenceCsv(WriteTemp("u.csv", "\"x,y\n1,2\n"), &quoted).message(),
+            testing::TempPath("u.csv") + " line 1: unterminated or misplaced '\"' in the header");
+}
+
 TEST(SequenceIoTest, CsvErrorsNameFileAndLine) {
   struct Case {
     std::string text, expected;
