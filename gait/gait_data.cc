@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -9,7 +10,6 @@
 #include <glog/logging.h>
 
 #include "slds/mocap/bvh.h"
-#include "slds/mocap/text_lines.h"
 #include "slds/models/file_util.h"
 
 namespace slds {
@@ -18,6 +18,13 @@ const char* const kDetectionChannels[4] = {"lfemur.rx", "rfemur.rx", "ltibia.rx"
                                            "rtibia.rx"};
 
 namespace {
+
+// ".BVH" -> ".bvh".
+std::string LowerExtension(const std::string& path) {
+  std::string extension = std::filesystem::path(path).extension().string();
+  for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return extension;
+}
 
 std::vector<std::string> SplitCommas(const std::string& text) {
   std::vector<std::string> items;
@@ -42,7 +49,7 @@ std::string SubjectAsf(const std::string& amc_path) {
 
 }  // namespace
 
-bool ClipSpec::is_bvh() const { return ToLower(std::filesystem::path(amc_path).extension().string()) == ".bvh"; }
+bool ClipSpec::is_bvh() const { return LowerExtension(amc_path) == ".bvh"; }
 
 std::string ClipSubject(const std::string& clip_name) {
   return clip_name.substr(0, clip_name.find('_'));
@@ -65,7 +72,7 @@ Status ResolveClipSpecs(const std::string& inputs, const std::string& asf,
       }
       std::vector<std::string> in_folder;
       for (const auto& entry : std::filesystem::directory_iterator(folder, error)) {
-        const std::string extension = ToLower(entry.path().extension().string());
+        const std::string extension = LowerExtension(entry.path().string());
         if (extension == ".amc" || extension == ".bvh") in_folder.push_back(entry.path().string());
       }
       std::sort(in_folder.begin(), in_folder.end());
@@ -86,7 +93,7 @@ Status ResolveClipSpecs(const std::string& inputs, const std::string& asf,
     if (!std::filesystem::exists(spec.amc_path)) {
       return Status::Error(spec.amc_path + ": no such file");
     }
-    const std::string extension = ToLower(std::filesystem::path(amc).extension().string());
+    const std::string extension = LowerExtension(amc);
     if (extension != ".amc" && extension != ".bvh") {
       return Status::Error(amc + ": expected a .amc or .bvh clip");
     }
@@ -119,7 +126,7 @@ std::vector<ClipSpec> SelectShard(const std::vector<ClipSpec>& specs, int shard_
 
 Status ReadClipFile(const std::string& asf_path, const std::string& motion_path,
                     Skeleton* skeleton, Motion* motion) {
-  if (ToLower(std::filesystem::path(motion_path).extension().string()) == ".bvh") {
+  if (LowerExtension(motion_path) == ".bvh") {
     if (!asf_path.empty()) {
       return Status::Error(motion_path + ": a BVH clip carries its skeleton (no ASF " + asf_path + ")");
     }
