@@ -44,8 +44,8 @@ DEFINE_string(data_dir, "", "Instead of --inputs: every .amc and .bvh in this fo
 DEFINE_string(skeleton_map, "", "JSON skeleton map for a skeleton no built-in map fits "
                                 "(mocap/skeleton_map.h; CMU ASF, CMU BVH and Bandai are built in).");
 DEFINE_string(horizons, "1,10,20,40,48,120", "Prediction horizons in frames.");
-DEFINE_int32(near_radius, 5, "Frames around reference heel strikes scored separately.");
-DEFINE_int32(first_frame, 10, "First start frame scored (filter warm-up).");
+DEFINE_int32(near_radius, 5, "Frames at 120 Hz around reference heel strikes scored separately (converted to the clip's rate).");
+DEFINE_int32(first_frame, 10, "First start frame scored (filter warm-up), in frames at 120 Hz (converted to the clip's rate).");
 DEFINE_bool(predict_switches, true,
             "Switching predictor assumes a contact at the mean segment length (false: only "
             "detected contacts).");

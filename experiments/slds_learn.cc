@@ -49,7 +49,7 @@ DEFINE_bool(enforce_stability, kDefaults.enforce_stability,
 DEFINE_double(max_cycle_radius, kDefaults.max_cycle_radius, "Bound on the worst cycle-map spectral radius, in (0, 1].");
 DEFINE_bool(refine, kDefaults.refine, "Joint prediction-error refinement with Ceres.");
 DEFINE_bool(refine_switch_times, kDefaults.refine_switch_times, "Also refine the switch times (+-switch_window).");
-DEFINE_int32(switch_window, kDefaults.switch_window, "Frames each switch may move per discrete pass.");
+DEFINE_int32(switch_window, kDefaults.switch_window, "Frames at 120 Hz each switch may move per discrete pass (converted to the clips' rate).");
 DEFINE_int32(max_iterations, kDefaults.max_iterations, "Ceres iterations per continuous step.");
 DEFINE_int32(switching_max_iterations, kDefaults.switching_max_iterations,
              "Ceres iterations of the joint switching refinement (0: --max_iterations); "
@@ -61,7 +61,7 @@ DEFINE_string(jacobian, "autodiff",
               "Jacobians of the prediction-error refinements: autodiff, analytic (forward "
               "sensitivities) or compressed (analytic, long segments in square-root form).");
 DEFINE_bool(reset_maps, kDefaults.reset_maps, "Learn contact reset maps (else the bank mean at a contact).");
-DEFINE_int32(switch_latency, kDefaults.switch_latency, "Frames after a contact before a predictor may use it.");
+DEFINE_int32(switch_latency, kDefaults.switch_latency, "Frames at 120 Hz after a contact before a predictor may use it (converted to the clips' rate).");
 DEFINE_bool(log_progress, kDefaults.log_progress, "Log every Ceres iteration.");
 DEFINE_string(model_out, "", "Where to write the model JSON (required).");
 DEFINE_string(summary_json, "", "Summary JSON.");
