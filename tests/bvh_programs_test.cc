@@ -14,6 +14,7 @@
 #include "slds/mocap/skeleton_map.h"
 #include "slds/models/file_util.h"
 #include "slds/models/sequence_io.h"
+#include "tests/mocap_test_edit.h"
 #include "tests/testing/test_util.h"
 
 namespace slds {

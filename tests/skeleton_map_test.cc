@@ -12,6 +12,7 @@
 #include "slds/mocap/bvh.h"
 #include "slds/mocap/kinematics.h"
 #include "slds/models/file_util.h"
+#include "tests/mocap_test_edit.h"
 #include "tests/testing/test_util.h"
 
 namespace slds {
@@ -127,7 +128,9 @@ void ExpectSagittalChannels(const Skeleton& skeleton, const Motion& motion, cons
       }
       EXPECT_GE(backwards, 0.95 * motion.num_frames()) << check.channel;
       for (const auto& [channel, distance] : moved) {
-        if (channel != check.channel) EXPECT_GT(moved[check.channel], distance) << channel;
+        if (channel != check.channel) {
+          EXPECT_GT(moved[check.channel], distance) << channel;
+        }
       }
     }
   }
