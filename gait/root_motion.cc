@@ -322,7 +322,9 @@ Status ComputeFootTracks(const GaitClip& clip, const RootMotionOptions& options,
   JointPositions joints;
   SLDS_RETURN_IF_ERROR(ComputeJointPositions(clip.skeleton, clip.motion, &joints));
   RealismSummary realism;
-  SLDS_RETURN_IF_ERROR(ComputeRealism(clip.skeleton, joints, clip.sample_rate_hz, RealismOptions(), &realism));
+  RealismOptions realism_options;
+  ApplySkeletonMap(clip.map, &realism_options);  // CMU's map: the defaults
+  SLDS_RETURN_IF_ERROR(ComputeRealism(clip.skeleton, joints, clip.sample_rate_hz, realism_options, &realism));
   const int T = joints.num_frames();
   tracks->floor = realism.floor;
   tracks->height.resize(2, T);
