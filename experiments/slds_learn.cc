@@ -23,9 +23,11 @@
 // Every default is the library's (GaitLearnOptions), so the two cannot drift apart.
 static const slds::GaitLearnOptions kDefaults;
 
-DEFINE_string(inputs, "", "Comma-separated AMC clips to learn from.");
+DEFINE_string(inputs, "", "Comma-separated AMC or BVH clips to learn from.");
 DEFINE_string(asf, "", "ASF skeleton of every clip (empty: SUBJECT.asf next to each clip).");
-DEFINE_string(data_dir, "", "Instead of --inputs: every .amc in this folder (or comma list of folders).");
+DEFINE_string(data_dir, "", "Instead of --inputs: every .amc and .bvh in this folder (or comma list of folders).");
+DEFINE_string(skeleton_map, "", "JSON skeleton map for a skeleton no built-in map fits "
+                                "(mocap/skeleton_map.h; CMU ASF, CMU BVH and Bandai are built in).");
 DEFINE_int32(modes, kDefaults.num_modes, "Modes: 2 (left/right stance) or 4 (double and single support).");
 DEFINE_int32(pca_components, kDefaults.pca_components, "PCA components the models see.");
 DEFINE_int32(state_dim, kDefaults.state_dim,
@@ -47,7 +49,7 @@ DEFINE_bool(enforce_stability, kDefaults.enforce_stability,
 DEFINE_double(max_cycle_radius, kDefaults.max_cycle_radius, "Bound on the worst cycle-map spectral radius, in (0, 1].");
 DEFINE_bool(refine, kDefaults.refine, "Joint prediction-error refinement with Ceres.");
 DEFINE_bool(refine_switch_times, kDefaults.refine_switch_times, "Also refine the switch times (+-switch_window).");
-DEFINE_int32(switch_window, kDefaults.switch_window, "Frames each switch may move per discrete pass.");
+DEFINE_int32(switch_window, kDefaults.switch_window, "Frames at 120 Hz each switch may move per discrete pass (converted to the clips' rate).");
 DEFINE_int32(max_iterations, kDefaults.max_iterations, "Ceres iterations per continuous step.");
 DEFINE_int32(switching_max_iterations, kDefaults.switching_max_iterations,
              "Ceres iterations of the joint switching refinement (0: --max_iterations); "
@@ -59,7 +61,7 @@ DEFINE_string(jacobian, "autodiff",
               "Jacobians of the prediction-error refinements: autodiff, analytic (forward "
               "sensitivities) or compressed (analytic, long segments in square-root form).");
 DEFINE_bool(reset_maps, kDefaults.reset_maps, "Learn contact reset maps (else the bank mean at a contact).");
-DEFINE_int32(switch_latency, kDefaults.switch_latency, "Frames after a contact before a predictor may use it.");
+DEFINE_int32(switch_latency, kDefaults.switch_latency, "Frames at 120 Hz after a contact before a predictor may use it (converted to the clips' rate).");
 DEFINE_bool(log_progress, kDefaults.log_progress, "Log every Ceres iteration.");
 DEFINE_string(model_out, "", "Where to write the model JSON (required).");
 DEFINE_string(summary_json, "", "Summary JSON.");
@@ -121,7 +123,7 @@ int main(int argc, char** argv) {
   outputs.Declare("summary_json", FLAGS_summary_json);
   outputs.OpenOrExit();
   std::vector<slds::ClipSpec> specs;
-  slds::ExitIfError(slds::ResolveClipSpecs(FLAGS_inputs, FLAGS_asf, FLAGS_data_dir, &specs));
+  slds::ExitIfError(slds::ResolveClipSpecs(FLAGS_inputs, FLAGS_asf, FLAGS_data_dir, &specs, FLAGS_skeleton_map));
   if (specs.empty()) slds::ExitWithFlagError("inputs", "no clips given");
   std::vector<slds::GaitClip> clips;
   slds::ExitIfError(slds::LoadGaitClips(specs, &clips));

@@ -164,11 +164,21 @@ bool GaitEvaluateOptions::IsValid(std::string* error) const {
 }
 
 Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
-                        const GaitEvaluateOptions& options, PredictionErrors* errors,
+                        const GaitEvaluateOptions& raw_options, PredictionErrors* errors,
                         ClipPredictions* predictions) {
   CHECK(errors != nullptr);
   std::string error;
-  if (!options.IsValid(&error)) return Status::Error("GaitEvaluateOptions: " + error);
+  if (!raw_options.IsValid(&error)) return Status::Error("GaitEvaluateOptions: " + error);
+  if (clip.sample_rate_hz != model.sample_rate_hz) {
+    char buffer[96];
+    std::snprintf(buffer, sizeof(buffer), ": %g Hz, but the model was learned at %g Hz",
+                  clip.sample_rate_hz, model.sample_rate_hz);
+    return Status::Error(clip.spec.amc_path + buffer + " (resample the clip first)");
+  }
+  // Frame counts of the options are frames at 120 Hz (CMU): the same times at this rate.
+  GaitEvaluateOptions options = raw_options;
+  options.near_radius = FramesAtRate(raw_options.near_radius, clip.sample_rate_hz, 0);
+  options.first_frame = FramesAtRate(raw_options.first_frame, clip.sample_rate_hz, 0);
   if (clip.angle_names != model.channels) {
     return Status::Error(clip.spec.amc_path + ": channels differ from the model's (" +
                          std::to_string(clip.angle_names.size()) + " vs " +
@@ -182,7 +192,8 @@ Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
     std::vector<GaitEvent> events;
     std::vector<int> reported_at;
     SLDS_RETURN_IF_ERROR(DetectClipEventsOnline(clip, std::max(1, model.switch_latency), &events, &reported_at));
-    SLDS_RETURN_IF_ERROR(SegmentFromEvents(events, model.mode_events, clip.num_frames(), kMinSegmentFrames,
+    SLDS_RETURN_IF_ERROR(SegmentFromEvents(events, model.mode_events, clip.num_frames(),
+                                           MinSegmentFrames(clip.sample_rate_hz),
                                            &segmentation));
   } else {
     SLDS_RETURN_IF_ERROR(SegmentWithModel(model, clip, &segmentation));

@@ -53,6 +53,8 @@ const char* ResidualCarryName(ResidualCarry carry);
 
 struct GaitEvaluateOptions {
   std::vector<int> horizons = {1, 10, 20, 40, 48, 120};
+  // near_radius and first_frame are frames at 120 Hz (CMU): a clip at another rate uses
+  // the same times (gait_data.h FramesAtRate). Horizons are frames at the clip's rate.
   int near_radius = 5;            // frames around reference heel strikes
   int first_frame = 10;           // predictions from this start frame on are scored
   double min_stride_seconds = 0.5;  // previous-stride period search

@@ -207,7 +207,8 @@ Status SegmentGaitClips(const std::vector<GaitClip>& clips, const GaitLearnOptio
   result->segmentations.resize(clips.size());
   for (size_t c = 0; c < clips.size(); ++c) {
     SLDS_RETURN_IF_ERROR(SegmentFromEvents(clip_events[c], *mode_events, clips[c].num_frames(),
-                                           kMinSegmentFrames, &result->segmentations[c]));
+                                           MinSegmentFrames(clips[c].sample_rate_hz),
+                                           &result->segmentations[c]));
     result->segments_total += static_cast<int>(result->segmentations[c].segment_modes.size());
   }
   return Status::Ok();
@@ -302,7 +303,9 @@ Status AssembleGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOpti
   }
   // Root outputs of the modes and the contact schedule, from every clip.
   RootMotionSummary root_summary;
-  SLDS_RETURN_IF_ERROR(LearnRootMotion(clips, result.segmentations, RootMotionOptions(),
+  RootMotionOptions root_options;
+  ApplySkeletonMap(clips[0].map, &root_options);
+  SLDS_RETURN_IF_ERROR(LearnRootMotion(clips, result.segmentations, root_options,
                                        &learned, &root_summary)
                            .WithContext("root motion"));
   if (!learned.IsValid(&error)) return Status::Error("learned model invalid: " + error);
@@ -312,13 +315,13 @@ Status AssembleGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOpti
 
 }  // namespace
 
-Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions& options,
+Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions& raw_options,
                       GaitModel* model, GaitLearnSummary* summary, LinearModelCache* cache) {
   CHECK(model != nullptr);
   CHECK(summary != nullptr);
   const auto start = std::chrono::steady_clock::now();
   std::string error;
-  if (!options.IsValid(&error)) return Status::Error("GaitLearnOptions: " + error);
+  if (!raw_options.IsValid(&error)) return Status::Error("GaitLearnOptions: " + error);
   if (clips.empty()) return Status::Error("no clips to learn from");
   for (const GaitClip& clip : clips) {
     if (clip.angle_names != clips[0].angle_names) {
@@ -326,6 +329,19 @@ Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions
                            " (every clip must use the same skeleton channels)");
     }
   }
+  {
+    std::vector<std::string> names;
+    std::vector<double> rates;
+    for (const GaitClip& clip : clips) {
+      names.push_back(clip.spec.amc_path);
+      rates.push_back(clip.sample_rate_hz);
+    }
+    SLDS_RETURN_IF_ERROR(CheckSameRate(names, rates));
+  }
+  // Frame counts of the options are frames at 120 Hz (CMU): the same times at this rate.
+  GaitLearnOptions options = raw_options;
+  options.switch_latency = FramesAtRate(raw_options.switch_latency, clips[0].sample_rate_hz, 0);
+  options.switch_window = FramesAtRate(raw_options.switch_window, clips[0].sample_rate_hz, 1);
   const int L = options.num_modes;
   const int q = options.pca_components;
   const int n = options.state_dim;
@@ -334,7 +350,7 @@ Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions
                          std::to_string(clips[0].angle_names.size()) + " angle channels");
   }
   const int i = options.block_rows > 0 ? options.block_rows : AutomaticBlockRows(q, n);
-  const int min_length = std::max(kMinSegmentFrames, 2 * i + 2);
+  const int min_length = std::max(MinSegmentFrames(clips[0].sample_rate_hz), 2 * i + 2);
 
   GaitLearnSummary result;
   result.block_rows = i;

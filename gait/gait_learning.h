@@ -124,6 +124,8 @@ struct GaitLearnOptions {
   // Learn contact reset maps. Without: the state carries over a contact unchanged
   // (kFromLinear) or restarts from the next mode's bank mean (kSubspacePerMode).
   bool reset_maps = true;
+  // switch_window and switch_latency are frames at 120 Hz (CMU); LearnGaitModel converts
+  // them to the clips' rate (gait_data.h FramesAtRate) and stores the converted latency.
   int switch_latency = 10;    // stored in the model for causal evaluation
   bool log_progress = false;  // one line per Ceres iteration
   bool IsValid(std::string* error) const;

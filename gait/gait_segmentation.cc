@@ -9,6 +9,10 @@
 #include "slds/models/sequence.h"
 
 namespace slds {
+
+int MinSegmentFrames(double sample_rate_hz) {
+  return FramesAtRate(kMinSegmentFrames, sample_rate_hz, 2);
+}
 namespace {
 
 std::string EventLabel(const GaitEvent& event) {
@@ -168,7 +172,8 @@ Status SegmentWithModel(const GaitModel& model, const GaitClip& clip,
   }
   std::vector<GaitEvent> events;
   SLDS_RETURN_IF_ERROR(DetectClipEvents(clip, source, &events));
-  return SegmentFromEvents(events, model.mode_events, clip.num_frames(), kMinSegmentFrames,
+  return SegmentFromEvents(events, model.mode_events, clip.num_frames(),
+                           MinSegmentFrames(clip.sample_rate_hz),
                            segmentation);
 }
 

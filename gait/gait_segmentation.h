@@ -32,8 +32,10 @@
 namespace slds {
 
 // Contacts closer than this are one contact (67 ms at 120 Hz); also the shortest
-// segment the identification uses (>= 2 i + 2 for i <= 3).
+// segment the identification uses (>= 2 i + 2 for i <= 3). Frames at 120 Hz: a clip at
+// another rate uses MinSegmentFrames(rate), the same time (at least 2 frames).
 constexpr int kMinSegmentFrames = 8;
+int MinSegmentFrames(double sample_rate_hz);
 
 enum class SegmentationSource { kRobust, kPaper, kHipExtremum, kReference };
 // "robust", "paper", "hip_extremum", "reference"; false if unknown.

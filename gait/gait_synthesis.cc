@@ -35,6 +35,23 @@ std::string ResolveTrainingPath(const std::string& path, const std::string& mode
   return Readable(joined) ? joined : path;
 }
 
+// The skeleton and motion of training clip i (an ASF/AMC pair, or a BVH with no ASF).
+Status ReadTrainingClip(const GaitModel& model, int i, const std::string& model_dir,
+                        Skeleton* skeleton, Motion* motion) {
+  const std::string asf = model.training_asf[i].empty()
+                              ? std::string()
+                              : ResolveTrainingPath(model.training_asf[i], model_dir);
+  return ReadClipFile(asf, ResolveTrainingPath(model.training_amc[i], model_dir), skeleton, motion);
+}
+
+// The contact reference options of a skeleton's built-in map.
+Status MappedContactOptions(const Skeleton& skeleton, ContactReferenceOptions* options) {
+  SkeletonMap map;
+  SLDS_RETURN_IF_ERROR(FindSkeletonMap(skeleton, &map));
+  ApplySkeletonMap(map, options);
+  return Status::Ok();
+}
+
 double Finite(double value) {
   return std::isfinite(value) ? value : std::numeric_limits<double>::quiet_NaN();
 }
@@ -489,8 +506,7 @@ Status TrainingMeans(const GaitModel& model, const std::string& model_dir,
   std::vector<Skeleton> skeletons(model.training_amc.size());
   std::vector<Motion> motions(model.training_amc.size());
   for (size_t i = 0; i < model.training_amc.size(); ++i) {
-    SLDS_RETURN_IF_ERROR(ReadAsf(ResolveTrainingPath(model.training_asf[i], model_dir), &skeletons[i]));
-    SLDS_RETURN_IF_ERROR(ReadAmc(ResolveTrainingPath(model.training_amc[i], model_dir), skeletons[i], &motions[i]));
+    SLDS_RETURN_IF_ERROR(ReadTrainingClip(model, static_cast<int>(i), model_dir, &skeletons[i], &motions[i]));
     motions[i].sample_rate_hz = model.sample_rate_hz;
   }
   SynthesisReference reference;
@@ -505,7 +521,11 @@ Status TrainingMeans(const GaitModel& model, const std::string& model_dir,
 Status Score(const Skeleton& skeleton, const Motion& motion, const RealismOptions& realism,
              bool statistics, RealismSummary* summary, GaitStatistics* gait) {
   SLDS_RETURN_IF_ERROR(ComputeRealism(skeleton, motion, realism, summary));
-  if (statistics) SLDS_RETURN_IF_ERROR(ComputeGaitStatistics(skeleton, motion, gait));
+  if (statistics) {
+    ContactReferenceOptions contacts;
+    SLDS_RETURN_IF_ERROR(MappedContactOptions(skeleton, &contacts));
+    SLDS_RETURN_IF_ERROR(ComputeGaitStatistics(skeleton, motion, gait, contacts));
+  }
   return Status::Ok();
 }
 
@@ -547,8 +567,9 @@ Status SynthesizeLinear(const GaitModel& model, const GaitSynthesisOptions& opti
 }  // namespace
 
 Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
-                      const GaitSynthesisOptions& options, GaitSynthesisResult* result) {
+                      const GaitSynthesisOptions& given_options, GaitSynthesisResult* result) {
   CHECK(result != nullptr);
+  GaitSynthesisOptions options = given_options;
   std::string error;
   if (!options.IsValid(&error)) return Status::Error(error);
   if (!model.IsValid(&error)) return Status::Error(error);
@@ -564,6 +585,9 @@ Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
   out.format_warning = model.format_warning;
   if (model.has_skeleton) {
     out.skeleton = model.skeleton;
+  } else if (model.training_asf[0].empty()) {  // A BVH clip: the skeleton is in the file.
+    Motion unused;
+    SLDS_RETURN_IF_ERROR(ReadTrainingClip(model, 0, model_dir, &out.skeleton, &unused));
   } else {
     SLDS_RETURN_IF_ERROR(
         ReadAsf(ResolveTrainingPath(model.training_asf[0], model_dir), &out.skeleton));
@@ -577,6 +601,11 @@ Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
       return Status::Error("channel '" + channel + "' is not a channel of the model's skeleton");
     }
   }
+  // The feet and legs of the training skeleton (CMU's names for a CMU skeleton).
+  SkeletonMap skeleton_map;
+  SLDS_RETURN_IF_ERROR(FindSkeletonMap(out.skeleton, &skeleton_map).WithContext("the model's skeleton"));
+  ApplySkeletonMap(skeleton_map, &options.realism);
+  ApplySkeletonMap(skeleton_map, &options.planting);
   const bool modelled = model.root_motion.present && options.regress_root;
   out.root_warning = model.root_warning;
   if (!model.training_amc.empty()) {
@@ -589,7 +618,12 @@ Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
   bool has_training_motion = false;
   if (((options.compare_training && !stored_reference) || (options.regress_root && !modelled)) &&
       !model.training_amc.empty()) {
-    SLDS_RETURN_IF_ERROR(ReadAmc(out.training_amc, out.skeleton, &training));
+    if (model.training_asf[0].empty()) {
+      Skeleton unused;
+      SLDS_RETURN_IF_ERROR(ReadTrainingClip(model, 0, model_dir, &unused, &training));
+    } else {
+      SLDS_RETURN_IF_ERROR(ReadAmc(out.training_amc, out.skeleton, &training));
+    }
     training.sample_rate_hz = model.sample_rate_hz;
     has_training_motion = true;
   }

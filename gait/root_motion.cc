@@ -322,7 +322,9 @@ Status ComputeFootTracks(const GaitClip& clip, const RootMotionOptions& options,
   JointPositions joints;
   SLDS_RETURN_IF_ERROR(ComputeJointPositions(clip.skeleton, clip.motion, &joints));
   RealismSummary realism;
-  SLDS_RETURN_IF_ERROR(ComputeRealism(clip.skeleton, joints, clip.sample_rate_hz, RealismOptions(), &realism));
+  RealismOptions realism_options;
+  ApplySkeletonMap(clip.map, &realism_options);  // CMU's map: the defaults
+  SLDS_RETURN_IF_ERROR(ComputeRealism(clip.skeleton, joints, clip.sample_rate_hz, realism_options, &realism));
   const int T = joints.num_frames();
   tracks->floor = realism.floor;
   tracks->height.resize(2, T);
@@ -507,6 +509,13 @@ void HeldOutErrors(const std::vector<ModeSamples>& samples, const GaitModel& mod
 
 }  // namespace
 
+void ApplySkeletonMap(const SkeletonMap& map, RootMotionOptions* options) {
+  options->left_ball_bone = map.left.ankle;
+  options->right_ball_bone = map.right.ankle;
+  options->left_toe_bone = map.left.toe;
+  options->right_toe_bone = map.right.toe;
+}
+
 Status LearnRootMotion(const std::vector<GaitClip>& clips,
                        const std::vector<ClipSegmentation>& segmentations,
                        const RootMotionOptions& options, GaitModel* model,
@@ -641,12 +650,18 @@ Status ComputeSynthesisReference(const std::vector<Skeleton>& skeletons,
   const double w = 1.0 / count;
   double landing = 0.0;
   for (int i = 0; i < count; ++i) {
+    // The feet of each clip's own skeleton (CMU's names for a CMU skeleton, the defaults).
+    SkeletonMap map;
+    SLDS_RETURN_IF_ERROR(FindSkeletonMap(skeletons[i], &map).WithContext("synthesis reference"));
     RealismOptions own = options;
+    ApplySkeletonMap(map, &own);
     own.fit_floor = true;
     RealismSummary r;
     SLDS_RETURN_IF_ERROR(ComputeRealism(skeletons[i], motions[i], own, &r));
+    ContactReferenceOptions contacts;
+    ApplySkeletonMap(map, &contacts);
     GaitStatistics g;
-    SLDS_RETURN_IF_ERROR(ComputeGaitStatistics(skeletons[i], motions[i], &g));
+    SLDS_RETURN_IF_ERROR(ComputeGaitStatistics(skeletons[i], motions[i], &g, contacts));
     if (i == 0) {
       result.first_clip = r;
       mean.floor = r.floor;

@@ -36,6 +36,58 @@ std::vector<std::string> SplitFields(const std::string& line, bool comma_separat
   return fields;
 }
 
+// A line of fields split at separator (',' or '\t') with RFC 4180 quoting: a field that starts (after blanks) with
+// '"' runs to the matching '"', "" inside it being one quote. quoted[i] tells which
+// fields were quoted. False on an unterminated quote or text after a closing quote.
+bool SplitQuotedFields(const std::string& line, char separator, std::vector<std::string>* fields,
+                       std::vector<bool>* quoted) {
+  // Blanks around a field: spaces, and tabs unless they separate.
+  auto blank = [separator](char c) { return c == ' ' || (c == '\t' && separator != '\t'); };
+  fields->clear();
+  quoted->clear();
+  size_t i = 0;
+  while (true) {
+    while (i < line.size() && blank(line[i])) ++i;
+    std::string field;
+    bool is_quoted = false;
+    if (i < line.size() && line[i] == '"') {
+      is_quoted = true;
+      ++i;
+      while (true) {
+        if (i >= line.size()) return false;
+        if (line[i] == '"') {
+          if (i + 1 < line.size() && line[i + 1] == '"') {
+            field += '"';
+            i += 2;
+            continue;
+          }
+          ++i;
+          break;
+        }
+        field += line[i++];
+      }
+      while (i < line.size() && blank(line[i])) ++i;
+      if (i < line.size() && line[i] != separator) return false;
+    } else {
+      const size_t comma = line.find(separator, i);
+      field = line.substr(i, comma == std::string::npos ? std::string::npos : comma - i);
+      const size_t last = field.find_last_not_of(separator == '\t' ? " " : " \t");
+      field = last == std::string::npos ? std::string() : field.substr(0, last + 1);
+      i = comma == std::string::npos ? line.size() : comma;
+    }
+    fields->push_back(field);
+    quoted->push_back(is_quoted);
+    if (i >= line.size()) break;
+    ++i;  // the separator
+    if (i == line.size()) {  // a trailing comma: one more, empty field
+      fields->emplace_back();
+      quoted->push_back(false);
+      break;
+    }
+  }
+  return true;
+}
+
 // Values beyond this make the squared sums of projections, PCA and identification
 // overflow downstream (1e12 squared over 1e7 samples stays far below 1.8e308);
 // docs/robustness.md.
@@ -77,6 +129,7 @@ Status ReadSequenceCsv(const std::string& path, Sequence* sequence) {
   std::vector<std::string> names;
   // Comma-separated, or tab-separated if the header row has tabs and no comma.
   char separator = ',';
+  std::vector<bool> quoted;
   while (names.empty() && std::getline(stream, line)) {
     ++line_number;
     StripLineEnd(&line);
@@ -84,9 +137,14 @@ Status ReadSequenceCsv(const std::string& path, Sequence* sequence) {
     if (line.find(',') == std::string::npos && line.find('\t') != std::string::npos) {
       separator = '\t';
     }
-    names = SplitFields(line, true, separator);
+    if (!SplitQuotedFields(line, separator, &names, &quoted)) {
+      return Status::Error(Where(path, line_number) + ": unterminated or misplaced '\"' in the header");
+    }
   }
   if (names.empty()) return Status::Error(path + ": empty file, expected a header row");
+  // R's write.csv: a first column "" holds row names.
+  const bool row_names = names.size() > 1 && names[0].empty() && quoted[0];
+  if (row_names) names.erase(names.begin());
   for (const std::string& name : names) {
     double unused;
     if (name.empty()) return Status::Error(Where(path, line_number) + ": empty column name");
@@ -102,7 +160,11 @@ Status ReadSequenceCsv(const std::string& path, Sequence* sequence) {
     ++line_number;
     StripLineEnd(&line);
     if (line.find_first_not_of(" \t") == std::string::npos) continue;
-    const std::vector<std::string> fields = SplitFields(line, true, separator);
+    std::vector<std::string> fields;
+    if (!SplitQuotedFields(line, separator, &fields, &quoted)) {
+      return Status::Error(Where(path, line_number) + ": unterminated or misplaced '\"'");
+    }
+    if (row_names && !fields.empty()) fields.erase(fields.begin());
     if (fields.size() != names.size()) {
       return Status::Error(Where(path, line_number) + ": expected " +
                            std::to_string(names.size()) + " values, found " +
