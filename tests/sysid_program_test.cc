@@ -13,6 +13,26 @@ namespace {
 
 std::string Sysid() { return testing::ProgramPath("sysid"); }
 
+// Issue 24: with the order chosen automatically, every bootstrap replicate used to pick
+// its own order (3 vs 4) and abort on the eigenvalue count. Replicates are identified at
+// the estimate's order; one that still fails counts as failed.
+TEST(SysidProgramTest, BootstrapWithAutomaticOrderRuns) {
+  const std::string dir = testing::SharedSysidDir();
+  SLDS_SKIP_IF_EMPTY(dir, "DaISy data");
+  const std::string summary_path = testing::TempPath("sysid_bootstrap_summary.json");
+  std::string output;
+  ASSERT_EQ(testing::RunCommand(Sysid() + " --input=" + dir +
+                                    "/dryer.dat --u_cols=0 --y_cols=1 --pem "
+                                    "--bootstrap_replicates=5 --summary_json=" + summary_path,
+                                &output),
+            0)
+      << output;
+  const nlohmann::json summary = testing::ReadJsonOrFail(summary_path);
+  ASSERT_TRUE(summary.contains("bootstrap"));
+  EXPECT_EQ(summary["bootstrap"]["replicates"].get<int>() + summary["bootstrap"]["failed"].get<int>(), 5);
+  EXPECT_GE(summary["bootstrap"]["replicates"].get<int>(), 2);
+}
+
 TEST(SysidProgramTest, DryerProtocolFitsAndModelFile) {
   const std::string dir = testing::SharedSysidDir();
   SLDS_SKIP_IF_EMPTY(dir, "DaISy data");
