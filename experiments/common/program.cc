@@ -649,7 +649,7 @@ const std::vector<FlagBound>& SizeFlagBounds() {
       {"noise_draws", 1, 100000},        {"switching_draws", 1, 100000},
       {"seeds", 1, 100000},              {"jitter_seeds", 1, 100000},
       {"noise_states", 1, 100},          {"noise_outputs", 1, 100},
-      {"noise_frames", 1, 1000000},      {"pem_max_segments", 1, 1000000},
+      {"noise_frames", 1, 10000},      {"pem_max_segments", 1, 1000000},
       {"tolerance", 0, 1000000},         {"order", 0, 1000},
       {"max_order", 0, 1000},            {"segment_length", 0, 10000000},
       {"near_switch_window", 0, 100000}, {"var_order", 0, 1000},
