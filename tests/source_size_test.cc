@@ -1,0 +1,143 @@
+// The house rules on size (docs/design.md, "Code style"): outside tests/, no source file
+// over 1000 lines and no function over 150. A function is counted from the first line of
+// its signature (a line at column 0 that starts a declaration and does not end in ';')
+// to the closing brace at column 0 that ends its body; namespaces, classes, structs and
+// enums are containers, not functions. The counting is checked on a small file first.
+//
+// Known exceptions (a ratchet): the functions below were over the limit when this test
+// was written and are to be split; each may only shrink. A new long function, or a
+// listed one that grows, fails the test.
+#include <cctype>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kMaxFileLines = 1000;
+constexpr int kMaxFunctionLines = 150;
+
+struct KnownLongFunction {
+  const char* file;       // relative to the source root
+  const char* signature;  // the start of the signature's first line
+  int lines;              // its length when listed
+};
+const KnownLongFunction kKnownLongFunctions[] = {
+    {"mocap/bvh.cc", "Status BvhToSkeleton(", 204},
+    {"experiments/sysid.cc", "int Run(", 198},
+    {"experiments/slds_synthesize.cc", "int Run(", 176},
+    {"experiments/slds_detect.cc", "int main(", 172},
+    {"experiments/mocap_info.cc", "int Main(", 164},
+    {"gait/gait_synthesis.cc", "Status SynthesizeGait(", 161},
+    {"mocap/realism.cc", "Status ComputeRealism(", 159},
+    {"mocap/motion.cc", "Status ParseAmc(", 151},
+};
+
+// The listed length for a long function, or 0 when it is not listed.
+int KnownLength(const fs::path& root, const fs::path& path, const std::string& signature) {
+  const std::string relative = fs::relative(path, root).generic_string();
+  for (const KnownLongFunction& known : kKnownLongFunctions) {
+    if (relative == known.file && signature.rfind(known.signature, 0) == 0) return known.lines;
+  }
+  return 0;
+}
+
+struct LongFunction {
+  int lines = 0;
+  int first_line = 0;  // 1-based
+  std::string signature;
+};
+
+bool EndsWith(const std::string& line, char c) {
+  const size_t last = line.find_last_not_of(" \t\r");
+  return last != std::string::npos && line[last] == c;
+}
+
+std::vector<LongFunction> LongFunctions(const std::vector<std::string>& lines, int limit) {
+  static const std::regex container(
+      R"(^(namespace|struct|class|enum|union|extern|using|typedef|template\s*<[^>]*>\s*(struct|class))\b)");
+  std::vector<LongFunction> found;
+  enum { kOutside, kSignature, kBody } state = kOutside;
+  int start = 0;
+  for (int i = 0; i < static_cast<int>(lines.size()); ++i) {
+    const std::string& line = lines[i];
+    if (state == kOutside) {
+      const bool starts = !line.empty() && (std::isalpha(static_cast<unsigned char>(line[0])) || line[0] == '_');
+      if (!starts || std::regex_search(line, container) || EndsWith(line, ';')) continue;
+      start = i;
+      state = EndsWith(line, '{') ? kBody : EndsWith(line, '}') ? kOutside : kSignature;
+    } else if (state == kSignature) {
+      if (!line.empty() && line[0] == '}') {
+        state = kOutside;
+      } else if (EndsWith(line, '{')) {
+        state = kBody;
+      } else if (EndsWith(line, ';') && !line.empty() && line[0] != ' ') {
+        state = kOutside;
+      }
+    } else if (!line.empty() && line[0] == '}') {
+      const int length = i - start + 1;
+      if (length > limit) found.push_back({length, start + 1, lines[start]});
+      state = kOutside;
+    }
+  }
+  return found;
+}
+
+std::vector<std::string> ReadLines(const fs::path& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  std::string line;
+  while (std::getline(in, line)) lines.push_back(line);
+  return lines;
+}
+
+TEST(SourceSize, CountsFunctionsAndSkipsContainers) {
+  std::vector<std::string> lines = {"namespace slds {", "struct Options {", "  int a = 0;", "};",
+                                    "int Short(int x) {", "  return x;", "}",
+                                    "Status Long(const std::vector<int>& a,", "            int b) {"};
+  for (int k = 0; k < 150; ++k) lines.push_back("  ++b;");
+  lines.push_back("}");
+  lines.push_back("}  // namespace slds");
+  const std::vector<LongFunction> found = LongFunctions(lines, kMaxFunctionLines);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].first_line, 8);
+  EXPECT_EQ(found[0].lines, 153);  // signature (2) + body (150) + closing brace
+  EXPECT_TRUE(LongFunctions(lines, 153).empty());
+}
+
+TEST(SourceSize, NoLongFilesOrFunctionsOutsideTests) {
+  std::ostringstream report;
+  int problems = 0;
+  const fs::path root = SLDS_SOURCE_DIR;
+  for (const char* folder : {"models", "mocap", "detection", "estimation", "gait", "experiments",
+                             "benchmarks", "python", "fuzz"}) {
+    if (!fs::is_directory(root / folder)) continue;
+    for (const fs::directory_entry& entry : fs::recursive_directory_iterator(root / folder)) {
+      const std::string ext = entry.path().extension().string();
+      if (!entry.is_regular_file() || (ext != ".cc" && ext != ".h")) continue;
+      const std::vector<std::string> lines = ReadLines(entry.path());
+      if (static_cast<int>(lines.size()) > kMaxFileLines) {
+        report << entry.path().string() << ": " << lines.size() << " lines (at most " << kMaxFileLines << ")\n";
+        ++problems;
+      }
+      for (const LongFunction& f : LongFunctions(lines, kMaxFunctionLines)) {
+        const int known = KnownLength(root, entry.path(), f.signature);
+        if (known > 0 && f.lines <= known) continue;  // listed, and not grown
+        report << entry.path().string() << ":" << f.first_line << ": function of " << f.lines
+               << " lines (at most " << (known > 0 ? known : kMaxFunctionLines)
+               << (known > 0 ? ", its listed length" : "") << "): " << f.signature << "\n";
+        ++problems;
+      }
+    }
+  }
+  EXPECT_EQ(problems, 0) << report.str();
+}
+
+}  // namespace
