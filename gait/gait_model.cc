@@ -218,6 +218,17 @@ bool GaitModel::IsValid(std::string* error) const {
     *error = "gait model var: state dimension must be var_order x components";
     return false;
   }
+  if (full_var.state_dim() > 0) {
+    if (!full_var.IsValid(error)) {
+      *error = "gait model full_var: " + *error;
+      return false;
+    }
+    if (full_var.output_dim() != static_cast<int>(channels.size()) ||
+        full_var.state_dim() != var_order * full_var.output_dim()) {
+      *error = "gait model full_var: must be a VAR(var_order) of every channel";
+      return false;
+    }
+  }
   if (mode_family != "var" && mode_family != "state_space") {
     *error = "gait model: mode_family must be \"var\" or \"state_space\", got \"" + mode_family + "\"";
     return false;
@@ -327,6 +338,7 @@ Status WriteGaitModel(const GaitModel& model, const std::string& path) {
                   {"mean_orientation", VectorToJson(model.root_mean_orientation)}};
   if (model.root_motion.present) json["root_motion"] = RootModelToJson(model.root_motion);
   if (!model.phase_template.empty()) json["phase_template"] = model.phase_template.ToJson();
+  if (model.full_var.state_dim() > 0) json["full_var"] = AffineStateSpaceToJson(model.full_var);
   if (HasNonFiniteNumber(json)) {
     return Status::Error(path + ": the learned model holds a non-finite number (the "
                                 "training data are out of range); nothing written");
@@ -439,6 +451,9 @@ Status GaitModelFromJson(const nlohmann::json& input, const std::string& path,
   }
   if (status.ok() && json.contains("phase_template")) {
     status = PhaseTemplate::FromJson(json["phase_template"], "field phase_template", &result.phase_template);
+  }
+  if (status.ok() && json.contains("full_var")) {
+    status = AffineStateSpaceFromJson(json["full_var"], "full_var", &result.full_var);
   }
   if (status.ok() && json.contains("root_motion")) {
     status = RootModelFromJson(json["root_motion"], &result.root_motion);

@@ -20,7 +20,8 @@
 // "var_order": 2, "pca_residual_variance": [...] (optional), "segmentation": "robust", "mode_events": ["heel_strike:left", ...],
 // "switch_latency": 10, "sample_rate_hz": 120, "training_amc": [...],
 // "training_asf": [...], "root": {...}, "root_motion": {...},
-// "phase_template": {...} (optional, gait/phase_template.h)}.
+// "phase_template": {...} (optional, gait/phase_template.h),
+// "full_var": {slds.affine_state_space} (optional, gait/full_var_baseline.h)}.
 #ifndef SLDS_GAIT_GAIT_MODEL_H_
 #define SLDS_GAIT_GAIT_MODEL_H_
 
@@ -94,6 +95,9 @@ struct GaitModel {
   // The contact-phase template predictor (a comparison beside the dynamics; empty in
   // files written before it existed or when the clips had too few contacts).
   PhaseTemplate phase_template;
+  // The plain VAR(var_order) on every channel (gait/full_var_baseline.h), a comparison
+  // beside the models (state dimension 0 in files written before it existed).
+  AffineStateSpace full_var;
 
   // How segments were found and which event starts each mode's segment
   // ("heel_strike:left" starts mode 0 ...); empty entries: cyclic order only.

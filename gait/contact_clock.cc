@@ -1,0 +1,271 @@
+#include "slds/gait/contact_clock.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <glog/logging.h>
+
+#include "slds/models/switching_predictor.h"
+
+namespace slds {
+namespace {
+
+double NormalCdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
+
+// x with NormalCdf(x) = p, by bisection (p in (0, 1); a few calls per frame).
+double NormalQuantile(double p) {
+  double lo = -12.0, hi = 12.0;
+  for (int i = 0; i < 80; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (NormalCdf(mid) < p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+void FilterStep(const SwitchingSystem& system, const Eigen::VectorXd& y_k,
+                SwitchingFilterState* state) {
+  const AffineStateSpace& model = system.modes[state->mode].model;
+  const Eigen::VectorXd e = y_k - model.C * state->x;
+  state->x = model.A * state->x + model.b + model.K * e;
+}
+
+// Crosses into target: by the contact map when target is the cyclic next mode, else (a
+// contact the detector missed) from target's bank mean.
+void CrossInto(const SwitchingSystem& system, int frame, int target, SwitchingFilterState* state) {
+  if ((state->mode + 1) % system.num_modes() == target) {
+    CrossContact(system, frame, state);
+  } else {
+    state->mode = target;
+    state->x = system.modes[target].MeanInitialState();
+    state->segment_start = frame;
+  }
+}
+
+struct Contact {
+  int frame;
+  int mode;  // the mode of the segment it starts
+};
+
+}  // namespace
+
+bool ParseContactClockSource(const std::string& name, ContactClockSource* source) {
+  if (name == "training_mean") *source = ContactClockSource::kTrainingMean;
+  else if (name == "clip_steps") *source = ContactClockSource::kClipSteps;
+  else if (name == "oracle") *source = ContactClockSource::kOracle;
+  else return false;
+  return true;
+}
+
+const char* ContactClockSourceName(ContactClockSource source) {
+  switch (source) {
+    case ContactClockSource::kTrainingMean: return "training_mean";
+    case ContactClockSource::kClipSteps: return "clip_steps";
+    case ContactClockSource::kOracle: return "oracle";
+  }
+  return "clip_steps";
+}
+
+bool ContactClockOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& message) {
+    if (error) *error = message;
+    return false;
+  };
+  if (switch_latency < 0) return fail("switch_latency must be >= 0");
+  if (recent_steps < 1) return fail("recent_steps must be >= 1");
+  if (!(prior_steps >= 0.0) || !std::isfinite(prior_steps)) return fail("prior_steps must be finite and >= 0");
+  if (quadrature_points < 1 || quadrature_points > 64) return fail("quadrature_points must be in [1, 64]");
+  if (!(spread_scale >= 0.0) || !std::isfinite(spread_scale)) return fail("spread_scale must be finite and >= 0");
+  return true;
+}
+
+Status PredictAheadContactClock(const SwitchingSystem& system, const Eigen::MatrixXd& y,
+                                const std::vector<int>& switches,
+                                const std::vector<int>& segment_modes,
+                                const std::vector<int>& horizons,
+                                const ContactClockOptions& options,
+                                std::vector<Eigen::MatrixXd>* predictions,
+                                ContactClockSummary* summary) {
+  CHECK(predictions != nullptr);
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("ContactClockOptions: " + error);
+  if (!system.IsValid(&error)) return Status::Error(error);
+  if (system.modes[0].model.input_dim() != 0) {
+    return Status::Error("contact-clock prediction needs models without exogenous inputs");
+  }
+  if (y.rows() != system.output_dim()) {
+    return Status::Error("data have " + std::to_string(y.rows()) + " channels, the model " +
+                         std::to_string(system.output_dim()));
+  }
+  if (!y.allFinite()) return Status::Error("data have a non-finite sample");
+  for (int k : horizons) {
+    if (k < 1) return Status::Error("horizons must be >= 1, got " + std::to_string(k));
+  }
+  const int T = static_cast<int>(y.cols());
+  for (size_t j = 0; j < switches.size(); ++j) {
+    if (switches[j] <= 0 || switches[j] >= T || (j > 0 && switches[j] <= switches[j - 1])) {
+      return Status::Error("switch " + std::to_string(j) + " (frame " + std::to_string(switches[j]) +
+                           ") must increase strictly and lie inside (0, T)");
+    }
+  }
+  if (!segment_modes.empty() && segment_modes.size() != switches.size() + 1) {
+    return Status::Error("segment_modes needs one mode per segment (" + std::to_string(switches.size() + 1) +
+                         "), got " + std::to_string(segment_modes.size()));
+  }
+  const int L = system.num_modes();
+  for (int mode : segment_modes) {
+    if (mode < 0 || mode >= L) return Status::Error("segment mode " + std::to_string(mode) + " does not exist");
+  }
+  for (int l = 0; l < L; ++l) {
+    if (!(system.modes[l].length_mean >= 1.0)) {
+      return Status::Error("mode " + std::to_string(l) + " has no mean segment length (" +
+                           std::to_string(system.modes[l].length_mean) + " frames)");
+    }
+  }
+  auto mode_of_segment = [&](int segment) {
+    return segment_modes.empty() ? segment % L : segment_modes[segment];
+  };
+  const bool oracle = options.source == ContactClockSource::kOracle;
+  const int latency = oracle ? 0 : options.switch_latency;
+
+  // committed[j]: the filter at the first frame of segment j, from filtering the known
+  // segments through their true ends (as models/switching_predictor.cc does).
+  std::vector<SwitchingFilterState> committed(switches.size() + 1);
+  committed[0].mode = mode_of_segment(0);
+  committed[0].x = system.modes[committed[0].mode].MeanInitialState();
+  committed[0].segment_start = 0;
+  for (size_t j = 1; j <= switches.size(); ++j) {
+    SwitchingFilterState state = committed[j - 1];
+    for (int frame = j == 1 ? 0 : switches[j - 2]; frame < switches[j - 1]; ++frame) {
+      FilterStep(system, y.col(frame), &state);
+    }
+    CrossInto(system, switches[j - 1], mode_of_segment(static_cast<int>(j)), &state);
+    committed[j] = state;
+  }
+
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  predictions->assign(horizons.size(), Eigen::MatrixXd::Constant(y.rows(), T, nan));
+  const int max_horizon = horizons.empty() ? 0 : *std::max_element(horizons.begin(), horizons.end());
+  double mean_mu = 0.0;
+  for (const SwitchingMode& mode : system.modes) mean_mu += mode.length_mean / L;
+
+  // prefix[i]: the filter in the known segment's mode at frame s* + i (frames s* .. s* + i - 1
+  // filtered); rebuilt when a new contact becomes known, extended as t advances.
+  std::vector<SwitchingFilterState> prefix;
+  int prefix_segment = -1;
+  double scale_sum = 0.0, branch_sum = 0.0;
+  int predicted = 0;
+  std::vector<Contact> contacts;
+  std::vector<std::pair<int, double>> firsts;  // first contact frame, weight
+  for (int t = 0; t + 1 < T; ++t) {
+    int known = 0;
+    while (known < static_cast<int>(switches.size()) && switches[known] + latency <= t) ++known;
+    const int start = known == 0 ? 0 : switches[known - 1];
+    if (known != prefix_segment) {
+      prefix.assign(1, committed[known]);
+      prefix_segment = known;
+    }
+    while (static_cast<int>(prefix.size()) <= t + 1 - start) {
+      SwitchingFilterState next = prefix.back();
+      FilterStep(system, y.col(start + static_cast<int>(prefix.size()) - 1), &next);
+      prefix.push_back(next);
+    }
+    const int current = committed[known].mode;
+
+    // The step scale r from the complete known segments 1 .. known - 1.
+    double r = 1.0;
+    if (options.source == ContactClockSource::kClipSteps) {
+      double d_sum = options.prior_steps * mean_mu, mu_sum = options.prior_steps * mean_mu;
+      for (int j = std::max(1, known - options.recent_steps); j < known; ++j) {
+        d_sum += switches[j] - switches[j - 1];
+        mu_sum += system.modes[mode_of_segment(j)].length_mean;
+      }
+      if (mu_sum > 0.0) r = d_sum / mu_sum;
+    }
+    auto step_of = [&](int mode) {
+      return std::max(1, static_cast<int>(std::lround(r * system.modes[mode].length_mean)));
+    };
+
+    // The first contact after s*: weights over its frame.
+    firsts.clear();
+    if (oracle) {
+      if (known < static_cast<int>(switches.size())) firsts.push_back({switches[known], 1.0});
+    } else {
+      const int earliest = std::max(start + 1, t - latency + 1);  // not yet known at t
+      const double m = r * system.modes[current].length_mean;
+      const double sd = options.spread_scale * r * system.modes[current].length_stddev;
+      const double lower = (earliest - start) - 0.5;
+      const double p0 = sd > 0.0 ? NormalCdf((lower - m) / sd) : (m > lower ? 0.0 : 1.0);
+      const int M = options.quadrature_points;
+      if (sd <= 0.0 || p0 > 1.0 - 1e-9) {
+        firsts.push_back({std::max(earliest, start + static_cast<int>(std::lround(m))), 1.0});
+      } else {
+        for (int i = 0; i < M; ++i) {
+          const double u = p0 + (1.0 - p0) * (i + 0.5) / M;
+          const int frame = std::max(earliest, start + static_cast<int>(std::lround(m + sd * NormalQuantile(u))));
+          if (!firsts.empty() && firsts.back().first == frame) {
+            firsts.back().second += 1.0 / M;
+          } else {
+            firsts.push_back({frame, 1.0 / M});
+          }
+        }
+      }
+    }
+    if (firsts.empty()) firsts.push_back({std::numeric_limits<int>::max(), 1.0});  // oracle: no more
+
+    for (const auto& [first, weight] : firsts) {
+      // The contact schedule of this branch, far enough to cover t + max_horizon.
+      contacts.clear();
+      if (oracle) {
+        for (size_t j = known; j < switches.size(); ++j) {
+          contacts.push_back({switches[j], mode_of_segment(static_cast<int>(j) + 1)});
+        }
+      } else if (first != std::numeric_limits<int>::max()) {
+        int frame = first, mode = (current + 1) % L;
+        while (frame <= t + max_horizon) {
+          contacts.push_back({frame, mode});
+          frame += step_of(mode);
+          mode = (mode + 1) % L;
+        }
+      }
+      // Filter to t (re-filtering after a contact that happened but is not reported).
+      const int branch_frame = std::min(first, t + 1);
+      SwitchingFilterState state = prefix[branch_frame - start];
+      size_t next = 0;
+      for (int frame = branch_frame; frame <= t;) {
+        if (next < contacts.size() && contacts[next].frame == frame) {
+          CrossInto(system, frame, contacts[next].mode, &state);
+          ++next;
+          continue;
+        }
+        FilterStep(system, y.col(frame), &state);
+        ++frame;
+      }
+      for (int step = 1; step <= max_horizon && t + step < T; ++step) {
+        const int frame = t + step;
+        while (next < contacts.size() && contacts[next].frame <= frame) {
+          CrossInto(system, frame, contacts[next].mode, &state);
+          ++next;
+        }
+        const AffineStateSpace& model = system.modes[state.mode].model;
+        for (size_t h = 0; h < horizons.size(); ++h) {
+          if (horizons[h] != step) continue;
+          Eigen::MatrixXd& p = (*predictions)[h];
+          if (std::isnan(p(0, t))) p.col(t).setZero();
+          p.col(t) += weight * (model.C * state.x);
+        }
+        state.x = model.A * state.x + model.b;
+      }
+    }
+    scale_sum += r;
+    branch_sum += firsts.size();
+    ++predicted;
+  }
+  if (summary != nullptr) {
+    summary->mean_step_scale = predicted > 0 ? scale_sum / predicted : 1.0;
+    summary->mean_branches = predicted > 0 ? branch_sum / predicted : 0.0;
+  }
+  return Status::Ok();
+}
+
+}  // namespace slds
