@@ -41,6 +41,8 @@ DEFINE_string(residual_carry, "adaptive",
 DEFINE_double(subspace_offset_cycles, 1.0,
               "Model predictors run on the components minus their mean over this many "
               "recent mean gait cycles and add it back (0: off; GaitEvaluateOptions).");
+DEFINE_bool(clock_diagnostics, false,
+            "Also score the switching predictor with each contact schedule (gait/contact_clock.h).");
 DEFINE_string(horizons, "1,10,20,40,48,120", "Prediction horizons in frames.");
 DEFINE_double(run_speed_mps, 2.2, "Clips with a mean root speed above this are runs.");
 DEFINE_string(output_dir, "",
@@ -83,6 +85,7 @@ int main(int argc, char** argv) {
                                                   FLAGS_residual_carry + "\"");
   }
   options.evaluate.subspace_offset_cycles = FLAGS_subspace_offset_cycles;
+  options.evaluate.clock_diagnostics = FLAGS_clock_diagnostics;
   if (!slds::ParseAblationProtocol(FLAGS_protocol, &options.protocol).ok()) {
     slds::ExitWithFlagError("protocol", "expected clip or subject, got \"" + FLAGS_protocol + "\"");
   }

@@ -1,5 +1,8 @@
 #include "slds/gait/gait_pipeline.h"
 
+#include "slds/gait/contact_clock.h"
+#include "slds/gait/full_var_baseline.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -1022,6 +1025,12 @@ Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions
   learned.linear_x0 = mean_x0;
   learned.var = var;
   learned.var_order = options.var_order;
+  {
+    FullVarOptions full_options;
+    full_options.order = options.var_order;
+    FullVarSummary full_summary;
+    SLDS_RETURN_IF_ERROR(FitFullVar(angles, full_options, &learned.full_var, &full_summary));
+  }
   learned.segmentation = SegmentationSourceName(options.segmentation);
   learned.mode_events = mode_events;
   learned.switch_latency = options.switch_latency;
@@ -1277,6 +1286,25 @@ Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
                                              switching_options, &switching)
                            .WithContext(clip.name()));
   all["switching"] = reconstruct(switching);
+  if (options.clock_diagnostics) {
+    // The switching predictor's contact schedule, part by part (gait/contact_clock.h).
+    struct ClockRow { const char* name; ContactClockSource source; int points; };
+    for (const ClockRow& row : {ClockRow{"switching_mean_point", ContactClockSource::kTrainingMean, 1},
+                                ClockRow{"switching_mean_expect", ContactClockSource::kTrainingMean, 5},
+                                ClockRow{"switching_clip_point", ContactClockSource::kClipSteps, 1},
+                                ClockRow{"switching_clip_expect", ContactClockSource::kClipSteps, 5},
+                                ClockRow{"switching_oracle", ContactClockSource::kOracle, 1}}) {
+      ContactClockOptions clock;
+      clock.source = row.source;
+      clock.quadrature_points = row.points;
+      clock.switch_latency = model.switch_latency;
+      std::vector<Eigen::MatrixXd> p;
+      SLDS_RETURN_IF_ERROR(PredictAheadContactClock(model.switching, y_in, segmentation.switches,
+                                                    segmentation.segment_modes, horizons, clock, &p)
+                               .WithContext(clip.name()));
+      all[row.name] = reconstruct(p);
+    }
+  }
   all["linear"] = reconstruct(PredictAheadLinear(model.linear, y_in, model.linear_x0, horizons));
   const std::vector<Eigen::MatrixXd> var = PredictAheadLinear(
       model.var, y_in, AutoregressiveInitialState(model.var, y_in, model.var_order), horizons);
@@ -1291,6 +1319,12 @@ Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
     all["phase_template"] = reconstruct(phase);
   }
   all["zero_velocity"] = ZeroVelocityPredictions(angles, horizons);
+  if (model.full_var.state_dim() > 0) {
+    std::vector<Eigen::MatrixXd> full;
+    SLDS_RETURN_IF_ERROR(PredictAheadFullVar(model.full_var, model.var_order, angles, horizons, &full)
+                             .WithContext(clip.name()));
+    all["full_var"] = std::move(full);
+  }
   const int min_period = static_cast<int>(std::lround(options.min_stride_seconds * clip.sample_rate_hz));
   const int max_period = static_cast<int>(std::lround(options.max_stride_seconds * clip.sample_rate_hz));
   all["previous_stride"] = PreviousStridePredictions(angles, y, horizons, min_period, max_period);

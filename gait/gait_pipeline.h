@@ -329,6 +329,9 @@ struct GaitEvaluateOptions {
   // training people walks k = 20-48 are 1.5-5 % worse and k = 120 4 % better (README).
   // Windows of 2 s and more hurt runs (clips of 1.2-2 s: the mean of a partial cycle).
   double subspace_offset_cycles = 1.0;
+  // Also the switching predictor with each contact schedule of gait/contact_clock.h
+  // ("switching_mean_point", "_mean_expect", "_clip_point", "_clip_expect", "_oracle").
+  bool clock_diagnostics = false;
   bool IsValid(std::string* error) const;
 };
 

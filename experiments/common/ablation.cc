@@ -438,8 +438,13 @@ Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
     predictors_of[parts[0] + "|" + parts[1]].insert(parts[2]);
   }
   const std::vector<int> horizons = errors.Horizons();
-  const std::vector<std::string> plain = {"var",           "phase_template", "previous_stride",
-                                          "zero_velocity", "pca_floor",      "pca_floor_carried"};
+  const std::vector<std::string> plain = {"full_var",       "var",           "phase_template",
+                                          "previous_stride", "zero_velocity", "pca_floor",
+                                          "pca_floor_carried"};
+  // The switching predictor with each contact schedule (GaitEvaluateOptions::clock_diagnostics).
+  const std::vector<std::string> clocks = {"switching_mean_point", "switching_mean_expect",
+                                           "switching_clip_point", "switching_clip_expect",
+                                           "switching_oracle"};
 
   // CSV: every (variant, gait, predictor, horizon).
   std::string csv = "variant,gait,predictor,horizon,rms_deg,rms_near_contacts_deg\n";
@@ -496,7 +501,12 @@ Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
       row(variant, variant, "linear");
     }
     if (!lead.empty()) {
-      for (const std::string& p : plain) row(lead, "(plain)", p);
+      for (const std::string& p : clocks) {
+        if (predictors_of[lead + "|" + gait].count(p)) row(lead, "(clock)", p);
+      }
+      for (const std::string& p : plain) {
+        if (predictors_of[lead + "|" + gait].count(p)) row(lead, "(plain)", p);
+      }
     }
     md << "\n";
     // Per held-out clip, default variant, one-step and 40-step.
@@ -560,8 +570,8 @@ Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
 
     // Figure: default variant, error vs horizon for every predictor.
     std::ostringstream plot;
-    std::vector<std::string> shown = {"switching", "linear", "var", "phase_template", "previous_stride",
-                                      "zero_velocity", "pca_floor"};
+    std::vector<std::string> shown = {"switching", "linear", "var", "full_var", "phase_template",
+                                      "previous_stride", "zero_velocity", "pca_floor"};
     std::vector<Eigen::VectorXd> columns;
     Eigen::VectorXd ks(horizons.size());
     for (size_t h = 0; h < horizons.size(); ++h) ks(h) = horizons[h];
