@@ -30,16 +30,13 @@ void FilterStep(const SwitchingSystem& system, const Eigen::VectorXd& y_k,
   state->x = model.A * state->x + model.b + model.K * e;
 }
 
-// Crosses into target: by the contact map when target is the cyclic next mode, else (a
-// contact the detector missed) from target's bank mean.
+// Crosses into target by the contact maps of every mode on the way (more than one when the
+// detector missed a contact: the state is carried, not restarted from a bank mean, which
+// would cost the first frames after the contact); at least one crossing.
 void CrossInto(const SwitchingSystem& system, int frame, int target, SwitchingFilterState* state) {
-  if ((state->mode + 1) % system.num_modes() == target) {
+  do {
     CrossContact(system, frame, state);
-  } else {
-    state->mode = target;
-    state->x = system.modes[target].MeanInitialState();
-    state->segment_start = frame;
-  }
+  } while (state->mode != target);
 }
 
 struct Contact {
@@ -129,7 +126,8 @@ Status PredictAheadContactClock(const SwitchingSystem& system, const Eigen::Matr
   const int latency = oracle ? 0 : options.switch_latency;
 
   // committed[j]: the filter at the first frame of segment j, from filtering the known
-  // segments through their true ends (as models/switching_predictor.cc does).
+  // segments through their true ends (as models/switching_predictor.cc does, except that a
+// skipped mode is crossed through rather than restarted).
   std::vector<SwitchingFilterState> committed(switches.size() + 1);
   committed[0].mode = mode_of_segment(0);
   committed[0].x = system.modes[committed[0].mode].MeanInitialState();

@@ -339,6 +339,7 @@ Status WriteGaitModel(const GaitModel& model, const std::string& path) {
   if (model.root_motion.present) json["root_motion"] = RootModelToJson(model.root_motion);
   if (!model.phase_template.empty()) json["phase_template"] = model.phase_template.ToJson();
   if (model.full_var.state_dim() > 0) json["full_var"] = AffineStateSpaceToJson(model.full_var);
+  if (!model.phase_blend.empty()) json["phase_blend"] = model.phase_blend.ToJson();
   if (HasNonFiniteNumber(json)) {
     return Status::Error(path + ": the learned model holds a non-finite number (the "
                                 "training data are out of range); nothing written");
@@ -454,6 +455,9 @@ Status GaitModelFromJson(const nlohmann::json& input, const std::string& path,
   }
   if (status.ok() && json.contains("full_var")) {
     status = AffineStateSpaceFromJson(json["full_var"], "full_var", &result.full_var);
+  }
+  if (status.ok() && json.contains("phase_blend")) {
+    status = HorizonBlend::FromJson(json["phase_blend"], "field phase_blend", &result.phase_blend);
   }
   if (status.ok() && json.contains("root_motion")) {
     status = RootModelFromJson(json["root_motion"], &result.root_motion);

@@ -21,7 +21,8 @@
 // "switch_latency": 10, "sample_rate_hz": 120, "training_amc": [...],
 // "training_asf": [...], "root": {...}, "root_motion": {...},
 // "phase_template": {...} (optional, gait/phase_template.h),
-// "full_var": {slds.affine_state_space} (optional, gait/full_var_baseline.h)}.
+// "full_var": {slds.affine_state_space} (optional, gait/full_var_baseline.h),
+// "phase_blend": {"horizons": [...], "weights": [...]} (optional, gait/horizon_blend.h)}.
 #ifndef SLDS_GAIT_GAIT_MODEL_H_
 #define SLDS_GAIT_GAIT_MODEL_H_
 
@@ -31,6 +32,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "slds/gait/horizon_blend.h"
 #include "slds/gait/phase_template.h"
 #include "slds/models/affine_state_space.h"
 #include "slds/models/cycle_stability.h"
@@ -98,6 +100,9 @@ struct GaitModel {
   // The plain VAR(var_order) on every channel (gait/full_var_baseline.h), a comparison
   // beside the models (state dimension 0 in files written before it existed).
   AffineStateSpace full_var;
+  // Per-horizon weight of the switching prediction against the phase template
+  // (gait/horizon_blend.h; empty: the switching prediction alone).
+  HorizonBlend phase_blend;
 
   // How segments were found and which event starts each mode's segment
   // ("heel_strike:left" starts mode 0 ...); empty entries: cyclic order only.

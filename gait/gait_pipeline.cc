@@ -2,6 +2,7 @@
 
 #include "slds/gait/contact_clock.h"
 #include "slds/gait/full_var_baseline.h"
+#include "slds/gait/held_out_blend.h"
 
 #include <algorithm>
 #include <chrono>
@@ -493,8 +494,12 @@ bool GaitLearnOptions::IsValid(std::string* error) const {
   for (double w : tie_weight_grid) {
     if (!(w >= 0.0)) return fail("tie_weight_grid entries must be >= 0");
   }
-  for (int k : cv_horizons) {
-    if (k < 1) return fail("cv_horizons must be >= 1");
+  for (size_t h = 0; h < cv_horizons.size(); ++h) {
+    if (cv_horizons[h] < 1) return fail("cv_horizons must be >= 1");
+    if (h > 0 && cv_horizons[h] <= cv_horizons[h - 1]) return fail("cv_horizons must increase");
+  }
+  if (blend_folds != "auto" && blend_folds != "clip" && blend_folds != "subject") {
+    return fail("blend_folds must be auto, clip or subject, got \"" + blend_folds + "\"");
   }
   if (mode_family == ModeFamily::kAutoregressive && tie_weight < 0.0 && tie_weight_grid.empty()) {
     return fail("tie_weight_grid must not be empty when the tie weight is cross-validated");
@@ -553,6 +558,12 @@ nlohmann::json GaitLearnSummary::ToJson() const {
           {"linear_model_cached", linear_model_cached},
           {"phase_template_contacts", phase_template_contacts},
           {"phase_template_error", phase_template_error},
+          {"blend_folds", blend_folds},
+          {"blend_weights", blend_weights},
+          {"blend_switching_sse", blend_switching_sse},
+          {"blend_template_sse", blend_template_sse},
+          {"blend_sse", blend_sse},
+          {"blend_error", blend_error},
           {"seconds", seconds}};
 }
 
@@ -1056,6 +1067,48 @@ Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions
       result.phase_template_error = phase.message();
     }
   }
+  // The phase blend: switching VAR modes (the learned tie weight) and the template refitted
+  // on each fold's training clips, scored on its held-out clips.
+  if (options.phase_blend && options.mode_family == ModeFamily::kAutoregressive &&
+      !learned.phase_template.empty()) {
+    std::vector<std::vector<int>> switches, modes, folds;
+    for (const ClipSegmentation& s : result.segmentations) {
+      switches.push_back(s.switches);
+      modes.push_back(s.segment_modes);
+    }
+    if (options.blend_folds == "clip" && clips.size() >= 2) {
+      result.blend_folds = "clip";
+      for (size_t c = 0; c < clips.size(); ++c) folds.push_back({static_cast<int>(c)});
+    } else {
+      folds = CrossValidationFolds(result.clips, &result.blend_folds);
+      if (options.blend_folds == "subject" && result.blend_folds != "subject") folds.clear();
+    }
+    std::vector<SwitchedSeries> series(y.size());
+    for (size_t c = 0; c < y.size(); ++c) {
+      series[c] = {y[c], FrameModesFromSegments(static_cast<int>(y[c].cols()), switches[c], modes[c])};
+    }
+    const SwitchingFitter fitter = [&](const std::vector<int>& training, SwitchingSystem* fold_system) {
+      std::vector<SwitchedSeries> part;
+      for (int c : training) part.push_back(series[c]);
+      return FitStableAutoregressive(part, L, options.var_order, result.tie_weight, options, fold_system);
+    };
+    HeldOutBlendOptions blend_options;
+    blend_options.horizons = options.cv_horizons;
+    blend_options.clock.switch_latency = options.switch_latency;
+    HeldOutBlendSummary blended;
+    const Status blend = folds.empty() ? Status::Error("no " + options.blend_folds + " folds in these clips")
+                                       : FitHeldOutBlend(y, switches, modes, folds, fitter, blend_options,
+                                                         &learned.phase_blend, &blended);
+    if (blend.ok()) {
+      result.blend_weights = learned.phase_blend.weights;
+      result.blend_switching_sse = blended.switching_sse;
+      result.blend_template_sse = blended.template_sse;
+      result.blend_sse = blended.blend_sse;
+    } else {
+      learned.phase_blend = HorizonBlend();
+      result.blend_error = blend.message();
+    }
+  }
   // Root outputs of the modes and the contact schedule, from every clip.
   RootMotionSummary root_summary;
   SLDS_RETURN_IF_ERROR(LearnRootMotion(clips, result.segmentations, RootMotionOptions(),
@@ -1281,10 +1334,18 @@ Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
   switching_options.switch_latency = model.switch_latency;
   switching_options.predict_switches = options.predict_switches;
   std::vector<Eigen::MatrixXd> switching;
-  SLDS_RETURN_IF_ERROR(PredictAheadSwitching(model.switching, y_in, segmentation.switches,
-                                             segmentation.segment_modes, horizons,
-                                             switching_options, &switching)
-                           .WithContext(clip.name()));
+  if (options.contact_clock) {
+    ContactClockOptions clock = options.clock;
+    clock.switch_latency = model.switch_latency;
+    SLDS_RETURN_IF_ERROR(PredictAheadContactClock(model.switching, y_in, segmentation.switches,
+                                                  segmentation.segment_modes, horizons, clock, &switching)
+                             .WithContext(clip.name()));
+  } else {
+    SLDS_RETURN_IF_ERROR(PredictAheadSwitching(model.switching, y_in, segmentation.switches,
+                                               segmentation.segment_modes, horizons,
+                                               switching_options, &switching)
+                             .WithContext(clip.name()));
+  }
   all["switching"] = reconstruct(switching);
   if (options.clock_diagnostics) {
     // The switching predictor's contact schedule, part by part (gait/contact_clock.h).
@@ -1317,6 +1378,21 @@ Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
                                                    model.switch_latency, var, &phase)
                              .WithContext(clip.name()));
     all["phase_template"] = reconstruct(phase);
+    if (options.phase_blend && !model.phase_blend.empty()) {
+      std::vector<Eigen::MatrixXd> blended;
+      std::vector<Eigen::MatrixXd> phase_of_switching;
+      // The template falls back to the switching prediction (not the VAR's) before the
+      // first known contact, as the blend was fitted.
+      SLDS_RETURN_IF_ERROR(PredictAheadPhaseTemplate(model.phase_template, y_in, segmentation.switches,
+                                                     segmentation.segment_modes, horizons,
+                                                     model.switch_latency, switching, &phase_of_switching)
+                               .WithContext(clip.name()));
+      for (size_t h = 0; h < horizons.size(); ++h) {
+        blended.push_back(model.phase_blend.Combine(horizons[h], switching[h], phase_of_switching[h]));
+      }
+      all["switching_unblended"] = all["switching"];
+      all["switching"] = reconstruct(blended);
+    }
   }
   all["zero_velocity"] = ZeroVelocityPredictions(angles, horizons);
   if (model.full_var.state_dim() > 0) {

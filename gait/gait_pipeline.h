@@ -58,6 +58,7 @@
 
 #include "slds/detection/gait_events.h"
 #include "slds/estimation/prediction_error.h"
+#include "slds/gait/contact_clock.h"
 #include "slds/gait/gait_data.h"
 #include "slds/gait/gait_model.h"
 #include "slds/gait/prediction_metrics.h"
@@ -133,6 +134,14 @@ struct GaitLearnOptions {
   double tie_weight = 10.0;
   std::vector<double> tie_weight_grid = {0.0, 0.001, 0.003, 0.01, 0.03, 0.1, 0.3, 1.0, 3.0};
   std::vector<int> cv_horizons = {1, 10, 20, 40, 120};
+  // kAutoregressive: also the per-horizon combination of the switching prediction with the
+  // contact-phase template (gait/horizon_blend.h, gait/held_out_blend.h), its weights fitted
+  // on held-out predictions inside the training clips at cv_horizons, the folds given by
+  // blend_folds: "clip" (leave-one-clip-out: new trials of the training people), "subject"
+  // (leave-one-subject-out: new people) or "auto" (subject when the clips hold two or
+  // more subjects, else clip).
+  bool phase_blend = true;
+  std::string blend_folds = "auto";
   // Every learned switching and linear model is made cycle-stable: the worst cycle
   // radius over segment lengths within one standard deviation of their means at most
   // max_cycle_radius (models/cycle_stability.h), by the smallest uniform contraction.
@@ -197,6 +206,12 @@ struct GaitLearnSummary {
   // why it could not be learned (the model then has none and evaluation omits it).
   std::vector<int> phase_template_contacts;
   std::string phase_template_error;
+  // The phase blend (GaitLearnOptions::phase_blend): fold kind, weights per cv horizon and
+  // the held-out sums of squared errors (PCA units) of switching / template / blend; or why
+  // it was not fitted.
+  std::string blend_folds;
+  std::vector<double> blend_weights, blend_switching_sse, blend_template_sse, blend_sse;
+  std::string blend_error;
   std::string BriefReport() const;
   nlohmann::json ToJson() const;
 };
@@ -332,6 +347,14 @@ struct GaitEvaluateOptions {
   // Also the switching predictor with each contact schedule of gait/contact_clock.h
   // ("switching_mean_point", "_mean_expect", "_clip_point", "_clip_expect", "_oracle").
   bool clock_diagnostics = false;
+  // The switching predictor's contact schedule: true, the gait's own clock
+  // (gait/contact_clock.h with clock, whose switch_latency is replaced by the model's);
+  // false, models/switching_predictor.h (a contact at each training mean length).
+  bool contact_clock = true;
+  ContactClockOptions clock;
+  // With a model's phase blend (GaitModel::phase_blend), "switching" is the blend of the
+  // switching prediction with the phase template ("switching_unblended" the former).
+  bool phase_blend = true;
   bool IsValid(std::string* error) const;
 };
 

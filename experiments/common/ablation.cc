@@ -149,6 +149,12 @@ std::vector<AblationVariant> StandardVariants(const GaitLearnOptions& base) {
   variants.push_back({"no_carry",
                       "the default model, predictions inside the PCA subspace only (no residual carried)",
                       base, false, true});
+  variants.push_back({"training_mean_clock",
+                      "the default model, contacts predicted at the training mean step lengths (no clip clock)",
+                      base, false, false, true});
+  add("no_blend", "switching VAR modes without the phase-template blend", [](GaitLearnOptions* o) {
+    o->phase_blend = false;
+  });
   add("var_cv", "switching VAR modes, tie weight by nested leave-one-subject-out cross-validation",
       [](GaitLearnOptions* o) {
         o->mode_family = ModeFamily::kAutoregressive;
@@ -328,6 +334,11 @@ Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions
       learn = variant.learn;
       if (variant.offline_contacts) evaluate.online_contacts = false;
       if (variant.no_residual_carry) evaluate.residual_carry = ResidualCarry::kNone;
+      if (variant.training_mean_clock) evaluate.contact_clock = false;
+    }
+    // The blend's inner folds match the protocol: new trials (clip) or new people (subject).
+    if (learn.blend_folds == "auto") {
+      learn.blend_folds = options.protocol == AblationProtocol::kLeaveOneSubjectOut ? "subject" : "clip";
     }
     if (options.progress) {
       std::cout << "[ablation " << j + 1 << "/" << jobs.size() << "] " << job.gait << " "
