@@ -98,7 +98,11 @@ struct GaitEvaluateOptions {
   // The switching predictor's contact schedule: true, the gait's own clock
   // (gait/contact_clock.h with clock, whose switch_latency is replaced by the model's);
   // false, models/switching_predictor.h (a contact at each training mean length).
-  bool contact_clock = true;
+  // Off by default: with the default modes (tie weight 10, nearly the shared VAR) the whole
+  // oracle-timing gap is 0.1-1.2 %, and the clip's clock with the expectation over the next
+  // contact is within +-0.5 % of the training-mean schedule, worse at 120 frames (new trials
+  // of known walkers 6.517 -> 6.548, new walkers 6.869 -> 6.891; issue 20's tables).
+  bool contact_clock = false;
   ContactClockOptions clock;
   // With a model's phase blend (GaitModel::phase_blend), "switching" is the blend of the
   // switching prediction with the phase template ("switching_unblended" the former).

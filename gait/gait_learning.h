@@ -99,7 +99,12 @@ struct GaitLearnOptions {
   // blend_folds: "clip" (leave-one-clip-out: new trials of the training people), "subject"
   // (leave-one-subject-out: new people) or "auto" (subject when the clips hold two or
   // more subjects, else clip).
-  bool phase_blend = true;
+  // Off by default: measured on both protocols (ablation, issue 20) the weights fitted inside
+  // the training clips do not carry to held-out clips: new trials of known walkers
+  // k = 10 / 20 / 40 / 120 3.414 / 4.839 / 5.713 / 6.548 -> 3.361 / 4.774 / 5.750 / 7.054
+  // degrees, runs 3.432 -> 3.580 at 10; new walkers 3.674 -> 3.742 at 10 (6.891 -> 6.728 at 120),
+  // new runners 5.098 -> 5.462 at 10.
+  bool phase_blend = false;
   std::string blend_folds = "auto";
   // Every learned switching and linear model is made cycle-stable: the worst cycle
   // radius over segment lengths within one standard deviation of their means at most

@@ -149,12 +149,12 @@ std::vector<AblationVariant> StandardVariants(const GaitLearnOptions& base) {
   variants.push_back({"no_carry",
                       "the default model, predictions inside the PCA subspace only (no residual carried)",
                       base, false, true});
-  variants.push_back({"training_mean_clock",
-                      "the default model, contacts predicted at the training mean step lengths (no clip clock)",
+  variants.push_back({"contact_clock",
+                      "the default model, future contacts from the clip's own steps, expectation over the "
+                      "next contact time (gait/contact_clock.h)",
                       base, false, false, true});
-  add("no_blend", "switching VAR modes without the phase-template blend", [](GaitLearnOptions* o) {
-    o->phase_blend = false;
-  });
+  add("phase_blend", "the default model blended per horizon with the phase template (weights by inner CV)",
+      [](GaitLearnOptions* o) { o->phase_blend = true; });
   add("var_cv", "switching VAR modes, tie weight by nested leave-one-subject-out cross-validation",
       [](GaitLearnOptions* o) {
         o->mode_family = ModeFamily::kAutoregressive;
@@ -334,7 +334,7 @@ Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions
       learn = variant.learn;
       if (variant.offline_contacts) evaluate.online_contacts = false;
       if (variant.no_residual_carry) evaluate.residual_carry = ResidualCarry::kNone;
-      if (variant.training_mean_clock) evaluate.contact_clock = false;
+      if (variant.contact_clock) evaluate.contact_clock = true;
     }
     // The blend's inner folds match the protocol: new trials (clip) or new people (subject).
     if (learn.blend_folds == "auto") {

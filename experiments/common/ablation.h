@@ -41,10 +41,10 @@ struct AblationVariant {
   GaitLearnOptions learn;
   bool offline_contacts = false;  // evaluate with the offline detector's contacts
   bool no_residual_carry = false; // evaluate without carrying the out-of-subspace residual
-  bool training_mean_clock = false;  // evaluate with models/switching_predictor.h's schedule
+  bool contact_clock = false;     // evaluate with the gait's own clock (gait/contact_clock.h)
 };
 
-// default, var_free, offline_contacts, no_carry, training_mean_clock, no_blend, var_cv, var_tie{0.1,0.3,1,3,10}, var_radius{0.8,0.9,0.99},
+// default, var_free, offline_contacts, no_carry, contact_clock, phase_blend, var_cv, var_tie{0.1,0.3,1,3,10}, var_radius{0.8,0.9,0.99},
 // var_unstable, state_space, no_refine, switching_iters10, subspace_per_mode, no_reset_map, refine_switch_times, paper, hip_extremum, reference, four_modes,
 // n4, n8, n16 - each from base (the default model's options).
 std::vector<AblationVariant> StandardVariants(const GaitLearnOptions& base);
