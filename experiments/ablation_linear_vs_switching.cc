@@ -77,7 +77,10 @@ int main(int argc, char** argv) {
   options.base.pca_components = FLAGS_pca_components;
   options.base.max_iterations = FLAGS_max_iterations;
   options.evaluate.horizons = slds::ParseIntListOrExit("horizons", FLAGS_horizons);
-  options.variants = slds::ParseStringListOrExit("variants", FLAGS_variants);
+  for (int k : options.evaluate.horizons) slds::CheckFlagRangeOrExit("horizons", k, 1, 100000);
+  if (!FLAGS_variants.empty()) {  // empty: every variant
+    options.variants = slds::ParseStringListOrExit("variants", FLAGS_variants);
+  }
   options.run_speed_mps = FLAGS_run_speed_mps;
   std::string error;
   if (!slds::ParseResidualCarry(FLAGS_residual_carry, &options.evaluate.residual_carry)) {
@@ -112,7 +115,8 @@ int main(int argc, char** argv) {
       slds::ExitIfError(slds::ReadJsonFile(path, &shard));
       shards.push_back(shard);
     }
-    slds::ExitIfError(slds::CheckShardSet(shards, paths));
+    slds::ExitIfError(slds::CheckShardSet(shards, paths, "ablation_linear_vs_switching"));
+    slds::ExitIfError(slds::CheckShardErrors(shards, paths, /*same_entries=*/false));
   } else {
     std::vector<slds::ClipSpec> specs;
     slds::ExitIfError(slds::ResolveClipSpecs(FLAGS_inputs, FLAGS_asf,
@@ -123,6 +127,7 @@ int main(int argc, char** argv) {
     nlohmann::json shard;
     slds::ExitIfError(slds::RunAblationJobs(clips, options, FLAGS_shard_index, FLAGS_num_shards, &shard));
     shard["run_id"] = slds::RunIdFromFlags({"shard_index", "summary_json", "output_dir"});
+    shard["program"] = "ablation_linear_vs_switching";
     ExitIfAllJobsFailed(shard);
     if (FLAGS_num_shards > 1) {
       slds::WriteSummaryOrExit(FLAGS_summary_json, shard);

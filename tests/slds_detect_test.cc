@@ -62,8 +62,8 @@ TEST(SldsDetectTest, BadFlagsExitWithCode2) {
   EXPECT_EQ(testing::RunCommand(program + " --input=" + csv + " --window=4", &output), 2);
   EXPECT_EQ(testing::RunCommand(program + " --input=" + csv + " --channels=nope", &output), 2);
   EXPECT_NE(output.find("unknown channel 'nope'"), std::string::npos);
-  EXPECT_EQ(testing::RunCommand(program + " --input=x.txt", &output), 2);
-  EXPECT_NE(output.find("expected a .amc or .csv file"), std::string::npos);
+  EXPECT_EQ(testing::RunCommand(program + " --input=x.bin", &output), 2);
+  EXPECT_NE(output.find("expected a .amc, .csv, .tsv or .txt file"), std::string::npos);
   EXPECT_EQ(testing::RunCommand(program + " --input=a.amc", &output), 2);
   EXPECT_NE(output.find("--asf: an .amc input needs its skeleton"), std::string::npos);
   EXPECT_EQ(testing::RunCommand(program + " --input=" + csv + " --block_rows=40", &output), 2);
@@ -122,7 +122,7 @@ TEST(SldsDetectTest, OnlineBadInputExitsWithCode2) {
   EXPECT_EQ(testing::RunCommand(program + " --input=" + csv + " --online", &output), 2);
   EXPECT_NE(output.find("--online needs the gait channels"), std::string::npos) << output;
   EXPECT_EQ(testing::RunCommand(program + " --input=" + csv + " --online --latency=0", &output), 2);
-  EXPECT_NE(output.find("--latency: expected an integer >= 1"), std::string::npos) << output;
+  EXPECT_NE(output.find("--latency: expected an integer in [1, 100000]"), std::string::npos) << output;
   EXPECT_EQ(testing::RunCommand(program + " --input=" + csv + " --online --method=paper", &output), 2);
   // Shorter than the warm-up: 40 frames of the four channels.
   Sequence short_clip;
