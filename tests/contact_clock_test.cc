@@ -1,11 +1,10 @@
 #include "slds/gait/contact_clock.h"
 
 #include <cmath>
-#include <random>
 
 #include <gtest/gtest.h>
 
-#include "tests/testing/test_util.h"
+#include "tests/testing/switching_case.h"
 
 namespace slds {
 namespace {
@@ -14,45 +13,10 @@ namespace {
 // from the same system whose steps are 28 and 20 frames (a person with a slower cadence:
 // the pooled ratio (28 + 20) / (23 + 17) = 1.2 gives round(1.2 * 23) = 28 and
 // round(1.2 * 17) = 20 exactly).
-struct Case {
-  SwitchingSystem system;
-  Eigen::MatrixXd y;
-  std::vector<int> switches;
-};
+using Case = testing::SwitchingCase;
 
 Case MakeCase(int n, int m, int segments, int seed) {
-  std::mt19937_64 generator(seed);
-  Case result;
-  result.system.modes.resize(2);
-  const int mean_lengths[2] = {23, 17};
-  const int lengths[2] = {28, 20};
-  for (int l = 0; l < 2; ++l) {
-    SwitchingMode& mode = result.system.modes[l];
-    mode.model = testing::RandomStableSystem(n, m, &generator, 0.5, 0.97);
-    mode.length_mean = mean_lengths[l];
-    mode.length_stddev = 2.0;
-    mode.reset_matrix = 0.3 * Eigen::MatrixXd::Random(n, n);
-    mode.reset_offset = Eigen::VectorXd::Random(n);
-  }
-  const Eigen::VectorXd first_x0 = Eigen::VectorXd::Random(n);
-  result.system.modes[0].initial_states = {first_x0};
-  result.system.modes[1].initial_states = {Eigen::VectorXd::Zero(n)};
-  std::vector<ScheduledSegment> schedule;
-  Eigen::VectorXd x0 = first_x0;
-  for (int s = 0; s < segments; ++s) {
-    const int mode = s % 2;
-    schedule.push_back({mode, lengths[mode], x0});
-    const AffineStateSpace& model = result.system.modes[mode].model;
-    Eigen::MatrixXd states;
-    Simulate(model, x0, lengths[mode], Eigen::MatrixXd(), &states);
-    const Eigen::VectorXd x_end = model.A * states.rightCols(1) + model.b;
-    x0 = result.system.modes[mode].reset_matrix * x_end + result.system.modes[mode].reset_offset;
-  }
-  SwitchingTrajectory trajectory;
-  EXPECT_TRUE(SimulateSchedule(result.system, schedule, &trajectory).ok());
-  result.y = trajectory.outputs;
-  result.switches = trajectory.Switches();
-  return result;
+  return testing::MakeSwitchingCase(n, m, segments, seed, {23, 17}, {28, 20}, 2.0);
 }
 
 // Largest error of the predictions at start frames t >= from.
