@@ -10,6 +10,7 @@
 
 #include "slds/estimation/autoregressive.h"
 #include "slds/estimation/initial_state.h"
+#include "slds/gait/full_var_baseline.h"
 #include "slds/gait/online_segmentation.h"
 #include "slds/gait/predictive_intervals.h"
 #include "slds/models/file_util.h"
@@ -229,11 +230,38 @@ Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
   switching_options.switch_latency = model.switch_latency;
   switching_options.predict_switches = options.predict_switches;
   std::vector<Eigen::MatrixXd> switching;
-  SLDS_RETURN_IF_ERROR(PredictAheadSwitching(model.switching, y_in, segmentation.switches,
-                                             segmentation.segment_modes, horizons,
-                                             switching_options, &switching)
-                           .WithContext(clip.name()));
+  if (options.contact_clock) {
+    ContactClockOptions clock = options.clock;
+    clock.switch_latency = model.switch_latency;
+    SLDS_RETURN_IF_ERROR(PredictAheadContactClock(model.switching, y_in, segmentation.switches,
+                                                  segmentation.segment_modes, horizons, clock, &switching)
+                             .WithContext(clip.name()));
+  } else {
+    SLDS_RETURN_IF_ERROR(PredictAheadSwitching(model.switching, y_in, segmentation.switches,
+                                               segmentation.segment_modes, horizons,
+                                               switching_options, &switching)
+                             .WithContext(clip.name()));
+  }
   all["switching"] = reconstruct(switching);
+  if (options.clock_diagnostics) {
+    // The switching predictor's contact schedule, part by part (gait/contact_clock.h).
+    struct ClockRow { const char* name; ContactClockSource source; int points; };
+    for (const ClockRow& row : {ClockRow{"switching_mean_point", ContactClockSource::kTrainingMean, 1},
+                                ClockRow{"switching_mean_expect", ContactClockSource::kTrainingMean, 5},
+                                ClockRow{"switching_clip_point", ContactClockSource::kClipSteps, 1},
+                                ClockRow{"switching_clip_expect", ContactClockSource::kClipSteps, 5},
+                                ClockRow{"switching_oracle", ContactClockSource::kOracle, 1}}) {
+      ContactClockOptions clock;
+      clock.source = row.source;
+      clock.quadrature_points = row.points;
+      clock.switch_latency = model.switch_latency;
+      std::vector<Eigen::MatrixXd> p;
+      SLDS_RETURN_IF_ERROR(PredictAheadContactClock(model.switching, y_in, segmentation.switches,
+                                                    segmentation.segment_modes, horizons, clock, &p)
+                               .WithContext(clip.name()));
+      all[row.name] = reconstruct(p);
+    }
+  }
   all["linear"] = reconstruct(PredictAheadLinear(model.linear, y_in, model.linear_x0, horizons));
   const std::vector<Eigen::MatrixXd> var = PredictAheadLinear(
       model.var, y_in, AutoregressiveInitialState(model.var, y_in, model.var_order), horizons);
@@ -246,8 +274,28 @@ Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
                                                    model.switch_latency, var, &phase)
                              .WithContext(clip.name()));
     all["phase_template"] = reconstruct(phase);
+    if (options.phase_blend && !model.phase_blend.empty()) {
+      // The template falls back to the switching prediction (not the VAR's) before the
+      // first known contact, as the blend was fitted (gait/held_out_blend.h).
+      std::vector<Eigen::MatrixXd> phase_of_switching, blended;
+      SLDS_RETURN_IF_ERROR(PredictAheadPhaseTemplate(model.phase_template, y_in, segmentation.switches,
+                                                     segmentation.segment_modes, horizons,
+                                                     model.switch_latency, switching, &phase_of_switching)
+                               .WithContext(clip.name()));
+      for (size_t h = 0; h < horizons.size(); ++h) {
+        blended.push_back(model.phase_blend.Combine(horizons[h], switching[h], phase_of_switching[h]));
+      }
+      all["switching_unblended"] = all["switching"];
+      all["switching"] = reconstruct(blended);
+    }
   }
   all["zero_velocity"] = ZeroVelocityPredictions(angles, horizons);
+  if (model.full_var.state_dim() > 0) {
+    std::vector<Eigen::MatrixXd> full;
+    SLDS_RETURN_IF_ERROR(PredictAheadFullVar(model.full_var, model.var_order, angles, horizons, &full)
+                             .WithContext(clip.name()));
+    all["full_var"] = std::move(full);
+  }
   const int min_period = static_cast<int>(std::lround(options.min_stride_seconds * clip.sample_rate_hz));
   const int max_period = static_cast<int>(std::lround(options.max_stride_seconds * clip.sample_rate_hz));
   all["previous_stride"] = PreviousStridePredictions(angles, y, horizons, min_period, max_period);

@@ -21,6 +21,7 @@
 
 #include <Eigen/Core>
 
+#include "slds/gait/contact_clock.h"
 #include "slds/gait/gait_data.h"
 #include "slds/gait/gait_model.h"
 #include "slds/gait/gait_segmentation.h"
@@ -96,6 +97,21 @@ struct GaitEvaluateOptions {
   // training people walks k = 20-48 are 1.5-5 % worse and k = 120 4 % better (README).
   // Windows of 2 s and more hurt runs (clips of 1.2-2 s: the mean of a partial cycle).
   double subspace_offset_cycles = 1.0;
+  // The switching predictor's contact schedule: true, the gait's own clock
+  // (gait/contact_clock.h with clock, whose switch_latency is replaced by the model's);
+  // false, models/switching_predictor.h (a contact at each training mean length).
+  // Off by default: with the default modes (tie weight 10, nearly the shared VAR) the whole
+  // oracle-timing gap is 0.1-1.2 %, and the clip's clock with the expectation over the next
+  // contact is within +-0.5 % of the training-mean schedule, worse at 120 frames (new trials
+  // of known walkers 6.517 -> 6.548, new walkers 6.869 -> 6.891; issue 20's tables).
+  bool contact_clock = false;
+  ContactClockOptions clock;
+  // With a model's phase blend (GaitModel::phase_blend), "switching" is the blend of the
+  // switching prediction with the phase template ("switching_unblended" the former).
+  bool phase_blend = true;
+  // Also the switching predictor with each contact schedule of gait/contact_clock.h
+  // ("switching_mean_point", "_mean_expect", "_clip_point", "_clip_expect", "_oracle").
+  bool clock_diagnostics = false;
   bool IsValid(std::string* error) const;
 };
 

@@ -11,6 +11,9 @@
 
 #include "slds/estimation/autoregressive.h"
 #include "slds/estimation/pca.h"
+#include "slds/estimation/switching_autoregressive.h"
+#include "slds/gait/full_var_baseline.h"
+#include "slds/gait/held_out_blend.h"
 #include "slds/gait/internal/gait_learning_stages.h"
 #include "slds/gait/predictive_intervals.h"
 #include "slds/gait/root_motion.h"
@@ -120,8 +123,12 @@ bool GaitLearnOptions::IsValid(std::string* error) const {
   for (double w : tie_weight_grid) {
     if (!(w >= 0.0)) return fail("tie_weight_grid entries must be >= 0");
   }
-  for (int k : cv_horizons) {
-    if (k < 1) return fail("cv_horizons must be >= 1");
+  for (size_t h = 0; h < cv_horizons.size(); ++h) {
+    if (cv_horizons[h] < 1) return fail("cv_horizons must be >= 1");
+    if (h > 0 && cv_horizons[h] <= cv_horizons[h - 1]) return fail("cv_horizons must increase");
+  }
+  if (blend_folds != "auto" && blend_folds != "clip" && blend_folds != "subject") {
+    return fail("blend_folds must be auto, clip or subject, got \"" + blend_folds + "\"");
   }
   if (mode_family == ModeFamily::kAutoregressive && tie_weight < 0.0 && tie_weight_grid.empty()) {
     return fail("tie_weight_grid must not be empty when the tie weight is cross-validated");
@@ -190,6 +197,12 @@ nlohmann::json GaitLearnSummary::ToJson() const {
           {"linear_model_cached", linear_model_cached},
           {"phase_template_contacts", phase_template_contacts},
           {"phase_template_error", phase_template_error},
+          {"blend_folds", blend_folds},
+          {"blend_weights", blend_weights},
+          {"blend_switching_sse", blend_switching_sse},
+          {"blend_template_sse", blend_template_sse},
+          {"blend_sse", blend_sse},
+          {"blend_error", blend_error},
           {"seconds", seconds}};
 }
 
@@ -276,6 +289,12 @@ Status AssembleGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOpti
   learned.linear_x0 = mean_x0;
   learned.var = var;
   learned.var_order = options.var_order;
+  {
+    FullVarOptions full_options;
+    full_options.order = options.var_order;
+    FullVarSummary full_summary;
+    SLDS_RETURN_IF_ERROR(FitFullVar(angles, full_options, &learned.full_var, &full_summary));
+  }
   learned.segmentation = SegmentationSourceName(options.segmentation);
   learned.mode_events = mode_events;
   learned.switch_latency = options.switch_latency;
@@ -299,6 +318,49 @@ Status AssembleGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOpti
       result.phase_template_contacts = fitted.contacts;
     } else {
       result.phase_template_error = phase.message();
+    }
+  }
+  // The phase blend: switching VAR modes (the learned tie weight) and the template refitted
+  // on each fold's training clips, scored on its held-out clips.
+  if (options.phase_blend && options.mode_family == ModeFamily::kAutoregressive &&
+      !learned.phase_template.empty()) {
+    std::vector<std::vector<int>> switches, modes, folds;
+    for (const ClipSegmentation& s : result.segmentations) {
+      switches.push_back(s.switches);
+      modes.push_back(s.segment_modes);
+    }
+    if (options.blend_folds == "clip" && clips.size() >= 2) {
+      result.blend_folds = "clip";
+      for (size_t c = 0; c < clips.size(); ++c) folds.push_back({static_cast<int>(c)});
+    } else {
+      folds = gait_internal::CrossValidationFolds(result.clips, &result.blend_folds);
+      if (options.blend_folds == "subject" && result.blend_folds != "subject") folds.clear();
+    }
+    std::vector<SwitchedSeries> series(y.size());
+    for (size_t c = 0; c < y.size(); ++c) {
+      series[c] = {y[c], FrameModesFromSegments(static_cast<int>(y[c].cols()), switches[c], modes[c])};
+    }
+    const SwitchingFitter fitter = [&](const std::vector<int>& training, SwitchingSystem* fold_system) {
+      std::vector<SwitchedSeries> part;
+      for (int c : training) part.push_back(series[c]);
+      return gait_internal::FitStableAutoregressive(part, L, options.var_order, result.tie_weight, options,
+                                                    fold_system);
+    };
+    HeldOutBlendOptions blend_options;
+    blend_options.horizons = options.cv_horizons;
+    blend_options.clock.switch_latency = options.switch_latency;
+    HeldOutBlendSummary blended;
+    const Status blend = folds.empty() ? Status::Error("no " + options.blend_folds + " folds in these clips")
+                                       : FitHeldOutBlend(y, switches, modes, folds, fitter, blend_options,
+                                                         &learned.phase_blend, &blended);
+    if (blend.ok()) {
+      result.blend_weights = learned.phase_blend.weights;
+      result.blend_switching_sse = blended.switching_sse;
+      result.blend_template_sse = blended.template_sse;
+      result.blend_sse = blended.blend_sse;
+    } else {
+      learned.phase_blend = HorizonBlend();
+      result.blend_error = blend.message();
     }
   }
   // Root outputs of the modes and the contact schedule, from every clip.

@@ -93,6 +93,19 @@ struct GaitLearnOptions {
   double tie_weight = 10.0;
   std::vector<double> tie_weight_grid = {0.0, 0.001, 0.003, 0.01, 0.03, 0.1, 0.3, 1.0, 3.0};
   std::vector<int> cv_horizons = {1, 10, 20, 40, 120};
+  // kAutoregressive: also the per-horizon combination of the switching prediction with the
+  // contact-phase template (gait/horizon_blend.h, gait/held_out_blend.h), its weights fitted
+  // on held-out predictions inside the training clips at cv_horizons, the folds given by
+  // blend_folds: "clip" (leave-one-clip-out: new trials of the training people), "subject"
+  // (leave-one-subject-out: new people) or "auto" (subject when the clips hold two or
+  // more subjects, else clip).
+  // Off by default: measured on both protocols (ablation, issue 20) the weights fitted inside
+  // the training clips do not carry to held-out clips: new trials of known walkers
+  // k = 10 / 20 / 40 / 120 3.414 / 4.839 / 5.713 / 6.548 -> 3.361 / 4.774 / 5.750 / 7.054
+  // degrees, runs 3.432 -> 3.580 at 10; new walkers 3.674 -> 3.742 at 10 (6.891 -> 6.728 at 120),
+  // new runners 5.098 -> 5.462 at 10.
+  bool phase_blend = false;
+  std::string blend_folds = "auto";
   // Every learned switching and linear model is made cycle-stable: the worst cycle
   // radius over segment lengths within one standard deviation of their means at most
   // max_cycle_radius (models/cycle_stability.h), by the smallest uniform contraction.
@@ -164,6 +177,12 @@ struct GaitLearnSummary {
   // why it could not be learned (the model then has none and evaluation omits it).
   std::vector<int> phase_template_contacts;
   std::string phase_template_error;
+  // The phase blend (GaitLearnOptions::phase_blend): fold kind, weights per cv horizon and
+  // the held-out sums of squared errors (PCA units) of switching / template / blend; or why
+  // it was not fitted.
+  std::string blend_folds;
+  std::vector<double> blend_weights, blend_switching_sse, blend_template_sse, blend_sse;
+  std::string blend_error;
   std::string BriefReport() const;
   nlohmann::json ToJson() const;
 };

@@ -31,7 +31,9 @@
 // "phase_template": {...} (optional, gait/phase_template.h), "mode_family": "var" or
 // "state_space", "tie_weight": the VAR modes' tie (0 for state-space modes),
 // "stability": {GaitModelStability} (written for the reader; recomputed on load),
-// "skeleton": {...}, "synthesis_reference": {...}} (the last two since version 3).
+// "skeleton": {...}, "synthesis_reference": {...} (the last two since version 3),
+// "full_var": {slds.affine_state_space} (optional, gait/full_var_baseline.h),
+// "phase_blend": {"horizons": [...], "weights": [...]} (optional, gait/horizon_blend.h)}.
 #ifndef SLDS_GAIT_GAIT_MODEL_H_
 #define SLDS_GAIT_GAIT_MODEL_H_
 
@@ -41,6 +43,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "slds/gait/horizon_blend.h"
 #include "slds/gait/phase_template.h"
 #include "slds/mocap/realism.h"
 #include "slds/mocap/skeleton.h"
@@ -118,6 +121,12 @@ struct GaitModel {
   // The contact-phase template predictor (a comparison beside the dynamics; empty in
   // files written before it existed or when the clips had too few contacts).
   PhaseTemplate phase_template;
+  // The plain VAR(var_order) on every channel (gait/full_var_baseline.h), a comparison
+  // beside the models (state dimension 0 in files written before it existed).
+  AffineStateSpace full_var;
+  // Per-horizon weight of the switching prediction against the phase template
+  // (gait/horizon_blend.h; empty: the switching prediction alone).
+  HorizonBlend phase_blend;
 
   // How segments were found and which event starts each mode's segment
   // ("heel_strike:left" starts mode 0 ...); empty entries: cyclic order only.

@@ -86,6 +86,10 @@ Eigen::VectorXd FilterToEnd(const AffineStateSpace& model, const Eigen::MatrixXd
   return x;
 }
 
+}  // namespace
+
+namespace gait_internal {
+
 // Folds for nested cross-validation: by subject when the clips hold two or more, else by
 // clip; *kind says which ("subject", "clip", or "none" for a single clip).
 std::vector<std::vector<int>> CrossValidationFolds(const std::vector<std::string>& clip_names,
@@ -120,6 +124,13 @@ Status FitStableAutoregressive(const std::vector<SwitchedSeries>& series, int nu
   }
   return Status::Ok();
 }
+
+}  // namespace gait_internal
+
+using gait_internal::CrossValidationFolds;
+using gait_internal::FitStableAutoregressive;
+
+namespace {
 
 // Squared k-step errors of the causal switching predictor on the held-out series, summed
 // per horizon (PCA units), with the counts.

@@ -149,6 +149,12 @@ std::vector<AblationVariant> StandardVariants(const GaitLearnOptions& base) {
   variants.push_back({"no_carry",
                       "the default model, predictions inside the PCA subspace only (no residual carried)",
                       base, false, true});
+  variants.push_back({"contact_clock",
+                      "the default model, future contacts from the clip's own steps, expectation over the "
+                      "next contact time (gait/contact_clock.h)",
+                      base, false, false, true});
+  add("phase_blend", "the default model blended per horizon with the phase template (weights by inner CV)",
+      [](GaitLearnOptions* o) { o->phase_blend = true; });
   add("var_cv", "switching VAR modes, tie weight by nested leave-one-subject-out cross-validation",
       [](GaitLearnOptions* o) {
         o->mode_family = ModeFamily::kAutoregressive;
@@ -336,6 +342,7 @@ Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions
       learn = variant.learn;
       if (variant.offline_contacts) evaluate.online_contacts = false;
       if (variant.no_residual_carry) evaluate.residual_carry = ResidualCarry::kNone;
+      if (variant.contact_clock) evaluate.contact_clock = true;
     }
     if (options.progress) {
       std::cout << "[ablation " << j + 1 << "/" << jobs.size() << "] " << job.gait << " "
@@ -519,8 +526,13 @@ std::string WriteErrorTable(const PredictionErrors& errors, const AblationIndex&
   const std::vector<int>& horizons = index.horizons;
   const std::vector<std::string>& variant_order = index.variant_order;
   const std::map<std::string, std::set<std::string>>& predictors_of = index.predictors_of;
-  const std::vector<std::string> plain = {"var",           "phase_template", "previous_stride",
-                                          "zero_velocity", "pca_floor",      "pca_floor_carried"};
+  const std::vector<std::string> plain = {"full_var",       "var",           "phase_template",
+                                          "previous_stride", "zero_velocity", "pca_floor",
+                                          "pca_floor_carried"};
+  // The switching predictor with each contact schedule (GaitEvaluateOptions::clock_diagnostics).
+  const std::vector<std::string> clocks = {"switching_mean_point", "switching_mean_expect",
+                                           "switching_clip_point", "switching_clip_expect",
+                                           "switching_oracle"};
   md << "## " << gait << "\n\n| variant | model |";
   for (int k : horizons) md << " k=" << k << " |";
   md << " near k=1 | near k=10 |\n|---|---|";
@@ -542,7 +554,13 @@ std::string WriteErrorTable(const PredictionErrors& errors, const AblationIndex&
     row(variant, variant, "linear");
   }
   if (!lead.empty()) {
-    for (const std::string& p : plain) row(lead, "(plain)", p);
+    const std::set<std::string>& predictors = predictors_of.at(lead + "|" + gait);
+    for (const std::string& p : clocks) {
+      if (predictors.count(p)) row(lead, "(clock)", p);
+    }
+    for (const std::string& p : plain) {
+      if (predictors.count(p)) row(lead, "(plain)", p);
+    }
   }
   md << "\n";
   return lead;
@@ -617,8 +635,8 @@ Status WriteGaitFigures(const PredictionErrors& errors, const AblationIndex& abl
   const std::map<std::string, std::set<std::string>>& predictors_of = ablation.predictors_of;
   // Figure: default variant, error vs horizon for every predictor.
   std::ostringstream plot;
-  std::vector<std::string> shown = {"switching", "linear", "var", "phase_template", "previous_stride",
-                                    "zero_velocity", "pca_floor"};
+  std::vector<std::string> shown = {"switching", "linear", "var", "full_var", "phase_template",
+                                    "previous_stride", "zero_velocity", "pca_floor"};
   std::vector<Eigen::VectorXd> columns;
   Eigen::VectorXd ks(horizons.size());
   for (size_t h = 0; h < horizons.size(); ++h) ks(h) = horizons[h];

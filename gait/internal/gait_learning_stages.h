@@ -13,6 +13,7 @@
 
 #include "slds/estimation/prediction_error.h"
 #include "slds/estimation/subspace_identification.h"
+#include "slds/estimation/switching_autoregressive.h"
 #include "slds/estimation/switching_refinement.h"
 #include "slds/gait/gait_learning.h"
 #include "slds/models/affine_state_space.h"
@@ -67,6 +68,16 @@ Status LearnStateSpaceModes(const GaitLearnOptions& options, const SubspaceOptio
 
 // Mean one-step predictor state of each mode over its records' frames, every segment
 // from its least-squares initial state (the point the stability projection keeps fixed).
+// Folds for nested cross-validation: by subject when the clips hold two or more, else by
+// clip; *kind says which ("subject", "clip", or "none" for a single clip).
+std::vector<std::vector<int>> CrossValidationFolds(const std::vector<std::string>& clip_names,
+                                                   std::string* kind);
+
+// Fits switching VAR modes at one tie weight and makes the cycle stable.
+Status FitStableAutoregressive(const std::vector<SwitchedSeries>& series, int num_modes, int order,
+                               double tie_weight, const GaitLearnOptions& options,
+                               SwitchingSystem* system);
+
 std::vector<Eigen::VectorXd> MeanFilteredStates(const SwitchingSystem& system,
                                                 const std::vector<SwitchedRecord>& records);
 
