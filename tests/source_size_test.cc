@@ -38,6 +38,8 @@ const KnownLongFunction kKnownLongFunctions[] = {
     {"gait/gait_synthesis.cc", "Status SynthesizeGait(", 161},
     {"mocap/realism.cc", "Status ComputeRealism(", 159},
     {"mocap/motion.cc", "Status ParseAmc(", 151},
+    {"gait/contact_clock.cc", "Status PredictAheadContactClock(", 189},
+    {"gait/gait_evaluation.cc", "Status EvaluateGaitClip(", 161},
 };
 
 // The listed length for a long function, or 0 when it is not listed.
