@@ -56,11 +56,9 @@ TEST(SkeletonMapTest, JsonMapsReadAndAreChecked) {
   const std::string leg =
       R"({"hip": "lfemur", "knee": "ltibia", "ankle": "lfoot", "toe": "ltoes",
           "hip_sagittal": "lfemur.rx", "hip_sign": 1, "knee_sagittal": "ltibia.rx", "knee_sign": -1})";
-  std::string right = leg;
-  for (const char* side : {"femur", "tibia", "foot", "toes"}) {
-    right = testing::Replace(right, std::string("l") + side, std::string("r") + side);
-    right = testing::Replace(right, std::string("l") + side, std::string("r") + side);
-  }
+  const std::string right =
+      R"({"hip": "rfemur", "knee": "rtibia", "ankle": "rfoot", "toe": "rtoes",
+          "hip_sagittal": "rfemur.rx", "hip_sign": 1, "knee_sagittal": "rtibia.rx", "knee_sign": -1})";
   ASSERT_TRUE(WriteFileAtomically(path, R"({"pelvis": "root", "left": )" + leg +
                                             R"(, "right": )" + right + "}")
                   .ok());
