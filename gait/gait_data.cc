@@ -145,10 +145,10 @@ Status CheckSameRate(const std::vector<std::string>& names, const std::vector<do
   CHECK_EQ(names.size(), rates_hz.size());
   for (size_t i = 1; i < rates_hz.size(); ++i) {
     if (rates_hz[i] != rates_hz[0]) {
-      char buffer[64];
-      std::snprintf(buffer, sizeof(buffer), "%g Hz, but %s is at %g Hz", rates_hz[i],
-                    names[0].c_str(), rates_hz[0]);
-      return Status::Error(names[i] + ": " + buffer +
+      char rate[32], first_rate[32];
+      std::snprintf(rate, sizeof(rate), "%g Hz", rates_hz[i]);
+      std::snprintf(first_rate, sizeof(first_rate), "%g Hz", rates_hz[0]);
+      return Status::Error(names[i] + ": " + rate + ", but " + names[0] + " is at " + first_rate +
                            " (clips of one run must share a frame rate; resample them first)");
     }
   }
