@@ -48,7 +48,7 @@ TEST(MocapInfoTest, BadInputIsOneLineAndExitCode2) {
                         " line 4: bone 'root': expected 6 values, found 3\n");
   output = RunMocapInfo("--amc=" + broken, &code);
   EXPECT_EQ(code, 2);
-  EXPECT_EQ(output, "mocap_info: --asf: required (an ASF skeleton)\n");
+  EXPECT_EQ(output, "mocap_info: --asf: required (an ASF skeleton), or --bvh\n");
   output = RunMocapInfo("--asf=" + dir + "/35.asf --amc=" + dir + "/35_01.amc --filmstrip_frames=0",
                &code);
   EXPECT_EQ(code, 2);

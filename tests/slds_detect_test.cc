@@ -63,7 +63,7 @@ TEST(SldsDetectTest, BadFlagsExitWithCode2) {
   EXPECT_EQ(testing::RunCommand(program + " --input=" + csv + " --channels=nope", &output), 2);
   EXPECT_NE(output.find("unknown channel 'nope'"), std::string::npos);
   EXPECT_EQ(testing::RunCommand(program + " --input=x.txt", &output), 2);
-  EXPECT_NE(output.find("expected a .amc or .csv file"), std::string::npos);
+  EXPECT_NE(output.find("expected a .amc, .bvh or .csv file"), std::string::npos);
   EXPECT_EQ(testing::RunCommand(program + " --input=a.amc", &output), 2);
   EXPECT_NE(output.find("--asf: an .amc input needs its skeleton"), std::string::npos);
   EXPECT_EQ(testing::RunCommand(program + " --input=" + csv + " --block_rows=40", &output), 2);
