@@ -82,12 +82,10 @@ struct Clip {
 
 std::shared_ptr<Clip> LoadClip(const std::string& path, const py::object& asf,
                                const py::object& skeleton_map) {
-  if (!skeleton_map.is_none()) {
-    // The gait layer has no skeleton maps yet (issue 22, item 2): CMU ASF skeletons only.
-    throw py::value_error("load_clip: skeleton_map: this build of slds reads CMU ASF/AMC "
-                          "clips only, whose joints it knows; skeleton maps arrive with "
-                          "BVH support (pass None)");
-  }
+  // The skeleton map (mocap/skeleton_map.h): a JSON file, or None for the built-in map
+  // found from the joint names (CMU ASF, CMU BVH, Bandai-Namco).
+  const std::string map_path =
+      skeleton_map.is_none() ? std::string() : skeleton_map.cast<std::string>();
   // A path names one file: the clip-list syntax of the programs (commas, folders) is theirs.
   if (path.empty()) throw py::value_error("load_clip: path is empty");
   std::error_code error;
@@ -99,7 +97,7 @@ std::shared_ptr<Clip> LoadClip(const std::string& path, const py::object& asf,
   {
     py::gil_scoped_release release;
     std::vector<slds::ClipSpec> specs;
-    slds::Status status = slds::ResolveClipSpecs(path, asf_path, "", &specs);
+    slds::Status status = slds::ResolveClipSpecs(path, asf_path, "", &specs, map_path);
     if (status.ok() && specs.size() != 1) {
       status = slds::Status::Error("load_clip: '" + path + "' names " +
                                    std::to_string(specs.size()) + " clips (expected one file)");
@@ -512,8 +510,8 @@ PYBIND11_MODULE(slds, m) {
 
   m.def("load_clip", &LoadClip, py::arg("path"), py::kw_only(), py::arg("asf") = py::none(),
         py::arg("skeleton_map") = py::none(),
-        "Reads one clip: an .amc trial with its ASF (asf=None: SUBJECT.asf beside it). "
-        "skeleton_map must be None until BVH support (other skeletons) arrives.");
+        "Reads one clip: an .amc trial with its ASF (asf=None: SUBJECT.asf beside it) or a "
+        ".bvh file; skeleton_map: a JSON skeleton map (None: built-in, by joint names).");
   m.def("detect_contacts", &DetectContacts, py::arg("clip"),
         "Contacts by the robust detector: {'heel_strikes': [...], 'toe_offs': [...], "
         "'events': [{'frame', 'kind', 'side'}, ...]}; heel_strikes are slds_detect's "

@@ -16,6 +16,9 @@ SOURCE_DIR = os.environ.get(
     "SLDS_SOURCE_DIR", os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 BINARY_DIR = os.environ.get("SLDS_BINARY_DIR", os.path.join(SOURCE_DIR, "build"))
 CMU = os.path.join(SOURCE_DIR, "data", "cmu")  # the shipped sample: subject 35
+# ../shared/data next to the source tree, or $SLDS_SHARED_DATA (as tests/testing/test_util.cc).
+SHARED_DATA = os.environ.get("SLDS_SHARED_DATA") or os.path.join(SOURCE_DIR, "..", "shared", "data")
+BANDAI = os.path.join(SHARED_DATA, "bandai")
 ASF = os.path.join(CMU, "35.asf")
 
 # A small model, quick to learn (about a second): what the tests learn and the programs

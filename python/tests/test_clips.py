@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import slds
-from conftest import ASF, BINARY_DIR, CMU, clip_path, run_program
+from conftest import ASF, BANDAI, BINARY_DIR, CMU, clip_path, run_program
 
 CLIPS = sorted(f[:-4] for f in os.listdir(CMU) if f.endswith(".amc"))
 
@@ -59,3 +59,18 @@ def test_heel_strikes_are_slds_detect_switches(name, tmp_path):
     assert contacts["events"] == summary["events"]
     # A walk or run of 1-3 s has strikes on both feet, alternating with toe-offs.
     assert len(contacts["heel_strikes"]) >= 2 and len(contacts["toe_offs"]) >= 1
+
+
+@pytest.mark.parametrize("name", ["walk_normal_001", "run_normal_001"])
+def test_bvh_clip_heel_strikes_are_slds_detect_switches(name, tmp_path):
+    path = os.path.join(BANDAI, name + ".bvh")
+    if not os.path.exists(path):
+        pytest.skip(BANDAI + " not present (the shared Bandai-Namco BVH clips)")
+    clip = slds.load_clip(path)
+    assert clip.fps == pytest.approx(30.0)  # the file's Frame Time
+    assert clip.angles.shape == (clip.num_frames, len(clip.channel_names))
+    contacts = slds.detect_contacts(clip)
+    summary = run_program("slds_detect", "--input=" + path, summary_dir=tmp_path)
+    assert summary["frames"] == clip.num_frames
+    assert contacts["heel_strikes"] == summary["switches"]
+    assert len(contacts["heel_strikes"]) >= 2

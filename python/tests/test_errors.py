@@ -42,9 +42,10 @@ def test_a_path_names_one_clip_file():
         slds.load_clip(clip_path("35_01") + "," + clip_path("35_02"))
 
 
-def test_skeleton_map_is_refused_until_bvh_support():
-    with pytest.raises(ValueError, match="skeleton_map"):
-        slds.load_clip(clip_path("35_01"), skeleton_map="map.json")
+def test_a_missing_skeleton_map_names_it(tmp_path):
+    missing = str(tmp_path / "map.json")
+    with pytest.raises(slds.Error, match="map.json"):
+        slds.load_clip(clip_path("35_01"), skeleton_map=missing)
 
 
 def test_unreadable_model(tmp_path):
