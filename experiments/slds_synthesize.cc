@@ -137,7 +137,6 @@ int Run() {
       }
     }
   }
-  if (!model.format_warning.empty()) std::cerr << "warning: " << FLAGS_model << ": " << model.format_warning << "\n";
   // The files the model names are inputs too (found as given or beside the model).
   for (const std::vector<std::string>* files : {&model.training_asf, &model.training_amc}) {
     for (const std::string& file : *files) {
@@ -152,6 +151,8 @@ int Run() {
   GaitSynthesisResult result;
   const Status status = SynthesizeGait(model, DirectoryOf(FLAGS_model), options, &result);
   if (!status.ok()) ExitWithInputError(FLAGS_model + ": " + status.message());
+  // Warned only once the run is sure to succeed: a refusal stays one line.
+  if (!model.format_warning.empty()) std::cerr << "warning: " << FLAGS_model << ": " << model.format_warning << "\n";
 
   const Motion& written = FLAGS_write_raw ? result.raw_motion : result.motion;
   if (!FLAGS_amc_out.empty()) {

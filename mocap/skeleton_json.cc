@@ -67,6 +67,8 @@ nlohmann::json SkeletonToJson(const Skeleton& skeleton) {
                      {"children", bone.children}});
   }
   return {{"name", skeleton.name},
+          {"source", skeleton.source == SkeletonSource::kBvh ? "bvh" : "asf"},
+          {"root_name", skeleton.root_name},
           {"mass_unit", skeleton.mass_unit},
           {"length_unit", skeleton.length_unit},
           {"angles_in_degrees", skeleton.angles_in_degrees},
@@ -87,6 +89,20 @@ Status SkeletonFromJson(const nlohmann::json& json, const std::string& context,
   Skeleton result;
   if (!json["name"].is_string()) return fail("field name: expected a string");
   result.name = json["name"].get<std::string>();
+  // "source" and "root_name" (BVH skeletons, mocap/bvh.h): optional, an ASF's by default.
+  if (json.contains("source")) {
+    const nlohmann::json& source = json["source"];
+    if (!source.is_string() || (source != "asf" && source != "bvh")) {
+      return fail("field source: expected \"asf\" or \"bvh\"");
+    }
+    result.source = source == "bvh" ? SkeletonSource::kBvh : SkeletonSource::kAsf;
+  }
+  if (json.contains("root_name")) {
+    if (!json["root_name"].is_string() || json["root_name"].get<std::string>().empty()) {
+      return fail("field root_name: expected a non-empty string");
+    }
+    result.root_name = json["root_name"].get<std::string>();
+  }
   if (!json["mass_unit"].is_number() || !json["length_unit"].is_number() ||
       !(json["length_unit"].get<double>() > 0.0) || !std::isfinite(json["mass_unit"].get<double>()) ||
       !std::isfinite(json["length_unit"].get<double>())) {

@@ -174,7 +174,11 @@ TEST_F(ClassificationData, ProgramWritesTheContractAndExitsWith2OnBadInput) {
   std::ofstream(mismatched) << other.dump();
   EXPECT_EQ(testing::RunCommand(program + " --models=" + walk + "," + mismatched +
                                 " --labels=walk,run" + inputs, &output), 2);
-  EXPECT_NE(output.find("channels that differ from model 0"), std::string::npos) << output;
+  // Refused when the model is read (version-3 files check their channels against the
+  // skeleton they carry), or when the models are compared.
+  EXPECT_TRUE(output.find("channels that differ from model 0") != std::string::npos ||
+              output.find("has no channel nope.rx") != std::string::npos)
+      << output;
   EXPECT_EQ(testing::RunCommand(program + " --models=" + walk + " --labels=walk" + inputs, &output), 2);
   EXPECT_NE(output.find("at least two distinct labels"), std::string::npos) << output;
 }

@@ -52,6 +52,30 @@ TEST(SkeletonJsonTest, TheShippedSkeletonRoundTripsExactly) {
   EXPECT_EQ(copy.ChannelNames(), skeleton.ChannelNames());
 }
 
+// A BVH-derived skeleton keeps its source and root joint name (synthesis writes BVH on
+// it and finds its skeleton map by the joint names); files without the fields read as ASF.
+TEST(SkeletonJsonTest, BvhSourceAndRootNameRoundTrip) {
+  const std::string asf = testing::RepoCmuDir() + "/35.asf";
+  if (!std::ifstream(asf).good()) GTEST_SKIP() << "data/cmu/35.asf missing from the repository";
+  Skeleton skeleton;
+  ASSERT_TRUE(ReadAsf(asf, &skeleton).ok());
+  skeleton.source = SkeletonSource::kBvh;
+  skeleton.root_name = "Hips";
+  Skeleton copy;
+  ASSERT_TRUE(SkeletonFromJson(nlohmann::json::parse(SkeletonToJson(skeleton).dump()), "test", &copy).ok());
+  EXPECT_EQ(copy.source, SkeletonSource::kBvh);
+  EXPECT_EQ(copy.root_name, "Hips");
+  EXPECT_EQ(copy.BoneIndex("Hips"), 0);
+  nlohmann::json old = SkeletonToJson(skeleton);
+  old.erase("source");
+  old.erase("root_name");
+  ASSERT_TRUE(SkeletonFromJson(old, "test", &copy).ok());
+  EXPECT_EQ(copy.source, SkeletonSource::kAsf);
+  EXPECT_EQ(copy.root_name, "root");
+  old["source"] = "fbx";
+  EXPECT_FALSE(SkeletonFromJson(old, "test", &copy).ok());
+}
+
 TEST(SkeletonJsonTest, BadFieldsAreNamed) {
   const std::string asf = testing::RepoCmuDir() + "/35.asf";
   if (!std::ifstream(asf).good()) GTEST_SKIP() << "data/cmu/35.asf missing from the repository";
