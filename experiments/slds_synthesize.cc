@@ -89,6 +89,17 @@ std::string DirectoryOf(const std::string& path) {
   return slash == std::string::npos ? "." : path.substr(0, slash);
 }
 
+// The files the model names are inputs too (found as given or beside the model), so no
+// output may overwrite them.
+void DeclareModelInputs(const GaitModel& model, const std::string& model_path, Outputs* outputs) {
+  for (const std::vector<std::string>* files : {&model.training_asf, &model.training_amc}) {
+    for (const std::string& file : *files) {
+      outputs->DeclareInput(file);
+      if (!file.empty() && file[0] != '/') outputs->DeclareInput(DirectoryOf(model_path) + "/" + file);
+    }
+  }
+}
+
 int Run() {
   if (FLAGS_model.empty()) ExitWithFlagError("model", "a gait model JSON is required");
   if (FLAGS_filmstrip_frames < 1) {
@@ -137,22 +148,15 @@ int Run() {
       }
     }
   }
-  // The files the model names are inputs too (found as given or beside the model).
-  for (const std::vector<std::string>* files : {&model.training_asf, &model.training_amc}) {
-    for (const std::string& file : *files) {
-      outputs.DeclareInput(file);
-      if (!file.empty() && file[0] != '/') {
-        outputs.DeclareInput(DirectoryOf(FLAGS_model) + "/" + file);
-      }
-    }
-  }
+  DeclareModelInputs(model, FLAGS_model, &outputs);
   outputs.OpenOrExit();
 
   GaitSynthesisResult result;
   const Status status = SynthesizeGait(model, DirectoryOf(FLAGS_model), options, &result);
-  if (!status.ok()) ExitWithInputError(FLAGS_model + ": " + status.message());
-  // Warned only once the run is sure to succeed: a refusal stays one line.
-  if (!model.format_warning.empty()) std::cerr << "warning: " << FLAGS_model << ": " << model.format_warning << "\n";
+  // An old file's warning joins a refusal's one line, or is printed once the run succeeds.
+  const std::string old_file = model.format_warning.empty() ? "" : " (" + model.format_warning + ")";
+  if (!status.ok()) ExitWithInputError(FLAGS_model + ": " + status.message() + old_file);
+  if (!old_file.empty()) std::cerr << "warning: " << FLAGS_model << ":" << old_file << "\n";
 
   const Motion& written = FLAGS_write_raw ? result.raw_motion : result.motion;
   if (!FLAGS_amc_out.empty()) {

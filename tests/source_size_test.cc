@@ -32,7 +32,7 @@ struct KnownLongFunction {
 const KnownLongFunction kKnownLongFunctions[] = {
     {"mocap/bvh.cc", "Status BvhToSkeleton(", 204},
     {"experiments/sysid.cc", "int Run(", 198},
-    {"experiments/slds_synthesize.cc", "int Run(", 176},
+    {"experiments/slds_synthesize.cc", "int Run(", 170},
     {"experiments/slds_detect.cc", "int main(", 172},
     {"experiments/mocap_info.cc", "int Main(", 164},
     {"gait/gait_synthesis.cc", "Status SynthesizeGait(", 161},
