@@ -623,12 +623,15 @@ Status LearnRootMotion(const std::vector<GaitClip>& clips,
   model->root_warning.clear();
   std::vector<Skeleton> skeletons;
   std::vector<Motion> motions;
+  std::vector<SkeletonMap> maps;
   for (const GaitClip& clip : clips) {
     skeletons.push_back(clip.skeleton);
     motions.push_back(clip.motion);
     motions.back().sample_rate_hz = clip.sample_rate_hz;
+    maps.push_back(clip.map);
   }
-  SLDS_RETURN_IF_ERROR(ComputeSynthesisReference(skeletons, motions, RealismOptions(), &model->reference));
+  SLDS_RETURN_IF_ERROR(
+      ComputeSynthesisReference(skeletons, motions, RealismOptions(), &model->reference, &maps));
   model->skeleton = clips[0].skeleton;
   model->has_skeleton = true;
   model->format_warning.clear();
@@ -638,11 +641,13 @@ Status LearnRootMotion(const std::vector<GaitClip>& clips,
 
 Status ComputeSynthesisReference(const std::vector<Skeleton>& skeletons,
                                  const std::vector<Motion>& motions,
-                                 const RealismOptions& options, SynthesisReference* reference) {
+                                 const RealismOptions& options, SynthesisReference* reference,
+                                 const std::vector<SkeletonMap>* maps) {
   CHECK(reference != nullptr);
   if (skeletons.empty() || skeletons.size() != motions.size()) {
     return Status::Error("synthesis reference: expected one skeleton per motion, at least one");
   }
+  CHECK(maps == nullptr || maps->size() == skeletons.size());
   SynthesisReference result;
   RealismSummary& mean = result.mean;
   GaitStatistics& statistics = result.statistics;
@@ -652,7 +657,11 @@ Status ComputeSynthesisReference(const std::vector<Skeleton>& skeletons,
   for (int i = 0; i < count; ++i) {
     // The feet of each clip's own skeleton (CMU's names for a CMU skeleton, the defaults).
     SkeletonMap map;
-    SLDS_RETURN_IF_ERROR(FindSkeletonMap(skeletons[i], &map).WithContext("synthesis reference"));
+    if (maps != nullptr) {
+      map = (*maps)[i];
+    } else {
+      SLDS_RETURN_IF_ERROR(FindSkeletonMap(skeletons[i], &map).WithContext("synthesis reference"));
+    }
     RealismOptions own = options;
     ApplySkeletonMap(map, &own);
     own.fit_floor = true;

@@ -139,10 +139,13 @@ Eigen::MatrixXd SwitchingRootFeatures(const GaitModel& model,
 // each clip on its own fitted floor (options.fit_floor is forced), first_clip the
 // first one; mean the mean over clips of the rates and fractions, the maximum of
 // penetration_max_m and foot_speed_max_mps, the sum of the counts, the landing ankle
-// height averaged over all heel strikes; statistics the means over clips.
+// height averaged over all heel strikes; statistics the means over clips. The feet of
+// clip i are those of maps[i] (the clips' own maps, a --skeleton_map included); without
+// maps, each skeleton's built-in map found from its joint names.
 Status ComputeSynthesisReference(const std::vector<Skeleton>& skeletons,
                                  const std::vector<Motion>& motions,
-                                 const RealismOptions& options, SynthesisReference* reference);
+                                 const RealismOptions& options, SynthesisReference* reference,
+                                 const std::vector<SkeletonMap>* maps = nullptr);
 
 // Phase bin of frame k of a segment of length T_s with B bins.
 int PhaseBin(int k, double segment_length, int bins);
