@@ -7,7 +7,9 @@
 
 #include <glog/logging.h>
 
+#include "slds/models/enum_names.h"
 #include "slds/models/numerics.h"
+#include "slds/models/option_checks.h"
 
 #include "slds/detection/peaks.h"
 
@@ -118,35 +120,26 @@ double LagFrames(const CueCalibration& calibration, LagUnit unit, double step) {
 
 }  // namespace
 
-const char* EventKindName(EventKind kind) {
-  switch (kind) {
-    case EventKind::kHeelStrike: return "heel_strike";
-    case EventKind::kToeOff: return "toe_off";
-    case EventKind::kSwitch: return "switch";
-  }
-  return "switch";
-}
+constexpr EnumName<EventKind> kEventKindNames[] = {{EventKind::kHeelStrike, "heel_strike"},
+                                                   {EventKind::kToeOff, "toe_off"},
+                                                   {EventKind::kSwitch, "switch"}};
+constexpr EnumName<EventSide> kEventSideNames[] = {
+    {EventSide::kLeft, "left"}, {EventSide::kRight, "right"}, {EventSide::kUnknown, "unknown"}};
+constexpr EnumName<Gait> kGaitNames[] = {{Gait::kWalk, "walk"}, {Gait::kRun, "run"}};
+constexpr EnumName<int> kGaitCueNames[] = {{kCueHipFlexion, "hip_flexion_min"},
+                                           {kCueShankForward, "shank_forward_min"},
+                                           {kCueContralateralHip, "contralateral_hip_max"},
+                                           {kCueToeOffHip, "hip_extension_max"}};
+constexpr EnumName<int> kGaitFeatureNames[] = {{kFeatureSupportPhase, "support_phase"},
+                                               {kFeatureStanceKneeFlexion, "stance_knee_flexion"},
+                                               {kFeatureKneeRange, "knee_range"},
+                                               {kFeatureHipRange, "hip_range"},
+                                               {kFeatureStepSeconds, "step_seconds"}};
 
-const char* EventSideName(EventSide side) {
-  switch (side) {
-    case EventSide::kLeft: return "left";
-    case EventSide::kRight: return "right";
-    case EventSide::kUnknown: return "unknown";
-  }
-  return "unknown";
-}
-
-const char* GaitName(Gait gait) { return gait == Gait::kWalk ? "walk" : "run"; }
-
-const char* GaitCueName(int cue) {
-  switch (cue) {
-    case kCueHipFlexion: return "hip_flexion_min";
-    case kCueShankForward: return "shank_forward_min";
-    case kCueContralateralHip: return "contralateral_hip_max";
-    case kCueToeOffHip: return "hip_extension_max";
-  }
-  return "unknown";
-}
+const char* EventKindName(EventKind kind) { return NameOf(kEventKindNames, kind, "switch"); }
+const char* EventSideName(EventSide side) { return NameOf(kEventSideNames, side); }
+const char* GaitName(Gait gait) { return NameOf(kGaitNames, gait, "run"); }
+const char* GaitCueName(int cue) { return NameOf(kGaitCueNames, cue); }
 
 GaitEventOptions::GaitEventOptions() {
   // Learned by LearnGaitCalibration (frames) on all 19 shared CMU clips; the procedure
@@ -190,16 +183,7 @@ GaitEventOptions GaitEventOptions::AtRate(double sample_rate_hz) const {
   return result;
 }
 
-const char* GaitFeatureName(int feature) {
-  switch (feature) {
-    case kFeatureSupportPhase: return "support_phase";
-    case kFeatureStanceKneeFlexion: return "stance_knee_flexion";
-    case kFeatureKneeRange: return "knee_range";
-    case kFeatureHipRange: return "hip_range";
-    case kFeatureStepSeconds: return "step_seconds";
-  }
-  return "unknown";
-}
+const char* GaitFeatureName(int feature) { return NameOf(kGaitFeatureNames, feature); }
 
 std::string GaitFeatures::BriefReport() const {
   std::ostringstream out;
@@ -211,15 +195,14 @@ std::string GaitFeatures::BriefReport() const {
 
 bool GaitDecision::IsValid(std::string* error) const {
   if (feature < 0 || feature >= kNumGaitFeatures) {
-    *error = "decision feature must be one of the " + std::to_string(kNumGaitFeatures) +
-             " gait features";
-    return false;
+    return InvalidOption(error, "decision feature must be one of the " +
+                                    std::to_string(kNumGaitFeatures) + " gait features");
   }
   if (!std::isfinite(threshold) || !(direction == 1.0 || direction == -1.0) ||
       !(scale > 0.0) || !(fallback_step_seconds > 0.0)) {
-    *error = "decision needs a finite threshold, direction +-1, positive scale and "
-             "fallback step time";
-    return false;
+    return InvalidOption(error,
+                         "decision needs a finite threshold, direction +-1, positive scale and "
+                         "fallback step time");
   }
   return true;
 }
@@ -365,43 +348,36 @@ Status LearnGaitDecision(const std::vector<GaitFeatures>& features,
 
 bool GaitEventOptions::IsValid(std::string* error) const {
   if (!(calibration_rate_hz > 0.0) || !std::isfinite(calibration_rate_hz)) {
-    *error = "calibration_rate_hz must be positive";
-    return false;
+    return InvalidOption(error, "calibration_rate_hz must be positive");
   }
   if (smoothing_width < 1 || smoothing_width % 2 == 0) {
-    *error = "smoothing_width must be an odd number >= 1";
-    return false;
+    return InvalidOption(error, "smoothing_width must be an odd number >= 1");
   }
   if (!(min_extremum_spacing > 0.0 && min_extremum_spacing < 1.0)) {
-    *error = "min_extremum_spacing must be in (0, 1)";
-    return false;
+    return InvalidOption(error, "min_extremum_spacing must be in (0, 1)");
   }
   if (!(min_stride_seconds > 0.0 && max_stride_seconds > min_stride_seconds)) {
-    *error = "stride search range must satisfy 0 < min_stride_seconds < max_stride_seconds";
-    return false;
+    return InvalidOption(
+        error, "stride search range must satisfy 0 < min_stride_seconds < max_stride_seconds");
   }
   if (!decision.IsValid(error)) return false;
   if (!(min_prominence >= 0.0 && min_prominence < 1.0) || !(min_swing_degrees >= 0.0)) {
-    *error = "min_prominence must be in [0, 1) and min_swing_degrees >= 0";
-    return false;
+    return InvalidOption(error, "min_prominence must be in [0, 1) and min_swing_degrees >= 0");
   }
   if (!(fusion_window > 0.0 && fusion_window <= 1.0)) {
-    *error = "fusion_window must be in (0, 1]";
-    return false;
+    return InvalidOption(error, "fusion_window must be in (0, 1]");
   }
   if (!(min_step_fraction >= 0.0 && min_step_fraction < 1.0)) {
-    *error = "min_step_fraction must be in [0, 1)";
-    return false;
+    return InvalidOption(error, "min_step_fraction must be in [0, 1)");
   }
   if (force_gait < -1 || force_gait > 1) {
-    *error = "force_gait must be -1 (classify), 0 (walk) or 1 (run)";
-    return false;
+    return InvalidOption(error, "force_gait must be -1 (classify), 0 (walk) or 1 (run)");
   }
   for (const auto& gait : calibration) {
     for (const auto& cue : gait) {
       if (!std::isfinite(cue.lag) || !(cue.spread > 0.0)) {
-        *error = "every cue calibration needs a finite lag and a positive spread";
-        return false;
+        return InvalidOption(error,
+                             "every cue calibration needs a finite lag and a positive spread");
       }
     }
   }

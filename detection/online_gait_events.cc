@@ -7,6 +7,7 @@
 #include <glog/logging.h>
 
 #include "slds/detection/peaks.h"
+#include "slds/models/option_checks.h"
 
 namespace slds {
 namespace {
@@ -28,21 +29,15 @@ double MedianOf(const std::deque<double>& values) {
 
 bool OnlineGaitOptions::IsValid(std::string* error) const {
   if (latency < 1) {
-    *error = "latency must be >= 1 frame, got " + std::to_string(latency);
-    return false;
+    return InvalidOption(error, "latency must be >= 1 frame, got " + std::to_string(latency));
   }
-  if (!(sample_rate_hz > 0.0)) {
-    *error = "sample rate must be positive";
-    return false;
-  }
+  if (!(sample_rate_hz > 0.0)) return InvalidOption(error, "sample rate must be positive");
   if (!(initial_stride_seconds >= gait.min_stride_seconds &&
         initial_stride_seconds <= gait.max_stride_seconds)) {
-    *error = "initial_stride_seconds must lie in the stride search range";
-    return false;
+    return InvalidOption(error, "initial_stride_seconds must lie in the stride search range");
   }
   if (stride_history < 1 || feature_window < 1) {
-    *error = "stride_history and feature_window must be >= 1";
-    return false;
+    return InvalidOption(error, "stride_history and feature_window must be >= 1");
   }
   return gait.IsValid(error);
 }

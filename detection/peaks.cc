@@ -5,17 +5,16 @@
 
 #include <glog/logging.h>
 
+#include "slds/models/option_checks.h"
+
 namespace slds {
 
 bool PeakOptions::IsValid(std::string* error) const {
   if (window < 1 || window % 2 == 0) {
-    *error = "window must be an odd number of frames >= 1, got " + std::to_string(window);
-    return false;
+    return InvalidOption(
+        error, "window must be an odd number of frames >= 1, got " + std::to_string(window));
   }
-  if (!std::isfinite(threshold)) {
-    *error = "threshold must be a finite number";
-    return false;
-  }
+  if (!std::isfinite(threshold)) return InvalidOption(error, "threshold must be a finite number");
   return true;
 }
 

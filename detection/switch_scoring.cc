@@ -8,17 +8,15 @@
 
 #include <glog/logging.h>
 
+#include "slds/models/option_checks.h"
+
 namespace slds {
 
 bool SwitchScoreOptions::IsValid(std::string* error) const {
   if (tolerance < 0) {
-    *error = "tolerance must be >= 0 frames, got " + std::to_string(tolerance);
-    return false;
+    return InvalidOption(error, "tolerance must be >= 0 frames, got " + std::to_string(tolerance));
   }
-  if (begin > end) {
-    *error = "scoring range must have begin <= end";
-    return false;
-  }
+  if (begin > end) return InvalidOption(error, "scoring range must have begin <= end");
   return true;
 }
 

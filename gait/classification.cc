@@ -10,7 +10,9 @@
 #include <glog/logging.h>
 
 #include "slds/gait/gait_pipeline.h"
+#include "slds/models/enum_names.h"
 #include "slds/models/gnuplot.h"
+#include "slds/models/option_checks.h"
 #include "slds/models/switching_predictor.h"
 
 namespace slds {
@@ -24,25 +26,23 @@ std::string ClipWhere(const GaitClip& clip) {
 
 }  // namespace
 
+constexpr EnumName<ComplementTerm> kComplementTermNames[] = {{ComplementTerm::kProfile, "profile"},
+                                                             {ComplementTerm::kNone, "none"}};
+
 bool ParseComplementTerm(const std::string& name, ComplementTerm* term) {
-  if (name == "profile") *term = ComplementTerm::kProfile;
-  else if (name == "none") *term = ComplementTerm::kNone;
-  else return false;
-  return true;
+  return ParseName(kComplementTermNames, name, term);
 }
 
 const char* ComplementTermName(ComplementTerm term) {
-  return term == ComplementTerm::kProfile ? "profile" : "none";
+  return NameOf(kComplementTermNames, term, "none");
 }
 
 bool ClassificationOptions::IsValid(std::string* error) const {
   if (first_frame < 1) {
-    *error = "first_frame must be >= 1 (frame 0 has no one-step prediction)";
-    return false;
+    return InvalidOption(error, "first_frame must be >= 1 (frame 0 has no one-step prediction)");
   }
   if (switch_latency < -1) {
-    *error = "switch_latency must be >= 0, or -1 for the model's own";
-    return false;
+    return InvalidOption(error, "switch_latency must be >= 0, or -1 for the model's own");
   }
   return true;
 }

@@ -6,6 +6,7 @@
 #include <glog/logging.h>
 
 #include "slds/detection/switch_detector.h"
+#include "slds/models/enum_names.h"
 #include "slds/models/sequence.h"
 
 namespace slds {
@@ -22,23 +23,18 @@ std::string EventLabel(const GaitEvent& event) {
 
 }  // namespace
 
+constexpr EnumName<SegmentationSource> kSegmentationSourceNames[] = {
+    {SegmentationSource::kRobust, "robust"},
+    {SegmentationSource::kPaper, "paper"},
+    {SegmentationSource::kHipExtremum, "hip_extremum"},
+    {SegmentationSource::kReference, "reference"}};
+
 bool ParseSegmentationSource(const std::string& name, SegmentationSource* source) {
-  if (name == "robust") *source = SegmentationSource::kRobust;
-  else if (name == "paper") *source = SegmentationSource::kPaper;
-  else if (name == "hip_extremum") *source = SegmentationSource::kHipExtremum;
-  else if (name == "reference") *source = SegmentationSource::kReference;
-  else return false;
-  return true;
+  return ParseName(kSegmentationSourceNames, name, source);
 }
 
 const char* SegmentationSourceName(SegmentationSource source) {
-  switch (source) {
-    case SegmentationSource::kRobust: return "robust";
-    case SegmentationSource::kPaper: return "paper";
-    case SegmentationSource::kHipExtremum: return "hip_extremum";
-    case SegmentationSource::kReference: return "reference";
-  }
-  return "robust";
+  return NameOf(kSegmentationSourceNames, source, "robust");
 }
 
 Status DetectClipEvents(const GaitClip& clip, SegmentationSource source,

@@ -7,6 +7,7 @@
 
 #include <glog/logging.h>
 
+#include "slds/models/option_checks.h"
 #include "slds/models/random.h"
 
 namespace slds {
@@ -36,12 +37,10 @@ double Percentile(const std::vector<double>& sorted, double p) {
 bool PairedBootstrapOptions::IsValid(std::string* error) const {
   CHECK(error != nullptr);
   if (replicates < 10) {
-    *error = "replicates must be >= 10, got " + std::to_string(replicates);
-    return false;
+    return InvalidOption(error, "replicates must be >= 10, got " + std::to_string(replicates));
   }
   if (!(confidence > 0.0 && confidence < 1.0)) {
-    *error = "confidence must lie in (0, 1)";
-    return false;
+    return InvalidOption(error, "confidence must lie in (0, 1)");
   }
   return true;
 }

@@ -4,43 +4,40 @@
 #include <cmath>
 #include <sstream>
 
+#include "slds/models/enum_names.h"
+#include "slds/models/option_checks.h"
+
 namespace slds {
 
-const char* ContactKindName(ContactKind kind) {
-  return kind == ContactKind::kHeelStrike ? "heel_strike" : "toe_off";
-}
+constexpr EnumName<ContactKind> kContactKindNames[] = {{ContactKind::kHeelStrike, "heel_strike"},
+                                                       {ContactKind::kToeOff, "toe_off"}};
+constexpr EnumName<Side> kSideNames[] = {{Side::kLeft, "left"}, {Side::kRight, "right"}};
 
-const char* SideName(Side side) { return side == Side::kLeft ? "left" : "right"; }
+const char* ContactKindName(ContactKind kind) { return NameOf(kContactKindNames, kind, "toe_off"); }
+const char* SideName(Side side) { return NameOf(kSideNames, side, "right"); }
 
 bool ContactReferenceOptions::IsValid(std::string* error) const {
   if (pelvis_bone.empty() || left_ankle_bone.empty() || right_ankle_bone.empty() ||
       left_toe_bone.empty() || right_toe_bone.empty()) {
-    *error = "bone names must not be empty";
-    return false;
+    return InvalidOption(error, "bone names must not be empty");
   }
   if (!(travel_window_seconds > 0.0)) {
-    *error = "travel_window_seconds must be > 0";
-    return false;
+    return InvalidOption(error, "travel_window_seconds must be > 0");
   }
   if (!(min_travel_speed_mps >= 0.0)) {
-    *error = "min_travel_speed_mps must be >= 0";
-    return false;
+    return InvalidOption(error, "min_travel_speed_mps must be >= 0");
   }
   if (!(min_event_separation_seconds > 0.0)) {
-    *error = "min_event_separation_seconds must be > 0";
-    return false;
+    return InvalidOption(error, "min_event_separation_seconds must be > 0");
   }
   if (!(contact_height_m > 0.0) || !(contact_speed_mps > 0.0)) {
-    *error = "contact_height_m and contact_speed_mps must be > 0";
-    return false;
+    return InvalidOption(error, "contact_height_m and contact_speed_mps must be > 0");
   }
   if (!(floor_window_seconds > 0.0)) {
-    *error = "floor_window_seconds must be > 0";
-    return false;
+    return InvalidOption(error, "floor_window_seconds must be > 0");
   }
   if (!(min_gap_seconds >= 0.0) || !(min_contact_seconds > 0.0)) {
-    *error = "min_gap_seconds must be >= 0 and min_contact_seconds > 0";
-    return false;
+    return InvalidOption(error, "min_gap_seconds must be >= 0 and min_contact_seconds > 0");
   }
   return true;
 }

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "slds/mocap/internal/text_lines.h"
+#include "slds/models/enum_names.h"
 #include "slds/models/file_util.h"
 
 namespace slds {
@@ -30,26 +31,13 @@ bool ParseAxisOrder(const std::string& token, std::string* order) {
 
 }  // namespace
 
-const char* DofName(Dof dof) {
-  switch (dof) {
-    case Dof::kTx: return "tx";
-    case Dof::kTy: return "ty";
-    case Dof::kTz: return "tz";
-    case Dof::kRx: return "rx";
-    case Dof::kRy: return "ry";
-    case Dof::kRz: return "rz";
-  }
-  return "?";
-}
+constexpr EnumName<Dof> kDofNames[] = {{Dof::kTx, "tx"}, {Dof::kTy, "ty"}, {Dof::kTz, "tz"},
+                                       {Dof::kRx, "rx"}, {Dof::kRy, "ry"}, {Dof::kRz, "rz"}};
+
+const char* DofName(Dof dof) { return NameOf(kDofNames, dof, "?"); }
 
 bool ParseDof(const std::string& token, Dof* dof) {
-  static const std::map<std::string, Dof> kDofs = {
-      {"tx", Dof::kTx}, {"ty", Dof::kTy}, {"tz", Dof::kTz},
-      {"rx", Dof::kRx}, {"ry", Dof::kRy}, {"rz", Dof::kRz}};
-  const auto it = kDofs.find(ToLower(token));
-  if (it == kDofs.end()) return false;
-  *dof = it->second;
-  return true;
+  return ParseName(kDofNames, ToLower(token), dof);  // ASF and BVH spell dofs in any case
 }
 
 int Skeleton::BoneIndex(const std::string& name) const {

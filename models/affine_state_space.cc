@@ -9,6 +9,7 @@
 #include <glog/logging.h>
 
 #include "slds/models/numerics.h"
+#include "slds/models/option_checks.h"
 #include "slds/models/random.h"
 
 namespace slds {
@@ -26,8 +27,7 @@ bool CheckShape(const char* name, const Eigen::MatrixXd& matrix, Eigen::Index ro
     return false;
   }
   if (!AllFinite(matrix)) {
-    *error = std::string("model field ") + name + " has a non-finite entry";
-    return false;
+    return InvalidOption(error, std::string("model field ") + name + " has a non-finite entry");
   }
   return true;
 }
@@ -60,13 +60,10 @@ bool AffineStateSpace::IsValid(std::string* error) const {
   CHECK(error != nullptr);
   const Eigen::Index n = A.rows(), m = C.rows(), p = B.cols();
   if (n < 1) {
-    *error = "model field A is empty, expected a square n x n matrix with n >= 1";
-    return false;
+    return InvalidOption(error,
+                         "model field A is empty, expected a square n x n matrix with n >= 1");
   }
-  if (m < 1) {
-    *error = "model field C is empty, expected m x n with m >= 1";
-    return false;
-  }
+  if (m < 1) return InvalidOption(error, "model field C is empty, expected m x n with m >= 1");
   if (!CheckShape("A", A, n, n, error) || !CheckShape("b", b, n, 1, error) ||
       !CheckShape("B", B, n, p, error) || !CheckShape("C", C, m, n, error) ||
       !CheckShape("D", D, m, p, error) || !CheckShape("K", K, n, m, error) ||
@@ -74,13 +71,11 @@ bool AffineStateSpace::IsValid(std::string* error) const {
     return false;
   }
   if ((R - R.transpose()).cwiseAbs().maxCoeff() > 1e-9 * (1.0 + R.cwiseAbs().maxCoeff())) {
-    *error = "model field R is not symmetric";
-    return false;
+    return InvalidOption(error, "model field R is not symmetric");
   }
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(R, Eigen::EigenvaluesOnly);
   if (eigen.eigenvalues().minCoeff() < -1e-9 * (1.0 + R.cwiseAbs().maxCoeff())) {
-    *error = "model field R is not positive semidefinite";
-    return false;
+    return InvalidOption(error, "model field R is not positive semidefinite");
   }
   return true;
 }

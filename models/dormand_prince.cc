@@ -6,6 +6,8 @@
 
 #include <glog/logging.h>
 
+#include "slds/models/option_checks.h"
+
 namespace slds {
 namespace {
 
@@ -54,29 +56,19 @@ void ComputeStages(const DormandPrince::Rhs& rhs, double t, const Eigen::VectorX
 bool DormandPrinceOptions::IsValid(std::string* error) const {
   CHECK(error != nullptr);
   if (!(relative_tolerance > 0.0) || !std::isfinite(relative_tolerance)) {
-    *error = "relative_tolerance must be a finite number > 0";
-    return false;
+    return InvalidOption(error, "relative_tolerance must be a finite number > 0");
   }
   if (!(absolute_tolerance > 0.0) || !std::isfinite(absolute_tolerance)) {
-    *error = "absolute_tolerance must be a finite number > 0";
-    return false;
+    return InvalidOption(error, "absolute_tolerance must be a finite number > 0");
   }
   if (!(initial_step > 0.0) || !std::isfinite(initial_step)) {
-    *error = "initial_step must be a finite number > 0";
-    return false;
+    return InvalidOption(error, "initial_step must be a finite number > 0");
   }
-  if (!(max_step > 0.0)) {
-    *error = "max_step must be > 0";
-    return false;
-  }
+  if (!(max_step > 0.0)) return InvalidOption(error, "max_step must be > 0");
   if (!(min_step > 0.0) || !(min_step < max_step)) {
-    *error = "min_step must be > 0 and below max_step";
-    return false;
+    return InvalidOption(error, "min_step must be > 0 and below max_step");
   }
-  if (max_rejections < 1) {
-    *error = "max_rejections must be >= 1";
-    return false;
-  }
+  if (max_rejections < 1) return InvalidOption(error, "max_rejections must be >= 1");
   return true;
 }
 

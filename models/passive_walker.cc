@@ -11,6 +11,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "slds/models/dormand_prince.h"
+#include "slds/models/option_checks.h"
 #include "slds/models/random.h"
 
 namespace slds {
@@ -130,28 +131,24 @@ Eigen::Matrix4d WalkerLegCoordinates() {
 bool WalkerIntegrationOptions::IsValid(std::string* error) const {
   CHECK(error != nullptr);
   if (!(relative_tolerance > 0.0 && relative_tolerance < 1e-3)) {
-    *error = "integration.relative_tolerance must be in (0, 1e-3), got " +
-             FormatDouble(relative_tolerance);
-    return false;
+    return InvalidOption(error, "integration.relative_tolerance must be in (0, 1e-3), got " +
+                                    FormatDouble(relative_tolerance));
   }
   if (!(absolute_tolerance > 0.0 && absolute_tolerance < 1e-3)) {
-    *error = "integration.absolute_tolerance must be in (0, 1e-3), got " +
-             FormatDouble(absolute_tolerance);
-    return false;
+    return InvalidOption(error, "integration.absolute_tolerance must be in (0, 1e-3), got " +
+                                    FormatDouble(absolute_tolerance));
   }
   if (!(max_step > 0.0 && max_step <= 1.0)) {
-    *error = "integration.max_step must be in (0, 1], got " + FormatDouble(max_step);
-    return false;
+    return InvalidOption(error,
+                         "integration.max_step must be in (0, 1], got " + FormatDouble(max_step));
   }
   if (!(max_step_time > 1.0 && std::isfinite(max_step_time))) {
-    *error = "integration.max_step_time must be a finite number > 1, got " +
-             FormatDouble(max_step_time);
-    return false;
+    return InvalidOption(error, "integration.max_step_time must be a finite number > 1, got " +
+                                    FormatDouble(max_step_time));
   }
   if (!(strike_time_tolerance > 0.0 && strike_time_tolerance <= 1e-9)) {
-    *error = "integration.strike_time_tolerance must be in (0, 1e-9], got " +
-             FormatDouble(strike_time_tolerance);
-    return false;
+    return InvalidOption(error, "integration.strike_time_tolerance must be in (0, 1e-9], got " +
+                                    FormatDouble(strike_time_tolerance));
   }
   return true;
 }
@@ -320,13 +317,13 @@ Status FindWalkerFixedPoint(double slope, const WalkerIntegrationOptions& option
 bool PassiveWalkerOptions::IsValid(std::string* error) const {
   CHECK(error != nullptr);
   if (!(slope >= 0.001 && slope <= 0.015)) {
-    *error = "slope must be in [0.001, 0.015] radians (period doubling starts near 0.0151), got " +
-             FormatDouble(slope);
-    return false;
+    return InvalidOption(
+        error,
+        "slope must be in [0.001, 0.015] radians (period doubling starts near 0.0151), got " +
+            FormatDouble(slope));
   }
   if (steps < 1 || steps > 100000) {
-    *error = "steps must be in [1, 100000], got " + std::to_string(steps);
-    return false;
+    return InvalidOption(error, "steps must be in [1, 100000], got " + std::to_string(steps));
   }
   if (!(sample_step > 0.0 && sample_step <= 1.0)) {
     *error = "sample_step must be in (0, 1] (units of sqrt(l/g); a step lasts about 3.9), "
@@ -334,17 +331,16 @@ bool PassiveWalkerOptions::IsValid(std::string* error) const {
     return false;
   }
   if (!(slope_jitter >= 0.0 && slope_jitter <= 0.005)) {
-    *error = "slope_jitter must be in [0, 0.005] radians, got " + FormatDouble(slope_jitter);
-    return false;
+    return InvalidOption(
+        error, "slope_jitter must be in [0, 0.005] radians, got " + FormatDouble(slope_jitter));
   }
   if (std::isnan(snr_db) || snr_db == -std::numeric_limits<double>::infinity()) {
-    *error = "snr_db must be a number in dB or inf (no noise), got " + FormatDouble(snr_db);
-    return false;
+    return InvalidOption(
+        error, "snr_db must be a number in dB or inf (no noise), got " + FormatDouble(snr_db));
   }
   if (!(operating_point_phase >= 0.0 && operating_point_phase <= 1.0)) {
-    *error = "operating_point_phase must be in [0, 1], got " +
-             FormatDouble(operating_point_phase);
-    return false;
+    return InvalidOption(error, "operating_point_phase must be in [0, 1], got " +
+                                    FormatDouble(operating_point_phase));
   }
   return integration.IsValid(error);
 }

@@ -8,6 +8,8 @@
 
 #include <glog/logging.h>
 
+#include "slds/models/option_checks.h"
+
 namespace slds {
 namespace {
 
@@ -202,8 +204,8 @@ bool SwitchingMomentOptions::IsValid(std::string* error) const {
   CHECK(error != nullptr);
   if (!predictor.IsValid(error)) return false;
   if (length_nodes != 1 && length_nodes != 3 && length_nodes != 5) {
-    *error = "length_nodes must be 1, 3 or 5, got " + std::to_string(length_nodes);
-    return false;
+    return InvalidOption(error,
+                         "length_nodes must be 1, 3 or 5, got " + std::to_string(length_nodes));
   }
   return true;
 }

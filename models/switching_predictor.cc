@@ -6,6 +6,8 @@
 
 #include <glog/logging.h>
 
+#include "slds/models/option_checks.h"
+
 namespace slds {
 namespace {
 
@@ -79,14 +81,8 @@ void CrossContact(const SwitchingSystem& system, int frame, SwitchingFilterState
 
 bool SwitchingPredictorOptions::IsValid(std::string* error) const {
   CHECK(error != nullptr);
-  if (switch_latency < 0) {
-    *error = "switch_latency must be >= 0";
-    return false;
-  }
-  if (first_mode < 0) {
-    *error = "first_mode must be >= 0";
-    return false;
-  }
+  if (switch_latency < 0) return InvalidOption(error, "switch_latency must be >= 0");
+  if (first_mode < 0) return InvalidOption(error, "first_mode must be >= 0");
   return true;
 }
 

@@ -7,6 +7,7 @@
 #include <glog/logging.h>
 
 #include "slds/models/numerics.h"
+#include "slds/models/option_checks.h"
 #include "slds/models/random.h"
 
 namespace slds {
@@ -25,36 +26,31 @@ Eigen::VectorXd SwitchingMode::MeanInitialState() const {
 bool SwitchingSystem::IsValid(std::string* error) const {
   CHECK(error != nullptr);
   if (modes.empty()) {
-    *error = "switching system has no modes, expected at least one";
-    return false;
+    return InvalidOption(error, "switching system has no modes, expected at least one");
   }
   for (int l = 0; l < num_modes(); ++l) {
     const std::string where = "mode " + std::to_string(l) + ": ";
     const SwitchingMode& mode = modes[l];
-    if (!mode.model.IsValid(error)) {
-      *error = where + *error;
-      return false;
-    }
+    if (!mode.model.IsValid(error)) return InvalidOption(error, where + *error);
     if (mode.model.output_dim() != modes[0].model.output_dim()) {
-      *error = where + "has " + std::to_string(mode.model.output_dim()) +
-               " outputs, mode 0 has " + std::to_string(modes[0].model.output_dim());
-      return false;
+      return InvalidOption(error, where + "has " + std::to_string(mode.model.output_dim()) +
+                                      " outputs, mode 0 has " +
+                                      std::to_string(modes[0].model.output_dim()));
     }
     if (mode.model.input_dim() != modes[0].model.input_dim()) {
-      *error = where + "has " + std::to_string(mode.model.input_dim()) +
-               " inputs, mode 0 has " + std::to_string(modes[0].model.input_dim());
-      return false;
+      return InvalidOption(error, where + "has " + std::to_string(mode.model.input_dim()) +
+                                      " inputs, mode 0 has " +
+                                      std::to_string(modes[0].model.input_dim()));
     }
     for (size_t i = 0; i < mode.initial_states.size(); ++i) {
       if (mode.initial_states[i].size() != mode.model.state_dim()) {
-        *error = where + "initial state " + std::to_string(i) + " has size " +
-                 std::to_string(mode.initial_states[i].size()) + ", expected " +
-                 std::to_string(mode.model.state_dim());
-        return false;
+        return InvalidOption(error, where + "initial state " + std::to_string(i) + " has size " +
+                                        std::to_string(mode.initial_states[i].size()) +
+                                        ", expected " + std::to_string(mode.model.state_dim()));
       }
       if (!mode.initial_states[i].allFinite()) {
-        *error = where + "initial state " + std::to_string(i) + " has a non-finite entry";
-        return false;
+        return InvalidOption(
+            error, where + "initial state " + std::to_string(i) + " has a non-finite entry");
       }
     }
     if (mode.reset_matrix.size() > 0 || mode.reset_offset.size() > 0) {
@@ -62,21 +58,20 @@ bool SwitchingSystem::IsValid(std::string* error) const {
       if (mode.reset_matrix.rows() != next_dim ||
           mode.reset_matrix.cols() != mode.model.state_dim() ||
           mode.reset_offset.size() != next_dim) {
-        *error = where + "reset map must be " + std::to_string(next_dim) + " x " +
-                 std::to_string(mode.model.state_dim()) + " with an offset of size " +
-                 std::to_string(next_dim);
-        return false;
+        return InvalidOption(error, where + "reset map must be " + std::to_string(next_dim) +
+                                        " x " + std::to_string(mode.model.state_dim()) +
+                                        " with an offset of size " + std::to_string(next_dim));
       }
       if (!mode.reset_matrix.allFinite() || !mode.reset_offset.allFinite()) {
-        *error = where + "reset map has a non-finite entry";
-        return false;
+        return InvalidOption(error, where + "reset map has a non-finite entry");
       }
     }
     if (!std::isfinite(mode.length_mean) || mode.length_mean < 0.0 ||
         !std::isfinite(mode.length_stddev) || mode.length_stddev < 0.0) {
-      *error = where + "segment length mean and standard deviation must be finite and "
-                       "non-negative";
-      return false;
+      return InvalidOption(error,
+                           where +
+                               "segment length mean and standard deviation must be finite and "
+                               "non-negative");
     }
   }
   return true;
@@ -141,17 +136,10 @@ Status SimulateSchedule(const SwitchingSystem& system,
 
 bool SynthesisOptions::IsValid(std::string* error) const {
   CHECK(error != nullptr);
-  if (frames < 1) {
-    *error = "synthesis frames must be >= 1";
-    return false;
-  }
-  if (first_mode < 0) {
-    *error = "synthesis first_mode must be >= 0";
-    return false;
-  }
+  if (frames < 1) return InvalidOption(error, "synthesis frames must be >= 1");
+  if (first_mode < 0) return InvalidOption(error, "synthesis first_mode must be >= 0");
   if (min_segment_length < 1) {
-    *error = "synthesis min_segment_length must be >= 1";
-    return false;
+    return InvalidOption(error, "synthesis min_segment_length must be >= 1");
   }
   return true;
 }

@@ -13,6 +13,7 @@
 
 #include "slds/gait/paired_bootstrap.h"
 #include "slds/mocap/kinematics.h"
+#include "slds/models/enum_names.h"
 #include "slds/models/file_util.h"
 #include "slds/models/gnuplot.h"
 
@@ -110,18 +111,18 @@ Status ComparisonIntervals(const PredictionErrors& errors, const std::string& ga
 
 }  // namespace
 
+constexpr EnumName<AblationProtocol> kAblationProtocolNames[] = {
+    {AblationProtocol::kLeaveOneClipOut, "clip"},
+    {AblationProtocol::kLeaveOneSubjectOut, "subject"}};
+
 const char* AblationProtocolName(AblationProtocol protocol) {
-  return protocol == AblationProtocol::kLeaveOneSubjectOut ? "subject" : "clip";
+  return NameOf(kAblationProtocolNames, protocol, "clip");
 }
 
 Status ParseAblationProtocol(const std::string& name, AblationProtocol* protocol) {
   CHECK(protocol != nullptr);
-  if (name == "clip") {
-    *protocol = AblationProtocol::kLeaveOneClipOut;
-  } else if (name == "subject") {
-    *protocol = AblationProtocol::kLeaveOneSubjectOut;
-  } else {
-    return Status::Error("protocol \"" + name + "\": expected clip or subject");
+  if (!ParseName(kAblationProtocolNames, name, protocol)) {
+    return Status::Error("protocol \"" + name + "\": expected " + NameList(kAblationProtocolNames));
   }
   return Status::Ok();
 }

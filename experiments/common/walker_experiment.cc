@@ -16,6 +16,7 @@
 #include "slds/estimation/switching_refinement.h"
 #include "slds/models/file_util.h"
 #include "slds/models/gnuplot.h"
+#include "slds/models/option_checks.h"
 
 namespace slds {
 namespace {
@@ -309,25 +310,22 @@ std::string Fixed(double value, int digits) {
 bool WalkerExperimentOptions::IsValid(std::string* error) const {
   if (!walker.IsValid(error)) return false;
   if (walker.steps < 3) {
-    *error = "steps must be >= 3 (each mode needs segments), got " +
-             std::to_string(walker.steps);
-    return false;
+    return InvalidOption(error, "steps must be >= 3 (each mode needs segments), got " +
+                                    std::to_string(walker.steps));
   }
   if (state_dim < 1) {
-    *error = "state_dim must be >= 1, got " + std::to_string(state_dim);
-    return false;
+    return InvalidOption(error, "state_dim must be >= 1, got " + std::to_string(state_dim));
   }
   if (block_rows < 0) {
-    *error = "block_rows must be >= 0, got " + std::to_string(block_rows);
-    return false;
+    return InvalidOption(error, "block_rows must be >= 0, got " + std::to_string(block_rows));
   }
   if (detection_block_rows < 1) {
-    *error = "detection_block_rows must be >= 1, got " + std::to_string(detection_block_rows);
-    return false;
+    return InvalidOption(
+        error, "detection_block_rows must be >= 1, got " + std::to_string(detection_block_rows));
   }
   if (near_switch_window < 0) {
-    *error = "near_switch_window must be >= 0, got " + std::to_string(near_switch_window);
-    return false;
+    return InvalidOption(
+        error, "near_switch_window must be >= 0, got " + std::to_string(near_switch_window));
   }
   return true;
 }
