@@ -164,10 +164,12 @@ bool GaitEvaluateOptions::IsValid(std::string* error) const {
   return true;
 }
 
-Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
-                        const GaitEvaluateOptions& raw_options, PredictionErrors* errors,
-                        ClipPredictions* predictions) {
-  CHECK(errors != nullptr);
+namespace {
+
+// The options at the clip's rate after the checks: frame counts of the options are frames
+// at 120 Hz (CMU), converted to the same times at the clip's rate.
+Status EvaluationOptionsForClip(const GaitModel& model, const GaitClip& clip,
+                                const GaitEvaluateOptions& raw_options, GaitEvaluateOptions* options) {
   std::string error;
   if (!raw_options.IsValid(&error)) return Status::Error("GaitEvaluateOptions: " + error);
   if (clip.sample_rate_hz != model.sample_rate_hz) {
@@ -176,150 +178,215 @@ Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
                   clip.sample_rate_hz, model.sample_rate_hz);
     return Status::Error(clip.spec.amc_path + buffer + " (resample the clip first)");
   }
-  // Frame counts of the options are frames at 120 Hz (CMU): the same times at this rate.
-  GaitEvaluateOptions options = raw_options;
-  options.near_radius = FramesAtRate(raw_options.near_radius, clip.sample_rate_hz, 0);
-  options.first_frame = FramesAtRate(raw_options.first_frame, clip.sample_rate_hz, 0);
+  *options = raw_options;
+  options->near_radius = FramesAtRate(raw_options.near_radius, clip.sample_rate_hz, 0);
+  options->first_frame = FramesAtRate(raw_options.first_frame, clip.sample_rate_hz, 0);
   if (clip.angle_names != model.channels) {
     return Status::Error(clip.spec.amc_path + ": channels differ from the model's (" +
                          std::to_string(clip.angle_names.size()) + " vs " +
                          std::to_string(model.channels.size()) + ")");
   }
-  const Eigen::MatrixXd& angles = clip.angles;
-  const int T = clip.num_frames();
-  const Eigen::MatrixXd y = model.Project(angles);
-  ClipSegmentation segmentation;
+  return Status::Ok();
+}
+
+// The clip's segments: from the contacts detected online when the options ask for them and
+// the model segments by contacts ("robust"), otherwise as the model segments training clips.
+Status SegmentForEvaluation(const GaitModel& model, const GaitClip& clip, const GaitEvaluateOptions& options,
+                            ClipSegmentation* segmentation) {
   if (options.online_contacts && model.segmentation == "robust") {
     std::vector<GaitEvent> events;
     std::vector<int> reported_at;
     SLDS_RETURN_IF_ERROR(DetectClipEventsOnline(clip, std::max(1, model.switch_latency), &events, &reported_at));
-    SLDS_RETURN_IF_ERROR(SegmentFromEvents(events, model.mode_events, clip.num_frames(),
-                                           MinSegmentFrames(clip.sample_rate_hz),
-                                           &segmentation));
-  } else {
-    SLDS_RETURN_IF_ERROR(SegmentWithModel(model, clip, &segmentation));
+    return SegmentFromEvents(events, model.mode_events, clip.num_frames(), MinSegmentFrames(clip.sample_rate_hz),
+                             segmentation);
   }
-  const std::vector<int>& horizons = options.horizons;
-  ClipPredictions all;
+  return SegmentWithModel(model, clip, segmentation);
+}
 
+// The clip split at the model's subspace: what the subspace predictors predict and what
+// they leave out.
+struct SubspaceSplit {
+  Eigen::MatrixXd y;                     // the components, d x T
+  Eigen::MatrixXd floor;                 // y reconstructed, channels x T
   // What lies outside the model's subspace, carried from frame t to the predictions
   // made at t (column t of each horizon's matrix).
-  const Eigen::MatrixXd floor = model.Reconstruct(y);
-  const std::vector<Eigen::MatrixXd> carried = CarriedResiduals(angles - floor, options, clip.sample_rate_hz);
-  // Inside the subspace: the models predict y - offset (offset the mean of y over the last
-  // whole gait cycles, the person's posture in the components; zero when
+  std::vector<Eigen::MatrixXd> carried;
+  // Inside the subspace: the models predict y_in = y - offset (offset the mean of y over the
+  // last whole gait cycles, the person's posture in the components; zero when
   // subspace_offset_cycles is 0) and the offset is added back to what they predict at t.
-  Eigen::MatrixXd offset = Eigen::MatrixXd::Zero(y.rows(), T);
-  if (options.subspace_offset_cycles > 0.0) {
-    double cycle = 0.0;
-    for (const SwitchingMode& mode : model.switching.modes) cycle += mode.length_mean;
-    const int window = std::max(1, static_cast<int>(std::lround(options.subspace_offset_cycles * cycle)));
-    if (window <= T) {
-      offset.rightCols(T - window + 1) = CausalWindowMean(y, window).rightCols(T - window + 1);
-    }
-  }
-  const Eigen::MatrixXd y_in = y - offset;
-  auto reconstruct = [&](const std::vector<Eigen::MatrixXd>& components) {
+  Eigen::MatrixXd offset;
+  Eigen::MatrixXd y_in;
+
+  // Joint angles from predicted components, per horizon.
+  std::vector<Eigen::MatrixXd> Reconstruct(const GaitModel& model,
+                                           const std::vector<Eigen::MatrixXd>& components) const {
     std::vector<Eigen::MatrixXd> out;
     for (size_t h = 0; h < components.size(); ++h) {
       out.push_back(model.Reconstruct(components[h] + offset) + carried[h]);
     }
     return out;
-  };
+  }
+};
+
+SubspaceSplit SplitAtSubspace(const GaitModel& model, const GaitClip& clip, const GaitEvaluateOptions& options) {
+  SubspaceSplit split;
+  const int T = clip.num_frames();
+  split.y = model.Project(clip.angles);
+  split.floor = model.Reconstruct(split.y);
+  split.carried = CarriedResiduals(clip.angles - split.floor, options, clip.sample_rate_hz);
+  split.offset = Eigen::MatrixXd::Zero(split.y.rows(), T);
+  if (options.subspace_offset_cycles > 0.0) {
+    double cycle = 0.0;
+    for (const SwitchingMode& mode : model.switching.modes) cycle += mode.length_mean;
+    const int window = std::max(1, static_cast<int>(std::lround(options.subspace_offset_cycles * cycle)));
+    if (window <= T) {
+      split.offset.rightCols(T - window + 1) = CausalWindowMean(split.y, window).rightCols(T - window + 1);
+    }
+  }
+  split.y_in = split.y - split.offset;
+  return split;
+}
+
+SwitchingPredictorOptions SwitchingOptionsFor(const GaitModel& model, const GaitEvaluateOptions& options) {
   SwitchingPredictorOptions switching_options;
   switching_options.switch_latency = model.switch_latency;
   switching_options.predict_switches = options.predict_switches;
-  std::vector<Eigen::MatrixXd> switching;
+  return switching_options;
+}
+
+// "switching" (its components in *switching) and, with clock_diagnostics, the switching
+// predictor under each contact schedule.
+Status AddSwitchingPredictions(const GaitModel& model, const GaitClip& clip, const GaitEvaluateOptions& options,
+                               const ClipSegmentation& segmentation, const SubspaceSplit& split,
+                               std::vector<Eigen::MatrixXd>* switching, ClipPredictions* all) {
+  const std::vector<int>& horizons = options.horizons;
   if (options.contact_clock) {
     ContactClockOptions clock = options.clock;
     clock.switch_latency = model.switch_latency;
-    SLDS_RETURN_IF_ERROR(PredictAheadContactClock(model.switching, y_in, segmentation.switches,
-                                                  segmentation.segment_modes, horizons, clock, &switching)
+    SLDS_RETURN_IF_ERROR(PredictAheadContactClock(model.switching, split.y_in, segmentation.switches,
+                                                  segmentation.segment_modes, horizons, clock, switching)
                              .WithContext(clip.name()));
   } else {
-    SLDS_RETURN_IF_ERROR(PredictAheadSwitching(model.switching, y_in, segmentation.switches,
+    SLDS_RETURN_IF_ERROR(PredictAheadSwitching(model.switching, split.y_in, segmentation.switches,
                                                segmentation.segment_modes, horizons,
-                                               switching_options, &switching)
+                                               SwitchingOptionsFor(model, options), switching)
                              .WithContext(clip.name()));
   }
-  all["switching"] = reconstruct(switching);
-  if (options.clock_diagnostics) {
-    // The switching predictor's contact schedule, part by part (gait/contact_clock.h).
-    struct ClockRow { const char* name; ContactClockSource source; int points; };
-    for (const ClockRow& row : {ClockRow{"switching_mean_point", ContactClockSource::kTrainingMean, 1},
-                                ClockRow{"switching_mean_expect", ContactClockSource::kTrainingMean, 5},
-                                ClockRow{"switching_clip_point", ContactClockSource::kClipSteps, 1},
-                                ClockRow{"switching_clip_expect", ContactClockSource::kClipSteps, 5},
-                                ClockRow{"switching_oracle", ContactClockSource::kOracle, 1}}) {
-      ContactClockOptions clock;
-      clock.source = row.source;
-      clock.quadrature_points = row.points;
-      clock.switch_latency = model.switch_latency;
-      std::vector<Eigen::MatrixXd> p;
-      SLDS_RETURN_IF_ERROR(PredictAheadContactClock(model.switching, y_in, segmentation.switches,
-                                                    segmentation.segment_modes, horizons, clock, &p)
-                               .WithContext(clip.name()));
-      all[row.name] = reconstruct(p);
-    }
+  (*all)["switching"] = split.Reconstruct(model, *switching);
+  if (!options.clock_diagnostics) return Status::Ok();
+  // The switching predictor's contact schedule, part by part (gait/contact_clock.h).
+  struct ClockRow { const char* name; ContactClockSource source; int points; };
+  for (const ClockRow& row : {ClockRow{"switching_mean_point", ContactClockSource::kTrainingMean, 1},
+                              ClockRow{"switching_mean_expect", ContactClockSource::kTrainingMean, 5},
+                              ClockRow{"switching_clip_point", ContactClockSource::kClipSteps, 1},
+                              ClockRow{"switching_clip_expect", ContactClockSource::kClipSteps, 5},
+                              ClockRow{"switching_oracle", ContactClockSource::kOracle, 1}}) {
+    ContactClockOptions clock;
+    clock.source = row.source;
+    clock.quadrature_points = row.points;
+    clock.switch_latency = model.switch_latency;
+    std::vector<Eigen::MatrixXd> p;
+    SLDS_RETURN_IF_ERROR(PredictAheadContactClock(model.switching, split.y_in, segmentation.switches,
+                                                  segmentation.segment_modes, horizons, clock, &p)
+                             .WithContext(clip.name()));
+    (*all)[row.name] = split.Reconstruct(model, p);
   }
-  all["linear"] = reconstruct(PredictAheadLinear(model.linear, y_in, model.linear_x0, horizons));
+  return Status::Ok();
+}
+
+// "linear", "var" and, with the model's phase template, "phase_template" (and with its
+// phase blend "switching" blended, "switching_unblended" the switching predictor's).
+Status AddSubspacePredictions(const GaitModel& model, const GaitClip& clip, const GaitEvaluateOptions& options,
+                              const ClipSegmentation& segmentation, const SubspaceSplit& split,
+                              const std::vector<Eigen::MatrixXd>& switching, ClipPredictions* all) {
+  const std::vector<int>& horizons = options.horizons;
+  const Eigen::MatrixXd& y_in = split.y_in;
+  (*all)["linear"] = split.Reconstruct(model, PredictAheadLinear(model.linear, y_in, model.linear_x0, horizons));
   const std::vector<Eigen::MatrixXd> var = PredictAheadLinear(
       model.var, y_in, AutoregressiveInitialState(model.var, y_in, model.var_order), horizons);
-  all["var"] = reconstruct(var);
-  if (!model.phase_template.empty()) {
-    // Before the clip's first known contact it has no phase and predicts as the VAR.
-    std::vector<Eigen::MatrixXd> phase;
-    SLDS_RETURN_IF_ERROR(PredictAheadPhaseTemplate(model.phase_template, y_in, segmentation.switches,
-                                                   segmentation.segment_modes, horizons,
-                                                   model.switch_latency, var, &phase)
-                             .WithContext(clip.name()));
-    all["phase_template"] = reconstruct(phase);
-    if (options.phase_blend && !model.phase_blend.empty()) {
-      // The template falls back to the switching prediction (not the VAR's) before the
-      // first known contact, as the blend was fitted (gait/held_out_blend.h).
-      std::vector<Eigen::MatrixXd> phase_of_switching, blended;
-      SLDS_RETURN_IF_ERROR(PredictAheadPhaseTemplate(model.phase_template, y_in, segmentation.switches,
-                                                     segmentation.segment_modes, horizons,
-                                                     model.switch_latency, switching, &phase_of_switching)
-                               .WithContext(clip.name()));
-      for (size_t h = 0; h < horizons.size(); ++h) {
-        blended.push_back(model.phase_blend.Combine(horizons[h], switching[h], phase_of_switching[h]));
-      }
-      all["switching_unblended"] = all["switching"];
-      all["switching"] = reconstruct(blended);
-    }
+  (*all)["var"] = split.Reconstruct(model, var);
+  if (model.phase_template.empty()) return Status::Ok();
+  // Before the clip's first known contact it has no phase and predicts as the VAR.
+  std::vector<Eigen::MatrixXd> phase;
+  SLDS_RETURN_IF_ERROR(PredictAheadPhaseTemplate(model.phase_template, y_in, segmentation.switches,
+                                                 segmentation.segment_modes, horizons,
+                                                 model.switch_latency, var, &phase)
+                           .WithContext(clip.name()));
+  (*all)["phase_template"] = split.Reconstruct(model, phase);
+  if (!options.phase_blend || model.phase_blend.empty()) return Status::Ok();
+  // The template falls back to the switching prediction (not the VAR's) before the
+  // first known contact, as the blend was fitted (gait/held_out_blend.h).
+  std::vector<Eigen::MatrixXd> phase_of_switching, blended;
+  SLDS_RETURN_IF_ERROR(PredictAheadPhaseTemplate(model.phase_template, y_in, segmentation.switches,
+                                                 segmentation.segment_modes, horizons,
+                                                 model.switch_latency, switching, &phase_of_switching)
+                           .WithContext(clip.name()));
+  for (size_t h = 0; h < horizons.size(); ++h) {
+    blended.push_back(model.phase_blend.Combine(horizons[h], switching[h], phase_of_switching[h]));
   }
-  all["zero_velocity"] = ZeroVelocityPredictions(angles, horizons);
+  (*all)["switching_unblended"] = (*all)["switching"];
+  (*all)["switching"] = split.Reconstruct(model, blended);
+  return Status::Ok();
+}
+
+// The joint-angle baselines: "zero_velocity", "full_var" (with the model's), "previous_stride",
+// "pca_floor" (the subspace's floor k frames ahead) and with a residual carry "pca_floor_carried".
+Status AddJointAnglePredictions(const GaitModel& model, const GaitClip& clip, const GaitEvaluateOptions& options,
+                                const SubspaceSplit& split, ClipPredictions* all) {
+  const Eigen::MatrixXd& angles = clip.angles;
+  const std::vector<int>& horizons = options.horizons;
+  const int T = clip.num_frames();
+  (*all)["zero_velocity"] = ZeroVelocityPredictions(angles, horizons);
   if (model.full_var.state_dim() > 0) {
     std::vector<Eigen::MatrixXd> full;
     SLDS_RETURN_IF_ERROR(PredictAheadFullVar(model.full_var, model.var_order, angles, horizons, &full)
                              .WithContext(clip.name()));
-    all["full_var"] = std::move(full);
+    (*all)["full_var"] = std::move(full);
   }
   const int min_period = static_cast<int>(std::lround(options.min_stride_seconds * clip.sample_rate_hz));
   const int max_period = static_cast<int>(std::lround(options.max_stride_seconds * clip.sample_rate_hz));
-  all["previous_stride"] = PreviousStridePredictions(angles, y, horizons, min_period, max_period);
+  (*all)["previous_stride"] = PreviousStridePredictions(angles, split.y, horizons, min_period, max_period);
   std::vector<Eigen::MatrixXd> floor_predictions, carried_floor_predictions;
   for (size_t h = 0; h < horizons.size(); ++h) {
     const int k = horizons[h];
     Eigen::MatrixXd p = Eigen::MatrixXd::Constant(angles.rows(), T, std::numeric_limits<double>::quiet_NaN());
-    if (k < T) p.leftCols(T - k) = floor.rightCols(T - k);
+    if (k < T) p.leftCols(T - k) = split.floor.rightCols(T - k);
     floor_predictions.push_back(p);
-    carried_floor_predictions.push_back(p + carried[h]);
+    carried_floor_predictions.push_back(p + split.carried[h]);
   }
-  all["pca_floor"] = floor_predictions;
-  if (options.residual_carry != ResidualCarry::kNone) all["pca_floor_carried"] = carried_floor_predictions;
+  (*all)["pca_floor"] = floor_predictions;
+  if (options.residual_carry != ResidualCarry::kNone) (*all)["pca_floor_carried"] = carried_floor_predictions;
+  return Status::Ok();
+}
 
-  const std::vector<bool> near = NearSwitchMask(T, ReferenceHeelStrikes(clip), options.near_radius);
+}  // namespace
+
+Status EvaluateGaitClip(const GaitModel& model, const GaitClip& clip,
+                        const GaitEvaluateOptions& raw_options, PredictionErrors* errors,
+                        ClipPredictions* predictions) {
+  CHECK(errors != nullptr);
+  GaitEvaluateOptions options;
+  SLDS_RETURN_IF_ERROR(EvaluationOptionsForClip(model, clip, raw_options, &options));
+  ClipSegmentation segmentation;
+  SLDS_RETURN_IF_ERROR(SegmentForEvaluation(model, clip, options, &segmentation));
+  const SubspaceSplit split = SplitAtSubspace(model, clip, options);
+  ClipPredictions all;
+  std::vector<Eigen::MatrixXd> switching;
+  SLDS_RETURN_IF_ERROR(AddSwitchingPredictions(model, clip, options, segmentation, split, &switching, &all));
+  SLDS_RETURN_IF_ERROR(AddSubspacePredictions(model, clip, options, segmentation, split, switching, &all));
+  SLDS_RETURN_IF_ERROR(AddJointAnglePredictions(model, clip, options, split, &all));
+
+  const std::vector<int>& horizons = options.horizons;
+  const std::vector<bool> near = NearSwitchMask(clip.num_frames(), ReferenceHeelStrikes(clip), options.near_radius);
   for (const auto& [name, list] : all) {
     for (size_t h = 0; h < horizons.size(); ++h) {
-      errors->Add(name, horizons[h], list[h], angles, options.first_frame, near);
+      errors->Add(name, horizons[h], list[h], clip.angles, options.first_frame, near);
     }
   }
   if (options.predictive_sds) {
     // Added after the errors: "switching_sd" and "linear_sd" are not predictions.
-    SLDS_RETURN_IF_ERROR(PredictiveSds(model, y, segmentation.switches, segmentation.segment_modes,
-                                       horizons, switching_options, &all)
+    SLDS_RETURN_IF_ERROR(PredictiveSds(model, split.y, segmentation.switches, segmentation.segment_modes,
+                                       horizons, SwitchingOptionsFor(model, options), &all)
                              .WithContext(clip.name()));
   }
   if (predictions != nullptr) *predictions = std::move(all);

@@ -39,7 +39,6 @@ const KnownLongFunction kKnownLongFunctions[] = {
     {"mocap/realism.cc", "Status ComputeRealism(", 159},
     {"mocap/motion.cc", "Status ParseAmc(", 151},
     {"gait/contact_clock.cc", "Status PredictAheadContactClock(", 189},
-    {"gait/gait_evaluation.cc", "Status EvaluateGaitClip(", 161},
 };
 
 // The listed length for a long function, or 0 when it is not listed.
