@@ -62,7 +62,8 @@ std::string FramesText(const std::vector<int>& frames) {
   return out.str();
 }
 
-int Main() {
+// The flag checks (exit 2 naming the flag); the input file's name for messages.
+std::string CheckFlagsOrExit() {
   const bool bvh = !FLAGS_bvh.empty();
   if (bvh && (!FLAGS_asf.empty() || !FLAGS_amc.empty())) {
     ExitWithFlagError("bvh", "give either --bvh or --asf with --amc, not both");
@@ -79,7 +80,112 @@ int Main() {
   if (FLAGS_filmstrip_frames < 1 || FLAGS_filmstrip_frames > 100) {
     ExitWithFlagError("filmstrip_frames", "expected an integer in [1, 100]");
   }
+  return input;
+}
 
+// The clip (BVH or ASF/AMC) and its skeleton map (--skeleton_map or a built-in one).
+void ReadClipOrExit(const std::string& input, Skeleton* skeleton, Motion* motion, BvhSkeletonSummary* bvh_summary,
+                    SkeletonMap* map) {
+  if (!FLAGS_bvh.empty()) {
+    ExitIfError(ReadBvhClip(FLAGS_bvh, BvhSkeletonOptions(), skeleton, motion, bvh_summary));
+  } else {
+    ExitIfError(ReadAsfAmc(FLAGS_asf, FLAGS_amc, skeleton, motion));
+    motion->sample_rate_hz = FLAGS_sample_rate_hz;
+  }
+  if (FLAGS_skeleton_map.empty()) {
+    ExitIfError(FindSkeletonMap(*skeleton, map).WithContext(input));
+  } else {
+    ExitIfError(ReadSkeletonMap(FLAGS_skeleton_map, map));
+    ExitIfError(CheckSkeletonMap(*skeleton, *map).WithContext(input));
+  }
+}
+
+// The contact reference's keys and lines ("contacts_error" when there is none).
+void AddContacts(const Skeleton& skeleton, const JointPositions& joints, const Motion& motion, const SkeletonMap& map,
+                 ContactReference* reference, nlohmann::json* summary, std::ostringstream* text) {
+  ContactReferenceOptions reference_options;
+  ApplySkeletonMap(map, &reference_options);
+  const Status contacts =
+      motion.num_frames() >= 3 ? ComputeContactReference(skeleton, joints, motion.sample_rate_hz,
+                                                         reference_options, reference)
+                               : Status::Error("contact reference: fewer than 3 frames");
+  if (!contacts.ok()) {
+    (*summary)["contacts_error"] = contacts.message();
+    *text << "contacts: not available (" << contacts.message() << ")\n";
+    return;
+  }
+  std::vector<int> strikes = reference->Frames(ContactKind::kHeelStrike);
+  std::vector<double> steps;
+  for (size_t i = 1; i < strikes.size(); ++i) {
+    steps.push_back((strikes[i] - strikes[i - 1]) / motion.sample_rate_hz);
+  }
+  double mean_step = 0.0;
+  for (const double s : steps) mean_step += s / steps.size();
+  nlohmann::json contact_intervals = nlohmann::json::array();
+  for (const ContactInterval& c : reference->contacts) {
+    contact_intervals.push_back({{"begin", c.begin}, {"end", c.end}, {"side", SideName(c.side)}});
+  }
+  (*summary)["events"] = EventsJson(*reference);
+  (*summary)["heel_strikes"] = strikes;
+  (*summary)["step_times_s"] = steps;
+  if (!steps.empty()) (*summary)["mean_step_time_s"] = mean_step;  // left out: no two strikes
+  (*summary)["contacts"] = contact_intervals;
+  *text << "contacts: " << reference->BriefReport() << "\n";
+  for (const Side side : {Side::kLeft, Side::kRight}) {
+    *text << "  " << SideName(side) << " heel strikes: "
+          << FramesText(reference->Frames(ContactKind::kHeelStrike, side)) << "; toe-offs: "
+          << FramesText(reference->Frames(ContactKind::kToeOff, side)) << "\n";
+  }
+  if (!steps.empty()) *text << "  mean step time " << mean_step << " s\n";
+}
+
+// The realism figures' keys and line ("realism_error" when there are none).
+void AddRealism(const Skeleton& skeleton, const JointPositions& joints, const Motion& motion, const SkeletonMap& map,
+                nlohmann::json* summary, std::ostringstream* text) {
+  RealismOptions realism_options;
+  ApplySkeletonMap(map, &realism_options);
+  RealismSummary realism;
+  const Status realism_status =
+      motion.num_frames() >= 3 ? ComputeRealism(skeleton, joints, motion.sample_rate_hz, realism_options,
+                                                &realism)
+                               : Status::Error("realism: fewer than 3 frames");
+  if (realism_status.ok()) {
+    (*summary)["realism"] = {{"skating_mean_mps", realism.skating_mean_mps},
+                             {"skating_p95_mps", realism.skating_p95_mps},
+                             {"penetration_mean_m", realism.penetration_mean_m},
+                             {"penetration_max_m", realism.penetration_max_m},
+                             {"contact_frames", realism.contact_frames},
+                             {"floor", {realism.floor[0], realism.floor[1], realism.floor[2]}}};
+    *text << "realism: " << realism.BriefReport() << "\n";
+  } else {
+    (*summary)["realism_error"] = realism_status.message();
+    *text << "realism: not available (" << realism_status.message() << ")\n";
+  }
+}
+
+// --filmstrip_png, --plot_png and --bvh_out.
+void WriteFiguresOrExit(const std::string& input, const Skeleton& skeleton, const Motion& motion,
+                        const ContactReference& reference, const std::vector<std::string>& plot_channels,
+                        Outputs* outputs) {
+  if (!FLAGS_filmstrip_png.empty()) {
+    FilmstripOptions options;
+    options.num_frames = FLAGS_filmstrip_frames;
+    options.title = input;
+    ExitIfError(RenderFilmstrip(skeleton, motion, options, outputs->Path("filmstrip_png")));
+  }
+  if (!FLAGS_plot_png.empty()) {
+    Sequence sequence;
+    ExitIfError(MotionToSequence(skeleton, motion, &sequence));
+    ChannelPlotOptions options;
+    options.channels = plot_channels;
+    options.title = input;
+    ExitIfError(RenderChannelPlot(sequence, reference, options, outputs->Path("plot_png")));
+  }
+  if (!FLAGS_bvh_out.empty()) ExitIfError(WriteBvh(outputs->Path("bvh_out"), skeleton, motion));
+}
+
+int Main() {
+  const std::string input = CheckFlagsOrExit();
   Outputs outputs;
   outputs.Declare("summary_json", FLAGS_summary_json);
   outputs.Declare("filmstrip_png", FLAGS_filmstrip_png);
@@ -89,19 +195,8 @@ int Main() {
   Skeleton skeleton;
   Motion motion;
   BvhSkeletonSummary bvh_summary;
-  if (bvh) {
-    ExitIfError(ReadBvhClip(FLAGS_bvh, BvhSkeletonOptions(), &skeleton, &motion, &bvh_summary));
-  } else {
-    ExitIfError(ReadAsfAmc(FLAGS_asf, FLAGS_amc, &skeleton, &motion));
-    motion.sample_rate_hz = FLAGS_sample_rate_hz;
-  }
   SkeletonMap map;
-  if (FLAGS_skeleton_map.empty()) {
-    ExitIfError(FindSkeletonMap(skeleton, &map).WithContext(input));
-  } else {
-    ExitIfError(ReadSkeletonMap(FLAGS_skeleton_map, &map));
-    ExitIfError(CheckSkeletonMap(skeleton, map).WithContext(input));
-  }
+  ReadClipOrExit(input, &skeleton, &motion, &bvh_summary, &map);
   std::vector<std::string> plot_channels;
   if (FLAGS_plot_channels.empty()) {
     for (const std::string& c : map.DetectionChannels()) plot_channels.push_back(c);
@@ -144,83 +239,16 @@ int Main() {
        << " s at " << motion.sample_rate_hz << " Hz, speed " << speed << " m/s\n"
        << "angle continuity: " << continuity.BriefReport() << "\n"
        << "skeleton map: " << map.name << "\n";
-  if (bvh) {
+  if (!FLAGS_bvh.empty()) {
     summary["bvh"] = FLAGS_bvh;
     summary["bvh_conversion"] = bvh_summary.BriefReport();
     summary["metres_per_unit"] = bvh_summary.metres_per_unit;
     text << "bvh: " << bvh_summary.BriefReport() << "\n";
   }
-  ContactReferenceOptions reference_options;
-  ApplySkeletonMap(map, &reference_options);
-  RealismOptions realism_options;
-  ApplySkeletonMap(map, &realism_options);
-
   ContactReference reference;
-  const Status contacts =
-      frames >= 3 ? ComputeContactReference(skeleton, joints, motion.sample_rate_hz,
-                                            reference_options, &reference)
-                  : Status::Error("contact reference: fewer than 3 frames");
-  if (contacts.ok()) {
-    std::vector<int> strikes = reference.Frames(ContactKind::kHeelStrike);
-    std::vector<double> steps;
-    for (size_t i = 1; i < strikes.size(); ++i) {
-      steps.push_back((strikes[i] - strikes[i - 1]) / motion.sample_rate_hz);
-    }
-    double mean_step = 0.0;
-    for (const double s : steps) mean_step += s / steps.size();
-    nlohmann::json contact_intervals = nlohmann::json::array();
-    for (const ContactInterval& c : reference.contacts) {
-      contact_intervals.push_back({{"begin", c.begin}, {"end", c.end}, {"side", SideName(c.side)}});
-    }
-    summary["events"] = EventsJson(reference);
-    summary["heel_strikes"] = strikes;
-    summary["step_times_s"] = steps;
-    if (!steps.empty()) summary["mean_step_time_s"] = mean_step;  // left out: no two strikes
-    summary["contacts"] = contact_intervals;
-    text << "contacts: " << reference.BriefReport() << "\n";
-    for (const Side side : {Side::kLeft, Side::kRight}) {
-      text << "  " << SideName(side) << " heel strikes: "
-           << FramesText(reference.Frames(ContactKind::kHeelStrike, side)) << "; toe-offs: "
-           << FramesText(reference.Frames(ContactKind::kToeOff, side)) << "\n";
-    }
-    if (!steps.empty()) text << "  mean step time " << mean_step << " s\n";
-  } else {
-    summary["contacts_error"] = contacts.message();
-    text << "contacts: not available (" << contacts.message() << ")\n";
-  }
-  RealismSummary realism;
-  const Status realism_status =
-      frames >= 3 ? ComputeRealism(skeleton, joints, motion.sample_rate_hz, realism_options,
-                                   &realism)
-                  : Status::Error("realism: fewer than 3 frames");
-  if (realism_status.ok()) {
-    summary["realism"] = {{"skating_mean_mps", realism.skating_mean_mps},
-                          {"skating_p95_mps", realism.skating_p95_mps},
-                          {"penetration_mean_m", realism.penetration_mean_m},
-                          {"penetration_max_m", realism.penetration_max_m},
-                          {"contact_frames", realism.contact_frames},
-                          {"floor", {realism.floor[0], realism.floor[1], realism.floor[2]}}};
-    text << "realism: " << realism.BriefReport() << "\n";
-  } else {
-    summary["realism_error"] = realism_status.message();
-    text << "realism: not available (" << realism_status.message() << ")\n";
-  }
-
-  if (!FLAGS_filmstrip_png.empty()) {
-    FilmstripOptions options;
-    options.num_frames = FLAGS_filmstrip_frames;
-    options.title = input;
-    ExitIfError(RenderFilmstrip(skeleton, motion, options, outputs.Path("filmstrip_png")));
-  }
-  if (!FLAGS_plot_png.empty()) {
-    Sequence sequence;
-    ExitIfError(MotionToSequence(skeleton, motion, &sequence));
-    ChannelPlotOptions options;
-    options.channels = plot_channels;
-    options.title = input;
-    ExitIfError(RenderChannelPlot(sequence, reference, options, outputs.Path("plot_png")));
-  }
-  if (!FLAGS_bvh_out.empty()) ExitIfError(WriteBvh(outputs.Path("bvh_out"), skeleton, motion));
+  AddContacts(skeleton, joints, motion, map, &reference, &summary, &text);
+  AddRealism(skeleton, joints, motion, map, &summary, &text);
+  WriteFiguresOrExit(input, skeleton, motion, reference, plot_channels, &outputs);
   WriteSummaryOrExit(FLAGS_summary_json, summary);
   outputs.CommitOrExit();
   if (!FLAGS_quiet) std::cout << text.str();

@@ -105,16 +105,8 @@ nlohmann::json DetectOnline(const slds::DetectionInput& input,
           {"stride_frames", detector.stride_frames()}};
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  slds::ParseFlagsOrExit("Detects contact switches in a motion.", &argc, &argv);
-  slds::RequireFlagsOrExit({});  // its own checks name what is missing
-  slds::DetectionInputOptions input_options;
-  input_options.input = FLAGS_input;
-  input_options.asf = FLAGS_asf;
-  input_options.skeleton_map = FLAGS_skeleton_map;
-  input_options.sample_rate_hz = FLAGS_sample_rate_hz;
+// The detector's options from the flags (exits 2 on a bad one; the channels default later).
+slds::SwitchDetectorOptions DetectorOptionsOrExit() {
   slds::SwitchDetectorOptions options;
   if (!slds::ParseDetectionMethod(FLAGS_method, &options.method)) {
     slds::ExitWithFlagError("method", "expected robust, paper or hip_extremum, got '" +
@@ -151,66 +143,50 @@ int main(int argc, char** argv) {
   if (!FLAGS_channels.empty()) {
     options.channels = slds::ParseStringListOrExit("channels", FLAGS_channels);
   }
-  std::vector<int> reference;
-  if (!FLAGS_reference.empty()) {
-    reference = slds::ParseIntListOrExit("reference", FLAGS_reference);
-    for (int frame : reference) {
-      if (frame < 0) slds::ExitWithFlagError("reference", "expected frame numbers >= 0");
-    }
-  }
-  slds::Outputs outputs;
-  outputs.Declare("residual_csv", FLAGS_residual_csv);
-  outputs.Declare("figure_png", FLAGS_figure_png);
-  outputs.Declare("summary_json", FLAGS_summary_json);
-  outputs.OpenOrExit();
-  slds::DetectionInput input;
-  slds::ExitIfError(slds::ReadDetectionInput(input_options, &input));
-  if (options.channels.empty()) options.channels = input.default_channels;
-  if (input.is_amc) {
-    options.gait_channels = input.gait_channels;
-    options.gait_signs = input.gait_signs;
-  }
-  // The block Hankel matrices and their factorization: about 4 copies of (2 i q + 1) x T.
-  slds::CheckMemoryOrExit("block_rows", 4.0 * 8.0 * (2.0 * FLAGS_block_rows *
-                                                     options.channels.size() + 1.0) *
-                                            input.sequence.num_frames());
-  if (reference.empty()) reference = input.reference_heel_strikes;
+  return options;
+}
 
-  if (FLAGS_online) {
-    std::vector<int> strikes;
-    nlohmann::json summary = DetectOnline(input, options, &strikes);
-    summary["input"] = FLAGS_input;
-    summary["method"] = "robust";
-    summary["online"] = true;
-    summary["latency"] = FLAGS_latency;
-    summary["switches"] = strikes;
-    summary["block_rows"] = FLAGS_block_rows;
-    summary["frames"] = input.sequence.num_frames();
+// The "reference" and "score" summary keys of detected against reference (none when the
+// reference is empty).
+void AddScoreOrExit(const std::vector<int>& detected, const std::vector<int>& reference, nlohmann::json* summary) {
+  if (reference.empty()) return;
+  slds::SwitchScoreOptions score_options;
+  score_options.tolerance = FLAGS_tolerance;
+  slds::SwitchScore score;
+  slds::ExitIfError(slds::ScoreSwitches(detected, reference, score_options, &score));
+  (*summary)["reference"] = reference;
+  (*summary)["score"] = {{"tolerance", FLAGS_tolerance}, {"precision", score.precision},
+                         {"recall", score.recall}, {"f1", score.f1},
+                         {"offset_mean", score.offset_mean}, {"offset_sd", score.offset_sd}};
+}
+
+// --online: the streaming detector's summary and report.
+int RunOnline(const slds::DetectionInput& input, const slds::SwitchDetectorOptions& options,
+              const std::vector<int>& reference, slds::Outputs* outputs) {
+  std::vector<int> strikes;
+  nlohmann::json summary = DetectOnline(input, options, &strikes);
+  summary["input"] = FLAGS_input;
+  summary["method"] = "robust";
+  summary["online"] = true;
+  summary["latency"] = FLAGS_latency;
+  summary["switches"] = strikes;
+  summary["block_rows"] = FLAGS_block_rows;
+  summary["frames"] = input.sequence.num_frames();
   summary["sample_rate_hz"] = input.sequence.sample_rate_hz;
-    summary["sample_rate_hz"] = input.sequence.sample_rate_hz;
-    summary["threshold"] = 0.0;
-    summary["channels"] = options.gait_channels;
-    summary["used_gait_cues"] = true;
-    if (!reference.empty()) {
-      slds::SwitchScoreOptions score_options;
-      score_options.tolerance = FLAGS_tolerance;
-      slds::SwitchScore score;
-      slds::ExitIfError(slds::ScoreSwitches(strikes, reference, score_options, &score));
-      summary["reference"] = reference;
-      summary["score"] = {{"tolerance", FLAGS_tolerance}, {"precision", score.precision},
-                          {"recall", score.recall}, {"f1", score.f1},
-                          {"offset_mean", score.offset_mean}, {"offset_sd", score.offset_sd}};
-    }
-    slds::WriteSummaryOrExit(FLAGS_summary_json, summary);
-    std::cout << strikes.size() << " heel strikes online (latency " << FLAGS_latency
-              << "), gait " << summary["gait"].get<std::string>() << "\n";
-    outputs.CommitOrExit();
-    return 0;
-  }
-  slds::SwitchDetection detection;
-  slds::ExitIfError(slds::DetectSwitches(input.sequence, options, &detection)
-                        .WithContext(FLAGS_input));
+  summary["threshold"] = 0.0;
+  summary["channels"] = options.gait_channels;
+  summary["used_gait_cues"] = true;
+  AddScoreOrExit(strikes, reference, &summary);
+  slds::WriteSummaryOrExit(FLAGS_summary_json, summary);
+  std::cout << strikes.size() << " heel strikes online (latency " << FLAGS_latency
+            << "), gait " << summary["gait"].get<std::string>() << "\n";
+  outputs->CommitOrExit();
+  return 0;
+}
 
+// The summary of an offline detection (without the score).
+nlohmann::json DetectionJson(const slds::DetectionInput& input, const slds::SwitchDetectorOptions& options,
+                             const slds::SwitchDetection& detection) {
   nlohmann::json summary;
   summary["input"] = FLAGS_input;
   summary["method"] = slds::DetectionMethodName(options.method);
@@ -245,16 +221,12 @@ int main(int argc, char** argv) {
     }
     summary["cue_frames"] = cues;
   }
-  if (!reference.empty()) {
-    slds::SwitchScoreOptions score_options;
-    score_options.tolerance = FLAGS_tolerance;
-    slds::SwitchScore score;
-    slds::ExitIfError(slds::ScoreSwitches(detection.switches, reference, score_options, &score));
-    summary["reference"] = reference;
-    summary["score"] = {{"tolerance", FLAGS_tolerance}, {"precision", score.precision},
-                        {"recall", score.recall}, {"f1", score.f1},
-                        {"offset_mean", score.offset_mean}, {"offset_sd", score.offset_sd}};
-  }
+  return summary;
+}
+
+// --residual_csv and --figure_png.
+void WriteResidualOutputsOrExit(const slds::DetectionInput& input, const slds::SwitchDetection& detection,
+                                const std::vector<int>& reference, slds::Outputs* outputs) {
   if (!FLAGS_residual_csv.empty()) {
     std::string text = "sample,residual\n";
     for (int s = 0; s < detection.residual.signal.size(); ++s) {
@@ -262,7 +234,7 @@ int main(int argc, char** argv) {
       std::snprintf(line, sizeof(line), "%d,%.17g\n", s, detection.residual.signal(s));
       text += line;
     }
-    slds::ExitIfError(slds::WriteFileAtomically(outputs.Path("residual_csv"), text));
+    slds::ExitIfError(slds::WriteFileAtomically(outputs->Path("residual_csv"), text));
   }
   if (!FLAGS_figure_png.empty()) {
     slds::DetectionFigure figure;
@@ -272,8 +244,53 @@ int main(int argc, char** argv) {
     figure.residual = detection.residual.signal;
     figure.detected = detection.switches;
     figure.reference = reference;
-    slds::ExitIfError(slds::RenderDetectionFigure(figure, outputs.Path("figure_png")));
+    slds::ExitIfError(slds::RenderDetectionFigure(figure, outputs->Path("figure_png")));
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  slds::ParseFlagsOrExit("Detects contact switches in a motion.", &argc, &argv);
+  slds::RequireFlagsOrExit({});  // its own checks name what is missing
+  slds::DetectionInputOptions input_options;
+  input_options.input = FLAGS_input;
+  input_options.asf = FLAGS_asf;
+  input_options.skeleton_map = FLAGS_skeleton_map;
+  input_options.sample_rate_hz = FLAGS_sample_rate_hz;
+  slds::SwitchDetectorOptions options = DetectorOptionsOrExit();
+  std::vector<int> reference;
+  if (!FLAGS_reference.empty()) {
+    reference = slds::ParseIntListOrExit("reference", FLAGS_reference);
+    for (int frame : reference) {
+      if (frame < 0) slds::ExitWithFlagError("reference", "expected frame numbers >= 0");
+    }
+  }
+  slds::Outputs outputs;
+  outputs.Declare("residual_csv", FLAGS_residual_csv);
+  outputs.Declare("figure_png", FLAGS_figure_png);
+  outputs.Declare("summary_json", FLAGS_summary_json);
+  outputs.OpenOrExit();
+  slds::DetectionInput input;
+  slds::ExitIfError(slds::ReadDetectionInput(input_options, &input));
+  if (options.channels.empty()) options.channels = input.default_channels;
+  if (input.is_amc) {
+    options.gait_channels = input.gait_channels;
+    options.gait_signs = input.gait_signs;
+  }
+  // The block Hankel matrices and their factorization: about 4 copies of (2 i q + 1) x T.
+  slds::CheckMemoryOrExit("block_rows", 4.0 * 8.0 * (2.0 * FLAGS_block_rows *
+                                                     options.channels.size() + 1.0) *
+                                            input.sequence.num_frames());
+  if (reference.empty()) reference = input.reference_heel_strikes;
+  if (FLAGS_online) return RunOnline(input, options, reference, &outputs);
+
+  slds::SwitchDetection detection;
+  slds::ExitIfError(slds::DetectSwitches(input.sequence, options, &detection)
+                        .WithContext(FLAGS_input));
+  nlohmann::json summary = DetectionJson(input, options, detection);
+  AddScoreOrExit(detection.switches, reference, &summary);
+  WriteResidualOutputsOrExit(input, detection, reference, &outputs);
   slds::WriteSummaryOrExit(FLAGS_summary_json, summary);
   outputs.CommitOrExit();
   std::cout << detection.BriefReport() << "\n";

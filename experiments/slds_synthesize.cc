@@ -100,7 +100,8 @@ void DeclareModelInputs(const GaitModel& model, const std::string& model_path, O
   }
 }
 
-int Run() {
+// The synthesis options from the flags (exits 2 on a bad one).
+GaitSynthesisOptions SynthesisOptionsOrExit() {
   if (FLAGS_model.empty()) ExitWithFlagError("model", "a gait model JSON is required");
   if (FLAGS_filmstrip_frames < 1) {
     ExitWithFlagError("filmstrip_frames", "expected an integer >= 1");
@@ -129,93 +130,98 @@ int Run() {
   if (!options.IsValid(&error)) {
     ExitWithFlagError(error.substr(0, error.find(' ')), error);
   }
-  Outputs outputs;
+  return options;
+}
+
+// Declares the outputs, reads and checks --model (a BVH-skeleton model writes no AMC) and
+// opens the outputs.
+void ReadModelOrExit(Outputs* outputs, GaitModel* model) {
   for (const char* flag : {"amc_out", "bvh_out", "linear_amc_out", "filmstrip_png",
                            "linear_filmstrip_png", "training_filmstrip_png", "raw_amc_out",
                            "comparison_filmstrip_png", "foot_plot_png", "training_foot_plot_png",
                            "animation_gif", "summary_json"}) {
-    outputs.Declare(flag, gflags::GetCommandLineFlagInfoOrDie(flag).current_value);
+    outputs->Declare(flag, gflags::GetCommandLineFlagInfoOrDie(flag).current_value);
   }
-  GaitModel model;
-  ExitIfError(ReadGaitModel(FLAGS_model, &model));
-  ExitIfError(CheckGaitModelForUse(model, FLAGS_allow_unstable).WithContext(FLAGS_model));
+  ExitIfError(ReadGaitModel(FLAGS_model, model));
+  ExitIfError(CheckGaitModelForUse(*model, FLAGS_allow_unstable).WithContext(FLAGS_model));
   // A model learned on BVH clips has a BVH skeleton: AMC needs an ASF one.
-  if (!model.training_asf.empty() && model.training_asf[0].empty()) {
+  if (!model->training_asf.empty() && model->training_asf[0].empty()) {
     for (const char* flag : {"amc_out", "raw_amc_out", "linear_amc_out"}) {
       if (!gflags::GetCommandLineFlagInfoOrDie(flag).current_value.empty()) {
         ExitWithFlagError(flag, "the model's training skeleton is a BVH one (" +
-                                    model.training_amc[0] + "): write --bvh_out instead");
+                                    model->training_amc[0] + "): write --bvh_out instead");
       }
     }
   }
-  DeclareModelInputs(model, FLAGS_model, &outputs);
-  outputs.OpenOrExit();
+  DeclareModelInputs(*model, FLAGS_model, outputs);
+  outputs->OpenOrExit();
+}
 
-  GaitSynthesisResult result;
-  const Status status = SynthesizeGait(model, DirectoryOf(FLAGS_model), options, &result);
-  // An old file's warning joins a refusal's one line, or is printed once the run succeeds.
-  const std::string old_file = model.format_warning.empty() ? "" : " (" + model.format_warning + ")";
-  if (!status.ok()) ExitWithInputError(FLAGS_model + ": " + status.message() + old_file);
-  if (!old_file.empty()) std::cerr << "warning: " << FLAGS_model << ":" << old_file << "\n";
-
+// --amc_out, --raw_amc_out, --linear_amc_out and --bvh_out.
+void WriteMotionsOrExit(const GaitSynthesisResult& result, Outputs* outputs) {
   const Motion& written = FLAGS_write_raw ? result.raw_motion : result.motion;
   if (!FLAGS_amc_out.empty()) {
-    ExitIfError(WriteAmc(outputs.Path("amc_out"), result.skeleton, written));
+    ExitIfError(WriteAmc(outputs->Path("amc_out"), result.skeleton, written));
   }
   if (!FLAGS_raw_amc_out.empty()) {
-    ExitIfError(WriteAmc(outputs.Path("raw_amc_out"), result.skeleton, result.raw_motion));
+    ExitIfError(WriteAmc(outputs->Path("raw_amc_out"), result.skeleton, result.raw_motion));
   }
   if (!FLAGS_linear_amc_out.empty() && result.has_linear) {
-    ExitIfError(WriteAmc(outputs.Path("linear_amc_out"), result.skeleton,
+    ExitIfError(WriteAmc(outputs->Path("linear_amc_out"), result.skeleton,
                          FLAGS_write_raw ? result.linear_raw_motion : result.linear_motion));
   }
   if (!FLAGS_bvh_out.empty()) {
-    ExitIfError(WriteBvh(outputs.Path("bvh_out"), result.skeleton, written));
+    ExitIfError(WriteBvh(outputs->Path("bvh_out"), result.skeleton, written));
   }
-  const auto filmstrip = [&result](const Motion& motion, const std::string& title,
-                                   const std::string& png) {
-    if (png.empty()) return;
-    FilmstripOptions options;
-    for (int k = 0; k < FLAGS_filmstrip_frames; ++k) {
-      const int frame = k * FLAGS_filmstrip_step;
-      if (frame < motion.num_frames()) options.frames.push_back(frame);
-    }
-    options.title = title + " (every " + std::to_string(FLAGS_filmstrip_step) + " frames)";
-    ExitIfError(RenderFilmstrip(result.skeleton, motion, options, png));
-  };
-  filmstrip(result.motion,
-            "Switching model synthesis, seed " + std::to_string(FLAGS_seed),
-            outputs.Path("filmstrip_png"));
-  if (result.has_linear) {
-    filmstrip(result.linear_motion, "Linear model synthesis", outputs.Path("linear_filmstrip_png"));
+}
+
+// A filmstrip of motion every --filmstrip_step frames into png (none when png is empty).
+void FilmstripOrExit(const GaitSynthesisResult& result, const Motion& motion, const std::string& title,
+                     const std::string& png) {
+  if (png.empty()) return;
+  FilmstripOptions options;
+  for (int k = 0; k < FLAGS_filmstrip_frames; ++k) {
+    const int frame = k * FLAGS_filmstrip_step;
+    if (frame < motion.num_frames()) options.frames.push_back(frame);
   }
-  // Figures of the training clip need its file (the model file holds only its realism).
+  options.title = title + " (every " + std::to_string(FLAGS_filmstrip_step) + " frames)";
+  ExitIfError(RenderFilmstrip(result.skeleton, motion, options, png));
+}
+
+// The first training clip into *training when a figure needs it (the model file holds only
+// its realism), and its filmstrip; false when it is not read. A figure that needs it exits 2
+// when it cannot be read; the animation goes on without it.
+bool ReadTrainingMotionOrExit(const GaitModel& model, const GaitSynthesisResult& result, Outputs* outputs,
+                              Motion* training) {
   const bool training_figures = !FLAGS_training_filmstrip_png.empty() ||
                                 !FLAGS_comparison_filmstrip_png.empty() ||
                                 !FLAGS_training_foot_plot_png.empty();
-  Motion training;
-  bool has_training_motion = false;
-  if ((training_figures || !FLAGS_animation_gif.empty()) && result.has_training) {
-    const Status read = model.training_asf.empty()
-                            ? Status::Error("the model names no training clip")
-                            : ReadAmc(result.training_amc, result.skeleton, &training);
-    has_training_motion = read.ok();
-    if (!read.ok() && training_figures) {
-      for (const char* flag : {"training_filmstrip_png", "comparison_filmstrip_png", "training_foot_plot_png"}) {
-        if (!gflags::GetCommandLineFlagInfoOrDie(flag).current_value.empty()) {
-          ExitWithFlagError(flag, "needs the first training clip, which cannot be read: " + read.message());
-        }
+  if (!((training_figures || !FLAGS_animation_gif.empty()) && result.has_training)) return false;
+  const Status read = model.training_asf.empty()
+                          ? Status::Error("the model names no training clip")
+                          : ReadAmc(result.training_amc, result.skeleton, training);
+  const bool has_training_motion = read.ok();
+  if (!read.ok() && training_figures) {
+    for (const char* flag : {"training_filmstrip_png", "comparison_filmstrip_png", "training_foot_plot_png"}) {
+      if (!gflags::GetCommandLineFlagInfoOrDie(flag).current_value.empty()) {
+        ExitWithFlagError(flag, "needs the first training clip, which cannot be read: " + read.message());
       }
     }
-    if (!read.ok()) {
-      std::cerr << "warning: --animation_gif: the training clip cannot be read (" << read.message()
-                << "); the animation shows the syntheses only\n";
-    }
-    training.sample_rate_hz = model.sample_rate_hz;
-    if (has_training_motion) {
-      filmstrip(training, "Training clip " + result.training_amc, outputs.Path("training_filmstrip_png"));
-    }
   }
+  if (!read.ok()) {
+    std::cerr << "warning: --animation_gif: the training clip cannot be read (" << read.message()
+              << "); the animation shows the syntheses only\n";
+  }
+  training->sample_rate_hz = model.sample_rate_hz;
+  if (has_training_motion) {
+    FilmstripOrExit(result, *training, "Training clip " + result.training_amc, outputs->Path("training_filmstrip_png"));
+  }
+  return has_training_motion;
+}
+
+// --animation_gif and --comparison_filmstrip_png (training: empty without has_training_motion).
+void WriteComparisonFiguresOrExit(const GaitSynthesisResult& result, const Motion& training,
+                                  bool has_training_motion, Outputs* outputs) {
   if (!FLAGS_animation_gif.empty()) {
     std::vector<AnimationPanel> panels;
     const Eigen::Vector3d floor = result.realism.floor;
@@ -226,7 +232,7 @@ int Run() {
       panels.push_back({&result.skeleton, FLAGS_write_raw ? &result.linear_raw_motion : &result.linear_motion,
                         floor, "linear"});
     }
-    ExitIfError(RenderAnimation(panels, AnimationOptions(), outputs.Path("animation_gif")));
+    ExitIfError(RenderAnimation(panels, AnimationOptions(), outputs->Path("animation_gif")));
   }
   if (!FLAGS_comparison_filmstrip_png.empty() && has_training_motion) {
     FilmstripOptions top, bottom;
@@ -241,15 +247,20 @@ int Run() {
                    (result.planted && !FLAGS_write_raw ? ", planted" : ", raw");
     ExitIfError(RenderFilmstripComparison(result.skeleton, training, top, result.skeleton,
                                           FLAGS_write_raw ? result.raw_motion : result.motion,
-                                          bottom, outputs.Path("comparison_filmstrip_png")));
+                                          bottom, outputs->Path("comparison_filmstrip_png")));
   }
+}
+
+// --foot_plot_png and --training_foot_plot_png.
+void WriteFootPlotsOrExit(const GaitModel& model, const GaitSynthesisResult& result, const Motion& training,
+                          bool has_training_motion, Outputs* outputs) {
   FootPlotOptions feet;
   feet.floor = result.realism.floor;
   if (!FLAGS_foot_plot_png.empty()) {
     feet.title = std::string("Switching model synthesis, seed ") + std::to_string(FLAGS_seed) +
                  (result.planted ? ": planted feet, schedule's stance shaded" : ": raw");
     ExitIfError(RenderFootPlot(result.skeleton, result.motion, result.contacts, feet,
-                               outputs.Path("foot_plot_png")));
+                               outputs->Path("foot_plot_png")));
   }
   if (!FLAGS_training_foot_plot_png.empty() && has_training_motion) {
     ContactMask stance;
@@ -259,8 +270,33 @@ int Run() {
     }
     feet.title = "Training clip " + FileStem(result.training_amc) + ": low-and-slow contact shaded";
     ExitIfError(RenderFootPlot(result.skeleton, training, stance, feet,
-                               outputs.Path("training_foot_plot_png")));
+                               outputs->Path("training_foot_plot_png")));
   }
+}
+
+int Run() {
+  const GaitSynthesisOptions options = SynthesisOptionsOrExit();
+  Outputs outputs;
+  GaitModel model;
+  ReadModelOrExit(&outputs, &model);
+
+  GaitSynthesisResult result;
+  const Status status = SynthesizeGait(model, DirectoryOf(FLAGS_model), options, &result);
+  // An old file's warning joins a refusal's one line, or is printed once the run succeeds.
+  const std::string old_file = model.format_warning.empty() ? "" : " (" + model.format_warning + ")";
+  if (!status.ok()) ExitWithInputError(FLAGS_model + ": " + status.message() + old_file);
+  if (!old_file.empty()) std::cerr << "warning: " << FLAGS_model << ":" << old_file << "\n";
+
+  WriteMotionsOrExit(result, &outputs);
+  FilmstripOrExit(result, result.motion, "Switching model synthesis, seed " + std::to_string(FLAGS_seed),
+                  outputs.Path("filmstrip_png"));
+  if (result.has_linear) {
+    FilmstripOrExit(result, result.linear_motion, "Linear model synthesis", outputs.Path("linear_filmstrip_png"));
+  }
+  Motion training;
+  const bool has_training_motion = ReadTrainingMotionOrExit(model, result, &outputs, &training);
+  WriteComparisonFiguresOrExit(result, training, has_training_motion, &outputs);
+  WriteFootPlotsOrExit(model, result, training, has_training_motion, &outputs);
   nlohmann::json summary = GaitSynthesisJson(options, result);
   summary["model"] = FLAGS_model;
   WriteSummaryOrExit(FLAGS_summary_json, summary);

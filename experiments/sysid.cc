@@ -167,8 +167,9 @@ nlohmann::json UncertaintyJson(const InvariantFunction& f, const Eigen::VectorXd
   return {{"eigenvalues", eigenvalues}, {"fit_simulation_sd", sd(last - 1)}, {"fit_one_step_sd", sd(last)}};
 }
 
-int Run() {
-  const auto start = std::chrono::steady_clock::now();
+// The flag checks in their order (the first failing one exits 2): the Jacobians of --pem and
+// the subspace weighting; the outputs are declared and opened among them.
+void CheckFlagsOrExit(Outputs* outputs, JacobianMethod* jacobian, SubspaceWeighting* weighting) {
   if (FLAGS_input.empty()) ExitWithFlagError("input", "required (a numeric matrix file)");
   if (FLAGS_y_cols.empty()) ExitWithFlagError("y_cols", "required (0-based output columns)");
   if (FLAGS_block_rows < 2) ExitWithFlagError("block_rows", "expected an integer >= 2");
@@ -180,14 +181,13 @@ int Run() {
   CheckFlagRangeOrExit("order", FLAGS_order, 0, 1000);
   CheckFlagRangeOrExit("max_order", FLAGS_max_order, 0, 1000);
   CheckFlagRangeOrExit("pem_iterations", FLAGS_pem_iterations, 1, 100000);
-  Outputs outputs;
-  outputs.Declare("model_out", FLAGS_model_out);
-  outputs.Declare("summary_json", FLAGS_summary_json);
-  outputs.OpenOrExit();
+  outputs->Declare("model_out", FLAGS_model_out);
+  outputs->Declare("summary_json", FLAGS_summary_json);
+  outputs->OpenOrExit();
   if (FLAGS_num_threads < 1) ExitWithFlagError("num_threads", "expected an integer >= 1");
   if (FLAGS_timing_repeats < 1) ExitWithFlagError("timing_repeats", "expected an integer >= 1");
-  JacobianMethod jacobian = JacobianMethod::kAutodiff;
-  if (!ParseJacobianMethod(FLAGS_jacobian, &jacobian)) {
+  *jacobian = JacobianMethod::kAutodiff;
+  if (!ParseJacobianMethod(FLAGS_jacobian, jacobian)) {
     ExitWithFlagError("jacobian", "expected autodiff, analytic or compressed, got '" +
                                       FLAGS_jacobian + "'");
   }
@@ -197,10 +197,21 @@ int Run() {
   // Each replicate identifies and refines again: 15 ms of CPU on dryer (1000 rows), about
   // 1 s on evaporator (6305 rows, 3 x 3).
   CheckFlagRangeOrExit("bootstrap_replicates", FLAGS_bootstrap_replicates, 0, 200);
-  SubspaceOptions options;
-  if (!ParseSubspaceWeighting(FLAGS_weighting, &options.weighting)) {
+  if (!ParseSubspaceWeighting(FLAGS_weighting, weighting)) {
     ExitWithFlagError("weighting", "expected n4sid, moesp or cva, got '" + FLAGS_weighting + "'");
   }
+}
+
+// The estimation and validation parts of the file, means removed, and the estimation
+// segments identified together.
+struct SysidData {
+  bool has_input = false;
+  Eigen::MatrixXd y_est, u_est, y_val, u_val;
+  std::vector<Eigen::MatrixXd> ys, us;  // us empty without inputs
+  int dropped = 0;                      // estimation rows in a dropped short remainder
+};
+
+SysidData ReadDataOrExit() {
   const std::vector<int> y_cols = ParseIntListOrExit("y_cols", FLAGS_y_cols);
   const std::vector<int> u_cols =
       FLAGS_u_cols.empty() ? std::vector<int>() : ParseIntListOrExit("u_cols", FLAGS_u_cols);
@@ -221,33 +232,127 @@ int Run() {
           ? estimation
           : ParseRowsOrExit("validation_rows", FLAGS_validation_rows,
                             static_cast<int>(table.rows()));
-  Eigen::MatrixXd y_est = Columns(table, y_cols, estimation);
-  Eigen::MatrixXd u_est = Columns(table, u_cols, estimation);
-  Eigen::MatrixXd y_val = Columns(table, y_cols, validation);
-  Eigen::MatrixXd u_val = Columns(table, u_cols, validation);
+  SysidData data;
+  data.has_input = !u_cols.empty();
+  data.y_est = Columns(table, y_cols, estimation);
+  data.u_est = Columns(table, u_cols, estimation);
+  data.y_val = Columns(table, y_cols, validation);
+  data.u_val = Columns(table, u_cols, validation);
   if (FLAGS_remove_means) {
-    const Eigen::VectorXd y_mean = y_est.rowwise().mean();
-    const Eigen::VectorXd u_mean = u_est.rowwise().mean();
-    y_est.colwise() -= y_mean;
-    y_val.colwise() -= y_mean;
-    if (!u_cols.empty()) {
-      u_est.colwise() -= u_mean;
-      u_val.colwise() -= u_mean;
+    const Eigen::VectorXd y_mean = data.y_est.rowwise().mean();
+    const Eigen::VectorXd u_mean = data.u_est.rowwise().mean();
+    data.y_est.colwise() -= y_mean;
+    data.y_val.colwise() -= y_mean;
+    if (data.has_input) {
+      data.u_est.colwise() -= u_mean;
+      data.u_val.colwise() -= u_mean;
     }
   }
-  std::vector<Eigen::MatrixXd> ys, us;
-  int dropped = 0;
-  const int T = static_cast<int>(y_est.cols());
+  const int T = static_cast<int>(data.y_est.cols());
   const int length = FLAGS_segment_length > 0 ? FLAGS_segment_length : T;
   for (int begin = 0; begin < T; begin += length) {
     const int count = std::min(length, T - begin);
     if (count < 2 * FLAGS_block_rows && begin > 0) {
-      dropped += count;
+      data.dropped += count;
       continue;
     }
-    ys.push_back(y_est.middleCols(begin, count));
-    if (!u_cols.empty()) us.push_back(u_est.middleCols(begin, count));
+    data.ys.push_back(data.y_est.middleCols(begin, count));
+    if (data.has_input) data.us.push_back(data.u_est.middleCols(begin, count));
   }
+  return data;
+}
+
+// The "bootstrap" summary key: the parametric bootstrap of the refined models (each
+// replicate identified at their order, then refined quietly).
+nlohmann::json BootstrapJsonOrExit(const SysidData& data, const SubspaceOptions& options,
+                                   const PredictionErrorOptions& pem_options,
+                                   const std::vector<PemSegment>& segments,
+                                   const std::vector<AffineStateSpace>& models,
+                                   const std::vector<Eigen::VectorXd>& x0, const InvariantFunction& f) {
+  const AffineStateSpace& model = models[0];
+  BootstrapOptions bootstrap_options;
+  bootstrap_options.replicates = FLAGS_bootstrap_replicates;
+  bootstrap_options.seed = FLAGS_bootstrap_seed;
+  const IdentifyFunction identify = [&](const std::vector<PemSegment>& simulated,
+                                        std::vector<AffineStateSpace>* estimate) {
+    std::vector<Eigen::MatrixXd> sim_y, sim_u;
+    for (const PemSegment& segment : simulated) {
+      sim_y.push_back(segment.y);
+      if (data.has_input) sim_u.push_back(segment.u);
+    }
+    // Identified at the estimate's order: an automatic order could differ per
+    // replicate, and the invariants compare like with like.
+    SubspaceOptions fixed_order = options;
+    fixed_order.order = model.state_dim();
+    SubspaceResult start;
+    SLDS_RETURN_IF_ERROR(IdentifySubspace(sim_y, sim_u, fixed_order, &start));
+    *estimate = {start.model};
+    std::vector<Eigen::VectorXd> sim_x0;
+    PredictionErrorOptions quiet = pem_options;
+    quiet.log_progress = false;
+    PredictionErrorSummary ignored;
+    return RefinePredictionError(simulated, quiet, estimate, &sim_x0, &ignored);
+  };
+  BootstrapResult bootstrap;
+  ExitIfError(ParametricBootstrap(segments, models, x0, f, identify, bootstrap_options, &bootstrap)
+                  .WithContext("bootstrap"));
+  // Standard deviations over the replicates that are not identification failures
+  // (estimation/parameter_covariance.h); "all_replicates" keeps every one.
+  nlohmann::json json = UncertaintyJson(f, bootstrap.mean, bootstrap.inlier_sd, model.state_dim());
+  json["all_replicates"] = UncertaintyJson(f, bootstrap.mean, bootstrap.sd, model.state_dim());
+  json["replicates"] = FLAGS_bootstrap_replicates - bootstrap.failed;
+  json["failed"] = bootstrap.failed;
+  json["outliers"] = bootstrap.outliers;
+  return json;
+}
+
+// --pem: refines *model on the estimation segments, recomputes *fits and adds the
+// refinement's keys (and with --uncertainty the standard deviations) to *summary.
+void RefineOrExit(const SysidData& data, const SubspaceOptions& options, JacobianMethod jacobian,
+                  AffineStateSpace* model, Fits* fits, nlohmann::json* summary) {
+  std::vector<PemSegment> segments;
+  for (size_t s = 0; s < data.ys.size(); ++s) {
+    segments.push_back({data.ys[s], data.has_input ? data.us[s] : Eigen::MatrixXd(), 0});
+  }
+  PredictionErrorOptions pem_options;
+  pem_options.estimate_b = false;
+  pem_options.max_iterations = FLAGS_pem_iterations;
+  pem_options.log_progress = true;
+  pem_options.jacobian = jacobian;
+  pem_options.num_threads = FLAGS_num_threads;
+  std::vector<AffineStateSpace> models = {*model};
+  std::vector<Eigen::VectorXd> x0;
+  PredictionErrorSummary pem_summary;
+  ExitIfError(RefinePredictionError(segments, pem_options, &models, &x0, &pem_summary)
+                  .WithContext(FLAGS_input));
+  LOG(INFO) << pem_summary.BriefReport();
+  *model = models[0];
+  *fits = ComputeFits(*model, data.y_val, data.u_val);
+  (*summary)["pem_cost_initial"] = pem_summary.initial_cost;
+  (*summary)["pem_cost_final"] = pem_summary.final_cost;
+  (*summary)["pem_iterations"] = pem_summary.iterations;
+  (*summary)["pem_termination"] = pem_summary.termination;
+  if (!FLAGS_uncertainty) return;
+  const InvariantFunction f = SysidInvariants(*model, data.y_val, data.u_val);
+  ParameterCovarianceOptions covariance_options;
+  covariance_options.estimate_b = false;
+  InvariantCovariance covariance;
+  ExitIfError(EstimateInvariantCovariance(segments, models, x0, f, covariance_options, &covariance)
+                  .WithContext(FLAGS_input));
+  summary->update(UncertaintyJson(f, covariance.values, covariance.sd, model->state_dim()));
+  (*summary)["uncertainty_seconds"] = covariance.seconds;
+  if (FLAGS_bootstrap_replicates > 0) {
+    (*summary)["bootstrap"] = BootstrapJsonOrExit(data, options, pem_options, segments, models, x0, f);
+  }
+}
+
+int Run() {
+  const auto start = std::chrono::steady_clock::now();
+  Outputs outputs;
+  JacobianMethod jacobian = JacobianMethod::kAutodiff;
+  SubspaceOptions options;
+  CheckFlagsOrExit(&outputs, &jacobian, &options.weighting);
+  const SysidData data = ReadDataOrExit();
   options.order = FLAGS_order;
   options.max_order = FLAGS_max_order;
   options.block_rows = FLAGS_block_rows;
@@ -257,88 +362,19 @@ int Run() {
   double identification_seconds = std::numeric_limits<double>::infinity();
   for (int repeat = 0; repeat < FLAGS_timing_repeats; ++repeat) {
     const auto identify_start = std::chrono::steady_clock::now();
-    ExitIfError(IdentifySubspace(ys, us, options, &result).WithContext(FLAGS_input));
+    ExitIfError(IdentifySubspace(data.ys, data.us, options, &result).WithContext(FLAGS_input));
     identification_seconds = std::min(
         identification_seconds,
         std::chrono::duration<double>(std::chrono::steady_clock::now() - identify_start).count());
   }
   LOG(INFO) << result.summary.BriefReport();
-  const Fits subspace_fits = ComputeFits(result.model, y_val, u_val);
+  const Fits subspace_fits = ComputeFits(result.model, data.y_val, data.u_val);
   AffineStateSpace model = result.model;
   nlohmann::json summary;
   summary["subspace_fit_simulation"] = subspace_fits.simulation.mean();
   summary["subspace_fit_one_step"] = subspace_fits.one_step.mean();
   Fits fits = subspace_fits;
-  if (FLAGS_pem) {
-    std::vector<PemSegment> segments;
-    for (size_t s = 0; s < ys.size(); ++s) {
-      segments.push_back({ys[s], u_cols.empty() ? Eigen::MatrixXd() : us[s], 0});
-    }
-    PredictionErrorOptions pem_options;
-    pem_options.estimate_b = false;
-    pem_options.max_iterations = FLAGS_pem_iterations;
-    pem_options.log_progress = true;
-    pem_options.jacobian = jacobian;
-    pem_options.num_threads = FLAGS_num_threads;
-    std::vector<AffineStateSpace> models = {model};
-    std::vector<Eigen::VectorXd> x0;
-    PredictionErrorSummary pem_summary;
-    ExitIfError(RefinePredictionError(segments, pem_options, &models, &x0, &pem_summary)
-                    .WithContext(FLAGS_input));
-    LOG(INFO) << pem_summary.BriefReport();
-    model = models[0];
-    fits = ComputeFits(model, y_val, u_val);
-    summary["pem_cost_initial"] = pem_summary.initial_cost;
-    summary["pem_cost_final"] = pem_summary.final_cost;
-    summary["pem_iterations"] = pem_summary.iterations;
-    summary["pem_termination"] = pem_summary.termination;
-    if (FLAGS_uncertainty) {
-      const InvariantFunction f = SysidInvariants(model, y_val, u_val);
-      ParameterCovarianceOptions covariance_options;
-      covariance_options.estimate_b = false;
-      InvariantCovariance covariance;
-      ExitIfError(EstimateInvariantCovariance(segments, models, x0, f, covariance_options, &covariance)
-                      .WithContext(FLAGS_input));
-      summary.update(UncertaintyJson(f, covariance.values, covariance.sd, model.state_dim()));
-      summary["uncertainty_seconds"] = covariance.seconds;
-      if (FLAGS_bootstrap_replicates > 0) {
-        BootstrapOptions bootstrap_options;
-        bootstrap_options.replicates = FLAGS_bootstrap_replicates;
-        bootstrap_options.seed = FLAGS_bootstrap_seed;
-        const IdentifyFunction identify = [&](const std::vector<PemSegment>& simulated,
-                                              std::vector<AffineStateSpace>* estimate) {
-          std::vector<Eigen::MatrixXd> sim_y, sim_u;
-          for (const PemSegment& segment : simulated) {
-            sim_y.push_back(segment.y);
-            if (!u_cols.empty()) sim_u.push_back(segment.u);
-          }
-          // Identified at the estimate's order: an automatic order could differ per
-          // replicate, and the invariants compare like with like.
-          SubspaceOptions fixed_order = options;
-          fixed_order.order = model.state_dim();
-          SubspaceResult start;
-          SLDS_RETURN_IF_ERROR(IdentifySubspace(sim_y, sim_u, fixed_order, &start));
-          *estimate = {start.model};
-          std::vector<Eigen::VectorXd> sim_x0;
-          PredictionErrorOptions quiet = pem_options;
-          quiet.log_progress = false;
-          PredictionErrorSummary ignored;
-          return RefinePredictionError(simulated, quiet, estimate, &sim_x0, &ignored);
-        };
-        BootstrapResult bootstrap;
-        ExitIfError(ParametricBootstrap(segments, models, x0, f, identify, bootstrap_options, &bootstrap)
-                        .WithContext("bootstrap"));
-        // Standard deviations over the replicates that are not identification failures
-        // (estimation/parameter_covariance.h); "all_replicates" keeps every one.
-        nlohmann::json json = UncertaintyJson(f, bootstrap.mean, bootstrap.inlier_sd, model.state_dim());
-        json["all_replicates"] = UncertaintyJson(f, bootstrap.mean, bootstrap.sd, model.state_dim());
-        json["replicates"] = FLAGS_bootstrap_replicates - bootstrap.failed;
-        json["failed"] = bootstrap.failed;
-        json["outliers"] = bootstrap.outliers;
-        summary["bootstrap"] = json;
-      }
-    }
-  }
+  if (FLAGS_pem) RefineOrExit(data, options, jacobian, &model, &fits, &summary);
   if (!FLAGS_model_out.empty()) {
     // The shared model format: A, B, C, D, K (and b = 0, R) as nested row-major arrays.
     ExitIfError(WriteAffineStateSpace(model, outputs.Path("model_out")));
@@ -347,8 +383,8 @@ int Run() {
   summary["block_rows"] = result.summary.block_rows;
   summary["weighting"] = SubspaceWeightingName(options.weighting);
   summary["singular_values"] = result.summary.singular_values;
-  summary["segments"] = static_cast<int>(ys.size());
-  summary["dropped_rows"] = dropped;
+  summary["segments"] = static_cast<int>(data.ys.size());
+  summary["dropped_rows"] = data.dropped;
   summary["fit_simulation"] = fits.simulation.mean();
   summary["fit_one_step"] = fits.one_step.mean();
   summary["fit_simulation_per_output"] = FitsJson(fits.simulation);

@@ -564,6 +564,160 @@ Status SynthesizeLinear(const GaitModel& model, const GaitSynthesisOptions& opti
   return Status::Ok();
 }
 
+// out->skeleton: the model's own, or the first training clip's (BVH: from the clip; ASF:
+// its file); every model channel must be one of its channels (a channel the skeleton lacks
+// would be synthesized and then silently dropped).
+Status ReadSynthesisSkeleton(const GaitModel& model, const std::string& model_dir, GaitSynthesisResult* out) {
+  if (model.has_skeleton) {
+    out->skeleton = model.skeleton;
+  } else if (model.training_asf[0].empty()) {  // A BVH clip: the skeleton is in the file.
+    Motion unused;
+    SLDS_RETURN_IF_ERROR(ReadTrainingClip(model, 0, model_dir, &out->skeleton, &unused));
+  } else {
+    SLDS_RETURN_IF_ERROR(
+        ReadAsf(ResolveTrainingPath(model.training_asf[0], model_dir), &out->skeleton));
+  }
+  const std::vector<std::string> skeleton_channels = out->skeleton.ChannelNames();
+  for (const std::string& channel : model.channels) {
+    if (std::find(skeleton_channels.begin(), skeleton_channels.end(), channel) ==
+        skeleton_channels.end()) {
+      return Status::Error("channel '" + channel + "' is not a channel of the model's skeleton");
+    }
+  }
+  return Status::Ok();
+}
+
+// The first training clip, read only where the model file lacks what is needed: the
+// realism reference (files before version 3) or the old root map (version 1); false
+// when it was not read.
+Status ReadTrainingMotionIfNeeded(const GaitModel& model, const std::string& model_dir,
+                                  const GaitSynthesisOptions& options, bool modelled,
+                                  const GaitSynthesisResult& out, Motion* training, bool* has_training_motion) {
+  *has_training_motion = false;
+  if (((options.compare_training && !model.reference.present) || (options.regress_root && !modelled)) &&
+      !model.training_amc.empty()) {
+    if (model.training_asf[0].empty()) {
+      Skeleton unused;
+      SLDS_RETURN_IF_ERROR(ReadTrainingClip(model, 0, model_dir, &unused, training));
+    } else {
+      SLDS_RETURN_IF_ERROR(ReadAmc(out.training_amc, out.skeleton, training));
+    }
+    training->sample_rate_hz = model.sample_rate_hz;
+    *has_training_motion = true;
+  }
+  return Status::Ok();
+}
+
+// The switching trajectory: switched at the landings of the modelled root (switch_timing
+// contact, when the model has what it needs) or at drawn lengths (with a warning when
+// contact was asked for).
+Status DrawTrajectory(const GaitModel& model, const GaitSynthesisOptions& options, bool modelled,
+                      GaitSynthesisResult* out, SwitchingTrajectory* trajectory) {
+  out->switch_timing = options.switch_timing;
+  const double landing = model.reference.present ? model.reference.mean.landing_ankle_height_m
+                                                 : std::numeric_limits<double>::quiet_NaN();
+  if (options.switch_timing == "contact" && modelled && std::isfinite(landing)) {
+    return SynthesizeByContact(model, out->skeleton, options, landing, trajectory, &out->length_fallbacks);
+  }
+  if (options.switch_timing == "contact") {
+    out->switch_timing = "length";
+    out->switch_timing_warning =
+        modelled ? "switch_timing contact needs the training landing height (a version-3 model "
+                   "file); the drawn lengths were used"
+                 : "switch_timing contact needs the modelled root (a version-2 model, "
+                   "regress_root); the drawn lengths were used";
+  }
+  SynthesisOptions synthesis;
+  synthesis.frames = options.frames;
+  synthesis.seed = options.seed;
+  synthesis.first_mode = options.first_mode;
+  synthesis.add_innovations = options.add_innovations;
+  return Synthesize(model.switching, synthesis, trajectory);
+}
+
+// The trajectory as motion: switches blended, the root modelled (or regressed from the
+// training clip into *root_map, *root then pointing at it, or a line) and the feet
+// planted; *planting_options: options with the model's planting settings.
+Status TrajectoryToMotion(const GaitModel& model, const GaitSynthesisOptions& options, bool modelled,
+                          const SwitchingTrajectory& trajectory, const Motion& training, bool has_training_motion,
+                          GaitSynthesisResult* out, RootMap* root_map, const RootMap** root,
+                          GaitSynthesisOptions* planting_options) {
+  out->components = trajectory.outputs;
+  out->switches = trajectory.Switches();
+  out->modes = trajectory.modes;
+  std::vector<Eigen::VectorXd> segment_x0;
+  for (size_t s = 0; s < trajectory.modes.size(); ++s) {
+    segment_x0.push_back(model.switching.modes[trajectory.modes[s]]
+                             .initial_states[trajectory.initial_state_indices[s]]);
+  }
+  Eigen::MatrixXd features;
+  if (modelled) {
+    features = SwitchingRootFeatures(model, trajectory.segment_starts, trajectory.modes, segment_x0,
+                                     options.frames);
+  }
+  BlendSwitches(model, trajectory.segment_starts, trajectory.modes, segment_x0, options.switch_blend_frames,
+                &out->components, modelled ? &features : nullptr);
+  *root = nullptr;
+  out->root_source = modelled ? "modelled" : "line";
+  if (options.regress_root && !modelled && has_training_motion) {
+    SLDS_RETURN_IF_ERROR(FitRootMap(model, training, root_map));
+    *root = root_map;
+    out->root_source = "regressed";
+  }
+  SLDS_RETURN_IF_ERROR(ComponentsToMotion(model, out->skeleton, out->components, *root,
+                                          &out->raw_motion, &out->missing_channels));
+  if (modelled) SLDS_RETURN_IF_ERROR(ModelledRoot(model, out->skeleton, features, &out->raw_motion));
+  out->motion = out->raw_motion;
+  out->planted = options.plant_feet && model.root_motion.present;
+  *planting_options = options;
+  planting_options->planting.swing_clearance_m = model.root_motion.swing_clearance_m;
+  // What the model's own motion must do for a plant to be left alone: below the
+  // learned contact height and no faster than the training feet themselves skate.
+  if (options.leave_own_plants && model.reference.present) {
+    planting_options->planting.own_plant_height_m = model.root_motion.contact_height_m;
+    planting_options->planting.own_plant_speed_mps = model.reference.mean.skating_mean_mps;
+  }
+  if (out->planted) {
+    out->contacts = ScheduleContacts(model, trajectory.segment_starts, trajectory.modes, options.frames);
+    SLDS_RETURN_IF_ERROR(PlantFeet(out->skeleton, out->raw_motion, out->contacts, model.root_motion.floor,
+                                   model.root_motion.stance_height_m, planting_options->planting,
+                                   &out->motion, &out->planting));
+  }
+  return Status::Ok();
+}
+
+// The training reference (from the model file, or the training clip when it lacks one) and
+// the realism settings the syntheses are scored with: the training floor when there is a
+// reference, else a fitted floor.
+Status TrainingReference(const GaitModel& model, const std::string& model_dir, const GaitSynthesisOptions& options,
+                         const Motion& training, bool has_training_motion, GaitSynthesisResult* out,
+                         RealismOptions* realism) {
+  const bool stored_reference = model.reference.present;
+  *realism = options.realism;
+  realism->fit_floor = true;
+  out->floor_source = "fitted";
+  if (!(options.compare_training && (stored_reference || has_training_motion))) return Status::Ok();
+  if (stored_reference) {
+    out->training_realism = model.reference.first_clip;
+    out->training_mean_realism = model.reference.mean;
+    out->training_statistics = model.reference.statistics;
+    out->training_clips = model.reference.clips;
+    out->reference_source = "model file";
+  } else {
+    SLDS_RETURN_IF_ERROR(ComputeRealism(out->skeleton, training, *realism, &out->training_realism));
+    out->reference_source = "training files";
+  }
+  out->has_training = true;
+  realism->fit_floor = false;
+  realism->floor = out->training_realism.floor;
+  out->floor_source = "training";
+  if (options.compare_all_training) {
+    if (!stored_reference) SLDS_RETURN_IF_ERROR(TrainingMeans(model, model_dir, options.realism, out));
+    out->has_statistics = true;
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
@@ -583,24 +737,7 @@ Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
   }
   GaitSynthesisResult out;
   out.format_warning = model.format_warning;
-  if (model.has_skeleton) {
-    out.skeleton = model.skeleton;
-  } else if (model.training_asf[0].empty()) {  // A BVH clip: the skeleton is in the file.
-    Motion unused;
-    SLDS_RETURN_IF_ERROR(ReadTrainingClip(model, 0, model_dir, &out.skeleton, &unused));
-  } else {
-    SLDS_RETURN_IF_ERROR(
-        ReadAsf(ResolveTrainingPath(model.training_asf[0], model_dir), &out.skeleton));
-  }
-  // Every model channel must be one of the skeleton's (a channel the skeleton lacks
-  // would be synthesized and then silently dropped).
-  const std::vector<std::string> skeleton_channels = out.skeleton.ChannelNames();
-  for (const std::string& channel : model.channels) {
-    if (std::find(skeleton_channels.begin(), skeleton_channels.end(), channel) ==
-        skeleton_channels.end()) {
-      return Status::Error("channel '" + channel + "' is not a channel of the model's skeleton");
-    }
-  }
+  SLDS_RETURN_IF_ERROR(ReadSynthesisSkeleton(model, model_dir, &out));
   // The feet and legs of the training skeleton (CMU's names for a CMU skeleton).
   SkeletonMap skeleton_map;
   SLDS_RETURN_IF_ERROR(FindSkeletonMap(out.skeleton, &skeleton_map).WithContext("the model's skeleton"));
@@ -611,112 +748,19 @@ Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
   if (!model.training_amc.empty()) {
     out.training_amc = ResolveTrainingPath(model.training_amc[0], model_dir);
   }
-  // The training clip itself is read only where the model file lacks what is needed:
-  // the realism reference (files before version 3) or the old root map (version 1).
-  const bool stored_reference = model.reference.present;
   Motion training;
   bool has_training_motion = false;
-  if (((options.compare_training && !stored_reference) || (options.regress_root && !modelled)) &&
-      !model.training_amc.empty()) {
-    if (model.training_asf[0].empty()) {
-      Skeleton unused;
-      SLDS_RETURN_IF_ERROR(ReadTrainingClip(model, 0, model_dir, &unused, &training));
-    } else {
-      SLDS_RETURN_IF_ERROR(ReadAmc(out.training_amc, out.skeleton, &training));
-    }
-    training.sample_rate_hz = model.sample_rate_hz;
-    has_training_motion = true;
-  }
-
+  SLDS_RETURN_IF_ERROR(
+      ReadTrainingMotionIfNeeded(model, model_dir, options, modelled, out, &training, &has_training_motion));
   SwitchingTrajectory trajectory;
-  out.switch_timing = options.switch_timing;
-  const double landing = model.reference.present ? model.reference.mean.landing_ankle_height_m
-                                                 : std::numeric_limits<double>::quiet_NaN();
-  if (options.switch_timing == "contact" && modelled && std::isfinite(landing)) {
-    SLDS_RETURN_IF_ERROR(SynthesizeByContact(model, out.skeleton, options, landing, &trajectory,
-                                             &out.length_fallbacks));
-  } else {
-    if (options.switch_timing == "contact") {
-      out.switch_timing = "length";
-      out.switch_timing_warning =
-          modelled ? "switch_timing contact needs the training landing height (a version-3 model "
-                     "file); the drawn lengths were used"
-                   : "switch_timing contact needs the modelled root (a version-2 model, "
-                     "regress_root); the drawn lengths were used";
-    }
-    SynthesisOptions synthesis;
-    synthesis.frames = options.frames;
-    synthesis.seed = options.seed;
-    synthesis.first_mode = options.first_mode;
-    synthesis.add_innovations = options.add_innovations;
-    SLDS_RETURN_IF_ERROR(Synthesize(model.switching, synthesis, &trajectory));
-  }
-  out.components = trajectory.outputs;
-  out.switches = trajectory.Switches();
-  out.modes = trajectory.modes;
-  std::vector<Eigen::VectorXd> segment_x0;
-  for (size_t s = 0; s < trajectory.modes.size(); ++s) {
-    segment_x0.push_back(model.switching.modes[trajectory.modes[s]]
-                             .initial_states[trajectory.initial_state_indices[s]]);
-  }
-  Eigen::MatrixXd features;
-  if (modelled) {
-    features = SwitchingRootFeatures(model, trajectory.segment_starts, trajectory.modes, segment_x0,
-                                     options.frames);
-  }
-  BlendSwitches(model, trajectory.segment_starts, trajectory.modes, segment_x0, options.switch_blend_frames,
-                &out.components, modelled ? &features : nullptr);
+  SLDS_RETURN_IF_ERROR(DrawTrajectory(model, options, modelled, &out, &trajectory));
   RootMap root_map;
   const RootMap* root = nullptr;
-  out.root_source = modelled ? "modelled" : "line";
-  if (options.regress_root && !modelled && has_training_motion) {
-    SLDS_RETURN_IF_ERROR(FitRootMap(model, training, &root_map));
-    root = &root_map;
-    out.root_source = "regressed";
-  }
-  SLDS_RETURN_IF_ERROR(ComponentsToMotion(model, out.skeleton, out.components, root,
-                                          &out.raw_motion, &out.missing_channels));
-  if (modelled) SLDS_RETURN_IF_ERROR(ModelledRoot(model, out.skeleton, features, &out.raw_motion));
-  out.motion = out.raw_motion;
-  out.planted = options.plant_feet && model.root_motion.present;
-  GaitSynthesisOptions planting_options = options;
-  planting_options.planting.swing_clearance_m = model.root_motion.swing_clearance_m;
-  // What the model's own motion must do for a plant to be left alone: below the
-  // learned contact height and no faster than the training feet themselves skate.
-  if (options.leave_own_plants && model.reference.present) {
-    planting_options.planting.own_plant_height_m = model.root_motion.contact_height_m;
-    planting_options.planting.own_plant_speed_mps = model.reference.mean.skating_mean_mps;
-  }
-  if (out.planted) {
-    out.contacts = ScheduleContacts(model, trajectory.segment_starts, trajectory.modes, options.frames);
-    SLDS_RETURN_IF_ERROR(PlantFeet(out.skeleton, out.raw_motion, out.contacts, model.root_motion.floor,
-                                   model.root_motion.stance_height_m, planting_options.planting,
-                                   &out.motion, &out.planting));
-  }
-
-  RealismOptions realism = options.realism;
-  realism.fit_floor = true;
-  out.floor_source = "fitted";
-  if (options.compare_training && (stored_reference || has_training_motion)) {
-    if (stored_reference) {
-      out.training_realism = model.reference.first_clip;
-      out.training_mean_realism = model.reference.mean;
-      out.training_statistics = model.reference.statistics;
-      out.training_clips = model.reference.clips;
-      out.reference_source = "model file";
-    } else {
-      SLDS_RETURN_IF_ERROR(ComputeRealism(out.skeleton, training, realism, &out.training_realism));
-      out.reference_source = "training files";
-    }
-    out.has_training = true;
-    realism.fit_floor = false;
-    realism.floor = out.training_realism.floor;
-    out.floor_source = "training";
-    if (options.compare_all_training) {
-      if (!stored_reference) SLDS_RETURN_IF_ERROR(TrainingMeans(model, model_dir, options.realism, &out));
-      out.has_statistics = true;
-    }
-  }
+  GaitSynthesisOptions planting_options;
+  SLDS_RETURN_IF_ERROR(TrajectoryToMotion(model, options, modelled, trajectory, training, has_training_motion,
+                                          &out, &root_map, &root, &planting_options));
+  RealismOptions realism;
+  SLDS_RETURN_IF_ERROR(TrainingReference(model, model_dir, options, training, has_training_motion, &out, &realism));
   SLDS_RETURN_IF_ERROR(Score(out.skeleton, out.motion, realism, out.has_statistics, &out.realism,
                              &out.statistics));
   SLDS_RETURN_IF_ERROR(Score(out.skeleton, out.raw_motion, realism, out.has_statistics,

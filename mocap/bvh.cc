@@ -432,51 +432,61 @@ std::string BvhSkeletonSummary::BriefReport() const {
   return text + buffer;
 }
 
-Status BvhToSkeleton(const BvhMotion& bvh, const BvhSkeletonOptions& options, Skeleton* skeleton,
-                     Motion* motion, BvhSkeletonSummary* summary) {
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error("BvhSkeletonOptions: " + error);
+namespace {
+
+// The joint tree of a BVH: each joint's first row in BvhMotion::values and its children.
+struct BvhTree {
+  std::vector<int> first_row;
+  std::vector<std::vector<int>> children;
+};
+
+Status ReadBvhTree(const BvhMotion& bvh, BvhTree* tree) {
   const int count = static_cast<int>(bvh.joints.size());
-  const int T = bvh.num_frames();
   if (count == 0) return Status::Error("bvh: no joints");
-  if (T < 1) return Status::Error("bvh: no frames (expected at least one)");
+  if (bvh.num_frames() < 1) return Status::Error("bvh: no frames (expected at least one)");
   if (bvh.values.rows() != bvh.NumChannels()) return Status::Error("bvh: values do not match channels");
-  std::vector<int> first_row(count, 0);
-  std::vector<std::vector<int>> children(count);
+  tree->first_row.assign(count, 0);
+  tree->children.assign(count, {});
   for (int j = 0, row = 0; j < count; ++j) {
-    first_row[j] = row;
+    tree->first_row[j] = row;
     row += static_cast<int>(bvh.joints[j].channels.size());
     if (j > 0) {
       if (bvh.joints[j].parent < 0 || bvh.joints[j].parent >= j) {
         return Status::Error("bvh: joint '" + bvh.joints[j].name + "' must follow its parent");
       }
-      children[bvh.joints[j].parent].push_back(j);
+      tree->children[bvh.joints[j].parent].push_back(j);
     }
   }
-  auto channel_values = [&](int j, size_t i) {
-    return bvh.values.row(first_row[j] + static_cast<int>(i));
-  };
-  BvhSkeletonSummary result_summary;
-  // Leading identity roots.
+  return Status::Ok();
+}
+
+// The first joint that is not a leading identity root; the dropped ones' names are appended.
+int SkipIdentityRoots(const BvhMotion& bvh, const BvhTree& tree, std::vector<std::string>* dropped) {
   int root = 0;
   while (true) {
     const BvhJoint& joint = bvh.joints[root];
-    bool identity = joint.offset.squaredNorm() == 0.0 && children[root].size() == 1;
+    bool identity = joint.offset.squaredNorm() == 0.0 && tree.children[root].size() == 1;
     for (size_t i = 0; identity && i < joint.channels.size(); ++i) {
-      identity = channel_values(root, i).cwiseAbs().maxCoeff() == 0.0;
+      identity = bvh.values.row(tree.first_row[root] + static_cast<int>(i)).cwiseAbs().maxCoeff() == 0.0;
     }
     if (!identity) break;
-    result_summary.dropped_joints.push_back(joint.name);
-    root = children[root][0];
+    dropped->push_back(joint.name);
+    root = tree.children[root][0];
   }
-  // Effective offsets: constant position channels of non-root joints replace the offset.
-  std::vector<Eigen::Vector3d> offset(count);
+  return root;
+}
+
+// Effective offsets: constant position channels of non-root joints replace the offset.
+Status EffectiveOffsets(const BvhMotion& bvh, const BvhTree& tree, int root, std::vector<Eigen::Vector3d>* offsets) {
+  const int count = static_cast<int>(bvh.joints.size());
+  std::vector<Eigen::Vector3d>& offset = *offsets;
+  offset.assign(count, Eigen::Vector3d::Zero());  // each set below
   for (int j = 0; j < count; ++j) {
     const BvhJoint& joint = bvh.joints[j];
     offset[j] = joint.offset;
     for (size_t i = 0; i < joint.channels.size(); ++i) {
       if (!IsPosition(joint.channels[i])) continue;
-      const auto values = channel_values(j, i);
+      const auto values = bvh.values.row(tree.first_row[j] + static_cast<int>(i));
       if (j == root) {
         offset[j][ChannelAxis(joint.channels[i])] = 0.0;  // Moves with the channel.
         continue;
@@ -490,68 +500,84 @@ Status BvhToSkeleton(const BvhMotion& bvh, const BvhSkeletonOptions& options, Sk
       offset[j][ChannelAxis(joint.channels[i])] = first;
     }
   }
-  // Bones.
-  Skeleton result;
-  result.source = SkeletonSource::kBvh;
-  result.root_name = bvh.joints[root].name;
-  result.angles_in_degrees = true;
-  std::vector<int> channel_rows;  // Motion row -> BVH row, in skeleton channel order.
+  return Status::Ok();
+}
+
+// Appends bone (a non-root bone) under parent; names holds the names taken so far.
+Status AddBvhBone(Bone bone, int parent, std::set<std::string>* names, Skeleton* skeleton) {
+  if (bone.name.empty() || !names->insert(bone.name).second) {
+    return Status::Error("bvh: joint name '" + bone.name + "' is empty or repeated");
+  }
+  bone.parent = parent;
+  bone.id = skeleton->num_bones();
+  const int index = skeleton->num_bones();
+  if (parent >= 0) skeleton->bones[parent].children.push_back(index);
+  skeleton->bones.push_back(bone);
+  skeleton->parents_first.push_back(index);
+  return Status::Ok();
+}
+
+void SetBoneVector(const Eigen::Vector3d& v, Bone* bone) {
+  bone->length = v.norm();
+  bone->direction = bone->length > 0.0 ? Eigen::Vector3d(v / bone->length) : Eigen::Vector3d(0, 1, 0);
+}
+
+// Joint j's bone without its vector: name and dofs (the root's translations first, then the
+// rotation channels in reversed file order); each dof's BVH row is appended to channel_rows.
+Status BvhJointBone(const BvhMotion& bvh, const BvhTree& tree, int j, int root, Bone* bone,
+                    std::vector<int>* channel_rows) {
+  const BvhJoint& joint = bvh.joints[j];
+  bone->name = j == root ? "root" : joint.name;
+  if (j != root && joint.name == "root") {
+    return Status::Error("bvh: joint name 'root' is reserved for the root joint");
+  }
+  if (j == root) {
+    for (size_t i = 0; i < joint.channels.size(); ++i) {
+      if (!IsPosition(joint.channels[i])) continue;
+      bone->dofs.push_back(TranslationDof(ChannelAxis(joint.channels[i])));
+      channel_rows->push_back(tree.first_row[j] + static_cast<int>(i));
+    }
+  }
+  for (int i = static_cast<int>(joint.channels.size()) - 1; i >= 0; --i) {
+    if (IsPosition(joint.channels[i])) continue;
+    const Dof dof = RotationDof(ChannelAxis(joint.channels[i]));
+    if (std::find(bone->dofs.begin(), bone->dofs.end(), dof) != bone->dofs.end()) {
+      return Status::Error("bvh: joint '" + joint.name + "' repeats " + ChannelName(joint.channels[i]));
+    }
+    bone->dofs.push_back(dof);
+    channel_rows->push_back(tree.first_row[j] + i);
+  }
+  return Status::Ok();
+}
+
+// The bones of result (source, root name and unit flags set), one per joint from root plus
+// the connectors; channel_rows: motion row -> BVH row, in skeleton channel order.
+Status BuildBvhBones(const BvhMotion& bvh, const BvhTree& tree, int root, const std::vector<Eigen::Vector3d>& offset,
+                     Skeleton* skeleton, std::vector<int>* channel_rows, int* connector_bones) {
+  Skeleton& result = *skeleton;
+  const int count = static_cast<int>(bvh.joints.size());
   std::vector<int> bone_of_joint(count, -1);
   std::vector<Eigen::Vector3d> raw_vector(count, Eigen::Vector3d::Zero());
   std::set<std::string> names = {"root"};
-  auto add_bone = [&](Bone bone, int parent) -> Status {
-    if (bone.name.empty() || !names.insert(bone.name).second) {
-      return Status::Error("bvh: joint name '" + bone.name + "' is empty or repeated");
-    }
-    bone.parent = parent;
-    bone.id = result.num_bones();
-    const int index = result.num_bones();
-    if (parent >= 0) result.bones[parent].children.push_back(index);
-    result.bones.push_back(bone);
-    result.parents_first.push_back(index);
-    return Status::Ok();
-  };
-  auto set_vector = [](const Eigen::Vector3d& v, Bone* bone) {
-    bone->length = v.norm();
-    bone->direction = bone->length > 0.0 ? Eigen::Vector3d(v / bone->length) : Eigen::Vector3d(0, 1, 0);
-  };
   // Visit joints depth-first from the root (file order is depth-first).
   std::vector<int> stack = {root};
   while (!stack.empty()) {
     const int j = stack.back();
     stack.pop_back();
-    for (auto it = children[j].rbegin(); it != children[j].rend(); ++it) stack.push_back(*it);
+    const std::vector<int>& children = tree.children[j];
+    for (auto it = children.rbegin(); it != children.rend(); ++it) stack.push_back(*it);
     const BvhJoint& joint = bvh.joints[j];
     Bone bone;
-    bone.name = j == root ? "root" : joint.name;
-    if (j != root && joint.name == "root") {
-      return Status::Error("bvh: joint name 'root' is reserved for the root joint");
-    }
-    if (j == root) {
-      for (size_t i = 0; i < joint.channels.size(); ++i) {
-        if (!IsPosition(joint.channels[i])) continue;
-        bone.dofs.push_back(TranslationDof(ChannelAxis(joint.channels[i])));
-        channel_rows.push_back(first_row[j] + static_cast<int>(i));
-      }
-    }
-    for (int i = static_cast<int>(joint.channels.size()) - 1; i >= 0; --i) {
-      if (IsPosition(joint.channels[i])) continue;
-      const Dof dof = RotationDof(ChannelAxis(joint.channels[i]));
-      if (std::find(bone.dofs.begin(), bone.dofs.end(), dof) != bone.dofs.end()) {
-        return Status::Error("bvh: joint '" + joint.name + "' repeats " + ChannelName(joint.channels[i]));
-      }
-      bone.dofs.push_back(dof);
-      channel_rows.push_back(first_row[j] + i);
-    }
+    SLDS_RETURN_IF_ERROR(BvhJointBone(bvh, tree, j, root, &bone, channel_rows));
     // The bone's vector: the one offset all children share (a leaf: its End Site).
     bool shared = j != root;
-    if (children[j].empty()) {
+    if (children.empty()) {
       raw_vector[j] = joint.has_end_site ? joint.end_site : Eigen::Vector3d::Zero();
     } else {
-      for (const int c : children[j]) shared = shared && offset[c] == offset[children[j][0]];
-      raw_vector[j] = shared ? offset[children[j][0]] : Eigen::Vector3d::Zero();
+      for (const int c : children) shared = shared && offset[c] == offset[children[0]];
+      raw_vector[j] = shared ? offset[children[0]] : Eigen::Vector3d::Zero();
     }
-    set_vector(raw_vector[j], &bone);
+    SetBoneVector(raw_vector[j], &bone);
     int parent = -1;
     if (j != root) {
       const int p = joint.parent;
@@ -563,10 +589,10 @@ Status BvhToSkeleton(const BvhMotion& bvh, const BvhSkeletonOptions& options, Sk
         Bone connector;
         connector.name = bvh.joints[p].name + ">" + joint.name;
         if (p == root) connector.name = result.root_name + ">" + joint.name;
-        set_vector(offset[j], &connector);
-        SLDS_RETURN_IF_ERROR(add_bone(connector, parent));
+        SetBoneVector(offset[j], &connector);
+        SLDS_RETURN_IF_ERROR(AddBvhBone(connector, parent, &names, &result));
         parent = result.num_bones() - 1;
-        ++result_summary.connector_bones;
+        ++*connector_bones;
       }
     }
     if (j == root) {
@@ -574,10 +600,74 @@ Status BvhToSkeleton(const BvhMotion& bvh, const BvhSkeletonOptions& options, Sk
       result.bones.push_back(bone);
       result.parents_first.push_back(0);
     } else {
-      SLDS_RETURN_IF_ERROR(add_bone(bone, parent));
+      SLDS_RETURN_IF_ERROR(AddBvhBone(bone, parent, &names, &result));
     }
     bone_of_joint[j] = result.num_bones() - 1;
   }
+  return Status::Ok();
+}
+
+// The metres per unit of skeleton (length_unit 1) posed by values, from the body's size
+// (BvhSkeletonOptions::metres_per_unit = 0); the size goes to summary.
+Status InferMetresPerUnit(const Skeleton& skeleton, const Eigen::MatrixXd& values, double* metres_per_unit,
+                          BvhSkeletonSummary* summary) {
+  const int T = static_cast<int>(values.cols());
+  JointPositions joints;
+  // MetresPerUnit() = 0.0254 here; divide it out to measure in file units.
+  SLDS_RETURN_IF_ERROR(ComputeJointPositions(skeleton, values, &joints));
+  std::vector<double> sizes(T);
+  for (int t = 0; t < T; ++t) {
+    Eigen::Vector3d low = Eigen::Vector3d::Constant(1e300), high = -low;
+    for (const Eigen::Matrix3Xd& p : joints.positions) {
+      low = low.cwiseMin(p.col(t));
+      high = high.cwiseMax(p.col(t));
+    }
+    sizes[t] = (high - low).maxCoeff() / skeleton.MetresPerUnit();
+  }
+  std::nth_element(sizes.begin(), sizes.begin() + T / 2, sizes.end());
+  const double size = sizes[T / 2];
+  summary->body_size_units = size;
+  summary->unit_inferred = true;
+  const double units[4] = {1.0, 0.01, 0.001, 0.0254};
+  int matches = 0;
+  for (const double u : units) {
+    if (size * u >= 1.0 && size * u <= 2.5) {
+      *metres_per_unit = u;
+      ++matches;
+    }
+  }
+  if (matches != 1) {
+    char buffer[200];
+    std::snprintf(buffer, sizeof(buffer),
+                  "bvh: cannot tell the length unit: the body is %.4g units tall, which is "
+                  "1.0-2.5 m in %s of m, cm, mm and inches; give the metres per unit",
+                  size, matches == 0 ? "none" : "more than one");
+    return Status::Error(buffer);
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status BvhToSkeleton(const BvhMotion& bvh, const BvhSkeletonOptions& options, Skeleton* skeleton,
+                     Motion* motion, BvhSkeletonSummary* summary) {
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("BvhSkeletonOptions: " + error);
+  const int T = bvh.num_frames();
+  BvhTree tree;
+  SLDS_RETURN_IF_ERROR(ReadBvhTree(bvh, &tree));
+  BvhSkeletonSummary result_summary;
+  const int root = SkipIdentityRoots(bvh, tree, &result_summary.dropped_joints);
+  std::vector<Eigen::Vector3d> offset;
+  SLDS_RETURN_IF_ERROR(EffectiveOffsets(bvh, tree, root, &offset));
+  // Bones.
+  Skeleton result;
+  result.source = SkeletonSource::kBvh;
+  result.root_name = bvh.joints[root].name;
+  result.angles_in_degrees = true;
+  std::vector<int> channel_rows;  // Motion row -> BVH row, in skeleton channel order.
+  SLDS_RETURN_IF_ERROR(
+      BuildBvhBones(bvh, tree, root, offset, &result, &channel_rows, &result_summary.connector_bones));
   // Root position: the offset where no channel moves it.
   Eigen::Vector3d root_position = offset[root];
   // Motion.
@@ -595,38 +685,7 @@ Status BvhToSkeleton(const BvhMotion& bvh, const BvhSkeletonOptions& options, Sk
   result_motion.channel_names = result.ChannelNames();
   SLDS_RETURN_IF_ERROR(result.Validate());
   if (!(metres_per_unit > 0.0)) {
-    JointPositions joints;
-    // MetresPerUnit() = 0.0254 here; divide it out to measure in file units.
-    SLDS_RETURN_IF_ERROR(ComputeJointPositions(result, result_motion.values, &joints));
-    std::vector<double> sizes(T);
-    for (int t = 0; t < T; ++t) {
-      Eigen::Vector3d low = Eigen::Vector3d::Constant(1e300), high = -low;
-      for (const Eigen::Matrix3Xd& p : joints.positions) {
-        low = low.cwiseMin(p.col(t));
-        high = high.cwiseMax(p.col(t));
-      }
-      sizes[t] = (high - low).maxCoeff() / result.MetresPerUnit();
-    }
-    std::nth_element(sizes.begin(), sizes.begin() + T / 2, sizes.end());
-    const double size = sizes[T / 2];
-    result_summary.body_size_units = size;
-    result_summary.unit_inferred = true;
-    const double units[4] = {1.0, 0.01, 0.001, 0.0254};
-    int matches = 0;
-    for (const double u : units) {
-      if (size * u >= 1.0 && size * u <= 2.5) {
-        metres_per_unit = u;
-        ++matches;
-      }
-    }
-    if (matches != 1) {
-      char buffer[200];
-      std::snprintf(buffer, sizeof(buffer),
-                    "bvh: cannot tell the length unit: the body is %.4g units tall, which is "
-                    "1.0-2.5 m in %s of m, cm, mm and inches; give the metres per unit",
-                    size, matches == 0 ? "none" : "more than one");
-      return Status::Error(buffer);
-    }
+    SLDS_RETURN_IF_ERROR(InferMetresPerUnit(result, result_motion.values, &metres_per_unit, &result_summary));
   }
   result.length_unit = 0.0254 / metres_per_unit;
   result_summary.metres_per_unit = metres_per_unit;

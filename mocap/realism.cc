@@ -52,136 +52,104 @@ std::string RealismSummary::BriefReport() const {
   return buffer;
 }
 
-Status ComputeRealism(const Skeleton& skeleton, const JointPositions& joints,
-                      double sample_rate_hz, const RealismOptions& options,
-                      RealismSummary* summary) {
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error("RealismOptions: " + error);
-  if (!(sample_rate_hz > 0.0)) return Status::Error("realism: sample rate must be > 0");
-  if (static_cast<int>(joints.positions.size()) != skeleton.num_bones()) {
-    return Status::Error("realism: joint positions do not match the skeleton");
-  }
-  const std::string* names[4] = {&options.left_ball_bone, &options.left_toe_bone,
-                                 &options.right_ball_bone, &options.right_toe_bone};
-  const Eigen::Matrix3Xd* points[4];
+namespace {
+
+// Speed of point p at frame t of n by central differences (one-sided at the ends), in m/s;
+// horizontal: without the vertical component.
+double PointSpeed(const Eigen::Matrix3Xd& p, int t, int n, bool horizontal, double sample_rate_hz) {
+  const int a = std::max(0, t - 1), b = std::min(n - 1, t + 1);
+  Eigen::Vector3d d = p.col(b) - p.col(a);
+  if (horizontal) d[1] = 0.0;
+  return d.norm() * sample_rate_hz / (b - a);
+}
+
+// The positions of the four named bones' ends.
+Status NamedPoints(const Skeleton& skeleton, const JointPositions& joints, const std::string* const (&names)[4],
+                   const Eigen::Matrix3Xd* (&points)[4]) {
   for (int i = 0; i < 4; ++i) {
     const int b = skeleton.BoneIndex(*names[i]);
     if (b < 0) return Status::Error("realism: the skeleton has no bone '" + *names[i] + "'");
     points[i] = &joints.positions[b];
   }
-  const int n = joints.num_frames();
-  if (n < 3) return Status::Error("realism: expected at least 3 frames, found " + std::to_string(n));
-  auto speed = [&](const Eigen::Matrix3Xd& p, int t, bool horizontal) {
-    const int a = std::max(0, t - 1), b = std::min(n - 1, t + 1);
-    Eigen::Vector3d d = p.col(b) - p.col(a);
-    if (horizontal) d[1] = 0.0;
-    return d.norm() * sample_rate_hz / (b - a);
-  };
-  // The support point: the lowest of the four foot points per frame.
-  std::vector<int> lowest(n, 0);
+  return Status::Ok();
+}
+
+double FloorHeightAt(const Eigen::Vector3d& floor, const Eigen::Vector3d& p) {
+  return floor[0] + floor[1] * p[0] + floor[2] * p[2];
+}
+
+// The floor plane through the support points of the frames where the support point stands
+// still (RealismOptions::fit_floor).
+Status FitFloor(const Eigen::Matrix3Xd* const (&points)[4], const std::vector<int>& lowest, double sample_rate_hz,
+                const RealismOptions& options, Eigen::Vector3d* floor) {
+  const int n = static_cast<int>(lowest.size());
+  std::vector<int> standing;
   for (int t = 0; t < n; ++t) {
-    for (int i = 1; i < 4; ++i) {
-      if ((*points[i])(1, t) < (*points[lowest[t]])(1, t)) lowest[t] = i;
+    if (PointSpeed(*points[lowest[t]], t, n, false, sample_rate_hz) < options.floor_speed_mps) standing.push_back(t);
+  }
+  if (standing.size() < 3) {
+    return Status::Error("realism: fewer than 3 frames with a foot standing still (slower than " +
+                         std::to_string(options.floor_speed_mps) + " m/s); cannot fit a floor");
+  }
+  // The plane may only tilt along horizontal directions the standing points span: a
+  // straight walk spans about 10 cm across its path, and a slope fitted across it
+  // would be noise extrapolated to the swinging foot. Principal axes of the points'
+  // (x, z) first, a slope along each axis with a standard deviation above
+  // min_floor_span_m, then least squares by QR.
+  const int count = static_cast<int>(standing.size());
+  Eigen::Matrix2Xd xz(2, count);
+  Eigen::VectorXd height(count);
+  for (int i = 0; i < count; ++i) {
+    const Eigen::Vector3d p = points[lowest[standing[i]]]->col(standing[i]);
+    xz.col(i) = Eigen::Vector2d(p[0], p[2]);
+    height[i] = p[1];
+  }
+  const Eigen::Vector2d center = xz.rowwise().mean();
+  const Eigen::Matrix2Xd centered = xz.colwise() - center;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> axes(centered * centered.transpose() /
+                                                            count);
+  std::vector<Eigen::Vector2d> slopes_along;
+  for (int k = 0; k < 2; ++k) {
+    if (std::sqrt(std::max(0.0, axes.eigenvalues()[k])) >= options.min_floor_span_m) {
+      slopes_along.push_back(axes.eigenvectors().col(k));
     }
   }
-  RealismSummary result;
-  result.frames = n;
-  result.floor = options.floor;
-  if (options.fit_floor) {
-    std::vector<int> standing;
-    for (int t = 0; t < n; ++t) {
-      if (speed(*points[lowest[t]], t, false) < options.floor_speed_mps) standing.push_back(t);
-    }
-    if (standing.size() < 3) {
-      return Status::Error("realism: fewer than 3 frames with a foot standing still (slower than " +
-                           std::to_string(options.floor_speed_mps) + " m/s); cannot fit a floor");
-    }
-    // The plane may only tilt along horizontal directions the standing points span: a
-    // straight walk spans about 10 cm across its path, and a slope fitted across it
-    // would be noise extrapolated to the swinging foot. Principal axes of the points'
-    // (x, z) first, a slope along each axis with a standard deviation above
-    // min_floor_span_m, then least squares by QR.
-    const int count = static_cast<int>(standing.size());
-    Eigen::Matrix2Xd xz(2, count);
-    Eigen::VectorXd height(count);
-    for (int i = 0; i < count; ++i) {
-      const Eigen::Vector3d p = points[lowest[standing[i]]]->col(standing[i]);
-      xz.col(i) = Eigen::Vector2d(p[0], p[2]);
-      height[i] = p[1];
-    }
-    const Eigen::Vector2d center = xz.rowwise().mean();
-    const Eigen::Matrix2Xd centered = xz.colwise() - center;
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> axes(centered * centered.transpose() /
-                                                              count);
-    std::vector<Eigen::Vector2d> slopes_along;
-    for (int k = 0; k < 2; ++k) {
-      if (std::sqrt(std::max(0.0, axes.eigenvalues()[k])) >= options.min_floor_span_m) {
-        slopes_along.push_back(axes.eigenvectors().col(k));
-      }
-    }
-    Eigen::MatrixXd design(count, 1 + static_cast<int>(slopes_along.size()));
-    design.col(0).setOnes();
-    for (size_t k = 0; k < slopes_along.size(); ++k) {
-      design.col(1 + static_cast<int>(k)) = (slopes_along[k].transpose() * centered).transpose();
-    }
-    const Eigen::VectorXd coefficients = design.householderQr().solve(height);
-    Eigen::Vector2d gradient = Eigen::Vector2d::Zero();
-    for (size_t k = 0; k < slopes_along.size(); ++k) {
-      gradient += coefficients[1 + static_cast<int>(k)] * slopes_along[k];
-    }
-    result.floor = Eigen::Vector3d(coefficients[0] - gradient.dot(center), gradient[0],
-                                   gradient[1]);
-    if (!result.floor.allFinite()) result.floor = Eigen::Vector3d(height.mean(), 0.0, 0.0);
+  Eigen::MatrixXd design(count, 1 + static_cast<int>(slopes_along.size()));
+  design.col(0).setOnes();
+  for (size_t k = 0; k < slopes_along.size(); ++k) {
+    design.col(1 + static_cast<int>(k)) = (slopes_along[k].transpose() * centered).transpose();
   }
-  auto floor_at = [&](const Eigen::Vector3d& p) {
-    return result.floor[0] + result.floor[1] * p[0] + result.floor[2] * p[2];
-  };
-  std::vector<double> skating;
-  double penetration_sum = 0.0;
-  for (int t = 0; t < n; ++t) {
-    const Eigen::Vector3d low = points[lowest[t]]->col(t);
-    const double depth = std::max(0.0, floor_at(low) - low[1]);
-    penetration_sum += depth;
-    result.penetration_max_m = std::max(result.penetration_max_m, depth);
-    // The support point: the lowest foot point, when it is on the floor.
-    if (low[1] - floor_at(low) < options.contact_height_m) {
-      skating.push_back(speed(*points[lowest[t]], t, true));
-    }
+  const Eigen::VectorXd coefficients = design.householderQr().solve(height);
+  Eigen::Vector2d gradient = Eigen::Vector2d::Zero();
+  for (size_t k = 0; k < slopes_along.size(); ++k) {
+    gradient += coefficients[1 + static_cast<int>(k)] * slopes_along[k];
   }
-  result.penetration_mean_m = penetration_sum / n;
-  result.contact_frames = static_cast<int>(skating.size());
-  result.contact_fraction = static_cast<double>(result.contact_frames) / n;
-  // Skate ratio over ankles and toe tips.
-  const std::string* skate_names[4] = {&options.left_ankle_bone, &options.left_toe_bone,
-                                       &options.right_ankle_bone, &options.right_toe_bone};
-  const Eigen::Matrix3Xd* skate_points[4];
-  for (int i = 0; i < 4; ++i) {
-    const int b = skeleton.BoneIndex(*skate_names[i]);
-    if (b < 0) return Status::Error("realism: the skeleton has no bone '" + *skate_names[i] + "'");
-    skate_points[i] = &joints.positions[b];
-  }
+  *floor = Eigen::Vector3d(coefficients[0] - gradient.dot(center), gradient[0], gradient[1]);
+  if (!floor->allFinite()) *floor = Eigen::Vector3d(height.mean(), 0.0, 0.0);
+  return Status::Ok();
+}
+
+// Frames where an ankle or toe tip near the floor slides faster than skate_speed_mps.
+int SkatingFrames(const Eigen::Matrix3Xd* const (&skate_points)[4], int n, double sample_rate_hz,
+                  const RealismOptions& options, const Eigen::Vector3d& floor) {
   int skating_frames = 0;
   for (int t = 0; t < n; ++t) {
     bool skid = false;
     for (int i = 0; i < 4 && !skid; ++i) {
       const Eigen::Vector3d p = skate_points[i]->col(t);
-      skid = p[1] - floor_at(p) < options.skate_height_m &&
-             speed(*skate_points[i], t, true) > options.skate_speed_mps;
+      skid = p[1] - FloorHeightAt(floor, p) < options.skate_height_m &&
+             PointSpeed(*skate_points[i], t, n, true, sample_rate_hz) > options.skate_speed_mps;
     }
     skating_frames += skid ? 1 : 0;
   }
-  result.skate_ratio = static_cast<double>(skating_frames) / n;
-  // Foot speed over every frame of the four foot points.
-  std::vector<double> foot_speeds;
-  foot_speeds.reserve(4 * n);
-  for (int i = 0; i < 4; ++i) {
-    for (int t = 0; t < n; ++t) foot_speeds.push_back(speed(*points[i], t, false));
-  }
-  result.foot_speed_max_mps = *std::max_element(foot_speeds.begin(), foot_speeds.end());
-  const size_t k99 = std::min(foot_speeds.size() - 1, static_cast<size_t>(0.99 * foot_speeds.size()));
-  std::nth_element(foot_speeds.begin(), foot_speeds.begin() + k99, foot_speeds.end());
-  result.foot_speed_p99_mps = foot_speeds[k99];
-  // Ankle height at the kinematic heel strikes.
+  return skating_frames;
+}
+
+// Mean ankle height above the floor at the kinematic heel strikes (NaN without one);
+// result->heel_strikes counts them.
+Status LandingAnkleHeight(const Skeleton& skeleton, const JointPositions& joints, double sample_rate_hz,
+                          const RealismOptions& options, const Eigen::Matrix3Xd* const (&skate_points)[4],
+                          RealismSummary* result) {
   ContactReferenceOptions reference_options;
   reference_options.left_ankle_bone = options.left_ankle_bone;
   reference_options.right_ankle_bone = options.right_ankle_bone;
@@ -194,12 +162,76 @@ Status ComputeRealism(const Skeleton& skeleton, const JointPositions& joints,
   for (const ContactEvent& e : reference.events) {
     if (e.kind != ContactKind::kHeelStrike) continue;
     const Eigen::Vector3d p = (e.side == Side::kLeft ? *skate_points[0] : *skate_points[2]).col(e.frame);
-    landing += p[1] - floor_at(p);
-    ++result.heel_strikes;
+    landing += p[1] - FloorHeightAt(result->floor, p);
+    ++result->heel_strikes;
   }
-  result.landing_ankle_height_m = result.heel_strikes > 0
-                                      ? landing / result.heel_strikes
-                                      : std::numeric_limits<double>::quiet_NaN();
+  result->landing_ankle_height_m = result->heel_strikes > 0
+                                       ? landing / result->heel_strikes
+                                       : std::numeric_limits<double>::quiet_NaN();
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status ComputeRealism(const Skeleton& skeleton, const JointPositions& joints,
+                      double sample_rate_hz, const RealismOptions& options,
+                      RealismSummary* summary) {
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("RealismOptions: " + error);
+  if (!(sample_rate_hz > 0.0)) return Status::Error("realism: sample rate must be > 0");
+  if (static_cast<int>(joints.positions.size()) != skeleton.num_bones()) {
+    return Status::Error("realism: joint positions do not match the skeleton");
+  }
+  const std::string* const names[4] = {&options.left_ball_bone, &options.left_toe_bone,
+                                       &options.right_ball_bone, &options.right_toe_bone};
+  const Eigen::Matrix3Xd* points[4];
+  SLDS_RETURN_IF_ERROR(NamedPoints(skeleton, joints, names, points));
+  const int n = joints.num_frames();
+  if (n < 3) return Status::Error("realism: expected at least 3 frames, found " + std::to_string(n));
+  // The support point: the lowest of the four foot points per frame.
+  std::vector<int> lowest(n, 0);
+  for (int t = 0; t < n; ++t) {
+    for (int i = 1; i < 4; ++i) {
+      if ((*points[i])(1, t) < (*points[lowest[t]])(1, t)) lowest[t] = i;
+    }
+  }
+  RealismSummary result;
+  result.frames = n;
+  result.floor = options.floor;
+  if (options.fit_floor) SLDS_RETURN_IF_ERROR(FitFloor(points, lowest, sample_rate_hz, options, &result.floor));
+  std::vector<double> skating;
+  double penetration_sum = 0.0;
+  for (int t = 0; t < n; ++t) {
+    const Eigen::Vector3d low = points[lowest[t]]->col(t);
+    const double depth = std::max(0.0, FloorHeightAt(result.floor, low) - low[1]);
+    penetration_sum += depth;
+    result.penetration_max_m = std::max(result.penetration_max_m, depth);
+    // The support point: the lowest foot point, when it is on the floor.
+    if (low[1] - FloorHeightAt(result.floor, low) < options.contact_height_m) {
+      skating.push_back(PointSpeed(*points[lowest[t]], t, n, true, sample_rate_hz));
+    }
+  }
+  result.penetration_mean_m = penetration_sum / n;
+  result.contact_frames = static_cast<int>(skating.size());
+  result.contact_fraction = static_cast<double>(result.contact_frames) / n;
+  // Skate ratio over ankles and toe tips.
+  const std::string* const skate_names[4] = {&options.left_ankle_bone, &options.left_toe_bone,
+                                             &options.right_ankle_bone, &options.right_toe_bone};
+  const Eigen::Matrix3Xd* skate_points[4];
+  SLDS_RETURN_IF_ERROR(NamedPoints(skeleton, joints, skate_names, skate_points));
+  result.skate_ratio =
+      static_cast<double>(SkatingFrames(skate_points, n, sample_rate_hz, options, result.floor)) / n;
+  // Foot speed over every frame of the four foot points.
+  std::vector<double> foot_speeds;
+  foot_speeds.reserve(4 * n);
+  for (int i = 0; i < 4; ++i) {
+    for (int t = 0; t < n; ++t) foot_speeds.push_back(PointSpeed(*points[i], t, n, false, sample_rate_hz));
+  }
+  result.foot_speed_max_mps = *std::max_element(foot_speeds.begin(), foot_speeds.end());
+  const size_t k99 = std::min(foot_speeds.size() - 1, static_cast<size_t>(0.99 * foot_speeds.size()));
+  std::nth_element(foot_speeds.begin(), foot_speeds.begin() + k99, foot_speeds.end());
+  result.foot_speed_p99_mps = foot_speeds[k99];
+  SLDS_RETURN_IF_ERROR(LandingAnkleHeight(skeleton, joints, sample_rate_hz, options, skate_points, &result));
   if (!skating.empty()) {
     double sum = 0.0;
     for (const double s : skating) sum += s;

@@ -3,10 +3,7 @@
 // its signature (a line at column 0 that starts a declaration and does not end in ';')
 // to the closing brace at column 0 that ends its body; namespaces, classes, structs and
 // enums are containers, not functions. The counting is checked on a small file first.
-//
-// Known exceptions (a ratchet): the functions below were over the limit when this test
-// was written and are to be split; each may only shrink. A new long function, or a
-// listed one that grows, fails the test.
+// There are no exceptions (the ratchet of known long functions emptied by issue 23).
 #include <cctype>
 #include <filesystem>
 #include <fstream>
@@ -23,32 +20,6 @@ namespace fs = std::filesystem;
 
 constexpr int kMaxFileLines = 1000;
 constexpr int kMaxFunctionLines = 150;
-
-struct KnownLongFunction {
-  const char* file;       // relative to the source root
-  const char* signature;  // the start of the signature's first line
-  int lines;              // its length when listed
-};
-const KnownLongFunction kKnownLongFunctions[] = {
-    {"mocap/bvh.cc", "Status BvhToSkeleton(", 204},
-    {"experiments/sysid.cc", "int Run(", 198},
-    {"experiments/slds_synthesize.cc", "int Run(", 170},
-    {"experiments/slds_detect.cc", "int main(", 172},
-    {"experiments/mocap_info.cc", "int Main(", 164},
-    {"gait/gait_synthesis.cc", "Status SynthesizeGait(", 161},
-    {"mocap/realism.cc", "Status ComputeRealism(", 159},
-    {"mocap/motion.cc", "Status ParseAmc(", 151},
-    {"gait/contact_clock.cc", "Status PredictAheadContactClock(", 189},
-};
-
-// The listed length for a long function, or 0 when it is not listed.
-int KnownLength(const fs::path& root, const fs::path& path, const std::string& signature) {
-  const std::string relative = fs::relative(path, root).generic_string();
-  for (const KnownLongFunction& known : kKnownLongFunctions) {
-    if (relative == known.file && signature.rfind(known.signature, 0) == 0) return known.lines;
-  }
-  return 0;
-}
 
 struct LongFunction {
   int lines = 0;
@@ -129,11 +100,8 @@ TEST(SourceSize, NoLongFilesOrFunctionsOutsideTests) {
         ++problems;
       }
       for (const LongFunction& f : LongFunctions(lines, kMaxFunctionLines)) {
-        const int known = KnownLength(root, entry.path(), f.signature);
-        if (known > 0 && f.lines <= known) continue;  // listed, and not grown
         report << entry.path().string() << ":" << f.first_line << ": function of " << f.lines
-               << " lines (at most " << (known > 0 ? known : kMaxFunctionLines)
-               << (known > 0 ? ", its listed length" : "") << "): " << f.signature << "\n";
+               << " lines (at most " << kMaxFunctionLines << "): " << f.signature << "\n";
         ++problems;
       }
     }
