@@ -65,41 +65,30 @@ void BM_Detect(benchmark::State& state, slds::DetectionMethod method, int m, int
   state.counters["downdated"] = detection.refits_downdated;
 }
 
+// T = 1e3 .. 1e6 frames by factors of 10, in milliseconds, with the O(T) fit.
+void OverFrames(benchmark::internal::Benchmark* family) {
+  family->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oN);
+}
+
 void RegisterAll() {
   for (int m : {4, 8}) {
     for (int i = 3; i <= 8; ++i) {
       const std::string suffix = "/m:" + std::to_string(m) + "/i:" + std::to_string(i);
-      benchmark::RegisterBenchmark(("Residual" + suffix).c_str(), BM_ProjectionResidual, m, i)
-          ->RangeMultiplier(10)
-          ->Range(1000, 1000000)
-          ->Unit(benchmark::kMillisecond)
-          ->Complexity(benchmark::oN);
+      OverFrames(benchmark::RegisterBenchmark(("Residual" + suffix).c_str(), BM_ProjectionResidual, m, i));
     }
   }
   for (int m : {4, 8}) {
     const std::string suffix = "/m:" + std::to_string(m) + "/i:3";
-    benchmark::RegisterBenchmark(("DetectPaper" + suffix).c_str(), BM_Detect,
-                                 slds::DetectionMethod::kPaper, m, 3)
-        ->RangeMultiplier(10)
-        ->Range(1000, 1000000)
-        ->Unit(benchmark::kMillisecond)
-        ->Complexity(benchmark::oN);
-    benchmark::RegisterBenchmark(("DetectRobust" + suffix).c_str(), BM_Detect,
-                                 slds::DetectionMethod::kRobust, m, 3)
-        ->RangeMultiplier(10)
-        ->Range(1000, 1000000)
-        ->Unit(benchmark::kMillisecond)
-        ->Complexity(benchmark::oN);
+    OverFrames(benchmark::RegisterBenchmark(("DetectPaper" + suffix).c_str(), BM_Detect,
+                                            slds::DetectionMethod::kPaper, m, 3));
+    OverFrames(benchmark::RegisterBenchmark(("DetectRobust" + suffix).c_str(), BM_Detect,
+                                            slds::DetectionMethod::kRobust, m, 3));
   }
 }
 
+// The families are registered before main runs, as BENCHMARK() would.
+[[maybe_unused]] const bool kRegistered = (RegisterAll(), true);
+
 }  // namespace
 
-int main(int argc, char** argv) {
-  RegisterAll();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+BENCHMARK_MAIN();

@@ -92,13 +92,9 @@ void RegisterAll() {
       ->Complexity(benchmark::oN);
 }
 
+// The families are registered before main runs, as BENCHMARK() would.
+[[maybe_unused]] const bool kRegistered = (RegisterAll(), true);
+
 }  // namespace
 
-int main(int argc, char** argv) {
-  RegisterAll();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+BENCHMARK_MAIN();

@@ -24,10 +24,7 @@
 DEFINE_string(models, "", "Comma list of gait model JSON files (slds_learn), required.");
 DEFINE_string(labels, "", "Comma list of labels, one per model, required.");
 DEFINE_string(inputs, "", "Comma list of AMC or BVH clips to classify.");
-DEFINE_string(asf, "", "ASF skeleton of every clip (empty: SUBJECT.asf next to each clip).");
-DEFINE_string(data_dir, "", "Instead of --inputs: every .amc and .bvh in this folder (or comma list of folders).");
-DEFINE_string(skeleton_map, "", "JSON skeleton map for a skeleton no built-in map fits "
-                                "(mocap/skeleton_map.h; CMU ASF, CMU BVH and Bandai are built in).");
+SLDS_DEFINE_CLIP_INPUT_FLAGS();
 DEFINE_string(truth, "", "Optional comma list of true labels, one per clip.");
 DEFINE_string(complement, "profile", "What the PCA basis leaves out: profile or none.");
 DEFINE_int32(first_frame, 10, "First frame scored (>= 1).");

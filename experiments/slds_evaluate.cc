@@ -39,10 +39,7 @@
 
 DEFINE_string(model, "", "Gait model JSON from slds_learn (required).");
 DEFINE_string(inputs, "", "Comma-separated AMC or BVH clips to evaluate on.");
-DEFINE_string(asf, "", "ASF skeleton of every clip (empty: SUBJECT.asf next to each clip).");
-DEFINE_string(data_dir, "", "Instead of --inputs: every .amc and .bvh in this folder (or comma list of folders).");
-DEFINE_string(skeleton_map, "", "JSON skeleton map for a skeleton no built-in map fits "
-                                "(mocap/skeleton_map.h; CMU ASF, CMU BVH and Bandai are built in).");
+SLDS_DEFINE_CLIP_INPUT_FLAGS();
 DEFINE_string(horizons, "1,10,20,40,48,120", "Prediction horizons in frames.");
 DEFINE_int32(near_radius, 5, "Frames at 120 Hz around reference heel strikes scored separately (converted to the clip's rate).");
 DEFINE_int32(first_frame, 10, "First start frame scored (filter warm-up), in frames at 120 Hz (converted to the clip's rate).");

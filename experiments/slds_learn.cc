@@ -24,10 +24,7 @@
 static const slds::GaitLearnOptions kDefaults;
 
 DEFINE_string(inputs, "", "Comma-separated AMC or BVH clips to learn from.");
-DEFINE_string(asf, "", "ASF skeleton of every clip (empty: SUBJECT.asf next to each clip).");
-DEFINE_string(data_dir, "", "Instead of --inputs: every .amc and .bvh in this folder (or comma list of folders).");
-DEFINE_string(skeleton_map, "", "JSON skeleton map for a skeleton no built-in map fits "
-                                "(mocap/skeleton_map.h; CMU ASF, CMU BVH and Bandai are built in).");
+SLDS_DEFINE_CLIP_INPUT_FLAGS();
 DEFINE_int32(modes, kDefaults.num_modes, "Modes: 2 (left/right stance) or 4 (double and single support).");
 DEFINE_int32(pca_components, kDefaults.pca_components, "PCA components the models see.");
 DEFINE_int32(state_dim, kDefaults.state_dim,

@@ -127,9 +127,7 @@ GaitSynthesisOptions SynthesisOptionsOrExit() {
   if (FLAGS_switch_timing != "contact" && FLAGS_switch_timing != "length") {
     ExitWithFlagError("switch_timing", "expected contact or length, got \"" + FLAGS_switch_timing + "\"");
   }
-  if (!options.IsValid(&error)) {
-    ExitWithFlagError(error.substr(0, error.find(' ')), error);
-  }
+  if (!options.IsValid(&error)) ExitWithOptionError(error);
   return options;
 }
 

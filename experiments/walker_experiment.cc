@@ -8,7 +8,6 @@
 //   build/bin/walker_experiment --linearized --snr_db=40 --state_dim=4 --output_dir=out
 #include <iostream>
 #include <limits>
-#include <map>
 #include <string>
 
 #include <gflags/gflags.h>
@@ -40,19 +39,6 @@ DEFINE_int32(near_switch_window, 3, "Samples either side of a switch for near-sw
 namespace slds {
 namespace {
 
-// The flag behind the option an IsValid message starts with.
-std::string FlagOfOptionError(const std::string& error) {
-  static const std::map<std::string, std::string> kFlags = {
-      {"slope", "slope"},         {"steps", "steps"},
-      {"sample_step", "dt"},      {"snr_db", "snr_db"},
-      {"state_dim", "state_dim"}, {"block_rows", "block_rows"},
-      {"detection_block_rows", "detection_block_rows"},
-      {"near_switch_window", "near_switch_window"}};
-  const std::string field = error.substr(0, error.find(' '));
-  const auto it = kFlags.find(field);
-  return it == kFlags.end() ? field : it->second;
-}
-
 int Run() {
   WalkerExperimentOptions options;
   options.walker.steps = FLAGS_steps;
@@ -73,7 +59,7 @@ int Run() {
   options.detection_block_rows = FLAGS_detection_block_rows;
   options.near_switch_window = FLAGS_near_switch_window;
   std::string error;
-  if (!options.IsValid(&error)) ExitWithFlagError(FlagOfOptionError(error), error);
+  if (!options.IsValid(&error)) ExitWithOptionError(error, {{"sample_step", "dt"}});
   if (FLAGS_output_dir.empty()) ExitWithFlagError("output_dir", "must not be empty");
   Outputs outputs;
   outputs.DeclareFolder("output_dir", FLAGS_output_dir);
@@ -84,10 +70,7 @@ int Run() {
   WalkerExperimentSummary summary;
   nlohmann::json json;
   ExitIfError(RunWalkerExperiment(options, outputs.Path("output_dir"), &summary, &json));
-  WriteSummaryOrExit(FLAGS_summary_json, json);
-  outputs.CommitOrExit();
-  std::cout << summary.BriefReport() << "\n";
-  return 0;
+  return FinishRunOrExit(FLAGS_summary_json, json, &outputs, summary.BriefReport());
 }
 
 }  // namespace

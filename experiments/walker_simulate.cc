@@ -6,7 +6,6 @@
 #include <cmath>
 #include <iostream>
 #include <limits>
-#include <map>
 #include <sstream>
 #include <string>
 
@@ -35,16 +34,6 @@ DEFINE_string(summary_json, "", "Summary JSON (switches, frames, ...).");
 namespace slds {
 namespace {
 
-// The flag behind the option an IsValid message starts with.
-std::string FlagOfOptionError(const std::string& error) {
-  static const std::map<std::string, std::string> kFlags = {
-      {"slope_jitter", "slope_jitter"}, {"slope", "slope"}, {"steps", "steps"},
-      {"sample_step", "dt"},            {"snr_db", "snr_db"}};
-  const std::string field = error.substr(0, error.find(' '));
-  const auto it = kFlags.find(field);
-  return it == kFlags.end() ? field : it->second;
-}
-
 // Bounded work (docs/robustness.md): the samples a run writes are steps x (step time
 // about 4 / dt); dt below 1e-4 or more than 2e6 samples is refused before simulating.
 void CheckWalkerWorkOrExit(const PassiveWalkerOptions& options) {
@@ -72,7 +61,7 @@ int Run() {
   options.snr_db = FLAGS_snr_db;
   options.seed = FLAGS_seed;
   std::string error;
-  if (!options.IsValid(&error)) ExitWithFlagError(FlagOfOptionError(error), error);
+  if (!options.IsValid(&error)) ExitWithOptionError(error, {{"sample_step", "dt"}});
   CheckWalkerWorkOrExit(options);
   Outputs outputs;
   outputs.Declare("csv_out", FLAGS_csv_out);
@@ -86,10 +75,8 @@ int Run() {
   if (!FLAGS_csv_out.empty()) {
     ExitIfError(WriteSequenceCsv(WalkerCsvTable(data, FLAGS_csv_states), outputs.Path("csv_out")));
   }
-  WriteSummaryOrExit(FLAGS_summary_json, WalkerSummaryJson(options, data, summary));
-  outputs.CommitOrExit();
-  std::cout << summary.BriefReport() << "\n";
-  return 0;
+  return FinishRunOrExit(FLAGS_summary_json, WalkerSummaryJson(options, data, summary), &outputs,
+                         summary.BriefReport());
 }
 
 }  // namespace

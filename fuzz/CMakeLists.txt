@@ -19,25 +19,33 @@ endif()
 set(SLDS_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
                     -fno-omit-frame-pointer -g)
 
-# The readers and what they call, compiled with sanitizer coverage.
-add_library(slds_mocap_fuzz_core STATIC
+# A static library of the given sources compiled with sanitizer coverage: the readers
+# and what they call. fuzzer-no-link: coverage instrumentation without a second main().
+function(slds_fuzz_core name)
+  add_library(${name} STATIC ${ARGN})
+  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR} ${SLDS_BUILD_INCLUDE_DIR})
+  target_link_libraries(${name} PUBLIC Eigen3::Eigen glog::glog)
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer-no-link,address,undefined
+                         -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+endfunction()
+
+# A libFuzzer program from source, linked with the core library.
+function(slds_fuzzer name source core)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${core})
+  target_compile_options(${name} PRIVATE ${SLDS_FUZZ_FLAGS})
+  target_link_options(${name} PRIVATE ${SLDS_FUZZ_FLAGS})
+endfunction()
+
+slds_fuzz_core(slds_mocap_fuzz_core
   ${PROJECT_SOURCE_DIR}/mocap/text_lines.cc
   ${PROJECT_SOURCE_DIR}/mocap/skeleton.cc
   ${PROJECT_SOURCE_DIR}/mocap/motion.cc
   ${PROJECT_SOURCE_DIR}/mocap/kinematics.cc
   ${PROJECT_SOURCE_DIR}/models/file_util.cc
   ${PROJECT_SOURCE_DIR}/models/sequence.cc)
-target_include_directories(slds_mocap_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR} ${SLDS_BUILD_INCLUDE_DIR})
-target_link_libraries(slds_mocap_fuzz_core PUBLIC Eigen3::Eigen glog::glog)
-# fuzzer-no-link: coverage instrumentation without a second main().
-target_compile_options(slds_mocap_fuzz_core PRIVATE -fsanitize=fuzzer-no-link,address,undefined
-                       -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
-
 foreach(name asf_fuzzer amc_fuzzer)
-  add_executable(${name} ${PROJECT_SOURCE_DIR}/mocap/fuzz/${name}.cc)
-  target_link_libraries(${name} PRIVATE slds_mocap_fuzz_core)
-  target_compile_options(${name} PRIVATE ${SLDS_FUZZ_FLAGS})
-  target_link_options(${name} PRIVATE ${SLDS_FUZZ_FLAGS})
+  slds_fuzzer(${name} ${PROJECT_SOURCE_DIR}/mocap/fuzz/${name}.cc slds_mocap_fuzz_core)
   # The AMC fuzzer reads its skeleton (the shipped CMU subject 35) at start-up.
   target_compile_definitions(${name} PRIVATE
     SLDS_FUZZ_SKELETON="${PROJECT_SOURCE_DIR}/data/cmu/35.asf")
@@ -47,7 +55,7 @@ endforeach()
 # readers and what they call, no Ceres.
 #   cmake --build build-fuzz -j1 --target model_fuzzer shard_fuzzer
 find_package(nlohmann_json REQUIRED)
-add_library(slds_model_fuzz_core STATIC
+slds_fuzz_core(slds_model_fuzz_core
   ${PROJECT_SOURCE_DIR}/models/file_util.cc
   ${PROJECT_SOURCE_DIR}/models/random.cc
   ${PROJECT_SOURCE_DIR}/models/affine_state_space.cc
@@ -55,14 +63,7 @@ add_library(slds_model_fuzz_core STATIC
   ${PROJECT_SOURCE_DIR}/models/model_io.cc
   ${PROJECT_SOURCE_DIR}/gait/gait_model.cc
   ${PROJECT_SOURCE_DIR}/gait/prediction_metrics.cc)
-target_include_directories(slds_model_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR} ${SLDS_BUILD_INCLUDE_DIR})
-target_link_libraries(slds_model_fuzz_core PUBLIC Eigen3::Eigen glog::glog
-                      nlohmann_json::nlohmann_json)
-target_compile_options(slds_model_fuzz_core PRIVATE -fsanitize=fuzzer-no-link,address,undefined
-                       -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+target_link_libraries(slds_model_fuzz_core PUBLIC nlohmann_json::nlohmann_json)
 foreach(name model_fuzzer shard_fuzzer)
-  add_executable(${name} ${PROJECT_SOURCE_DIR}/gait/fuzz/${name}.cc)
-  target_link_libraries(${name} PRIVATE slds_model_fuzz_core)
-  target_compile_options(${name} PRIVATE ${SLDS_FUZZ_FLAGS})
-  target_link_options(${name} PRIVATE ${SLDS_FUZZ_FLAGS})
+  slds_fuzzer(${name} ${PROJECT_SOURCE_DIR}/gait/fuzz/${name}.cc slds_model_fuzz_core)
 endforeach()

@@ -49,34 +49,12 @@ Status CheckContactClockInputs(const SwitchingSystem& system, const Eigen::Matri
                                const std::vector<int>& horizons, const ContactClockOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) return Status::Error("ContactClockOptions: " + error);
-  if (!system.IsValid(&error)) return Status::Error(error);
-  if (system.modes[0].model.input_dim() != 0) {
-    return Status::Error("contact-clock prediction needs models without exogenous inputs");
-  }
-  if (y.rows() != system.output_dim()) {
-    return Status::Error("data have " + std::to_string(y.rows()) + " channels, the model " +
-                         std::to_string(system.output_dim()));
-  }
-  if (!y.allFinite()) return Status::Error("data have a non-finite sample");
+  SLDS_RETURN_IF_ERROR(CheckSwitchingData(system, y, "contact-clock prediction"));
   for (int k : horizons) {
     if (k < 1) return Status::Error("horizons must be >= 1, got " + std::to_string(k));
   }
-  const int T = static_cast<int>(y.cols());
-  for (size_t j = 0; j < switches.size(); ++j) {
-    if (switches[j] <= 0 || switches[j] >= T || (j > 0 && switches[j] <= switches[j - 1])) {
-      return Status::Error("switch " + std::to_string(j) + " (frame " + std::to_string(switches[j]) +
-                           ") must increase strictly and lie inside (0, T)");
-    }
-  }
-  if (!segment_modes.empty() && segment_modes.size() != switches.size() + 1) {
-    return Status::Error("segment_modes needs one mode per segment (" + std::to_string(switches.size() + 1) +
-                         "), got " + std::to_string(segment_modes.size()));
-  }
-  const int L = system.num_modes();
-  for (int mode : segment_modes) {
-    if (mode < 0 || mode >= L) return Status::Error("segment mode " + std::to_string(mode) + " does not exist");
-  }
-  for (int l = 0; l < L; ++l) {
+  SLDS_RETURN_IF_ERROR(CheckSwitchingSegments(system, static_cast<int>(y.cols()), switches, segment_modes));
+  for (int l = 0; l < system.num_modes(); ++l) {
     if (!(system.modes[l].length_mean >= 1.0)) {
       return Status::Error("mode " + std::to_string(l) + " has no mean segment length (" +
                            std::to_string(system.modes[l].length_mean) + " frames)");

@@ -23,6 +23,26 @@ int LimbOf(const std::string& name) {
   return 2;
 }
 
+// The gnuplot script rendered as a width x height PNG.
+Status RenderPng(const std::string& script, const std::string& png_path, int width, int height) {
+  PlotOptions plot;
+  plot.width = width;
+  plot.height = height;
+  return RenderGnuplotPng(script, png_path, plot);
+}
+
+// The checked options' figure of motion needs its joint positions and at least min_frames
+// frames (too_few: the error otherwise); name is the options type's, for the error.
+template <typename Options>
+Status PoseForFigure(const Skeleton& skeleton, const Motion& motion, const Options& options, const char* name,
+                     int min_frames, const std::string& too_few, JointPositions* joints) {
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error(std::string(name) + ": " + error);
+  SLDS_RETURN_IF_ERROR(ComputeJointPositions(skeleton, motion, joints));
+  if (joints->num_frames() < min_frames) return Status::Error(too_few);
+  return Status::Ok();
+}
+
 }  // namespace
 
 bool FilmstripOptions::IsValid(std::string* error) const {
@@ -56,12 +76,10 @@ namespace {
 Status FilmstripPanel(const Skeleton& skeleton, const Motion& motion,
                       const FilmstripOptions& options, const std::string& prefix,
                       std::string* script, Eigen::Vector2d* x_range, Eigen::Vector2d* y_range) {
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error("FilmstripOptions: " + error);
   JointPositions joints;
-  SLDS_RETURN_IF_ERROR(ComputeJointPositions(skeleton, motion, &joints));
+  SLDS_RETURN_IF_ERROR(PoseForFigure(skeleton, motion, options, "FilmstripOptions", 1,
+                                     "filmstrip: the motion has no frames", &joints));
   const int n = motion.num_frames();
-  if (n < 1) return Status::Error("filmstrip: the motion has no frames");
   std::vector<int> frames = options.frames;
   if (frames.empty()) {
     const int count = std::min(options.num_frames, n);
@@ -261,12 +279,10 @@ bool FootPlotOptions::IsValid(std::string* error) const {
 Status RenderFootPlot(const Skeleton& skeleton, const Motion& motion,
                       const Eigen::Matrix<bool, 2, Eigen::Dynamic>& stance,
                       const FootPlotOptions& options, const std::string& png_path) {
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error("FootPlotOptions: " + error);
   JointPositions joints;
-  SLDS_RETURN_IF_ERROR(ComputeJointPositions(skeleton, motion, &joints));
+  SLDS_RETURN_IF_ERROR(PoseForFigure(skeleton, motion, options, "FootPlotOptions", 3,
+                                     "foot plot: expected at least 3 frames", &joints));
   const int n = joints.num_frames();
-  if (n < 3) return Status::Error("foot plot: expected at least 3 frames");
   if (stance.cols() != 0 && stance.cols() != n) {
     return Status::Error("foot plot: the stance mask has " + std::to_string(stance.cols()) +
                          " frames, the motion " + std::to_string(n));
@@ -316,10 +332,7 @@ Status RenderFootPlot(const Skeleton& skeleton, const Motion& motion,
   script += "set ylabel 'horizontal speed (m/s)'\n";
   script += "plot $feet using 1:3 with lines lw 2 lc rgb '#1f5fbf' title 'left', "
             "$feet using 1:5 with lines lw 2 lc rgb '#d62728' title 'right'\nunset multiplot\n";
-  PlotOptions plot;
-  plot.width = options.width;
-  plot.height = options.height;
-  return RenderGnuplotPng(script, png_path, plot);
+  return RenderPng(script, png_path, options.width, options.height);
 }
 
 Status RenderChannelPlot(const Sequence& sequence, const ContactReference& reference,
@@ -368,10 +381,7 @@ Status RenderChannelPlot(const Sequence& sequence, const ContactReference& refer
   // Legend entries for the markers.
   script += ", NaN with lines lc rgb '#1f5fbf' title 'left strike (solid) / toe-off (dashed)'"
             ", NaN with lines lc rgb '#d62728' title 'right strike / toe-off'\n";
-  PlotOptions plot;
-  plot.width = options.width;
-  plot.height = options.height;
-  return RenderGnuplotPng(script, png_path, plot);
+  return RenderPng(script, png_path, options.width, options.height);
 }
 
 }  // namespace slds

@@ -25,16 +25,33 @@ Status CheckPredictorInputs(const SwitchingSystem& system, const Eigen::MatrixXd
                             const SwitchingPredictorOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) return Status::Error(error);
+  SLDS_RETURN_IF_ERROR(CheckSwitchingData(system, y, "switching prediction"));
+  SLDS_RETURN_IF_ERROR(CheckSwitchingSegments(system, static_cast<int>(y.cols()), switches, segment_modes));
+  if (segment_modes.empty() && options.first_mode >= system.num_modes()) {
+    return Status::Error("first_mode " + std::to_string(options.first_mode) +
+                         " does not exist");
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status CheckSwitchingData(const SwitchingSystem& system, const Eigen::MatrixXd& y, const std::string& predictor) {
+  std::string error;
   if (!system.IsValid(&error)) return Status::Error(error);
   if (system.modes[0].model.input_dim() != 0) {
-    return Status::Error("switching prediction needs models without exogenous inputs");
+    return Status::Error(predictor + " needs models without exogenous inputs");
   }
   if (y.rows() != system.output_dim()) {
     return Status::Error("data have " + std::to_string(y.rows()) + " channels, the model " +
                          std::to_string(system.output_dim()));
   }
   if (!y.allFinite()) return Status::Error("data have a non-finite sample");
-  const int T = static_cast<int>(y.cols());
+  return Status::Ok();
+}
+
+Status CheckSwitchingSegments(const SwitchingSystem& system, int T, const std::vector<int>& switches,
+                              const std::vector<int>& segment_modes) {
   for (size_t j = 0; j < switches.size(); ++j) {
     if (switches[j] <= 0 || switches[j] >= T || (j > 0 && switches[j] <= switches[j - 1])) {
       return Status::Error("switch " + std::to_string(j) + " (frame " +
@@ -52,14 +69,8 @@ Status CheckPredictorInputs(const SwitchingSystem& system, const Eigen::MatrixXd
       return Status::Error("segment mode " + std::to_string(mode) + " does not exist");
     }
   }
-  if (segment_modes.empty() && options.first_mode >= system.num_modes()) {
-    return Status::Error("first_mode " + std::to_string(options.first_mode) +
-                         " does not exist");
-  }
   return Status::Ok();
 }
-
-}  // namespace
 
 int AssumedSegmentLength(const SwitchingMode& mode) {
   return std::max(1, static_cast<int>(std::lround(mode.length_mean)));

@@ -68,6 +68,15 @@ Status FilterSwitchingCausally(const SwitchingSystem& system, const Eigen::Matri
 // the next mode's segment starts from the reset map (or its bank mean without one).
 void CrossContact(const SwitchingSystem& system, int frame, SwitchingFilterState* state);
 
+// The input checks the switching predictors share (here and gait/contact_clock.h), in
+// this order: a valid system whose modes have no exogenous inputs (predictor names the
+// caller in that message), y with the system's outputs and finite; then switches
+// increasing strictly inside (0, T) and segment_modes empty or one existing mode per
+// segment (switches.size() + 1 entries).
+Status CheckSwitchingData(const SwitchingSystem& system, const Eigen::MatrixXd& y, const std::string& predictor);
+Status CheckSwitchingSegments(const SwitchingSystem& system, int T, const std::vector<int>& switches,
+                              const std::vector<int>& segment_modes);
+
 // The segment length the predictors assume for a mode: round(mu_l), at least 1.
 int AssumedSegmentLength(const SwitchingMode& mode);
 

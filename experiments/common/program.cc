@@ -518,6 +518,20 @@ void Outputs::Abort() {
 
 void CommitOutputsOrExit(Outputs* outputs) { outputs->CommitOrExit(); }
 
+int FinishRunOrExit(const std::string& summary_json, const nlohmann::json& summary, Outputs* outputs,
+                    const std::string& report) {
+  WriteSummaryOrExit(summary_json, summary);
+  outputs->CommitOrExit();
+  std::cout << report << "\n";
+  return 0;
+}
+
+void ExitWithOptionError(const std::string& error, const std::map<std::string, std::string>& renames) {
+  const std::string option = error.substr(0, error.find(' '));
+  const auto it = renames.find(option);
+  ExitWithFlagError(it == renames.end() ? option : it->second, error);
+}
+
 namespace {
 
 // Staged paths inside the JSON strings become the final ones.

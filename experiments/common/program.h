@@ -27,6 +27,18 @@
 #include "slds/models/file_util.h"
 #include "slds/models/status.h"
 
+// The clip-input flags of the programs that read gait clips (slds_learn, slds_evaluate,
+// slds_classify), defined in the program's own file (so --helpon=PROGRAM lists them) with
+// one text; the program resolves them with
+//   slds::ResolveClipSpecs(FLAGS_inputs, FLAGS_asf, FLAGS_data_dir, &specs, FLAGS_skeleton_map)
+// and defines its own --inputs (whose text says what the clips are for).
+#define SLDS_DEFINE_CLIP_INPUT_FLAGS()                                                              \
+  DEFINE_string(asf, "", "ASF skeleton of every clip (empty: SUBJECT.asf next to each clip).");    \
+  DEFINE_string(data_dir, "",                                                                       \
+                "Instead of --inputs: every .amc and .bvh in this folder (or comma list of folders)."); \
+  DEFINE_string(skeleton_map, "", "JSON skeleton map for a skeleton no built-in map fits "        \
+                                  "(mocap/skeleton_map.h; CMU ASF, CMU BVH and Bandai are built in).")
+
 namespace slds {
 
 // Parses gflags from the command line. Unknown flags, malformed values and positional
@@ -138,6 +150,17 @@ class Outputs {
 
 // Same as outputs->CommitOrExit().
 void CommitOutputsOrExit(Outputs* outputs);
+
+// The usual end of a run: writes the summary (WriteSummaryOrExit), commits the outputs,
+// prints report and a newline on stdout and returns 0 (main's exit code).
+int FinishRunOrExit(const std::string& summary_json, const nlohmann::json& summary, Outputs* outputs,
+                    const std::string& report);
+
+// Exits with code 2 naming the flag behind an Options::IsValid message: the option the
+// message starts with (its first word), renamed by renames (option -> flag) where the
+// flag has another name.
+[[noreturn]] void ExitWithOptionError(const std::string& error,
+                                      const std::map<std::string, std::string>& renames = {});
 
 // Checks a "name=value" flag assignment against the flag's type (int32, int64, uint64,
 // double, bool) and exits with code 2 and one line naming the flag if it does not parse.
