@@ -31,10 +31,35 @@ set(SLDS_BUILT_TESTS ${SLDS_LIBRARY_TESTS})
 if(SLDS_BUILD_EXPERIMENTS)
   list(APPEND SLDS_BUILT_TESTS ${SLDS_PROGRAM_TESTS})
 endif()
+# Build time: compiling the test programs is most of the suite's wall time on a small
+# machine, and a test's own code (set-up and checks; the numerics it checks run in the
+# library, compiled with the build type's flags) does not need -O3. Test sources are
+# compiled at SLDS_TEST_OPTIMIZATION (default -O1: about a third less compile time than
+# -O3 here, with IEEE arithmetic unchanged: no -ffast-math, no contraction under
+# -std=c++17), and, with SLDS_TEST_PRECOMPILED_HEADERS (default ON), they share one
+# precompiled header of the third-party headers every test parses (GoogleTest, Eigen,
+# nlohmann/json, glog), built once from slds_test_pch. With ccache, set
+# sloppiness = pch_defines,time_macros so that precompiled builds are cached.
+set(SLDS_TEST_OPTIMIZATION "-O1" CACHE STRING "Optimization flag of the test sources")
+option(SLDS_TEST_PRECOMPILED_HEADERS "Compile the tests with one shared precompiled header" ON)
+if(SLDS_TEST_PRECOMPILED_HEADERS)
+  # An executable (gtest_main and no tests; never run), so that its flags are the test
+  # programs' own (-fPIE; an object library would get -fPIC and its header be refused).
+  add_executable(slds_test_pch ${CMAKE_CURRENT_SOURCE_DIR}/precompiled_headers.cc)
+  target_link_libraries(slds_test_pch PRIVATE slds_testing GTest::gtest_main)
+  target_compile_options(slds_test_pch PRIVATE ${SLDS_TEST_OPTIMIZATION})
+  target_precompile_headers(slds_test_pch PRIVATE
+    <gtest/gtest.h> <Eigen/Core> <Eigen/Dense> <nlohmann/json.hpp> <glog/logging.h>
+    <string> <vector> <map> <memory> <sstream> <fstream> <algorithm> <cmath>)
+endif()
 foreach(src ${SLDS_BUILT_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE slds_testing GTest::gtest_main)
+  target_compile_options(${name} PRIVATE ${SLDS_TEST_OPTIMIZATION})
+  if(SLDS_TEST_PRECOMPILED_HEADERS)
+    target_precompile_headers(${name} REUSE_FROM slds_test_pch)
+  endif()
   if(src IN_LIST SLDS_PROGRAM_TESTS)
     target_link_libraries(${name} PRIVATE slds_experiments_common)
     # The programs it runs are built first.
