@@ -44,6 +44,26 @@ foreach(src ${SLDS_BUILT_TESTS})
                        DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 
+# The usage examples of the public headers, extracted unchanged at build time into the
+# source that header_examples_test compiles (tests/header_examples/).
+add_executable(extract_header_examples ${CMAKE_CURRENT_SOURCE_DIR}/header_examples/extract_examples.cc)
+file(GLOB SLDS_EXAMPLE_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/models/*.h
+     ${PROJECT_SOURCE_DIR}/mocap/*.h ${PROJECT_SOURCE_DIR}/detection/*.h
+     ${PROJECT_SOURCE_DIR}/estimation/*.h ${PROJECT_SOURCE_DIR}/gait/*.h)
+set(SLDS_EXAMPLES_DIR ${CMAKE_BINARY_DIR}/header_examples)
+set(SLDS_EXAMPLES_TABLE ${CMAKE_CURRENT_SOURCE_DIR}/header_examples/examples.txt)
+add_custom_command(OUTPUT ${SLDS_EXAMPLES_DIR}/header_examples.inc
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${SLDS_EXAMPLES_DIR}
+  COMMAND extract_header_examples ${PROJECT_SOURCE_DIR} ${SLDS_EXAMPLES_TABLE}
+          ${SLDS_EXAMPLES_DIR}/header_examples.inc
+  DEPENDS extract_header_examples ${SLDS_EXAMPLES_TABLE} ${SLDS_EXAMPLE_HEADERS}
+  COMMENT "Extracting the usage examples of the public headers")
+target_sources(header_examples_test PRIVATE ${SLDS_EXAMPLES_DIR}/header_examples.inc)
+target_include_directories(header_examples_test PRIVATE ${SLDS_EXAMPLES_DIR})
+# The examples declare what they show and take inputs they may not all use.
+target_compile_options(header_examples_test PRIVATE -Wno-unused-variable
+                       -Wno-unused-but-set-variable -Wno-unused-parameter)
+
 # A separate project that consumes the installed package (find_package(slds)).
 add_test(NAME consumer_project_builds_against_installed_package
   COMMAND ${CMAKE_COMMAND}
