@@ -868,6 +868,7 @@ Status RefinePredictionError(const std::vector<PemSegment>& segments,
   solver_options.callbacks.push_back(&logger);
   ceres::Solver::Summary ceres_summary;
   ceres::Solve(solver_options, refinement.problem.get(), &ceres_summary);
+  pem_internal::ReleaseGramScratch();
   if (ceres_summary.termination_type == ceres::FAILURE ||
       !std::isfinite(ceres_summary.final_cost)) {
     return Status::Error("prediction error: Ceres failed: " + ceres_summary.message);

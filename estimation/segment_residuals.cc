@@ -413,6 +413,20 @@ class CompressedSegmentResidual : public ceres::CostFunction {
 // the gauge directions; the pivoted LDL' handles that (D's rounding-level negative
 // entries are set to 0). Without Jacobians it returns [|r|; 0; ...] (only the cost is
 // used then). Like CompressedSegmentResidual, only for Ceres's trust-region solvers.
+// The Jacobian copies of GramCompressedResidual, kept per thread between evaluations: N x P
+// doubles (10 MB for a 430-frame clip at q = 8, n = 12) allocated afresh at every
+// evaluation cost more in page faults and heap trimming (system time) than the copies.
+// Capacity only grows; ReleaseGramScratch() frees the calling thread's at the end of a
+// refinement.
+struct GramScratch {
+  std::vector<double, Eigen::aligned_allocator<double>> blocks;     // row-major blocks of J
+  std::vector<double, Eigen::aligned_allocator<double>> augmented;  // [J r], column-major
+};
+GramScratch& ThreadGramScratch() {
+  thread_local GramScratch scratch;
+  return scratch;
+}
+
 class GramCompressedResidual : public ceres::CostFunction {
  public:
   explicit GramCompressedResidual(ceres::CostFunction* inner) : inner_(inner) {
@@ -436,21 +450,25 @@ class GramCompressedResidual : public ceres::CostFunction {
     }
     using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
     const std::vector<int32_t>& sizes = parameter_block_sizes();
-    std::vector<RowMajor> blocks(sizes.size());
+    GramScratch& scratch = ThreadGramScratch();
     std::vector<double*> pointers(sizes.size(), nullptr);
     int P = 0;
     for (size_t k = 0; k < sizes.size(); ++k) {
+      if (jacobians[k] != nullptr) P += sizes[k];
+    }
+    scratch.blocks.resize(static_cast<size_t>(N) * P);
+    for (size_t k = 0, offset = 0; k < sizes.size(); ++k) {
       if (jacobians[k] == nullptr) continue;
-      blocks[k].resize(N, sizes[k]);
-      pointers[k] = blocks[k].data();
-      P += sizes[k];
+      pointers[k] = scratch.blocks.data() + offset;
+      offset += static_cast<size_t>(N) * sizes[k];
     }
     if (!inner_->Evaluate(parameters, r.data(), pointers.data())) return false;
-    Eigen::MatrixXd augmented(N, P + 1);  // [J r], column-major for the product
+    scratch.augmented.resize(static_cast<size_t>(N) * (P + 1));
+    Eigen::Map<Eigen::MatrixXd, Eigen::Aligned16> augmented(scratch.augmented.data(), N, P + 1);  // [J r]
     int offset = 0;
     for (size_t k = 0; k < sizes.size(); ++k) {
       if (jacobians[k] == nullptr) continue;
-      augmented.middleCols(offset, sizes[k]) = blocks[k];
+      augmented.middleCols(offset, sizes[k]) = Eigen::Map<const RowMajor, Eigen::Aligned16>(pointers[k], N, sizes[k]);
       offset += sizes[k];
     }
     augmented.col(P) = r;
@@ -528,6 +546,12 @@ ceres::CostFunction* CreateSegmentResidual(const Eigen::MatrixXd* y, const Eigen
 }
 
 namespace pem_internal {
+
+void ReleaseGramScratch() {
+  GramScratch& scratch = ThreadGramScratch();
+  decltype(scratch.blocks)().swap(scratch.blocks);
+  decltype(scratch.augmented)().swap(scratch.augmented);
+}
 
 // Data cost of the options' criterion for given x0 (the one-step cost through Predict,
 // the multi-step one through the residual functor evaluated on doubles).

@@ -19,6 +19,10 @@ double DataCost(const std::vector<PemSegment>& segments,
                 const std::vector<AffineStateSpace>& models,
                 const std::vector<Eigen::VectorXd>& x0, const PredictionErrorOptions& options);
 
+// Frees the calling thread's Jacobian copies kept between evaluations of the Gram-compressed
+// segment blocks (segment_residuals.cc); called when a refinement ends.
+void ReleaseGramScratch();
+
 }  // namespace pem_internal
 }  // namespace slds
 
