@@ -14,7 +14,10 @@
 //   - variants (the walk sample and the 9 walks): 0 the defaults, 1 num_threads = 2,
 //     2 analytic Jacobians, 3 analytic compressed, 4 compressed on 2 threads; CPU time is the process's (all
 //     threads), so variant 1 gains in wall time only.
-// Counters: frames, s_per_1000_frames (CPU seconds per 1000 frames) and peak_heap_MB:
+// Counters: clips, frames, s_per_1000_frames (CPU seconds per 1000 frames), s_STAGE (CPU
+// seconds of each stage per learning, GaitLearnSummary::stage_seconds: segmentation, pca,
+// linear_model, switching_modes, stability, var_baseline, pca_floor, full_var,
+// phase_template, phase_blend, root_motion; they add up to the total) and peak_heap_MB:
 // the largest number of heap bytes in use during one learning run above the bytes in use
 // when it started, counted by wrapping glibc's malloc family in this program (every
 // allocation of Eigen, Ceres and the library, whatever the allocator above malloc).
@@ -27,6 +30,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <fstream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -148,6 +152,7 @@ int Frames(const std::vector<GaitClip>& clips) {
 void Learn(benchmark::State& state, const std::vector<GaitClip>& clips,
            const GaitLearnOptions& options) {
   int64_t peak = 0;
+  std::map<std::string, double> stage_seconds;
   for (auto _ : state) {
     const int64_t before = heap_in_use.load();
     heap_peak.store(before);
@@ -155,6 +160,7 @@ void Learn(benchmark::State& state, const std::vector<GaitClip>& clips,
     GaitLearnSummary summary;
     const Status status = LearnGaitModel(clips, options, &model, &summary);
     CHECK(status.ok()) << status.message();
+    for (const auto& stage : summary.stage_seconds) stage_seconds[stage.first] += stage.second;
     benchmark::DoNotOptimize(model.linear.A.data());
     peak = std::max(peak, heap_peak.load() - before);
   }
@@ -165,6 +171,9 @@ void Learn(benchmark::State& state, const std::vector<GaitClip>& clips,
       frames / 1000.0, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.counters["peak_heap_MB"] = static_cast<double>(peak) / (1024.0 * 1024.0);
   state.counters["heap_bytes_per_frame"] = static_cast<double>(peak) / frames;
+  for (const auto& stage : stage_seconds) {
+    state.counters["s_" + stage.first] = benchmark::Counter(stage.second, benchmark::Counter::kAvgIterations);
+  }
   state.SetComplexityN(static_cast<int64_t>(frames));
 }
 

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <limits>
 #include <sstream>
 
@@ -40,6 +41,21 @@ int AutomaticBlockRows(int q, int n) {
 double Seconds(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
+
+// GaitLearnSummary::stage_seconds: the process CPU time since the previous mark.
+class StageClock {
+ public:
+  explicit StageClock(GaitLearnSummary* summary) : summary_(summary), last_(std::clock()) {}
+  void Mark(const char* stage) {
+    const std::clock_t now = std::clock();
+    summary_->stage_seconds.emplace_back(stage, static_cast<double>(now - last_) / CLOCKS_PER_SEC);
+    last_ = now;
+  }
+
+ private:
+  GaitLearnSummary* summary_;
+  std::clock_t last_;
+};
 
 }  // namespace
 
@@ -162,6 +178,12 @@ static nlohmann::json ResetRidgeJson(const std::vector<double>& ridge) {
   return json;
 }
 
+static nlohmann::json StageSecondsJson(const std::vector<std::pair<std::string, double>>& stages) {
+  nlohmann::json json = nlohmann::json::object();
+  for (const auto& stage : stages) json[stage.first] = stage.second;
+  return json;
+}
+
 nlohmann::json GaitLearnSummary::ToJson() const {
   nlohmann::json switches = nlohmann::json::object();
   nlohmann::json events = nlohmann::json::object();
@@ -203,7 +225,8 @@ nlohmann::json GaitLearnSummary::ToJson() const {
           {"blend_template_sse", blend_template_sse},
           {"blend_sse", blend_sse},
           {"blend_error", blend_error},
-          {"seconds", seconds}};
+          {"seconds", seconds},
+          {"stage_cpu_seconds", StageSecondsJson(stage_seconds)}};
 }
 
 namespace {
@@ -262,7 +285,7 @@ Status AssembleGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOpti
                          const std::vector<Eigen::MatrixXd>& y, const std::vector<std::string>& mode_events,
                          SwitchingSystem system, const std::vector<AffineStateSpace>& linear_models,
                          const std::vector<Eigen::VectorXd>& linear_x0, GaitLearnSummary* summary,
-                         GaitModel* model) {
+                         StageClock* clock, GaitModel* model) {
   const int L = options.num_modes;
   const int q = options.pca_components;
   const int n = options.state_dim;
@@ -276,12 +299,14 @@ Status AssembleGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOpti
   AffineStateSpace var;
   AutoregressiveSummary var_summary;
   SLDS_RETURN_IF_ERROR(FitAutoregressive(y, var_options, &var, &var_summary).WithContext("VAR baseline"));
+  clock->Mark("var_baseline");
 
   GaitModel learned;
   learned.channels = clips[0].angle_names;
   learned.pca_mean = pca.mean;
   learned.pca_basis = pca.basis;
   SLDS_RETURN_IF_ERROR(LeaveOneClipOutPcaResidualVariance(angles, q, &learned.pca_residual_variance));
+  clock->Mark("pca_floor");
   learned.switching = std::move(system);
   learned.mode_family = ModeFamilyName(options.mode_family);
   learned.tie_weight = options.mode_family == ModeFamily::kAutoregressive ? result.tie_weight : 0.0;
@@ -295,6 +320,7 @@ Status AssembleGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOpti
     FullVarSummary full_summary;
     SLDS_RETURN_IF_ERROR(FitFullVar(angles, full_options, &learned.full_var, &full_summary));
   }
+  clock->Mark("full_var");
   learned.segmentation = SegmentationSourceName(options.segmentation);
   learned.mode_events = mode_events;
   learned.switch_latency = options.switch_latency;
@@ -320,6 +346,7 @@ Status AssembleGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOpti
       result.phase_template_error = phase.message();
     }
   }
+  clock->Mark("phase_template");
   // The phase blend: switching VAR modes (the learned tie weight) and the template refitted
   // on each fold's training clips, scored on its held-out clips.
   if (options.phase_blend && options.mode_family == ModeFamily::kAutoregressive &&
@@ -363,6 +390,7 @@ Status AssembleGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOpti
       result.blend_error = blend.message();
     }
   }
+  clock->Mark("phase_blend");
   // Root outputs of the modes and the contact schedule, from every clip.
   RootMotionSummary root_summary;
   RootMotionOptions root_options;
@@ -370,6 +398,7 @@ Status AssembleGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOpti
   SLDS_RETURN_IF_ERROR(LearnRootMotion(clips, result.segmentations, root_options,
                                        &learned, &root_summary)
                            .WithContext("root motion"));
+  clock->Mark("root_motion");
   if (!learned.IsValid(&error)) return Status::Error("learned model invalid: " + error);
   *model = std::move(learned);
   return Status::Ok();
@@ -416,9 +445,11 @@ Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions
 
   GaitLearnSummary result;
   result.block_rows = i;
+  StageClock clock(&result);
   // 1. Contacts.
   std::vector<std::string> mode_events;
   SLDS_RETURN_IF_ERROR(SegmentGaitClips(clips, options, &mode_events, &result));
+  clock.Mark("segmentation");
   std::vector<int> frames;
   for (const GaitClip& clip : clips) frames.push_back(clip.num_frames());
 
@@ -432,6 +463,7 @@ Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions
   result.pca_explained_variance = pca.explained_variance_ratio.sum();
   std::vector<Eigen::MatrixXd> y;
   for (const Eigen::MatrixXd& a : angles) y.push_back(pca.Project(a));
+  clock.Mark("pca");
 
   // The runs of cyclic segments the state-space modes learn from.
   const std::vector<Run> runs = CyclicRuns(result.segmentations, frames, L, min_length);
@@ -449,6 +481,7 @@ Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions
   std::vector<Eigen::VectorXd> linear_x0;
   SLDS_RETURN_IF_ERROR(
       LearnLinearGaitModel(y, subspace, options, &linear_models, &linear_x0, &result, cache));
+  clock.Mark("linear_model");
   result.linear_ceres_iterations = result.ceres_iterations;
   result.mode_family = ModeFamilyName(options.mode_family);
 
@@ -463,6 +496,7 @@ Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions
                                               &records, &system, &result));
     mode_mean_states = MeanFilteredStates(system, records);
   }
+  clock.Mark("switching_modes");
   result.switching_ceres_iterations = result.ceres_iterations - result.linear_ceres_iterations;
   double switching_gamma = 1.0, linear_gamma = 1.0;
   if (options.enforce_stability) {
@@ -474,12 +508,13 @@ Status LearnGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOptions
                                              options.max_cycle_radius, cycle.cycle_frames,
                                              &linear_models[0], &linear_gamma).WithContext("linear model"));
   }
+  clock.Mark("stability");
   result.switching_contraction = switching_gamma;
   result.linear_contraction = linear_gamma;
 
   GaitModel learned;
   SLDS_RETURN_IF_ERROR(AssembleGaitModel(clips, options, pca, angles, y, mode_events, std::move(system),
-                                         linear_models, linear_x0, &result, &learned));
+                                         linear_models, linear_x0, &result, &clock, &learned));
   result.seconds = Seconds(start);
   *model = std::move(learned);
   *summary = std::move(result);

@@ -42,6 +42,7 @@
 #define SLDS_GAIT_GAIT_LEARNING_H_
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -163,6 +164,12 @@ struct GaitLearnSummary {
   int switching_ceres_iterations = 0;           // the joint switching problem's
   int switches_moved = 0;
   double seconds = 0.0;                         // wall time of the whole learning
+  // Process CPU seconds (std::clock: every thread of the process, user and system) of each
+  // stage in the order run: segmentation, pca, linear_model (records, subspace
+  // identification, Ceres refinement), switching_modes, stability, var_baseline,
+  // pca_floor, full_var, phase_template, phase_blend, root_motion. They add up to the
+  // learning's CPU time (benchmarks/learning_benchmark.cc reports them as counters).
+  std::vector<std::pair<std::string, double>> stage_seconds;
   std::vector<double> reset_ridge;              // chosen ridge weight per mode
   // kAutoregressive: the tie weight used, and each grid weight's cross-validated score
   // (mean over cv_horizons of the k-step MSE relative to the shared VAR's; 1 = no gain).
