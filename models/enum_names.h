@@ -16,11 +16,13 @@
 //   enum class Color { kRed, kBlue };
 //   constexpr slds::EnumName<Color> kColorNames[] = {{Color::kRed, "red"},
 //                                                    {Color::kBlue, "blue"}};
-//   const char* ColorName(Color c) { return slds::NameOf(kColorNames, c); }       // "red"
-//   bool ParseColor(const std::string& s, Color* c) {
-//     return slds::ParseName(kColorNames, s, c);
-//   }
-//   std::string expected = slds::NameList(kColorNames);                       // "red or blue"
+//   const char* name = slds::NameOf(kColorNames, Color::kBlue);          // "blue"
+//   Color color = Color::kBlue;
+//   bool known = slds::ParseName(kColorNames, "red", &color);            // true, kRed
+//   std::string expected = slds::NameList(kColorNames);                  // "red or blue"
+//
+// (A Name and a Parse function then read: return slds::NameOf(kColorNames, c);
+// return slds::ParseName(kColorNames, s, c);)
 #ifndef SLDS_MODELS_ENUM_NAMES_H_
 #define SLDS_MODELS_ENUM_NAMES_H_
 
