@@ -13,6 +13,8 @@
 #include <Eigen/SVD>
 #include <glog/logging.h>
 
+#include "slds/models/option_checks.h"
+
 namespace slds {
 namespace {
 
@@ -555,28 +557,19 @@ Status BuildBlockHankel(const Eigen::Ref<const Eigen::MatrixXd>& y, int block_ro
 
 bool ProjectionResidualOptions::IsValid(std::string* error) const {
   if (block_rows < 1) {
-    *error = "block_rows (i) must be >= 1, got " + std::to_string(block_rows);
-    return false;
+    return InvalidOption(error, "block_rows (i) must be >= 1, got " + std::to_string(block_rows));
   }
   if (rank < 0) {
-    *error = "rank must be >= 0 (0 = no rank constraint), got " + std::to_string(rank);
-    return false;
+    return InvalidOption(error,
+                         "rank must be >= 0 (0 = no rank constraint), got " + std::to_string(rank));
   }
   if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0)) {
-    *error = "rank_tolerance must be in (0, 1)";
-    return false;
+    return InvalidOption(error, "rank_tolerance must be in (0, 1)");
   }
-  if (chunk_columns < 1) {
-    *error = "chunk_columns must be >= 1";
-    return false;
-  }
-  if (min_extra_columns < 0) {
-    *error = "min_extra_columns must be >= 0";
-    return false;
-  }
+  if (chunk_columns < 1) return InvalidOption(error, "chunk_columns must be >= 1");
+  if (min_extra_columns < 0) return InvalidOption(error, "min_extra_columns must be >= 0");
   if (!(max_downdate_share >= 0.0 && max_downdate_share < 1.0)) {
-    *error = "max_downdate_share must be in [0, 1)";
-    return false;
+    return InvalidOption(error, "max_downdate_share must be in [0, 1)");
   }
   return true;
 }

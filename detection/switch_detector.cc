@@ -7,6 +7,8 @@
 #include <glog/logging.h>
 
 #include "slds/detection/peaks.h"
+#include "slds/models/enum_names.h"
+#include "slds/models/option_checks.h"
 
 namespace slds {
 namespace {
@@ -376,53 +378,39 @@ bool HasChannels(const Sequence& sequence, const std::vector<std::string>& names
 
 }  // namespace
 
+constexpr EnumName<DetectionMethod> kDetectionMethodNames[] = {
+    {DetectionMethod::kRobust, "robust"},
+    {DetectionMethod::kPaper, "paper"},
+    {DetectionMethod::kHipExtremum, "hip_extremum"}};
+
 const char* DetectionMethodName(DetectionMethod method) {
-  switch (method) {
-    case DetectionMethod::kRobust: return "robust";
-    case DetectionMethod::kPaper: return "paper";
-    case DetectionMethod::kHipExtremum: return "hip_extremum";
-  }
-  return "robust";
+  return NameOf(kDetectionMethodNames, method, "robust");
 }
 
 bool ParseDetectionMethod(const std::string& name, DetectionMethod* method) {
-  if (name == "robust") *method = DetectionMethod::kRobust;
-  else if (name == "paper") *method = DetectionMethod::kPaper;
-  else if (name == "hip_extremum") *method = DetectionMethod::kHipExtremum;
-  else return false;
-  return true;
+  return ParseName(kDetectionMethodNames, name, method);
 }
 
 bool SwitchDetectorOptions::IsValid(std::string* error) const {
   if (!residual.IsValid(error)) return false;
   if (window < 1 || window % 2 == 0) {
-    *error = "window must be an odd number of frames >= 1, got " + std::to_string(window);
-    return false;
+    return InvalidOption(
+        error, "window must be an odd number of frames >= 1, got " + std::to_string(window));
   }
   if (!std::isfinite(threshold) || threshold < 0.0) {
-    *error = "threshold must be a finite number >= 0";
-    return false;
+    return InvalidOption(error, "threshold must be a finite number >= 0");
   }
   if (!(paper_mad_k >= 0.0) || !(robust_mad_k >= 0.0)) {
-    *error = "MAD multipliers must be >= 0";
-    return false;
+    return InvalidOption(error, "MAD multipliers must be >= 0");
   }
-  if (cadence_window < 16) {
-    *error = "cadence_window must be >= 16 samples";
-    return false;
-  }
+  if (cadence_window < 16) return InvalidOption(error, "cadence_window must be >= 16 samples");
   if (!(fallback_fraction >= 0.0 && fallback_fraction <= 1.0)) {
-    *error = "fallback_fraction must be in [0, 1]";
-    return false;
+    return InvalidOption(error, "fallback_fraction must be in [0, 1]");
   }
   if (!(chain_end_slack >= 0.0)) {
-    *error = "chain_end_slack must be >= 0 (0 = off)";
-    return false;
+    return InvalidOption(error, "chain_end_slack must be >= 0 (0 = off)");
   }
-  if (min_separation < 0) {
-    *error = "min_separation must be >= 0 (0 = 2 i)";
-    return false;
-  }
+  if (min_separation < 0) return InvalidOption(error, "min_separation must be >= 0 (0 = 2 i)");
   return gait.IsValid(error);
 }
 

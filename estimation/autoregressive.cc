@@ -7,17 +7,15 @@
 #include <Eigen/QR>
 #include <glog/logging.h>
 
+#include "slds/models/option_checks.h"
+
 namespace slds {
 
 bool AutoregressiveOptions::IsValid(std::string* error) const {
   CHECK(error != nullptr);
-  if (order < 1) {
-    *error = "autoregressive order must be >= 1";
-    return false;
-  }
+  if (order < 1) return InvalidOption(error, "autoregressive order must be >= 1");
   if (!(ridge >= 0.0) || !std::isfinite(ridge)) {
-    *error = "autoregressive ridge must be a finite number >= 0";
-    return false;
+    return InvalidOption(error, "autoregressive ridge must be a finite number >= 0");
   }
   return true;
 }

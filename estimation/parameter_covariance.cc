@@ -14,6 +14,7 @@
 #include <glog/logging.h>
 
 #include "slds/estimation/invariants.h"
+#include "slds/models/option_checks.h"
 
 namespace slds {
 namespace {
@@ -242,12 +243,10 @@ InvariantFunction StandardInvariants(const std::vector<AffineStateSpace>& refere
 bool ParameterCovarianceOptions::IsValid(std::string* error) const {
   CHECK(error != nullptr);
   if (!(min_reciprocal_condition_number > 0.0 && min_reciprocal_condition_number < 1.0)) {
-    *error = "min_reciprocal_condition_number must lie in (0, 1)";
-    return false;
+    return InvalidOption(error, "min_reciprocal_condition_number must lie in (0, 1)");
   }
   if (!(difference_step > 0.0 && difference_step < 1e-2)) {
-    *error = "difference_step must lie in (0, 1e-2)";
-    return false;
+    return InvalidOption(error, "difference_step must lie in (0, 1e-2)");
   }
   return true;
 }
@@ -346,10 +345,7 @@ Status EstimateInvariantCovariance(const std::vector<PemSegment>& segments,
 
 bool BootstrapOptions::IsValid(std::string* error) const {
   CHECK(error != nullptr);
-  if (replicates < 2) {
-    *error = "replicates must be >= 2";
-    return false;
-  }
+  if (replicates < 2) return InvalidOption(error, "replicates must be >= 2");
   return true;
 }
 

@@ -7,17 +7,15 @@
 #include <Eigen/SVD>
 #include <glog/logging.h>
 
+#include "slds/models/option_checks.h"
+
 namespace slds {
 
 bool PcaOptions::IsValid(std::string* error) const {
   CHECK(error != nullptr);
-  if (components < 0) {
-    *error = "components must be >= 0";
-    return false;
-  }
+  if (components < 0) return InvalidOption(error, "components must be >= 0");
   if (!(min_explained_variance >= 0.0 && min_explained_variance <= 1.0)) {
-    *error = "min_explained_variance must be in [0, 1]";
-    return false;
+    return InvalidOption(error, "min_explained_variance must be in [0, 1]");
   }
   return true;
 }

@@ -18,7 +18,9 @@
 #include <glog/logging.h>
 
 #include "slds/estimation/initial_state.h"
+#include "slds/models/enum_names.h"
 #include "slds/models/numerics.h"
+#include "slds/models/option_checks.h"
 
 namespace slds {
 namespace {
@@ -397,52 +399,39 @@ class TieResidual : public ceres::CostFunction {
 
 bool PredictionErrorOptions::IsValid(std::string* error) const {
   CHECK(error != nullptr);
-  if (max_iterations < 0) {
-    *error = "max_iterations must be >= 0";
-    return false;
-  }
+  if (max_iterations < 0) return InvalidOption(error, "max_iterations must be >= 0");
   if (!(initial_trust_region_radius > 0.0)) {
-    *error = "initial_trust_region_radius must be > 0";
-    return false;
+    return InvalidOption(error, "initial_trust_region_radius must be > 0");
   }
   if (!(function_tolerance >= 0.0 && gradient_tolerance >= 0.0 && parameter_tolerance >= 0.0)) {
-    *error = "tolerances must be >= 0";
-    return false;
+    return InvalidOption(error, "tolerances must be >= 0");
   }
-  if (!(gauge_prior_weight >= 0.0)) {
-    *error = "gauge_prior_weight must be >= 0";
-    return false;
-  }
+  if (!(gauge_prior_weight >= 0.0)) return InvalidOption(error, "gauge_prior_weight must be >= 0");
   if (!(max_predictor_spectral_radius > 0.0)) {
-    *error = "max_predictor_spectral_radius must be > 0";
-    return false;
+    return InvalidOption(error, "max_predictor_spectral_radius must be > 0");
   }
-  if (num_threads < 1) {
-    *error = "num_threads must be >= 1";
-    return false;
-  }
+  if (num_threads < 1) return InvalidOption(error, "num_threads must be >= 1");
   if (multi_step_horizon < 1 || multi_step_stride < 1) {
-    *error = "multi_step_horizon and multi_step_stride must be >= 1";
-    return false;
+    return InvalidOption(error, "multi_step_horizon and multi_step_stride must be >= 1");
   }
   if (linear_solver != LinearSolverChoice::kAutomatic && linear_solver != LinearSolverChoice::kDenseSchur &&
       linear_solver != LinearSolverChoice::kDenseNormalCholesky) {
-    *error = "linear_solver must be kAutomatic, kDenseSchur or kDenseNormalCholesky";
-    return false;
+    return InvalidOption(error,
+                         "linear_solver must be kAutomatic, kDenseSchur or kDenseNormalCholesky");
   }
   if (!(tie_weight >= 0.0) || !std::isfinite(tie_weight)) {
-    *error = "tie_weight must be finite and >= 0";
-    return false;
+    return InvalidOption(error, "tie_weight must be finite and >= 0");
   }
   return true;
 }
 
+constexpr EnumName<JacobianMethod> kJacobianMethodNames[] = {
+    {JacobianMethod::kAutodiff, "autodiff"},
+    {JacobianMethod::kAnalytic, "analytic"},
+    {JacobianMethod::kAnalyticCompressed, "compressed"}};
+
 bool ParseJacobianMethod(const std::string& name, JacobianMethod* method) {
-  if (name == "autodiff") *method = JacobianMethod::kAutodiff;
-  else if (name == "analytic") *method = JacobianMethod::kAnalytic;
-  else if (name == "compressed") *method = JacobianMethod::kAnalyticCompressed;
-  else return false;
-  return true;
+  return ParseName(kJacobianMethodNames, name, method);
 }
 
 

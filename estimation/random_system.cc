@@ -5,19 +5,19 @@
 #include <Eigen/QR>
 #include <glog/logging.h>
 
+#include "slds/models/option_checks.h"
 #include "slds/models/random.h"
 
 namespace slds {
 
 bool RandomSystemOptions::IsValid(std::string* error) const {
   if (!(0.0 <= min_modulus && min_modulus <= max_modulus && max_modulus < 1.0)) {
-    *error = "moduli must satisfy 0 <= min_modulus <= max_modulus < 1";
-    return false;
+    return InvalidOption(error, "moduli must satisfy 0 <= min_modulus <= max_modulus < 1");
   }
   if (!(min_separation >= 0.0) || !(gain_scale >= 0.0) || !(noise_variance >= 0.0) ||
       input_dim < 0) {
-    *error = "min_separation, gain_scale, noise_variance and input_dim must be >= 0";
-    return false;
+    return InvalidOption(error,
+                         "min_separation, gain_scale, noise_variance and input_dim must be >= 0");
   }
   return true;
 }

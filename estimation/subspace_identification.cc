@@ -11,7 +11,9 @@
 #include <Eigen/SVD>
 #include <glog/logging.h>
 
+#include "slds/models/enum_names.h"
 #include "slds/models/numerics.h"
+#include "slds/models/option_checks.h"
 
 namespace slds {
 namespace {
@@ -186,48 +188,28 @@ struct RegressorFactor {
 
 }  // namespace
 
+constexpr EnumName<SubspaceWeighting> kSubspaceWeightingNames[] = {
+    {SubspaceWeighting::kN4sid, "n4sid"},
+    {SubspaceWeighting::kMoesp, "moesp"},
+    {SubspaceWeighting::kCva, "cva"}};
+
 bool ParseSubspaceWeighting(const std::string& name, SubspaceWeighting* weighting) {
-  if (name == "n4sid") {
-    *weighting = SubspaceWeighting::kN4sid;
-  } else if (name == "moesp") {
-    *weighting = SubspaceWeighting::kMoesp;
-  } else if (name == "cva") {
-    *weighting = SubspaceWeighting::kCva;
-  } else {
-    return false;
-  }
-  return true;
+  return ParseName(kSubspaceWeightingNames, name, weighting);
 }
 
 const char* SubspaceWeightingName(SubspaceWeighting weighting) {
-  switch (weighting) {
-    case SubspaceWeighting::kN4sid:
-      return "n4sid";
-    case SubspaceWeighting::kMoesp:
-      return "moesp";
-    case SubspaceWeighting::kCva:
-      return "cva";
-  }
-  return "unknown";
+  return NameOf(kSubspaceWeightingNames, weighting);
 }
 
 bool SubspaceOptions::IsValid(std::string* error) const {
   CHECK(error != nullptr);
   if (block_rows < 0 || block_rows == 1) {
-    *error = "block_rows must be 0 (automatic) or >= 2";
-    return false;
+    return InvalidOption(error, "block_rows must be 0 (automatic) or >= 2");
   }
-  if (order < 0) {
-    *error = "order must be 0 (automatic) or >= 1";
-    return false;
-  }
-  if (max_order < 0) {
-    *error = "max_order must be 0 (automatic) or >= 1";
-    return false;
-  }
+  if (order < 0) return InvalidOption(error, "order must be 0 (automatic) or >= 1");
+  if (max_order < 0) return InvalidOption(error, "max_order must be 0 (automatic) or >= 1");
   if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0)) {
-    *error = "rank_tolerance must be in (0, 1)";
-    return false;
+    return InvalidOption(error, "rank_tolerance must be in (0, 1)");
   }
   return true;
 }

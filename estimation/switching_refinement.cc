@@ -9,6 +9,7 @@
 
 #include "slds/estimation/initial_state.h"
 #include "slds/models/numerics.h"
+#include "slds/models/option_checks.h"
 
 namespace slds {
 namespace {
@@ -114,21 +115,11 @@ void LengthStatistics(const std::vector<SegmentIndex>& segments, int mode, bool 
 bool SwitchingRefinementOptions::IsValid(std::string* error) const {
   CHECK(error != nullptr);
   if (!pem.IsValid(error)) return false;
-  if (switch_window < 0) {
-    *error = "switch_window must be >= 0";
-    return false;
-  }
-  if (min_segment_length < 0) {
-    *error = "min_segment_length must be >= 0";
-    return false;
-  }
-  if (max_rounds < 1) {
-    *error = "max_rounds must be >= 1";
-    return false;
-  }
+  if (switch_window < 0) return InvalidOption(error, "switch_window must be >= 0");
+  if (min_segment_length < 0) return InvalidOption(error, "min_segment_length must be >= 0");
+  if (max_rounds < 1) return InvalidOption(error, "max_rounds must be >= 1");
   if (!(tie_weight >= 0.0) || !std::isfinite(tie_weight)) {
-    *error = "tie_weight must be finite and >= 0";
-    return false;
+    return InvalidOption(error, "tie_weight must be finite and >= 0");
   }
   return true;
 }

@@ -6,6 +6,7 @@
 
 #include <glog/logging.h>
 
+#include "slds/models/enum_names.h"
 #include "slds/models/switching_predictor.h"
 
 namespace slds {
@@ -201,21 +202,17 @@ void AddBranchPredictions(const ClockContext& c, const std::vector<SwitchingFilt
 
 }  // namespace
 
+constexpr EnumName<ContactClockSource> kContactClockSourceNames[] = {
+    {ContactClockSource::kTrainingMean, "training_mean"},
+    {ContactClockSource::kClipSteps, "clip_steps"},
+    {ContactClockSource::kOracle, "oracle"}};
+
 bool ParseContactClockSource(const std::string& name, ContactClockSource* source) {
-  if (name == "training_mean") *source = ContactClockSource::kTrainingMean;
-  else if (name == "clip_steps") *source = ContactClockSource::kClipSteps;
-  else if (name == "oracle") *source = ContactClockSource::kOracle;
-  else return false;
-  return true;
+  return ParseName(kContactClockSourceNames, name, source);
 }
 
 const char* ContactClockSourceName(ContactClockSource source) {
-  switch (source) {
-    case ContactClockSource::kTrainingMean: return "training_mean";
-    case ContactClockSource::kClipSteps: return "clip_steps";
-    case ContactClockSource::kOracle: return "oracle";
-  }
-  return "clip_steps";
+  return NameOf(kContactClockSourceNames, source, "clip_steps");
 }
 
 bool ContactClockOptions::IsValid(std::string* error) const {

@@ -9,31 +9,26 @@
 
 #include "slds/mocap/kinematics.h"
 #include "slds/mocap/internal/text_lines.h"
+#include "slds/models/enum_names.h"
 #include "slds/models/file_util.h"
+#include "slds/models/option_checks.h"
 
 namespace slds {
 namespace {
 
-const char* ChannelName(BvhChannel channel) {
-  switch (channel) {
-    case BvhChannel::kXposition: return "Xposition";
-    case BvhChannel::kYposition: return "Yposition";
-    case BvhChannel::kZposition: return "Zposition";
-    case BvhChannel::kXrotation: return "Xrotation";
-    case BvhChannel::kYrotation: return "Yrotation";
-    case BvhChannel::kZrotation: return "Zrotation";
-  }
-  return "?";
-}
+constexpr EnumName<BvhChannel> kChannelNames[] = {
+    {BvhChannel::kXposition, "Xposition"}, {BvhChannel::kYposition, "Yposition"},
+    {BvhChannel::kZposition, "Zposition"}, {BvhChannel::kXrotation, "Xrotation"},
+    {BvhChannel::kYrotation, "Yrotation"}, {BvhChannel::kZrotation, "Zrotation"}};
 
+const char* ChannelName(BvhChannel channel) { return NameOf(kChannelNames, channel, "?"); }
+
+// Case-insensitive: files spell channels "Xrotation", "XROTATION" or "xrotation".
 bool ParseChannel(const std::string& token, BvhChannel* channel) {
   const std::string lower = ToLower(token);
-  const BvhChannel all[] = {BvhChannel::kXposition, BvhChannel::kYposition,
-                            BvhChannel::kZposition, BvhChannel::kXrotation,
-                            BvhChannel::kYrotation, BvhChannel::kZrotation};
-  for (const BvhChannel c : all) {
-    if (lower == ToLower(ChannelName(c))) {
-      *channel = c;
+  for (const EnumName<BvhChannel>& entry : kChannelNames) {
+    if (lower == ToLower(entry.name)) {
+      *channel = entry.value;
       return true;
     }
   }
@@ -323,13 +318,9 @@ int BvhMotion::NumChannels() const {
 
 bool BvhWriteOptions::IsValid(std::string* error) const {
   if (!(length_scale >= 0.0) || !std::isfinite(length_scale)) {
-    *error = "length_scale must be >= 0 (0: metres)";
-    return false;
+    return InvalidOption(error, "length_scale must be >= 0 (0: metres)");
   }
-  if (precision < 1 || precision > 17) {
-    *error = "precision must be in [1, 17]";
-    return false;
-  }
+  if (precision < 1 || precision > 17) return InvalidOption(error, "precision must be in [1, 17]");
   return true;
 }
 
@@ -412,8 +403,7 @@ Status MotionToBvh(const Skeleton& skeleton, const Motion& motion, const BvhWrit
 
 bool BvhSkeletonOptions::IsValid(std::string* error) const {
   if (!(metres_per_unit >= 0.0) || !std::isfinite(metres_per_unit)) {
-    *error = "metres_per_unit must be >= 0 (0: inferred from the body's size)";
-    return false;
+    return InvalidOption(error, "metres_per_unit must be >= 0 (0: inferred from the body's size)");
   }
   return true;
 }

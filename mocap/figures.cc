@@ -6,6 +6,7 @@
 
 #include "slds/mocap/kinematics.h"
 #include "slds/models/gnuplot.h"
+#include "slds/models/option_checks.h"
 
 namespace slds {
 namespace {
@@ -47,24 +48,18 @@ Status PoseForFigure(const Skeleton& skeleton, const Motion& motion, const Optio
 
 bool FilmstripOptions::IsValid(std::string* error) const {
   if (frames.empty() && (num_frames < 1 || num_frames > 100)) {
-    *error = "num_frames must be in [1, 100]";
-    return false;
+    return InvalidOption(error, "num_frames must be in [1, 100]");
   }
   if (!(spacing_m > 0.0) || height_pixels < 100 || height_pixels > 4000) {
-    *error = "spacing_m must be > 0 and height_pixels in [100, 4000]";
-    return false;
+    return InvalidOption(error, "spacing_m must be > 0 and height_pixels in [100, 4000]");
   }
   return true;
 }
 
 bool ChannelPlotOptions::IsValid(std::string* error) const {
-  if (channels.empty()) {
-    *error = "channels must not be empty";
-    return false;
-  }
+  if (channels.empty()) return InvalidOption(error, "channels must not be empty");
   if (width < 100 || height < 100 || width > 8000 || height > 8000) {
-    *error = "width and height must be in [100, 8000]";
-    return false;
+    return InvalidOption(error, "width and height must be in [100, 8000]");
   }
   return true;
 }
@@ -177,9 +172,10 @@ Status RenderFilmstripComparison(const Skeleton& top_skeleton, const Motion& top
 bool AnimationOptions::IsValid(std::string* error) const {
   if (frame_step < 1 || max_frames < 1 || delay_centiseconds < 0 || panel_width < 50 ||
       height < 50 || panel_width > 4000 || height > 4000) {
-    *error = "frame_step and max_frames must be >= 1, delay_centiseconds >= 0, panel_width and "
-             "height in [50, 4000]";
-    return false;
+    return InvalidOption(
+        error,
+        "frame_step and max_frames must be >= 1, delay_centiseconds >= 0, panel_width and "
+        "height in [50, 4000]");
   }
   return true;
 }
@@ -266,12 +262,10 @@ Status RenderAnimation(const std::vector<AnimationPanel>& panels, const Animatio
 
 bool FootPlotOptions::IsValid(std::string* error) const {
   if (left_ball_bone.empty() || right_ball_bone.empty()) {
-    *error = "ball bones must be named";
-    return false;
+    return InvalidOption(error, "ball bones must be named");
   }
   if (width < 100 || height < 100 || width > 8000 || height > 8000) {
-    *error = "width and height must be in [100, 8000]";
-    return false;
+    return InvalidOption(error, "width and height must be in [100, 8000]");
   }
   return floor.allFinite() ? true : (*error = "floor must be finite", false);
 }

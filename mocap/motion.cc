@@ -7,6 +7,7 @@
 
 #include "slds/mocap/internal/text_lines.h"
 #include "slds/models/file_util.h"
+#include "slds/models/option_checks.h"
 
 namespace slds {
 
@@ -247,14 +248,10 @@ Status ReadAsfAmc(const std::string& asf_path, const std::string& amc_path, Skel
 }
 
 bool AmcWriteOptions::IsValid(std::string* error) const {
-  if (precision < 1 || precision > 17) {
-    *error = "precision must be in [1, 17]";
-    return false;
-  }
+  if (precision < 1 || precision > 17) return InvalidOption(error, "precision must be in [1, 17]");
   if (header_comment.find('\n') != std::string::npos ||
       (!header_comment.empty() && header_comment[0] != '#')) {
-    *error = "header_comment must be one line starting with '#'";
-    return false;
+    return InvalidOption(error, "header_comment must be one line starting with '#'");
   }
   return true;
 }
