@@ -44,6 +44,9 @@ DEFINE_double(subspace_offset_cycles, 1.0,
 DEFINE_bool(clock_diagnostics, false,
             "Also score the switching predictor with each contact schedule (gait/contact_clock.h).");
 DEFINE_string(horizons, "1,10,20,40,48,120", "Prediction horizons in frames.");
+DEFINE_string(interval_folds, "clip",
+              "Folds of the learner's interval calibration (GaitLearnOptions::interval_folds): "
+              "clip, subject or auto.");
 DEFINE_double(run_speed_mps, 2.2, "Clips with a mean root speed above this are runs.");
 DEFINE_string(output_dir, "",
               "Report folder (required unless --num_shards > 1; e.g. results/ablation).");
@@ -76,6 +79,7 @@ int main(int argc, char** argv) {
   options.base.state_dim = FLAGS_state_dim;
   options.base.pca_components = FLAGS_pca_components;
   options.base.max_iterations = FLAGS_max_iterations;
+  options.base.interval_folds = FLAGS_interval_folds;
   options.evaluate.horizons = slds::ParseIntListOrExit("horizons", FLAGS_horizons);
   for (int k : options.evaluate.horizons) slds::CheckFlagRangeOrExit("horizons", k, 1, 100000);
   if (!FLAGS_variants.empty()) {  // empty: every variant

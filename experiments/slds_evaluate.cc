@@ -15,7 +15,9 @@
 // Uncertainty (docs/uncertainty.md): with --intervals each switching and linear
 // prediction carries a predictive standard deviation per angle; horizons[] gains
 // coverage50 / coverage95 (share of (frame, angle) truths inside the 50 % / 95 %
-// Gaussian intervals), log_likelihood (mean nats per angle) and
+// intervals: for the switching model those calibrated on held-out folds at learning time
+// (gait/interval_calibration.h; "switching_gaussian" the Gaussian ones beside them), for
+// the linear model and older model files Gaussian), log_likelihood (mean nats per angle) and
 // switching_minus_linear_ci / switching_minus_var_ci (95 % paired bootstrap over the
 // clips, two-stage over subjects when there are several; degrees). --predictions_out
 // then also writes CLIP_h<k>_<switching|linear>_sd.csv. --figures_out=DIR draws
@@ -116,6 +118,7 @@ int main(int argc, char** argv) {
   slds::GaitModel model;
   slds::ExitIfError(slds::ReadGaitModel(FLAGS_model, &model));
   slds::ExitIfError(slds::CheckGaitModelForUse(model, FLAGS_allow_unstable).WithContext(FLAGS_model));
+  if (FLAGS_intervals && !model.interval_note.empty()) std::cout << "note: " << model.interval_note << std::endl;
   std::vector<slds::ClipSpec> specs;
   slds::ExitIfError(slds::ResolveClipSpecs(FLAGS_inputs, FLAGS_asf, FLAGS_data_dir, &specs, FLAGS_skeleton_map));
   if (specs.empty()) slds::ExitWithFlagError("inputs", "no clips given");
@@ -137,10 +140,18 @@ int main(int argc, char** argv) {
     std::vector<std::string> written = {"switching", "linear"};
     if (FLAGS_intervals) {
       written.insert(written.end(), {"switching_sd", "linear_sd"});
+      const slds::IntervalCalibration& calibration = model.interval_calibration;
       for (const std::string name : {"switching", "linear"}) {
+        const bool calibrated = !calibration.empty() && calibration.predictor == name;
         for (size_t h = 0; h < options.horizons.size(); ++h) {
-          interval_scores.Add(name, options.horizons[h], predictions[name][h],
-                              predictions[name + "_sd"][h], clip.angles, options.first_frame);
+          const int k = options.horizons[h];
+          interval_scores.Add(name, k, predictions[name][h], predictions[name + "_sd"][h], clip.angles,
+                              options.first_frame, calibrated ? calibration.HalfWidths(k) : std::vector<double>());
+          // The Gaussian intervals beside the calibrated ones (what they replace).
+          if (calibrated) {
+            interval_scores.Add(name + "_gaussian", k, predictions[name][h], predictions[name + "_sd"][h],
+                                clip.angles, options.first_frame);
+          }
         }
       }
     }
@@ -149,7 +160,7 @@ int main(int argc, char** argv) {
       slds::ExitIfError(slds::WriteBandFigure(
           clip, predictions, options.horizons, static_cast<int>(band_index - options.horizons.begin()),
           slds::ParseStringListOrExit("band_channels", FLAGS_band_channels), options.first_frame,
-          outputs.Path("figures_out") + "/bands.png"));
+          outputs.Path("figures_out") + "/bands.png", model.interval_calibration));
     }
     if (!FLAGS_predictions_out.empty()) {
       slds::ExitIfError(slds::WritePredictionCsvs(clip, predictions, options.horizons, written,
@@ -200,6 +211,10 @@ int main(int argc, char** argv) {
                             {"truth", "angles after the continuity repair (mocap/angle_continuity.h)"},
                             {"horizons", horizons},
                             {"intervals", interval_scores.ToJson()},
+                            // "held_out": the switching intervals use the model's
+                            // calibration (gait/interval_calibration.h), "switching_gaussian"
+                            // the Gaussian ones beside them; "gaussian": an older model file.
+                            {"interval_kind", model.interval_calibration.empty() ? "gaussian" : "held_out"},
                             {"errors_by_clip", by_clip.ToJson()},
                             {"bootstrap", {{"replicates", bootstrap.replicates},
                                            {"seed", bootstrap.seed}}},

@@ -63,6 +63,13 @@ DEFINE_string(jacobian, "autodiff",
 DEFINE_bool(reset_maps, kDefaults.reset_maps, "Learn contact reset maps (else the bank mean at a contact).");
 DEFINE_int32(switch_latency, kDefaults.switch_latency, "Frames at 120 Hz after a contact before a predictor may use it (converted to the clips' rate).");
 DEFINE_bool(log_progress, kDefaults.log_progress, "Log every Ceres iteration.");
+DEFINE_bool(interval_calibration, kDefaults.interval_calibration,
+            "var modes: calibrate the switching intervals on held-out folds of the clips "
+            "(gait/interval_calibration.h; false: Gaussian intervals).");
+DEFINE_string(interval_folds, kDefaults.interval_folds,
+              "Folds of the interval calibration: clip (up to --interval_max_folds folds of clips), "
+              "subject (one per subject) or auto (subject with two or more subjects).");
+DEFINE_int32(interval_max_folds, kDefaults.interval_max_folds, "Most folds of --interval_folds=clip (>= 2).");
 DEFINE_string(model_out, "", "Where to write the model JSON (required).");
 DEFINE_string(summary_json, "", "Summary JSON.");
 
@@ -104,8 +111,13 @@ int main(int argc, char** argv) {
   options.reset_maps = FLAGS_reset_maps;
   options.switch_latency = FLAGS_switch_latency;
   options.log_progress = FLAGS_log_progress;
+  options.interval_calibration = FLAGS_interval_calibration;
+  options.interval_folds = FLAGS_interval_folds;
+  options.interval_max_folds = FLAGS_interval_max_folds;
   std::string error;
-  if (!options.IsValid(&error)) slds::ExitWithFlagError("modes/pca_components/state_dim/block_rows", error);
+  if (!options.IsValid(&error)) {
+    slds::ExitWithFlagError("modes/pca_components/state_dim/block_rows/interval_folds/interval_max_folds", error);
+  }
   // A flag that the chosen mode family never reads is refused, not silently ignored.
   const bool var_modes = options.mode_family == slds::ModeFamily::kAutoregressive;
   for (const char* name : {"mode_start", "refine_switch_times", "switch_window", "switching_max_iterations"}) {

@@ -14,6 +14,7 @@
 #include "slds/estimation/switching_autoregressive.h"
 #include "slds/gait/full_var_baseline.h"
 #include "slds/gait/held_out_blend.h"
+#include "slds/gait/held_out_intervals.h"
 #include "slds/gait/internal/gait_learning_stages.h"
 #include "slds/gait/predictive_intervals.h"
 #include "slds/gait/root_motion.h"
@@ -130,6 +131,10 @@ bool GaitLearnOptions::IsValid(std::string* error) const {
   if (blend_folds != "auto" && blend_folds != "clip" && blend_folds != "subject") {
     return fail("blend_folds must be auto, clip or subject, got \"" + blend_folds + "\"");
   }
+  if (interval_folds != "auto" && interval_folds != "clip" && interval_folds != "subject") {
+    return fail("interval_folds must be auto, clip or subject, got \"" + interval_folds + "\"");
+  }
+  if (interval_max_folds < 2) return fail("interval_max_folds must be >= 2");
   if (mode_family == ModeFamily::kAutoregressive && tie_weight < 0.0 && tie_weight_grid.empty()) {
     return fail("tie_weight_grid must not be empty when the tie weight is cross-validated");
   }
@@ -203,6 +208,10 @@ nlohmann::json GaitLearnSummary::ToJson() const {
           {"blend_template_sse", blend_template_sse},
           {"blend_sse", blend_sse},
           {"blend_error", blend_error},
+          {"interval_folds", interval_folds},
+          {"interval_fold_count", interval_fold_count},
+          {"interval_seconds", interval_seconds},
+          {"interval_error", interval_error},
           {"seconds", seconds}};
 }
 
@@ -253,6 +262,55 @@ Status BuildSwitchedRecords(const std::vector<Eigen::MatrixXd>& y, const std::ve
     }
   }
   return Status::Ok();
+}
+
+// The learner's VAR modes at the tie weight, fitted on the clips given (indices into y).
+SwitchingFitter VarModeFitter(const std::vector<Eigen::MatrixXd>& y, const std::vector<ClipSegmentation>& segmentations,
+                              const GaitLearnOptions& options, double tie_weight) {
+  std::vector<SwitchedSeries> series(y.size());
+  for (size_t c = 0; c < y.size(); ++c) {
+    series[c] = {y[c], FrameModesFromSegments(static_cast<int>(y[c].cols()), segmentations[c].switches,
+                                              segmentations[c].segment_modes)};
+  }
+  return [series, options, tie_weight](const std::vector<int>& training, SwitchingSystem* system) {
+    std::vector<SwitchedSeries> part;
+    for (int c : training) part.push_back(series[c]);
+    return gait_internal::FitStableAutoregressive(part, options.num_modes, options.var_order, tie_weight, options,
+                                                  system);
+  };
+}
+
+// The switching predictor's held-out interval calibration (GaitLearnOptions::
+// interval_calibration); a calibration that cannot be made leaves the Gaussian intervals
+// and says why in the summary.
+void CalibrateModelIntervals(const std::vector<GaitClip>& clips, const std::vector<Eigen::MatrixXd>& y,
+                             const GaitLearnOptions& options, GaitLearnSummary* result, GaitModel* model) {
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<std::vector<int>> folds;
+  std::string kind = options.interval_folds;
+  if (options.interval_folds != "clip") {
+    folds = gait_internal::CrossValidationFolds(result->clips, &kind);
+    if (kind != "subject") folds.clear();
+  }
+  if (folds.empty() && options.interval_folds != "subject") {
+    kind = "clip";
+    folds = ClipFolds(static_cast<int>(clips.size()), options.interval_max_folds);
+  }
+  result->interval_folds = kind;
+  result->interval_fold_count = static_cast<int>(folds.size());
+  IntervalCalibration calibration;
+  const Status status =
+      folds.empty() ? Status::Error("no " + options.interval_folds + " folds in these clips")
+                    : CalibrateIntervalsOnHeldOutClips(*model, clips, folds,
+                                                       VarModeFitter(y, result->segmentations, options, result->tie_weight),
+                                                       GaitEvaluateOptions(), options.cv_horizons, &calibration);
+  if (status.ok()) {
+    calibration.folds = kind;
+    model->interval_calibration = std::move(calibration);
+  } else {
+    result->interval_error = status.message();
+  }
+  result->interval_seconds = Seconds(start);
 }
 
 // Stage 6: the VAR baseline, the model's fields, the contact-phase template and the
@@ -336,16 +394,7 @@ Status AssembleGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOpti
       folds = gait_internal::CrossValidationFolds(result.clips, &result.blend_folds);
       if (options.blend_folds == "subject" && result.blend_folds != "subject") folds.clear();
     }
-    std::vector<SwitchedSeries> series(y.size());
-    for (size_t c = 0; c < y.size(); ++c) {
-      series[c] = {y[c], FrameModesFromSegments(static_cast<int>(y[c].cols()), switches[c], modes[c])};
-    }
-    const SwitchingFitter fitter = [&](const std::vector<int>& training, SwitchingSystem* fold_system) {
-      std::vector<SwitchedSeries> part;
-      for (int c : training) part.push_back(series[c]);
-      return gait_internal::FitStableAutoregressive(part, L, options.var_order, result.tie_weight, options,
-                                                    fold_system);
-    };
+    const SwitchingFitter fitter = VarModeFitter(y, result.segmentations, options, result.tie_weight);
     HeldOutBlendOptions blend_options;
     blend_options.horizons = options.cv_horizons;
     blend_options.clock.switch_latency = options.switch_latency;
@@ -370,6 +419,11 @@ Status AssembleGaitModel(const std::vector<GaitClip>& clips, const GaitLearnOpti
   SLDS_RETURN_IF_ERROR(LearnRootMotion(clips, result.segmentations, root_options,
                                        &learned, &root_summary)
                            .WithContext("root motion"));
+  if (options.interval_calibration && options.mode_family == ModeFamily::kAutoregressive) {
+    CalibrateModelIntervals(clips, y, options, &result, &learned);
+  } else if (options.interval_calibration) {
+    result.interval_error = "state-space modes: no held-out calibration (their fold refits are Ceres problems)";
+  }
   if (!learned.IsValid(&error)) return Status::Error("learned model invalid: " + error);
   *model = std::move(learned);
   return Status::Ok();

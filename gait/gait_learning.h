@@ -106,6 +106,18 @@ struct GaitLearnOptions {
   // new runners 5.098 -> 5.462 at 10.
   bool phase_blend = false;
   std::string blend_folds = "auto";
+  // kAutoregressive: calibrate the switching predictor's intervals on held-out folds of
+  // the training clips (gait/interval_calibration.h, gait/held_out_intervals.h): the modes
+  // refitted on the other folds, the held-out clips predicted with the default
+  // GaitEvaluateOptions at cv_horizons, the quantiles of |error| / sd stored in the model.
+  // interval_folds: "clip" (up to interval_max_folds folds of clips, clip c in fold
+  // c mod interval_max_folds; leave-one-clip-out up to that many clips), "subject" (one
+  // fold per subject; none with one subject) or "auto" (subject with two or more
+  // subjects, else clip). State-space modes are not calibrated (their fold refits are
+  // Ceres problems): their intervals stay Gaussian, and so do the linear model's.
+  bool interval_calibration = true;
+  std::string interval_folds = "clip";
+  int interval_max_folds = 5;
   // Every learned switching and linear model is made cycle-stable: the worst cycle
   // radius over segment lengths within one standard deviation of their means at most
   // max_cycle_radius (models/cycle_stability.h), by the smallest uniform contraction.
@@ -183,6 +195,11 @@ struct GaitLearnSummary {
   std::string blend_folds;
   std::vector<double> blend_weights, blend_switching_sse, blend_template_sse, blend_sse;
   std::string blend_error;
+  // The interval calibration: fold kind and count, its wall time, or why there is none.
+  std::string interval_folds;
+  int interval_fold_count = 0;
+  double interval_seconds = 0.0;
+  std::string interval_error;
   std::string BriefReport() const;
   nlohmann::json ToJson() const;
 };

@@ -308,6 +308,10 @@ bool GaitModel::IsValid(std::string* error) const {
              "per channel";
     return false;
   }
+  if (!interval_calibration.empty() && !interval_calibration.IsValid(error)) {
+    *error = "gait model: " + *error;
+    return false;
+  }
   if (!switching.IsValid(error)) {
     *error = "gait model switching: " + *error;
     return false;
@@ -498,6 +502,7 @@ Status WriteGaitModel(const GaitModel& model, const std::string& path) {
   if (model.has_skeleton) json["skeleton"] = SkeletonToJson(model.skeleton);
   if (model.reference.present) json["synthesis_reference"] = ReferenceToJson(model.reference);
   if (model.full_var.state_dim() > 0) json["full_var"] = AffineStateSpaceToJson(model.full_var);
+  if (!model.interval_calibration.empty()) json["interval_calibration"] = model.interval_calibration.ToJson();
   if (!model.phase_blend.empty()) json["phase_blend"] = model.phase_blend.ToJson();
   // (null stands for an undefined statistic, e.g. a step time without heel strikes)
   nlohmann::json checked = json;
@@ -619,6 +624,14 @@ Status GaitModelFromJson(const nlohmann::json& input, const std::string& path,
   }
   if (status.ok() && json.contains("phase_blend")) {
     status = HorizonBlend::FromJson(json["phase_blend"], "field phase_blend", &result.phase_blend);
+  }
+  if (status.ok() && json.contains("interval_calibration")) {
+    status = IntervalCalibration::FromJson(json["interval_calibration"], "field interval_calibration",
+                                           &result.interval_calibration);
+  } else if (status.ok()) {
+    result.interval_note = "model file without interval_calibration: the predictive intervals are "
+                           "Gaussian (prediction +- z s), not calibrated on held-out clips; relearn "
+                           "with slds_learn for calibrated ones";
   }
   if (status.ok() && json.contains("root_motion")) {
     status = RootModelFromJson(json["root_motion"], &result.root_motion);

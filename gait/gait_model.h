@@ -33,7 +33,11 @@
 // "stability": {GaitModelStability} (written for the reader; recomputed on load),
 // "skeleton": {...}, "synthesis_reference": {...} (the last two since version 3),
 // "full_var": {slds.affine_state_space} (optional, gait/full_var_baseline.h),
-// "phase_blend": {"horizons": [...], "weights": [...]} (optional, gait/horizon_blend.h)}.
+// "phase_blend": {"horizons": [...], "weights": [...]} (optional, gait/horizon_blend.h),
+// "interval_calibration": {"version": 1, ...} (optional, gait/interval_calibration.h:
+// the switching predictor's interval half-widths per horizon and level, learned on
+// held-out folds of the training clips; files without it, e.g. those written before it
+// existed, keep the Gaussian intervals and ReadGaitModel says so in interval_note)}.
 #ifndef SLDS_GAIT_GAIT_MODEL_H_
 #define SLDS_GAIT_GAIT_MODEL_H_
 
@@ -44,6 +48,7 @@
 #include <nlohmann/json.hpp>
 
 #include "slds/gait/horizon_blend.h"
+#include "slds/gait/interval_calibration.h"
 #include "slds/gait/phase_template.h"
 #include "slds/mocap/realism.h"
 #include "slds/mocap/skeleton.h"
@@ -127,6 +132,9 @@ struct GaitModel {
   // Per-horizon weight of the switching prediction against the phase template
   // (gait/horizon_blend.h; empty: the switching prediction alone).
   HorizonBlend phase_blend;
+  // Half-widths of the switching predictor's intervals per horizon and level, learned on
+  // held-out folds (gait/interval_calibration.h); empty: Gaussian intervals.
+  IntervalCalibration interval_calibration;
 
   // How segments were found and which event starts each mode's segment
   // ("heel_strike:left" starts mode 0 ...); empty entries: cyclic order only.
@@ -155,6 +163,8 @@ struct GaitModel {
   std::string format_warning;
   // Set by ReadGaitModel for files without root_motion (why synthesis uses the old rule).
   std::string root_warning;
+  // Set by ReadGaitModel for files without interval_calibration (Gaussian intervals).
+  std::string interval_note;
 
   int components() const { return static_cast<int>(pca_basis.cols()); }
 

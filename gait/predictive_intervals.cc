@@ -13,16 +13,6 @@
 namespace slds {
 namespace {
 
-// Standard normal quantile of (1 + level) / 2 for the counted levels (Acklam-free: the
-// levels are fixed, so the quantiles are tabulated to 10 digits).
-const std::vector<double>& HalfWidths() {
-  static const std::vector<double> z = {0.1256613469, 0.2533471031, 0.3853204664,
-                                        0.5244005127, 0.6744897502, 0.8416212336,
-                                        1.0364333895, 1.2815515655, 1.6448536270,
-                                        1.9599639845, 2.5758293035};
-  return z;
-}
-
 // u_i' M u_i + v_i for every angle i, as standard deviations.
 Eigen::VectorXd AngleSd(const Eigen::MatrixXd& U, const Eigen::MatrixXd& M,
                         const Eigen::VectorXd& floor_variance) {
@@ -94,19 +84,17 @@ Status PredictiveSds(const GaitModel& model, const Eigen::MatrixXd& y,
   return Status::Ok();
 }
 
-const std::vector<double>& IntervalScores::Levels() {
-  static const std::vector<double> levels = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6,
-                                             0.7, 0.8, 0.9, 0.95, 0.99};
-  return levels;
-}
+const std::vector<double>& IntervalScores::Levels() { return IntervalLevels(); }
 
 void IntervalScores::Add(const std::string& predictor, int horizon,
                          const Eigen::MatrixXd& prediction, const Eigen::MatrixXd& sd,
-                         const Eigen::MatrixXd& truth, int first_frame) {
+                         const Eigen::MatrixXd& truth, int first_frame,
+                         const std::vector<double>& half_widths) {
   CHECK_EQ(prediction.rows(), truth.rows());
   CHECK_EQ(sd.rows(), truth.rows());
   CHECK_EQ(sd.cols(), prediction.cols());
-  const std::vector<double>& z = HalfWidths();
+  const std::vector<double>& z = half_widths.empty() ? GaussianHalfWidths() : half_widths;
+  CHECK_EQ(z.size(), Levels().size());
   Counts& counts = counts_[{predictor, horizon}];
   counts.inside.resize(z.size(), 0.0);
   const double log_root_two_pi = 0.5 * std::log(2.0 * M_PI);

@@ -11,7 +11,9 @@
 // u_i' the i-th row of U and v_i the PCA floor's residual variance of angle i, which
 // the model file keeps (estimated by leave-one-clip-out PCA on the training clips: the
 // training clips' own residuals are smaller than a new clip's). Intervals are Gaussian
-// marginals, prediction +- z_p s_i (z = 0.674 for 50 %, 1.960 for 95 %).
+// marginals, prediction +- z_p s_i (z = 0.674 for 50 %, 1.960 for 95 %), or, with a
+// held-out calibration in the model file (gait/interval_calibration.h), prediction +-
+// q_p(k) s_i with q_p(k) the p-quantile of |e| / s on clips left out of the fit.
 //
 // IntervalScores counts, per (predictor, horizon), the (frame, angle) truths inside the
 // central intervals of nominal levels 10 %, 20 %, ..., 90 %, 95 %, 99 %, and sums the
@@ -35,6 +37,7 @@
 #include <nlohmann/json.hpp>
 
 #include "slds/gait/gait_model.h"
+#include "slds/gait/interval_calibration.h"
 #include "slds/models/status.h"
 #include "slds/models/switching_predictor.h"
 
@@ -69,9 +72,13 @@ class IntervalScores {
   static const std::vector<double>& Levels();
 
   // For every start frame t >= first_frame with t + k < T and a finite prediction and
-  // positive sd: each angle's truth a(i, t + k) against prediction(i, t) +- z sd(i, t).
+  // positive sd: each angle's truth a(i, t + k) against prediction(i, t) +- q sd(i, t),
+  // q per level the Gaussian z (half_widths empty) or half_widths (one per level, e.g.
+  // IntervalCalibration::HalfWidths(k) of gait/interval_calibration.h). The
+  // log-likelihood stays the Gaussian one of sd.
   void Add(const std::string& predictor, int horizon, const Eigen::MatrixXd& prediction,
-           const Eigen::MatrixXd& sd, const Eigen::MatrixXd& truth, int first_frame);
+           const Eigen::MatrixXd& sd, const Eigen::MatrixXd& truth, int first_frame,
+           const std::vector<double>& half_widths = {});
 
   // Share of truths inside the central interval of the given level (one of Levels());
   // NaN when nothing was added.

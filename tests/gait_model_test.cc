@@ -199,6 +199,36 @@ TEST(GaitModelTest, VersionOneFileIsReadWithTheOldRootRuleAndAWarning) {
   EXPECT_NE(loaded.root_warning.find("old root rule"), std::string::npos) << loaded.root_warning;
 }
 
+TEST(GaitModelTest, IntervalCalibrationRoundTripsAndItsAbsenceIsNoted) {
+  GaitModel model = SmallModel();
+  const std::string plain = testing::TempPath("gait_model_gaussian.json");
+  ASSERT_TRUE(WriteGaitModel(model, plain).ok());
+  GaitModel loaded;
+  ASSERT_TRUE(ReadGaitModel(plain, &loaded).ok());
+  EXPECT_TRUE(loaded.interval_calibration.empty());
+  EXPECT_NE(loaded.interval_note.find("Gaussian"), std::string::npos) << loaded.interval_note;
+  std::vector<std::vector<double>> abs_z = {{0.1, 0.2, 0.3, 0.4}, {1.0, 2.0, 3.0, 4.0}};
+  ASSERT_TRUE(FitIntervalCalibration({1, 10}, abs_z, &model.interval_calibration).ok());
+  model.interval_calibration.folds = "clip";
+  model.interval_calibration.fold_count = 3;
+  const std::string path = testing::TempPath("gait_model_calibrated.json");
+  ASSERT_TRUE(WriteGaitModel(model, path).ok());
+  ASSERT_TRUE(ReadGaitModel(path, &loaded).ok());
+  EXPECT_TRUE(loaded.interval_note.empty());
+  EXPECT_EQ(loaded.interval_calibration.horizons, model.interval_calibration.horizons);
+  EXPECT_EQ(loaded.interval_calibration.half_widths, model.interval_calibration.half_widths);
+  EXPECT_EQ(loaded.interval_calibration.folds, "clip");
+  EXPECT_EQ(loaded.interval_calibration.fold_count, 3);
+  // A half-width row of the wrong length is refused naming the field.
+  nlohmann::json json;
+  ASSERT_TRUE(ReadJsonFile(path, &json).ok());
+  json["interval_calibration"]["half_widths"][0] = {1.0};
+  ASSERT_TRUE(WriteFileAtomically(path, json.dump()).ok());
+  const Status bad = ReadGaitModel(path, &loaded);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("interval_calibration"), std::string::npos) << bad.message();
+}
+
 TEST(GaitModelTest, ProjectAndReconstructInvertOnTheBasis) {
   const GaitModel model = SmallModel();
   Eigen::MatrixXd angles(3, 2);

@@ -2,6 +2,7 @@
 // ablation_linear_vs_switching end to end on the shipped sample (data/cmu).
 #include <cmath>
 #include <fstream>
+#include <iterator>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -115,6 +116,16 @@ TEST_F(GaitPrograms, AblationShardsGiveTheSingleRunReport) {
       << output;
   EXPECT_TRUE(std::ifstream(single_dir + "/ablation.md").good());
   EXPECT_TRUE(std::ifstream(single_dir + "/figure5_walk.png").good());
+  // The held-out Figure 5 and the horizon plot with bands are PNGs, embedded in the report.
+  for (const std::string figure : {"figure5_held_out_walk.png", "ablation_bands_walk.png"}) {
+    std::ifstream png(single_dir + "/" + figure, std::ios::binary);
+    char signature[8] = {};
+    png.read(signature, 8);
+    EXPECT_EQ(std::string(signature, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << figure;
+    std::ifstream report(single_dir + "/ablation.md");
+    const std::string text((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("](" + figure + ")"), std::string::npos) << figure;
+  }
   std::string shards;
   for (int s = 0; s < 2; ++s) {
     const std::string path = testing::TempPath("ablation_shard" + std::to_string(s) + ".json");
@@ -128,6 +139,29 @@ TEST_F(GaitPrograms, AblationShardsGiveTheSingleRunReport) {
       << output;
   PredictionErrors a, b;
   ASSERT_TRUE(PredictionErrors::FromJson(testing::ReadJsonOrFail(single)["errors"], &a).ok());
+  {
+    // The data behind the figures: each band's centre is the pooled held-out RMS inside its
+    // interval, and the held-out trace's mean squared error is the clip's RMS squared.
+    const nlohmann::json summary = testing::ReadJsonOrFail(single);
+    ASSERT_FALSE(summary["horizon_bands"].empty());
+    for (const nlohmann::json& band : summary["horizon_bands"]) {
+      const double rms = band["rms"];
+      EXPECT_NEAR(rms, a.Rms("default|walk|" + band["predictor"].get<std::string>(), band["frames"], false),
+                  1e-9 * rms);
+      EXPECT_LE(band["ci"][0].get<double>(), rms + 1e-12);
+      EXPECT_GE(band["ci"][1].get<double>(), rms - 1e-12);
+    }
+    ASSERT_EQ(summary["held_out_traces"].size(), 1u);
+    const nlohmann::json& trace = summary["held_out_traces"][0];
+    EXPECT_EQ(trace["horizons"], nlohmann::json({10}));
+    for (const std::string p : {std::string("switching"), trace["comparison"].get<std::string>()}) {
+      const std::vector<double> e = trace[p][0];
+      double mean = 0.0;
+      for (double v : e) mean += v * v / e.size();
+      const double rms = a.Rms("default|walk|" + p + "|" + trace["clip"].get<std::string>(), 10, false);
+      EXPECT_NEAR(std::sqrt(mean), rms, 1e-9 * rms) << p;
+    }
+  }
   ASSERT_TRUE(PredictionErrors::FromJson(testing::ReadJsonOrFail(merged)["errors"], &b).ok());
   ASSERT_EQ(a.Predictors(), b.Predictors());
   ASSERT_FALSE(a.Predictors().empty());

@@ -11,6 +11,7 @@
 
 #include <glog/logging.h>
 
+#include "experiments/common/ablation_figures.h"
 #include "slds/gait/paired_bootstrap.h"
 #include "slds/mocap/kinematics.h"
 #include "slds/models/file_util.h"
@@ -105,6 +106,33 @@ Status ComparisonIntervals(const PredictionErrors& errors, const std::string& ga
     *md << "\n";
   }
   *md << "\n";
+  return Status::Ok();
+}
+
+// A held-out job's scores: every held-out clip's errors under "VARIANT|GAIT|p" and
+// "VARIANT|GAIT|p|CLIP"; the default variant also scores its intervals, and the gait's
+// first clip gives the held-out Figure 5 (experiments/common/ablation_figures.h).
+Status EvaluateHeldOutJob(const Job& job, const std::vector<GaitClip>& clips, int first_clip, const GaitModel& model,
+                          GaitEvaluateOptions evaluate, PredictionErrors* errors, IntervalScores* intervals,
+                          nlohmann::json* traces) {
+  const bool is_default = job.variant == "default";
+  if (is_default) evaluate.predictive_sds = true;
+  for (int c : job.held_out) {
+    PredictionErrors clip_errors;
+    ClipPredictions predictions;
+    SLDS_RETURN_IF_ERROR(EvaluateGaitClip(model, clips[c], evaluate, &clip_errors,
+                                          is_default ? &predictions : nullptr));
+    if (is_default) {
+      const int first = FramesAtRate(evaluate.first_frame, clips[c].sample_rate_hz, 0);
+      AddAblationIntervals(model, clips[c], predictions, evaluate.horizons, first, job.gait, intervals);
+      if (c == first_clip) traces->push_back(HeldOutErrorTrace(clips[c], predictions, evaluate.horizons, job.gait, first));
+    }
+    // Rename predictor p to VARIANT|GAIT|p, and VARIANT|GAIT|p|CLIP per clip.
+    errors->Merge(clip_errors.Renamed([&](const std::string& p) { return Key(job.variant, job.gait, p); }));
+    errors->Merge(clip_errors.Renamed([&](const std::string& p) {
+      return Key(job.variant, job.gait, p) + "|" + clips[c].name();
+    }));
+  }
   return Status::Ok();
 }
 
@@ -320,6 +348,8 @@ Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions
                          std::to_string(clips.size()) + " clips");
   }
   PredictionErrors errors;
+  IntervalScores intervals;
+  nlohmann::json traces = nlohmann::json::array();
   nlohmann::json training = nlohmann::json::array();
   nlohmann::json learn_seconds = nlohmann::json::array();
   nlohmann::json failures = nlohmann::json::array();
@@ -364,6 +394,7 @@ Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions
     learn_seconds.push_back({{"gait", job.gait}, {"variant", job.variant},
                              {"frames", [&] { int f = 0; for (auto& c : train) f += c.num_frames(); return f; }()},
                              {"seconds", learned.seconds},
+                             {"interval_seconds", learned.interval_seconds},
                              {"linear_model_cached", learned.linear_model_cached},
                              {"cost_initial", learned.cost_initial},
                              {"cost_final", learned.cost_final}});
@@ -389,20 +420,14 @@ Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions
                             {"linear_residual", l_norm}});
       }
     } else {
-      for (int c : job.held_out) {
-        PredictionErrors clip_errors;
-        SLDS_RETURN_IF_ERROR(EvaluateGaitClip(model, clips[c], evaluate, &clip_errors, nullptr));
-        // Rename predictor p to VARIANT|GAIT|p, and VARIANT|GAIT|p|CLIP per clip.
-        errors.Merge(clip_errors.Renamed([&](const std::string& p) { return Key(job.variant, job.gait, p); }));
-        errors.Merge(clip_errors.Renamed([&](const std::string& p) {
-          return Key(job.variant, job.gait, p) + "|" + clips[c].name();
-        }));
-      }
+      SLDS_RETURN_IF_ERROR(EvaluateHeldOutJob(job, clips, members.front(), model, evaluate, &errors, &intervals,
+                                              &traces));
     }
     ++done;
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  *shard = {{"errors", errors.ToJson()}, {"training", training}, {"clips", clip_list},
+  *shard = {{"errors", errors.ToJson()}, {"intervals", intervals.ToJson()}, {"held_out_traces", traces},
+            {"training", training}, {"clips", clip_list},
             {"learn_seconds", learn_seconds}, {"failures", failures},
             {"jobs", done}, {"jobs_total", jobs.size()}, {"shard_index", shard_index},
             {"num_shards", num_shards}, {"seconds", seconds},
@@ -415,6 +440,8 @@ namespace {
 // What the shards of one ablation hold together.
 struct MergedAblation {
   PredictionErrors errors;
+  IntervalScores intervals;
+  nlohmann::json traces = nlohmann::json::array();
   nlohmann::json training = nlohmann::json::array();
   nlohmann::json learn_seconds = nlohmann::json::array();
   nlohmann::json failures = nlohmann::json::array();
@@ -436,6 +463,14 @@ Status MergeAblationShards(const std::vector<nlohmann::json>& shards, MergedAbla
     PredictionErrors part;
     SLDS_RETURN_IF_ERROR(PredictionErrors::FromJson(shard["errors"], &part));
     errors.Merge(part);
+    if (shard.contains("intervals")) {
+      IntervalScores scores;
+      SLDS_RETURN_IF_ERROR(IntervalScores::FromJson(shard["intervals"], &scores));
+      merged->intervals.Merge(scores);
+    }
+    if (shard.contains("held_out_traces")) {
+      for (const nlohmann::json& trace : shard["held_out_traces"]) merged->traces.push_back(trace);
+    }
     for (const char* key : {"training", "learn_seconds", "failures"}) {
       if (!shard.contains(key)) continue;
       nlohmann::json& target = std::string(key) == "training" ? training
@@ -771,6 +806,7 @@ Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
   SLDS_RETURN_IF_ERROR(WriteAblationCsv(errors, horizons, directory));
 
   nlohmann::json comparison_intervals = nlohmann::json::array();
+  nlohmann::json bands = nlohmann::json::array();
   std::ostringstream md;
   WriteReportIntro(options, by_subject, &md);
   for (const std::string& gait : index.gaits) {
@@ -791,6 +827,11 @@ Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
        << ".png)\n\n";
 
     SLDS_RETURN_IF_ERROR(WriteGaitFigures(errors, index, gait, lead, directory));
+    if (!lead.empty()) {
+      SLDS_RETURN_IF_ERROR(WriteHorizonBandFigure(errors, lead, gait, horizons, clips, directory, &md, &bands));
+    }
+    WriteIntervalTable(merged.intervals, gait, &md);
+    SLDS_RETURN_IF_ERROR(WriteHeldOutFigure5(merged.traces, gait, directory, &md));
     SLDS_RETURN_IF_ERROR(WriteTrainingResiduals(training, gait, directory, &md));
   }
   WriteLearningTimeAndFailures(learn_seconds, failures, &md);
@@ -799,7 +840,9 @@ Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
     *merged_out = {{"errors", errors.ToJson()}, {"training", training}, {"clips", clips},
                    {"protocol", protocol.empty() ? std::string("clip") : protocol},
                    {"learn_seconds", learn_seconds}, {"failures", failures},
-                   {"comparison_intervals", comparison_intervals}};
+                   {"comparison_intervals", comparison_intervals},
+                   {"intervals", merged.intervals.ToJson()}, {"held_out_traces", merged.traces},
+                   {"horizon_bands", bands}};
   }
   return Status::Ok();
 }

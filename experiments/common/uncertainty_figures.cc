@@ -11,7 +11,7 @@ namespace slds {
 Status WriteBandFigure(const GaitClip& clip, const ClipPredictions& predictions,
                        const std::vector<int>& horizons, int horizon_index,
                        const std::vector<std::string>& channels, int first_frame,
-                       const std::string& png_path) {
+                       const std::string& png_path, const IntervalCalibration& calibration) {
   if (horizon_index < 0 || horizon_index >= static_cast<int>(horizons.size())) {
     return Status::Error("band figure: no horizon " + std::to_string(horizon_index));
   }
@@ -19,7 +19,9 @@ Status WriteBandFigure(const GaitClip& clip, const ClipPredictions& predictions,
     if (!predictions.count(name)) return Status::Error(std::string("band figure: no ") + name);
   }
   const int k = horizons[horizon_index];
-  const double z50 = 0.6744897502, z95 = 1.9599639845;
+  const std::vector<double>& levels = IntervalLevels();
+  const size_t l50 = std::find(levels.begin(), levels.end(), 0.5) - levels.begin();
+  const size_t l95 = std::find(levels.begin(), levels.end(), 0.95) - levels.begin();
   std::ostringstream script;
   script << "set multiplot layout " << channels.size() << ",2 title "
          << GnuplotQuote(clip.name() + ": " + std::to_string(k) + "-frame-ahead predictions, 50 % and 95 % bands")
@@ -34,6 +36,8 @@ Status WriteBandFigure(const GaitClip& clip, const ClipPredictions& predictions,
     for (const std::string model : {"switching", "linear"}) {
       const Eigen::MatrixXd& mean = predictions.at(model)[horizon_index];
       const Eigen::MatrixXd& sd = predictions.at(model + "_sd")[horizon_index];
+      const std::vector<double> q = calibration.predictor == model ? calibration.HalfWidths(k) : GaussianHalfWidths();
+      const double z50 = q[l50], z95 = q[l95];
       std::vector<double> frame, truth, m, lo95, hi95, lo50, hi50;
       for (int t = first_frame; t + k < clip.num_frames(); ++t) {
         if (!std::isfinite(mean(c, t)) || !std::isfinite(sd(c, t))) continue;

@@ -1,7 +1,7 @@
 // Figures of the predictive intervals (docs/uncertainty.md), drawn with gnuplot
 // (models/gnuplot.h):
 //   bands: the true angle and the k-step prediction of the switching and the linear
-//          model side by side, with their 50 % and 95 % Gaussian bands, for two
+//          model side by side, with their 50 % and 95 % bands, for two
 //          channels (a hip and a knee) over one held-out clip;
 //   calibration: empirical coverage of the central intervals against their nominal
 //          level, one curve per (model, horizon), with the diagonal.
@@ -24,11 +24,14 @@ namespace slds {
 
 // predictions must hold "switching", "linear", "switching_sd" and "linear_sd" for the
 // horizons; horizon_index selects the horizon drawn; start frames from first_frame on
-// (the filter's warm-up left out). Fails naming an unknown channel.
+// (the filter's warm-up left out). Fails naming an unknown channel. The bands of the
+// predictor a non-empty calibration names are its held-out half-widths
+// (gait/interval_calibration.h), the others Gaussian.
 Status WriteBandFigure(const GaitClip& clip, const ClipPredictions& predictions,
                        const std::vector<int>& horizons, int horizon_index,
                        const std::vector<std::string>& channels, int first_frame,
-                       const std::string& png_path);
+                       const std::string& png_path,
+                       const IntervalCalibration& calibration = IntervalCalibration());
 
 Status WriteCalibrationFigure(const IntervalScores& scores, const std::string& png_path);
 
