@@ -236,10 +236,18 @@ void RunAblationStage(Job* job) {
              << Fixed(mine.Rms(p, 40, true)) << " |\n";
     }
     report << "\n![horizons](ablation/ablation_horizons_" << gait << ".png)\n\n";
+    // Drawn from the default variant's held-out clips (when it ran).
+    if (std::ifstream(out + "/ablation/ablation_bands_" + gait + ".png").good()) {
+      report << "![95 % bands](ablation/ablation_bands_" << gait << ".png)\n\n";
+    }
   }
   report << "## 4. Training residuals (the paper's Figure 5)\n\n";
   for (const auto& [gait, members] : by_gait) {
     report << "![Figure 5 " << gait << "](ablation/figure5_" << gait << ".png)\n\n";
+    if (std::ifstream(out + "/ablation/figure5_held_out_" + gait + ".png").good()) {
+      report << "The same on a held-out clip, 10 and 40 frames ahead, against the full 56-angle VAR:\n\n"
+             << "![Figure 5 held out " << gait << "](ablation/figure5_held_out_" << gait << ".png)\n\n";
+    }
   }
   report << "The full ablation (refinement, mode start, reset maps, switch times, segmentation by the "
             "paper's detector / the robust one / the hip rule / the kinematic reference, 2 vs 4 modes, "

@@ -73,6 +73,29 @@ DEFINE_string(summary_json, "", "Summary JSON.");
 DEFINE_bool(allow_unstable, false,
             "Evaluate a model whose gait cycle (or linear model) is unstable; refused otherwise.");
 
+namespace {
+
+// The clip's switching and linear intervals: those of the model's calibration where it
+// has one (and the Gaussian ones beside them as PREDICTOR_gaussian), else Gaussian.
+void AddClipIntervals(const slds::GaitModel& model, const slds::GaitClip& clip,
+                      const slds::ClipPredictions& predictions, const slds::GaitEvaluateOptions& options,
+                      slds::IntervalScores* scores) {
+  const slds::IntervalCalibration& calibration = model.interval_calibration;
+  for (const std::string name : {"switching", "linear"}) {
+    const bool calibrated = !calibration.empty() && calibration.predictor == name;
+    const std::vector<Eigen::MatrixXd>& mean = predictions.at(name);
+    const std::vector<Eigen::MatrixXd>& sd = predictions.at(name + "_sd");
+    for (size_t h = 0; h < options.horizons.size(); ++h) {
+      const int k = options.horizons[h];
+      scores->Add(name, k, mean[h], sd[h], clip.angles, options.first_frame,
+                  calibrated ? calibration.HalfWidths(k) : std::vector<double>());
+      if (calibrated) scores->Add(name + "_gaussian", k, mean[h], sd[h], clip.angles, options.first_frame);
+    }
+  }
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   slds::ParseFlagsOrExit("Scores k-step-ahead predictions of a gait model.", &argc, &argv);
   slds::RequireFlagsOrExit({});  // its own checks name what is missing
@@ -140,20 +163,7 @@ int main(int argc, char** argv) {
     std::vector<std::string> written = {"switching", "linear"};
     if (FLAGS_intervals) {
       written.insert(written.end(), {"switching_sd", "linear_sd"});
-      const slds::IntervalCalibration& calibration = model.interval_calibration;
-      for (const std::string name : {"switching", "linear"}) {
-        const bool calibrated = !calibration.empty() && calibration.predictor == name;
-        for (size_t h = 0; h < options.horizons.size(); ++h) {
-          const int k = options.horizons[h];
-          interval_scores.Add(name, k, predictions[name][h], predictions[name + "_sd"][h], clip.angles,
-                              options.first_frame, calibrated ? calibration.HalfWidths(k) : std::vector<double>());
-          // The Gaussian intervals beside the calibrated ones (what they replace).
-          if (calibrated) {
-            interval_scores.Add(name + "_gaussian", k, predictions[name][h], predictions[name + "_sd"][h],
-                                clip.angles, options.first_frame);
-          }
-        }
-      }
+      AddClipIntervals(model, clip, predictions, options, &interval_scores);
     }
     if (!FLAGS_figures_out.empty() && clip_names.empty()) {
       slds::ExitIfError(slds::MakeDirectories(outputs.Path("figures_out")));

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <limits>
 #include <sstream>
 
@@ -211,6 +212,7 @@ nlohmann::json GaitLearnSummary::ToJson() const {
           {"interval_folds", interval_folds},
           {"interval_fold_count", interval_fold_count},
           {"interval_seconds", interval_seconds},
+          {"interval_cpu_seconds", interval_cpu_seconds},
           {"interval_error", interval_error},
           {"seconds", seconds}};
 }
@@ -286,6 +288,7 @@ SwitchingFitter VarModeFitter(const std::vector<Eigen::MatrixXd>& y, const std::
 void CalibrateModelIntervals(const std::vector<GaitClip>& clips, const std::vector<Eigen::MatrixXd>& y,
                              const GaitLearnOptions& options, GaitLearnSummary* result, GaitModel* model) {
   const auto start = std::chrono::steady_clock::now();
+  const std::clock_t cpu_start = std::clock();
   std::vector<std::vector<int>> folds;
   std::string kind = options.interval_folds;
   if (options.interval_folds != "clip") {
@@ -311,6 +314,7 @@ void CalibrateModelIntervals(const std::vector<GaitClip>& clips, const std::vect
     result->interval_error = status.message();
   }
   result->interval_seconds = Seconds(start);
+  result->interval_cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
 }
 
 // Stage 6: the VAR baseline, the model's fields, the contact-phase template and the

@@ -195,10 +195,12 @@ struct GaitLearnSummary {
   std::string blend_folds;
   std::vector<double> blend_weights, blend_switching_sse, blend_template_sse, blend_sse;
   std::string blend_error;
-  // The interval calibration: fold kind and count, its wall time, or why there is none.
+  // The interval calibration: fold kind and count, its wall and process CPU time, or why
+  // there is none.
   std::string interval_folds;
   int interval_fold_count = 0;
   double interval_seconds = 0.0;
+  double interval_cpu_seconds = 0.0;
   std::string interval_error;
   std::string BriefReport() const;
   nlohmann::json ToJson() const;

@@ -395,6 +395,7 @@ Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions
                              {"frames", [&] { int f = 0; for (auto& c : train) f += c.num_frames(); return f; }()},
                              {"seconds", learned.seconds},
                              {"interval_seconds", learned.interval_seconds},
+                             {"interval_cpu_seconds", learned.interval_cpu_seconds},
                              {"linear_model_cached", learned.linear_model_cached},
                              {"cost_initial", learned.cost_initial},
                              {"cost_final", learned.cost_final}});
@@ -768,11 +769,13 @@ void WriteLearningTimeAndFailures(const nlohmann::json& learn_seconds, const nlo
                                   std::ostringstream* report) {
   std::ostringstream& md = *report;
   if (!learn_seconds.empty()) {
-    md << "## Learning time\n\n| gait | variant | frames | seconds |\n|---|---|---|---|\n";
+    md << "## Learning time\n\n| gait | variant | frames | seconds | of which interval calibration (CPU s) |\n"
+          "|---|---|---|---|---|\n";
     for (const nlohmann::json& l : learn_seconds) {
       if (l["variant"] != "default" && l["variant"] != kFigure5) continue;
       md << "| " << l["gait"].get<std::string>() << " | " << l["variant"].get<std::string>() << " | "
-         << l["frames"].get<int>() << " | " << Format(l["seconds"].get<double>(), 2) << " |\n";
+         << l["frames"].get<int>() << " | " << Format(l["seconds"].get<double>(), 2) << " | "
+         << Format(l.value("interval_cpu_seconds", NAN), 2) << " |\n";
     }
     md << "\n";
   }

@@ -74,7 +74,8 @@ struct AblationOptions {
 Status ClassifyGait(const GaitClip& clip, double run_speed_mps, std::string* gait,
                     double* speed_mps);
 
-// Runs this shard's jobs; *shard receives {"errors": ..., "training": [...],
+// Runs this shard's jobs (the default variant's also with predictive intervals);
+// *shard receives {"errors": ..., "intervals": ..., "held_out_traces": [...], "training": [...],
 // "clips": [...], "jobs": n, "seconds": s, "learn_seconds": [...]}. The jobs of one
 // training set share its linear model through cache (LinearModelCache: the same models
 // as learning each alone); pass one cache to shards run in one process, or none for a
@@ -85,7 +86,10 @@ Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions
 
 // Merges shard summaries and writes DIR/ablation.csv, DIR/ablation.md and the figures
 // (DIR/ablation_horizons_<gait>.png, DIR/ablation_variants_<gait>.png,
-// DIR/figure5_<gait>.png). *merged (optional) receives the merged summary.
+// DIR/figure5_<gait>.png, and from the default variant's held-out clips
+// DIR/ablation_bands_<gait>.png, DIR/figure5_held_out_<gait>.png and the interval
+// coverage table: experiments/common/ablation_figures.h). *merged (optional) receives the
+// merged summary (with "intervals", "held_out_traces" and "horizon_bands").
 Status WriteAblationReport(const std::vector<nlohmann::json>& shards,
                            const AblationOptions& options, const std::string& directory,
                            nlohmann::json* merged);
