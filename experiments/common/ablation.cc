@@ -374,6 +374,9 @@ Status RunAblationJobs(const std::vector<GaitClip>& clips, const AblationOptions
       if (variant.no_residual_carry) evaluate.residual_carry = ResidualCarry::kNone;
       if (variant.contact_clock) evaluate.contact_clock = true;
     }
+    // Only the default variant's intervals are scored: the others skip the calibration's
+    // fold refits (their predictions do not depend on it).
+    if (job.variant != "default") learn.interval_calibration = false;
     if (options.progress) {
       std::cout << "[ablation " << j + 1 << "/" << jobs.size() << "] " << job.gait << " "
                 << job.variant << (job.label.empty() ? "" : " held out " + job.label)
