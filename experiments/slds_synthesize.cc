@@ -14,6 +14,7 @@
 // The model file is enough (format version 3: skeleton, banks, root model, floor,
 // planting thresholds and the training clips' realism inside); only the training-clip
 // figures need the training files.
+#include <cmath>
 #include <iostream>
 #include <string>
 
@@ -42,6 +43,33 @@ DEFINE_bool(regress_root, true,
             "on the first training clip (false: the model's straight constant-speed line).");
 DEFINE_bool(plant_feet, true,
             "Plant the feet where the mode schedule says a foot stands (version-2 models).");
+DEFINE_bool(anchor_root, true,
+            "Before planting, the root follows the stance foot horizontally and the stance leg "
+            "in height (gait/stance_root.h; version-2 models).");
+DEFINE_bool(anchor_horizontal, true, "With --anchor_root: the root follows the stance foot horizontally.");
+DEFINE_bool(anchor_height, slds::StanceRootOptions().height,
+            "With --anchor_root: the root height from the stance legs too.");
+DEFINE_double(anchor_height_smoothing_s, slds::StanceRootOptions().height_smoothing_s,
+              "With --anchor_root: sigma (s) of the Gaussian smoothing the root's height correction, > 0.");
+DEFINE_double(anchor_correction_fraction, slds::GaitSynthesisOptions().anchor_correction_fraction,
+              "With --anchor_root: the horizontal correction's speed is at most this fraction of "
+              "the training clips' mean speed (version-3 models; 0: no limit).");
+DEFINE_double(anchor_release_height_m, slds::StanceRootOptions().release_height_m,
+              "With --anchor_root: a stance goes on past its scheduled end while the foot's lowest "
+              "point is below this height (m; 0: never), >= 0.");
+DEFINE_bool(anchor_toe_pivot, slds::StanceRootOptions().toe_pivot,
+            "With --anchor_root: a standing foot turns about its toe tip where that is lower than "
+            "its ball.");
+DEFINE_string(anchor_stances, slds::StanceRootOptions().stance_source,
+              "With --anchor_root: the stances the root follows: schedule (the modes' contact "
+              "schedule) or kinematic (where the feet are low after the height correction).");
+DEFINE_double(anchor_ground_height_m, slds::StanceRootOptions().ground_height_m,
+              "With --anchor_stances=kinematic: a foot whose lowest point is below this height stands.");
+DEFINE_string(anchor_height_target, slds::StanceRootOptions().height_target,
+              "With --anchor_root: the lift puts the scheduled stance ball at its stance height "
+              "(ball) or the lowest foot point on the floor where some foot stands (support).");
+DEFINE_int32(anchor_edge_frames, slds::StanceRootOptions().edge_frames,
+             "With --anchor_root: ramp frames at a stance edge without double support, >= 1.");
 DEFINE_int32(blend_frames, 6, "Frames over which each plant blends in and out at least, >= 0.");
 DEFINE_int32(switch_blend_frames, 12,
              "Frames over which each switch cross-fades the previous segment into the new one "
@@ -100,6 +128,38 @@ void DeclareModelInputs(const GaitModel& model, const std::string& model_path, O
   }
 }
 
+// The switch cross-fade and the stance-anchored root from their flags.
+void ApplyRootFlags(GaitSynthesisOptions* options) {
+  options->switch_blend_frames = FLAGS_switch_blend_frames;
+  options->anchor_root = FLAGS_anchor_root;
+  options->stance_root.height = FLAGS_anchor_height;
+  options->stance_root.horizontal = FLAGS_anchor_horizontal;
+  options->stance_root.height_smoothing_s = FLAGS_anchor_height_smoothing_s;
+  options->anchor_correction_fraction = FLAGS_anchor_correction_fraction;
+  options->stance_root.edge_frames = FLAGS_anchor_edge_frames;
+  options->stance_root.release_height_m = FLAGS_anchor_release_height_m;
+  options->stance_root.toe_pivot = FLAGS_anchor_toe_pivot;
+  options->stance_root.stance_source = FLAGS_anchor_stances;
+  options->stance_root.height_target = FLAGS_anchor_height_target;
+  if (FLAGS_anchor_height_target != "ball" && FLAGS_anchor_height_target != "support") {
+    ExitWithFlagError("anchor_height_target", "expected ball or support, got \"" + FLAGS_anchor_height_target + "\"");
+  }
+  options->stance_root.ground_height_m = FLAGS_anchor_ground_height_m;
+  if (FLAGS_anchor_stances != "schedule" && FLAGS_anchor_stances != "kinematic") {
+    ExitWithFlagError("anchor_stances", "expected schedule or kinematic, got \"" + FLAGS_anchor_stances + "\"");
+  }
+  if (!(FLAGS_anchor_release_height_m >= 0.0) || !std::isfinite(FLAGS_anchor_release_height_m)) {
+    ExitWithFlagError("anchor_release_height_m", "expected a finite number >= 0");
+  }
+  if (!(FLAGS_anchor_height_smoothing_s > 0.0)) {
+    ExitWithFlagError("anchor_height_smoothing_s", "expected a number > 0");
+  }
+  if (!(FLAGS_anchor_correction_fraction >= 0.0) || !std::isfinite(FLAGS_anchor_correction_fraction)) {
+    ExitWithFlagError("anchor_correction_fraction", "expected a finite number >= 0");
+  }
+  if (FLAGS_anchor_edge_frames < 1) ExitWithFlagError("anchor_edge_frames", "expected an integer >= 1");
+}
+
 int Run() {
   if (FLAGS_model.empty()) ExitWithFlagError("model", "a gait model JSON is required");
   if (FLAGS_filmstrip_frames < 1) {
@@ -119,7 +179,7 @@ int Run() {
   options.planting.plant_height = FLAGS_plant_height;
   options.switch_timing = FLAGS_switch_timing;
   options.leave_own_plants = FLAGS_leave_own_plants;
-  options.switch_blend_frames = FLAGS_switch_blend_frames;
+  ApplyRootFlags(&options);
   if (!options.planting.IsValid(&error)) {
     ExitWithFlagError(error.rfind("plant_height", 0) == 0 ? "plant_height" : "blend_frames", error);
   }

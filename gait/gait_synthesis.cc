@@ -129,6 +129,16 @@ nlohmann::json PlantingJson(const FootPlantingSummary& p) {
           {"unconverged_frames", p.unconverged_frames}};
 }
 
+nlohmann::json StanceRootJson(const StanceRootSummary& s) {
+  return {{"stances", s.stances},
+          {"anchored_share", s.anchored_share},
+          {"root_change_rms_m", s.root_change_rms_m},
+          {"height_change_mean_m", s.height_change_mean_m},
+          {"raw_speed_mps", s.raw_speed_mps},
+          {"speed_mps", s.speed_mps},
+          {"limited_steps", s.limited_steps}};
+}
+
 std::string Short(double value) {
   std::ostringstream text;
   text << std::setprecision(3) << value;
@@ -146,9 +156,11 @@ std::vector<RealismTableRow> RealismTable(const GaitSynthesisResult& result) {
     rows.push_back({"training clip", result.training_realism});
   }
   rows.push_back({"switching, raw", result.raw_realism});
+  if (result.anchored) rows.push_back({"switching, root anchored", result.anchored_realism});
   if (result.planted) rows.push_back({"switching, planted", result.realism});
   if (result.has_linear) {
     rows.push_back({"linear, raw", result.linear_raw_realism});
+    if (result.anchored) rows.push_back({"linear, root anchored", result.linear_anchored_realism});
     if (result.planted) rows.push_back({"linear, planted", result.linear_realism});
   }
   return rows;
@@ -212,6 +224,11 @@ bool GaitSynthesisOptions::IsValid(std::string* error) const {
   }
   if (!planting.IsValid(error)) {
     *error = "planting: " + *error;
+    return false;
+  }
+  if (!stance_root.IsValid(error)) return false;
+  if (!(anchor_correction_fraction >= 0.0) || !std::isfinite(anchor_correction_fraction)) {
+    *error = "anchor_correction_fraction must be finite and >= 0";
     return false;
   }
   return realism.IsValid(error);
@@ -529,7 +546,43 @@ Status Score(const Skeleton& skeleton, const Motion& motion, const RealismOption
   return Status::Ok();
 }
 
-// The linear model's synthesis: raw, then planted where its feet are low and slow.
+// The planting options of a synthesis: the learned swing clearance and, with
+// leave_own_plants, what the model's own motion must do for a plant to be left alone
+// (below the learned contact height, no faster than the training feet skate).
+GaitSynthesisOptions PlantingOptions(const GaitModel& model, const GaitSynthesisOptions& options) {
+  GaitSynthesisOptions result = options;
+  result.planting.swing_clearance_m = model.root_motion.swing_clearance_m;
+  if (options.leave_own_plants && model.reference.present) {
+    result.planting.own_plant_height_m = model.root_motion.contact_height_m;
+    result.planting.own_plant_speed_mps = model.reference.mean.skating_mean_mps;
+  }
+  if (model.reference.present && std::isfinite(model.reference.statistics.speed_mps)) {
+    result.stance_root.max_correction_mps =
+        options.anchor_correction_fraction * model.reference.statistics.speed_mps;
+  }
+  return result;
+}
+
+// From a raw motion and its contacts: the root anchored to the stance feet
+// (anchor_root, gait/stance_root.h), then the feet planted (plant_feet), each if asked.
+Status AnchorAndPlant(const GaitModel& model, const Skeleton& skeleton,
+                      const GaitSynthesisOptions& options, const ContactMask& contacts,
+                      const Motion& raw, Motion* anchored, StanceRootSummary* stance,
+                      Motion* motion, FootPlantingSummary* planting) {
+  const GaitRootModel& root = model.root_motion;
+  *anchored = raw;
+  if (options.anchor_root) {
+    SLDS_RETURN_IF_ERROR(AnchorRootToStance(skeleton, raw, contacts, root.floor, root.stance_height_m,
+                                            options.stance_root, anchored, stance));
+  }
+  *motion = *anchored;
+  if (!options.plant_feet) return Status::Ok();
+  return PlantFeet(skeleton, *anchored, contacts, root.floor, root.stance_height_m, options.planting,
+                   motion, planting);
+}
+
+// The linear model's synthesis: raw, then anchored and planted where its feet are low
+// and slow.
 Status SynthesizeLinear(const GaitModel& model, const GaitSynthesisOptions& options,
                         const RootMap* root, const RealismOptions& realism,
                         GaitSynthesisResult* out) {
@@ -549,12 +602,17 @@ Status SynthesizeLinear(const GaitModel& model, const GaitSynthesisOptions& opti
     SLDS_RETURN_IF_ERROR(ModelledRoot(model, out->skeleton, features, &out->linear_raw_motion));
   }
   out->linear_motion = out->linear_raw_motion;
-  if (out->planted) {
+  if (out->planted || out->anchored) {
     SLDS_RETURN_IF_ERROR(LowAndSlowContacts(out->skeleton, out->linear_raw_motion, model.root_motion,
                                             options.planting, &out->linear_contacts));
-    SLDS_RETURN_IF_ERROR(PlantFeet(out->skeleton, out->linear_raw_motion, out->linear_contacts,
-                                   model.root_motion.floor, model.root_motion.stance_height_m,
-                                   options.planting, &out->linear_motion, &out->linear_planting));
+    SLDS_RETURN_IF_ERROR(AnchorAndPlant(model, out->skeleton, options, out->linear_contacts,
+                                        out->linear_raw_motion, &out->linear_anchored_motion,
+                                        &out->linear_stance_root, &out->linear_motion,
+                                        &out->linear_planting));
+  }
+  if (out->anchored) {
+    SLDS_RETURN_IF_ERROR(Score(out->skeleton, out->linear_anchored_motion, realism, false,
+                               &out->linear_anchored_realism, nullptr));
   }
   SLDS_RETURN_IF_ERROR(Score(out->skeleton, out->linear_motion, realism, out->has_statistics,
                              &out->linear_realism, &out->linear_statistics));
@@ -606,6 +664,7 @@ Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
   SLDS_RETURN_IF_ERROR(FindSkeletonMap(out.skeleton, &skeleton_map).WithContext("the model's skeleton"));
   ApplySkeletonMap(skeleton_map, &options.realism);
   ApplySkeletonMap(skeleton_map, &options.planting);
+  ApplySkeletonMap(skeleton_map, &options.stance_root);
   const bool modelled = model.root_motion.present && options.regress_root;
   out.root_warning = model.root_warning;
   if (!model.training_amc.empty()) {
@@ -679,19 +738,12 @@ Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
   if (modelled) SLDS_RETURN_IF_ERROR(ModelledRoot(model, out.skeleton, features, &out.raw_motion));
   out.motion = out.raw_motion;
   out.planted = options.plant_feet && model.root_motion.present;
-  GaitSynthesisOptions planting_options = options;
-  planting_options.planting.swing_clearance_m = model.root_motion.swing_clearance_m;
-  // What the model's own motion must do for a plant to be left alone: below the
-  // learned contact height and no faster than the training feet themselves skate.
-  if (options.leave_own_plants && model.reference.present) {
-    planting_options.planting.own_plant_height_m = model.root_motion.contact_height_m;
-    planting_options.planting.own_plant_speed_mps = model.reference.mean.skating_mean_mps;
-  }
-  if (out.planted) {
+  out.anchored = options.anchor_root && model.root_motion.present;
+  const GaitSynthesisOptions planting_options = PlantingOptions(model, options);
+  if (out.planted || out.anchored) {
     out.contacts = ScheduleContacts(model, trajectory.segment_starts, trajectory.modes, options.frames);
-    SLDS_RETURN_IF_ERROR(PlantFeet(out.skeleton, out.raw_motion, out.contacts, model.root_motion.floor,
-                                   model.root_motion.stance_height_m, planting_options.planting,
-                                   &out.motion, &out.planting));
+    SLDS_RETURN_IF_ERROR(AnchorAndPlant(model, out.skeleton, planting_options, out.contacts, out.raw_motion,
+                                        &out.anchored_motion, &out.stance_root, &out.motion, &out.planting));
   }
 
   RealismOptions realism = options.realism;
@@ -721,6 +773,9 @@ Status SynthesizeGait(const GaitModel& model, const std::string& model_dir,
                              &out.statistics));
   SLDS_RETURN_IF_ERROR(Score(out.skeleton, out.raw_motion, realism, out.has_statistics,
                              &out.raw_realism, &out.raw_statistics));
+  if (out.anchored) {
+    SLDS_RETURN_IF_ERROR(Score(out.skeleton, out.anchored_motion, realism, false, &out.anchored_realism, nullptr));
+  }
   if (options.compare_linear) {
     SLDS_RETURN_IF_ERROR(SynthesizeLinear(model, planting_options, root, realism, &out));
   }
@@ -743,6 +798,10 @@ nlohmann::json GaitSynthesisJson(const GaitSynthesisOptions& options,
                          {"penetration_mean_m", result.realism.penetration_mean_m},
                          {"penetration_max_m", result.realism.penetration_max_m}};
   realism["switching_raw"] = RealismJson(result.raw_realism);
+  if (result.anchored) {
+    realism["switching_anchored"] = RealismJson(result.anchored_realism);
+    json["stance_root"] = {{"switching", StanceRootJson(result.stance_root)}};
+  }
   json["planted"] = result.planted;
   json["switch_timing"] = result.switch_timing;
   json["length_fallbacks"] = result.length_fallbacks;
@@ -758,6 +817,10 @@ nlohmann::json GaitSynthesisJson(const GaitSynthesisOptions& options,
   if (result.has_linear) {
     realism["linear"] = RealismJson(result.linear_realism);
     realism["linear_raw"] = RealismJson(result.linear_raw_realism);
+    if (result.anchored) {
+      realism["linear_anchored"] = RealismJson(result.linear_anchored_realism);
+      json["stance_root"]["linear"] = StanceRootJson(result.linear_stance_root);
+    }
   }
   if (result.has_statistics) {
     realism["training_mean"] = RealismJson(result.training_mean_realism);

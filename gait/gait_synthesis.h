@@ -40,6 +40,12 @@
 // rule: the modes' root outputs give the root features of every synthesized frame
 // (state map from the simulated states, or the phase map), integrated from the first
 // training clip's start into a world path (root_source "modelled"). Then, by default
+// (anchor_root), the root follows the stance feet (gait/stance_root.h): horizontally it
+// keeps each scheduled stance foot's pivot (ball or toe tip) where it stands, handing
+// over across double support, its correction no faster than anchor_correction_fraction
+// of the training clips' mean speed; optionally (stance_root.height) a smooth lift of
+// the root puts the lowest foot point on the floor where some foot stands
+// (anchored_motion; the linear model on its low-and-slow contacts). Then, by default
 // (plant_feet), the feet are planted (gait/foot_planting.h): the switching synthesis
 // where its schedule says a foot stands (ScheduleContacts), the linear model, which has
 // no schedule, where its foot is low and slow by the learned thresholds
@@ -87,6 +93,7 @@
 
 #include "slds/gait/foot_planting.h"
 #include "slds/gait/gait_model.h"
+#include "slds/gait/stance_root.h"
 #include "slds/mocap/motion.h"
 #include "slds/mocap/realism.h"
 #include "slds/mocap/skeleton.h"
@@ -106,6 +113,13 @@ struct GaitSynthesisOptions {
   bool compare_linear = true;    // synthesize and score the linear model too
   bool regress_root = true;      // root from the model (above); false: the straight line
   bool plant_feet = true;        // version-2 models: plant the feet (above)
+  // Version-2 models: before planting, the root follows the stance feet (horizontally)
+  // and the stance legs (height), gait/stance_root.h (above).
+  bool anchor_root = true;
+  StanceRootOptions stance_root;
+  // With a version-3 model, the anchor's correction speed is limited to this fraction
+  // of the training clips' mean speed (stance_root.max_correction_mps; 0: no limit).
+  double anchor_correction_fraction = 0.25;
   // When a segment ends: "length" (at its drawn length, the paper's rule) or
   // "contact" (when the swing foot reaches the ground, below; needs a version-3 model).
   // "length" is the default by the measurements in docs/synthesis.md (six models, four
@@ -130,20 +144,26 @@ struct GaitSynthesisOptions {
 struct GaitSynthesisResult {
   Skeleton skeleton;                 // training_asf[0]
   Motion motion;                     // the switching model's synthesis (planted if planted)
-  Motion raw_motion;                 // before planting
+  Motion raw_motion;                 // before the root is anchored and the feet planted
+  Motion anchored_motion;            // raw_motion with the root anchored (when anchored)
   Eigen::MatrixXd components;        // q x T, its PCA components
   std::vector<int> switches;         // first frame of every new segment
   std::vector<int> modes;            // mode of every segment
   Motion linear_motion;              // when compare_linear (planted if planted)
   Motion linear_raw_motion;
+  Motion linear_anchored_motion;
   int missing_channels = 0;          // skeleton channels held at 0
   bool planted = false;
+  bool anchored = false;             // the root anchored to the stance feet
+  StanceRootSummary stance_root, linear_stance_root;
   ContactMask contacts;              // planted frames per foot (switching: the schedule)
   ContactMask linear_contacts;       // low and slow frames of the linear model
   FootPlantingSummary planting;
   FootPlantingSummary linear_planting;
   RealismSummary realism;            // of motion
   RealismSummary raw_realism;        // of raw_motion
+  RealismSummary anchored_realism;   // of anchored_motion
+  RealismSummary linear_anchored_realism;
   RealismSummary linear_realism;
   RealismSummary linear_raw_realism;
   RealismSummary training_realism;   // the first training clip

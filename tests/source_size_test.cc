@@ -35,7 +35,7 @@ const KnownLongFunction kKnownLongFunctions[] = {
     {"experiments/slds_synthesize.cc", "int Run(", 170},
     {"experiments/slds_detect.cc", "int main(", 172},
     {"experiments/mocap_info.cc", "int Main(", 164},
-    {"gait/gait_synthesis.cc", "Status SynthesizeGait(", 161},
+    {"gait/gait_synthesis.cc", "Status SynthesizeGait(", 158},
     {"mocap/realism.cc", "Status ComputeRealism(", 159},
     {"mocap/motion.cc", "Status ParseAmc(", 151},
     {"gait/contact_clock.cc", "Status PredictAheadContactClock(", 189},
