@@ -31,21 +31,11 @@ double SmoothStep(double s) {
 // Runs of true of one mask row, at least min_length long.
 std::vector<Plant> Runs(const ContactMask& mask, int row, int min_length) {
   std::vector<Plant> runs;
-  const int T = static_cast<int>(mask.cols());
-  for (int t = 0; t < T;) {
-    if (!mask(row, t)) {
-      ++t;
-      continue;
-    }
-    int e = t;
-    while (e < T && mask(row, e)) ++e;
-    if (e - t >= min_length) {
-      Plant plant;
-      plant.begin = t;
-      plant.end = e;
-      runs.push_back(plant);
-    }
-    t = e;
+  for (const std::pair<int, int>& run : ContactRuns(mask, row, min_length)) {
+    Plant plant;
+    plant.begin = run.first;
+    plant.end = run.second;
+    runs.push_back(plant);
   }
   return runs;
 }
@@ -492,6 +482,22 @@ Status FirstPass(const Skeleton& skeleton, const Motion& raw, const Unknowns& un
 }
 
 }  // namespace
+
+std::vector<std::pair<int, int>> ContactRuns(const ContactMask& mask, int row, int min_length) {
+  std::vector<std::pair<int, int>> runs;
+  const int T = static_cast<int>(mask.cols());
+  for (int t = 0; t < T;) {
+    if (!mask(row, t)) {
+      ++t;
+      continue;
+    }
+    int e = t;
+    while (e < T && mask(row, e)) ++e;
+    if (e - t >= min_length) runs.emplace_back(t, e);
+    t = e;
+  }
+  return runs;
+}
 
 void ApplySkeletonMap(const SkeletonMap& map, FootPlantingOptions* options) {
   options->left_ball_bone = map.left.ankle;

@@ -40,6 +40,7 @@
 #define SLDS_GAIT_FOOT_PLANTING_H_
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -110,6 +111,10 @@ struct FootPlantingSummary {
   // "12 plants over 540 frames; pose change 0.8 deg RMS (max 6.1), root 0.05 m RMS"
   std::string BriefReport() const;
 };
+
+// Runs [first, second) of true in row `row` (0 left, 1 right) of a contact mask, each at
+// least min_length frames long, in time order.
+std::vector<std::pair<int, int>> ContactRuns(const ContactMask& mask, int row, int min_length);
 
 // The map's feet and legs (ball = ankle bone, toe = toe bone, legs = hip, knee, ankle,
 // toe) in the options; other fields untouched.

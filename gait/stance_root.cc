@@ -24,17 +24,7 @@ struct Stance {
 
 std::vector<Stance> Stances(const ContactMask& mask, int row, int min_length) {
   std::vector<Stance> runs;
-  const int T = static_cast<int>(mask.cols());
-  for (int t = 0; t < T;) {
-    if (!mask(row, t)) {
-      ++t;
-      continue;
-    }
-    int e = t;
-    while (e < T && mask(row, e)) ++e;
-    if (e - t >= min_length) runs.push_back({t, e});
-    t = e;
-  }
+  for (const std::pair<int, int>& run : ContactRuns(mask, row, min_length)) runs.push_back({run.first, run.second});
   return runs;
 }
 

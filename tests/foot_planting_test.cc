@@ -42,6 +42,19 @@ class FootPlantingTest : public ::testing::Test {
   int ball_[2] = {-1, -1};
 };
 
+TEST(ContactRunsTest, RunsOfTrueAtLeastMinLengthInTimeOrder) {
+  ContactMask mask = ContactMask::Constant(2, 12, false);
+  mask.row(0).segment(0, 3).setConstant(true);   // [0, 3)
+  mask.row(0).segment(5, 2).setConstant(true);   // [5, 7): too short for 3
+  mask.row(0).segment(9, 3).setConstant(true);   // [9, 12): runs to the end
+  const std::vector<std::pair<int, int>> runs = ContactRuns(mask, 0, 3);
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[0], std::make_pair(0, 3));
+  EXPECT_EQ(runs[1], std::make_pair(9, 12));
+  EXPECT_EQ(ContactRuns(mask, 0, 2).size(), 3u);
+  EXPECT_TRUE(ContactRuns(mask, 1, 1).empty());
+}
+
 TEST_F(FootPlantingTest, APlantedBallStaysOnItsTargetAndFramesBeforeItAreUntouched) {
   // The captured walk with its root dragged forward: a skating foot.
   Motion raw = motion_;
