@@ -10,6 +10,7 @@
 
 #include "slds/gait/root_motion.h"
 #include "slds/mocap/kinematics.h"
+#include "slds/models/option_checks.h"
 
 namespace slds {
 namespace {
@@ -333,23 +334,21 @@ bool FootPlantingOptions::IsValid(std::string* error) const {
   }
   if (!(root_weight > 0.0) || !(tolerance_m > 0.0) || !(root_smoothing_frames >= 0.0) ||
       !(swing_clearance_m >= 0.0)) {
-    *error = "root_weight and tolerance_m must be > 0, root_smoothing_frames and "
-             "swing_clearance_m >= 0";
-    return false;
+    return InvalidOption(error,
+                         "root_weight and tolerance_m must be > 0, root_smoothing_frames and "
+                         "swing_clearance_m >= 0");
   }
   if (plant_height != "landed" && plant_height != "stance") {
-    *error = "plant_height must be \"landed\" or \"stance\", got \"" + plant_height + "\"";
-    return false;
+    return InvalidOption(
+        error, "plant_height must be \"landed\" or \"stance\", got \"" + plant_height + "\"");
   }
   if (!(own_plant_height_m >= 0.0) || !(own_plant_speed_mps >= 0.0)) {
-    *error = "own_plant_height_m and own_plant_speed_mps must be >= 0";
-    return false;
+    return InvalidOption(error, "own_plant_height_m and own_plant_speed_mps must be >= 0");
   }
   if (left_ball_bone.empty() || right_ball_bone.empty() || left_toe_bone.empty() ||
       right_toe_bone.empty() || left_leg_bones.empty() ||
       right_leg_bones.empty()) {
-    *error = "ball bones and leg bones must be named";
-    return false;
+    return InvalidOption(error, "ball bones and leg bones must be named");
   }
   return true;
 }

@@ -15,6 +15,7 @@
 #include "slds/mocap/skeleton_json.h"
 #include "slds/models/file_util.h"
 #include "slds/models/model_io.h"
+#include "slds/models/option_checks.h"
 
 namespace slds {
 namespace {
@@ -230,13 +231,11 @@ Status RootModelFromJson(const nlohmann::json& json, GaitRootModel* root) {
 bool RootOutputMapIsValid(const RootOutputMap& map, int n, bool needs_phase, std::string* error) {
   if (map.C.rows() != 6 || map.C.cols() != n || map.d.size() != 6 || !map.C.allFinite() ||
       !map.d.allFinite()) {
-    *error = "C must be 6 x " + std::to_string(n) + " and d 6 finite numbers";
-    return false;
+    return InvalidOption(error, "C must be 6 x " + std::to_string(n) + " and d 6 finite numbers");
   }
   if ((needs_phase && (map.phase_mean.rows() != 6 || map.phase_mean.cols() < 1)) ||
       !map.phase_mean.allFinite()) {
-    *error = "phase_mean must be 6 x bins (bins >= 1), finite";
-    return false;
+    return InvalidOption(error, "phase_mean must be 6 x bins (bins >= 1), finite");
   }
   return true;
 }
@@ -244,8 +243,8 @@ bool RootOutputMapIsValid(const RootOutputMap& map, int n, bool needs_phase, std
 bool RootModelIsValid(const GaitModel& model, std::string* error) {
   const GaitRootModel& root = model.root_motion;
   if (root.kind != "state" && root.kind != "phase") {
-    *error = "root_motion.kind must be \"state\" or \"phase\", got \"" + root.kind + "\"";
-    return false;
+    return InvalidOption(
+        error, "root_motion.kind must be \"state\" or \"phase\", got \"" + root.kind + "\"");
   }
   const int L = model.switching.num_modes();
   if (static_cast<int>(root.modes.size()) != L || static_cast<int>(root.contact_phase.size()) != L) {
@@ -254,28 +253,26 @@ bool RootModelIsValid(const GaitModel& model, std::string* error) {
   }
   for (int l = 0; l < L; ++l) {
     if (!RootOutputMapIsValid(root.modes[l], model.switching.modes[l].model.state_dim(), true, error)) {
-      *error = "root_motion.modes[" + std::to_string(l) + "]: " + *error;
-      return false;
+      return InvalidOption(error, "root_motion.modes[" + std::to_string(l) + "]: " + *error);
     }
     const Eigen::MatrixXd& phase = root.contact_phase[l];
     if (phase.rows() != 2 || phase.cols() != root.phase_bins() || phase.cols() < 1 ||
         !phase.allFinite() || phase.minCoeff() < 0.0 || phase.maxCoeff() > 1.0) {
-      *error = "root_motion.contact_phase[" + std::to_string(l) +
-               "]: expected 2 x bins shares in [0, 1], the same bins in every mode";
-      return false;
+      return InvalidOption(
+          error, "root_motion.contact_phase[" + std::to_string(l) +
+                     "]: expected 2 x bins shares in [0, 1], the same bins in every mode");
     }
   }
   if (!RootOutputMapIsValid(root.linear, model.linear.state_dim(), false, error)) {
-    *error = "root_motion.linear: " + *error;
-    return false;
+    return InvalidOption(error, "root_motion.linear: " + *error);
   }
   if (!root.start_position.allFinite() || !std::isfinite(root.start_heading_deg) ||
       !root.floor.allFinite() || !root.stance_height_m.allFinite() ||
       !std::isfinite(root.swing_clearance_m) ||
       !(root.contact_height_m > 0.0) || !(root.contact_speed_mps > 0.0)) {
-    *error = "root_motion: start, floor and stance heights must be finite and contact "
-             "thresholds > 0";
-    return false;
+    return InvalidOption(error,
+                         "root_motion: start, floor and stance heights must be finite and contact "
+                         "thresholds > 0");
   }
   return true;
 }
@@ -297,61 +294,46 @@ bool GaitModel::IsValid(std::string* error) const {
   const Eigen::Index channel_count = static_cast<Eigen::Index>(channels.size());
   if (channel_count == 0 || pca_mean.size() != channel_count ||
       pca_basis.rows() != channel_count || pca_basis.cols() < 1) {
-    *error = "gait model: channels, pca_mean and pca_basis rows must agree (" +
-             std::to_string(channel_count) + " channels)";
-    return false;
+    return InvalidOption(error, "gait model: channels, pca_mean and pca_basis rows must agree (" +
+                                    std::to_string(channel_count) + " channels)");
   }
   if (pca_residual_variance.size() != 0 &&
       (pca_residual_variance.size() != channel_count || !pca_residual_variance.allFinite() ||
        pca_residual_variance.minCoeff() < 0.0)) {
-    *error = "gait model: pca_residual_variance must be empty or hold one finite value >= 0 "
-             "per channel";
-    return false;
+    return InvalidOption(
+        error,
+        "gait model: pca_residual_variance must be empty or hold one finite value >= 0 "
+        "per channel");
   }
   if (!interval_calibration.empty() && !interval_calibration.IsValid(error)) {
-    *error = "gait model: " + *error;
-    return false;
+    return InvalidOption(error, "gait model: " + *error);
   }
-  if (!switching.IsValid(error)) {
-    *error = "gait model switching: " + *error;
-    return false;
-  }
+  if (!switching.IsValid(error)) return InvalidOption(error, "gait model switching: " + *error);
   if (switching.output_dim() != pca_basis.cols()) {
-    *error = "gait model: switching outputs " + std::to_string(switching.output_dim()) +
-             " != PCA components " + std::to_string(pca_basis.cols());
-    return false;
+    return InvalidOption(error, "gait model: switching outputs " +
+                                    std::to_string(switching.output_dim()) + " != PCA components " +
+                                    std::to_string(pca_basis.cols()));
   }
   if (!phase_template.empty() &&
       (phase_template.components() != pca_basis.cols() ||
        phase_template.num_modes() != switching.num_modes())) {
-    *error = "gait model: phase_template must have one template per mode of the PCA components";
-    return false;
+    return InvalidOption(
+        error, "gait model: phase_template must have one template per mode of the PCA components");
   }
-  if (!linear.IsValid(error)) {
-    *error = "gait model linear: " + *error;
-    return false;
-  }
+  if (!linear.IsValid(error)) return InvalidOption(error, "gait model linear: " + *error);
   if (linear.output_dim() != pca_basis.cols() || linear_x0.size() != linear.state_dim()) {
-    *error = "gait model linear: outputs or linear_x0 size disagree with the PCA";
-    return false;
+    return InvalidOption(error,
+                         "gait model linear: outputs or linear_x0 size disagree with the PCA");
   }
-  if (!var.IsValid(error)) {
-    *error = "gait model var: " + *error;
-    return false;
-  }
+  if (!var.IsValid(error)) return InvalidOption(error, "gait model var: " + *error);
   if (var_order < 1 || var.state_dim() != var_order * pca_basis.cols()) {
-    *error = "gait model var: state dimension must be var_order x components";
-    return false;
+    return InvalidOption(error, "gait model var: state dimension must be var_order x components");
   }
   if (full_var.state_dim() > 0) {
-    if (!full_var.IsValid(error)) {
-      *error = "gait model full_var: " + *error;
-      return false;
-    }
+    if (!full_var.IsValid(error)) return InvalidOption(error, "gait model full_var: " + *error);
     if (full_var.output_dim() != static_cast<int>(channels.size()) ||
         full_var.state_dim() != var_order * full_var.output_dim()) {
-      *error = "gait model full_var: must be a VAR(var_order) of every channel";
-      return false;
+      return InvalidOption(error, "gait model full_var: must be a VAR(var_order) of every channel");
     }
   }
   if (mode_family != "var" && mode_family != "state_space") {
@@ -359,16 +341,15 @@ bool GaitModel::IsValid(std::string* error) const {
     return false;
   }
   if (!mode_events.empty() && static_cast<int>(mode_events.size()) != switching.num_modes()) {
-    *error = "gait model: mode_events needs one entry per mode";
-    return false;
+    return InvalidOption(error, "gait model: mode_events needs one entry per mode");
   }
   for (const std::string& event : mode_events) {
     static const char* const kEvents[] = {"switch", "heel_strike:left", "heel_strike:right",
                                           "toe_off:left", "toe_off:right"};
     if (std::find(std::begin(kEvents), std::end(kEvents), event) == std::end(kEvents)) {
-      *error = "gait model: mode_events: unknown event \"" + event +
-               "\" (expected switch, heel_strike:left/right or toe_off:left/right)";
-      return false;
+      return InvalidOption(
+          error, "gait model: mode_events: unknown event \"" + event +
+                     "\" (expected switch, heel_strike:left/right or toe_off:left/right)");
     }
   }
   std::set<std::string> seen_channels;
@@ -377,30 +358,26 @@ bool GaitModel::IsValid(std::string* error) const {
     const std::string dof = dot == std::string::npos ? "" : channel.substr(dot + 1);
     if (dot == 0 || (dof != "tx" && dof != "ty" && dof != "tz" && dof != "rx" && dof != "ry" &&
                      dof != "rz")) {
-      *error = "gait model: channels: expected BONE.DOF (dof tx, ty, tz, rx, ry or rz), got \"" +
-               channel + "\"";
-      return false;
+      return InvalidOption(
+          error, "gait model: channels: expected BONE.DOF (dof tx, ty, tz, rx, ry or rz), got \"" +
+                     channel + "\"");
     }
     if (!seen_channels.insert(channel).second) {
-      *error = "gait model: channels: \"" + channel + "\" appears twice";
-      return false;
+      return InvalidOption(error, "gait model: channels: \"" + channel + "\" appears twice");
     }
   }
   if (training_amc.size() != training_asf.size()) {
-    *error = "gait model: training_amc and training_asf must pair up";
-    return false;
+    return InvalidOption(error, "gait model: training_amc and training_asf must pair up");
   }
   if (switch_latency < 0 || !(sample_rate_hz > 0)) {
-    *error = "gait model: switch_latency must be >= 0 and sample_rate_hz > 0";
-    return false;
+    return InvalidOption(error, "gait model: switch_latency must be >= 0 and sample_rate_hz > 0");
   }
   if (root_motion.present && !RootModelIsValid(*this, error)) return false;
   if (has_skeleton) {
     const std::vector<std::string> names = skeleton.ChannelNames();
     for (const std::string& channel : channels) {
       if (std::find(names.begin(), names.end(), channel) == names.end()) {
-        *error = "gait model: the skeleton has no channel " + channel;
-        return false;
+        return InvalidOption(error, "gait model: the skeleton has no channel " + channel);
       }
     }
   }

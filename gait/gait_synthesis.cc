@@ -16,6 +16,7 @@
 
 #include "slds/gait/root_motion.h"
 #include "slds/mocap/kinematics.h"
+#include "slds/models/option_checks.h"
 #include "slds/models/random.h"
 #include "slds/models/switching_system.h"
 
@@ -201,17 +202,15 @@ bool GaitSynthesisOptions::IsValid(std::string* error) const {
   // Bounded work (docs/robustness.md): 1e5 frames (14 minutes at 120 Hz) synthesize
   // in a few seconds and about 200 MB; a million took 34 s and 1.9 GB.
   if (frames < 2 || frames > kMaxSynthesisFrames) {
-    *error = "frames must be in [2, " + std::to_string(kMaxSynthesisFrames) + "], got " +
-             std::to_string(frames);
-    return false;
+    return InvalidOption(error, "frames must be in [2, " + std::to_string(kMaxSynthesisFrames) +
+                                    "], got " + std::to_string(frames));
   }
   if (first_mode < 0) {
-    *error = "first_mode must be >= 0, got " + std::to_string(first_mode);
-    return false;
+    return InvalidOption(error, "first_mode must be >= 0, got " + std::to_string(first_mode));
   }
   if (switch_timing != "length" && switch_timing != "contact") {
-    *error = "switch_timing must be \"length\" or \"contact\", got \"" + switch_timing + "\"";
-    return false;
+    return InvalidOption(
+        error, "switch_timing must be \"length\" or \"contact\", got \"" + switch_timing + "\"");
   }
   if (switch_blend_frames < 0 || switch_blend_frames > 1000) {
     *error = "switch_blend_frames must be in [0, 1000], got " + std::to_string(switch_blend_frames);
@@ -219,17 +218,12 @@ bool GaitSynthesisOptions::IsValid(std::string* error) const {
   }
   if (!(contact_window_min > 0.0) || !(contact_window_max > contact_window_min) ||
       !(contact_window_max <= 10.0)) {
-    *error = "contact_window_min must be > 0 and < contact_window_max <= 10";
-    return false;
+    return InvalidOption(error, "contact_window_min must be > 0 and < contact_window_max <= 10");
   }
-  if (!planting.IsValid(error)) {
-    *error = "planting: " + *error;
-    return false;
-  }
+  if (!planting.IsValid(error)) return InvalidOption(error, "planting: " + *error);
   if (!stance_root.IsValid(error)) return false;
   if (!(anchor_correction_fraction >= 0.0) || !std::isfinite(anchor_correction_fraction)) {
-    *error = "anchor_correction_fraction must be finite and >= 0";
-    return false;
+    return InvalidOption(error, "anchor_correction_fraction must be finite and >= 0");
   }
   return realism.IsValid(error);
 }

@@ -11,6 +11,8 @@
 #include "slds/estimation/initial_state.h"
 #include "slds/mocap/kinematics.h"
 #include "slds/mocap/realism.h"
+#include "slds/models/numerics.h"
+#include "slds/models/option_checks.h"
 
 namespace slds {
 namespace {
@@ -176,16 +178,14 @@ int PhaseBin(int k, double segment_length, int bins) {
 bool RootMotionOptions::IsValid(std::string* error) const {
   CHECK(error != nullptr);
   if (phase_bins < 1 || phase_bins > 1000) {
-    *error = "phase_bins must be in [1, 1000], got " + std::to_string(phase_bins);
-    return false;
+    return InvalidOption(error,
+                         "phase_bins must be in [1, 1000], got " + std::to_string(phase_bins));
   }
   if (kind != "auto" && kind != "state" && kind != "phase") {
-    *error = "kind must be auto, state or phase, got \"" + kind + "\"";
-    return false;
+    return InvalidOption(error, "kind must be auto, state or phase, got \"" + kind + "\"");
   }
   if (left_ball_bone.empty() || right_ball_bone.empty()) {
-    *error = "ball bone names must not be empty";
-    return false;
+    return InvalidOption(error, "ball bone names must not be empty");
   }
   return true;
 }
@@ -381,8 +381,7 @@ double SwingClearance(const std::vector<FootTracks>& tracks, const GaitRootModel
     }
   }
   if (minima.empty()) return 0.0;
-  std::nth_element(minima.begin(), minima.begin() + minima.size() / 2, minima.end());
-  return std::max(0.0, minima[minima.size() / 2]);
+  return std::max(0.0, UpperMedian(std::move(minima)));
 }
 
 // Contact thresholds, stance heights and per-mode phase schedule.
@@ -455,8 +454,7 @@ Status LearnContacts(const std::vector<GaitClip>& clips,
   summary->swing_clearance_m = root->swing_clearance_m;
   for (int f = 0; f < 2; ++f) {
     if (stance[f].empty()) return Status::Error("root motion: a foot is never in contact in the clips");
-    std::nth_element(stance[f].begin(), stance[f].begin() + stance[f].size() / 2, stance[f].end());
-    root->stance_height_m[f] = stance[f][stance[f].size() / 2];
+    root->stance_height_m[f] = UpperMedian(std::move(stance[f]));
   }
   summary->contact_height_m = root->contact_height_m;
   summary->contact_speed_mps = root->contact_speed_mps;

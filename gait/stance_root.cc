@@ -9,6 +9,7 @@
 #include <glog/logging.h>
 
 #include "slds/mocap/kinematics.h"
+#include "slds/models/option_checks.h"
 
 namespace slds {
 namespace {
@@ -123,20 +124,18 @@ Eigen::MatrixXd AnchoredSteps(const Eigen::Matrix2Xd pivot_steps[2], const Eigen
 bool StanceRootOptions::IsValid(std::string* error) const {
   CHECK(error != nullptr);
   if (left_ball_bone.empty() || right_ball_bone.empty()) {
-    *error = "stance root: ball bones must be named";
-    return false;
+    return InvalidOption(error, "stance root: ball bones must be named");
   }
   if (edge_frames < 1 || min_stance_frames < 1) {
-    *error = "stance root: edge_frames and min_stance_frames must be >= 1";
-    return false;
+    return InvalidOption(error, "stance root: edge_frames and min_stance_frames must be >= 1");
   }
   if (!(height_smoothing_s > 0.0) || !(max_correction_mps >= 0.0) || !std::isfinite(max_correction_mps)) {
     *error = "stance root: height_smoothing_s must be > 0 and max_correction_mps finite and >= 0";
     return false;
   }
   if (height_target != "ball" && height_target != "support") {
-    *error = "stance root: height_target must be ball or support, got \"" + height_target + "\"";
-    return false;
+    return InvalidOption(
+        error, "stance root: height_target must be ball or support, got \"" + height_target + "\"");
   }
   if (stance_source != "schedule" && stance_source != "kinematic") {
     *error = "stance root: stance_source must be schedule or kinematic, got \"" + stance_source + "\"";
@@ -149,9 +148,10 @@ bool StanceRootOptions::IsValid(std::string* error) const {
   if (left_toe_bone.empty() || right_toe_bone.empty() || !(pivot_blend_m > 0.0) ||
       !(release_height_m >= 0.0) || !(max_release_s >= 0.0) || !std::isfinite(release_height_m) ||
       !std::isfinite(max_release_s)) {
-    *error = "stance root: toe bones must be named, pivot_blend_m > 0, release_height_m and "
-             "max_release_s finite and >= 0";
-    return false;
+    return InvalidOption(
+        error,
+        "stance root: toe bones must be named, pivot_blend_m > 0, release_height_m and "
+        "max_release_s finite and >= 0");
   }
   return true;
 }

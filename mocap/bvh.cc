@@ -11,6 +11,7 @@
 #include "slds/mocap/internal/text_lines.h"
 #include "slds/models/enum_names.h"
 #include "slds/models/file_util.h"
+#include "slds/models/numerics.h"
 #include "slds/models/option_checks.h"
 
 namespace slds {
@@ -614,8 +615,7 @@ Status InferMetresPerUnit(const Skeleton& skeleton, const Eigen::MatrixXd& value
     }
     sizes[t] = (high - low).maxCoeff() / skeleton.MetresPerUnit();
   }
-  std::nth_element(sizes.begin(), sizes.begin() + T / 2, sizes.end());
-  const double size = sizes[T / 2];
+  const double size = UpperMedian(std::move(sizes));
   summary->body_size_units = size;
   summary->unit_inferred = true;
   const double units[4] = {1.0, 0.01, 0.001, 0.0254};

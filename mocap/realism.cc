@@ -11,31 +11,24 @@
 #include <glog/logging.h>
 
 #include "slds/mocap/contact_reference.h"
+#include "slds/models/option_checks.h"
 
 namespace slds {
 
 bool RealismOptions::IsValid(std::string* error) const {
   if (left_ball_bone.empty() || left_toe_bone.empty() || right_ball_bone.empty() ||
       right_toe_bone.empty()) {
-    *error = "foot bone names must not be empty";
-    return false;
+    return InvalidOption(error, "foot bone names must not be empty");
   }
-  if (!floor.allFinite()) {
-    *error = "floor must be finite";
-    return false;
-  }
-  if (!(min_floor_span_m > 0.0)) {
-    *error = "min_floor_span_m must be > 0";
-    return false;
-  }
+  if (!floor.allFinite()) return InvalidOption(error, "floor must be finite");
+  if (!(min_floor_span_m > 0.0)) return InvalidOption(error, "min_floor_span_m must be > 0");
   if (!(skate_height_m > 0.0) || !(skate_speed_mps > 0.0) || left_ankle_bone.empty() ||
       right_ankle_bone.empty()) {
-    *error = "skate_height_m and skate_speed_mps must be > 0 and ankle bones named";
-    return false;
+    return InvalidOption(error,
+                         "skate_height_m and skate_speed_mps must be > 0 and ankle bones named");
   }
   if (!(floor_speed_mps > 0.0) || !(contact_height_m > 0.0)) {
-    *error = "floor_speed_mps and contact_height_m must be > 0";
-    return false;
+    return InvalidOption(error, "floor_speed_mps and contact_height_m must be > 0");
   }
   return true;
 }

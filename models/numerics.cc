@@ -15,6 +15,13 @@ double SpectralRadius(const Eigen::Ref<const Eigen::MatrixXd>& matrix) {
   return solver.eigenvalues().cwiseAbs().maxCoeff();
 }
 
+double UpperMedian(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  const size_t middle = values.size() / 2;
+  std::nth_element(values.begin(), values.begin() + middle, values.end());
+  return values[middle];
+}
+
 double Median(std::vector<double> values) {
   if (values.empty()) return 0.0;
   const size_t middle = values.size() / 2;

@@ -3,6 +3,8 @@
 //   SpectralRadius(M) = max_i |lambda_i(M)|      (0 for an empty matrix)
 //   Median(v)         = middle value of sorted v, mean of the two middle ones for even
 //                       sizes (0 for an empty list)
+//   UpperMedian(v)    = sorted v at index N / 2: the median for odd sizes, the upper of
+//                       the two middle values for even sizes (0 for an empty list)
 //   MeanAndStddev(v)  = mean and sample standard deviation sqrt(sum (v - mean)^2 / (N - 1))
 //                       (0 for fewer than two values; both 0 for an empty list)
 //
@@ -30,6 +32,12 @@ double SpectralRadius(const Eigen::Ref<const Eigen::MatrixXd>& matrix);
 
 // Median of the values (empty -> 0). Takes a copy because it reorders.
 double Median(std::vector<double> values);
+
+// The upper median: the (N/2)-th smallest value, 0-based (empty -> 0). It is always one
+// of the values: for an odd N the median, for an even N the larger of the two middle
+// values (Median averages them). Used where the statistic must be an observed value
+// (a stance height, a body size in the file's units). Takes a copy because it reorders.
+double UpperMedian(std::vector<double> values);
 
 // Mean and sample standard deviation (N - 1 in the denominator) of the values; stddev is 0
 // for fewer than two values, both are 0 for none.

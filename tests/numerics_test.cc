@@ -29,6 +29,13 @@ TEST(NumericsTest, MedianOddEvenEmpty) {
   EXPECT_EQ(Median({}), 0.0);
 }
 
+TEST(NumericsTest, UpperMedianIsAnObservedValue) {
+  EXPECT_EQ(UpperMedian({3.0, 1.0, 2.0}), 2.0);       // odd: the median
+  EXPECT_EQ(UpperMedian({4.0, 1.0, 3.0, 2.0}), 3.0);  // even: the upper middle value
+  EXPECT_EQ(UpperMedian({7.0}), 7.0);
+  EXPECT_EQ(UpperMedian({}), 0.0);
+}
+
 TEST(NumericsTest, MeanAndSampleStddev) {
   double mean = -1.0, stddev = -1.0;
   MeanAndStddev({66.0, 68.0, 70.0}, &mean, &stddev);
