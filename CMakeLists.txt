@@ -1,6 +1,6 @@
 # slds: switching linear dynamical systems of human motion, switches at ground contacts.
 cmake_minimum_required(VERSION 3.16)
-project(slds VERSION 0.2.0 LANGUAGES CXX)
+project(slds VERSION 0.3.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -27,7 +27,7 @@ find_package(glog REQUIRED)
 find_package(nlohmann_json 3.2 REQUIRED)
 
 # The library folders, in the order of the arrows (each may include only those before it).
-set(SLDS_LIBRARY_FOLDERS models mocap detection estimation gait)
+set(SLDS_LIBRARY_FOLDERS base models mocap detection estimation gait)
 # The library: every .cc below the library folders. Tests, programs and benchmarks
 # live elsewhere, so a glob is safe here and keeps folders independent.
 set(SLDS_SOURCE_GLOBS "")
@@ -39,7 +39,8 @@ add_library(slds ${SLDS_SOURCES})
 add_library(slds::slds ALIAS slds)
 # Versions of a 0.x library: every minor release may change the API and the ABI (the
 # semantic-versioning rule for 0.x, and this project's practice: 0.1 -> 0.2 moved headers
-# into gait/, made Status [[nodiscard]] and changed the model file format), patch releases
+# into gait/, made Status [[nodiscard]] and changed the model file format; 0.2 -> 0.3 moved
+# status, file, random, numerics and plotting headers from models/ to base/), patch releases
 # do not. So a consumer asking for 0.2 accepts 0.2.x only (SameMinorVersion; with
 # SameMajorVersion 0.9 would satisfy a request for 0.2), and the shared library's soname
 # carries major.minor (libslds.so.0.2). From 1.0 on, the major version alone.
@@ -76,9 +77,9 @@ foreach(dir ${SLDS_LIBRARY_FOLDERS})
   endif()
 endforeach()
 # The version header is generated from project(VERSION); it lives beside the link in a
-# directory of generated headers, and is installed as slds/models/version.h.
+# directory of generated headers, and is installed as slds/base/version.h.
 set(SLDS_GENERATED_INCLUDE_DIR ${CMAKE_BINARY_DIR}/generated)
-configure_file(cmake/version.h.in ${SLDS_GENERATED_INCLUDE_DIR}/slds/models/version.h @ONLY)
+configure_file(cmake/version.h.in ${SLDS_GENERATED_INCLUDE_DIR}/slds/base/version.h @ONLY)
 # The umbrella header slds/slds.h includes every public header (those installed below: a
 # library folder's own *.h, not internal/), so it cannot fall behind the folders: it is
 # generated from their headers at configure time.
@@ -87,7 +88,7 @@ foreach(dir ${SLDS_LIBRARY_FOLDERS})
   list(APPEND SLDS_HEADER_GLOBS ${PROJECT_SOURCE_DIR}/${dir}/*.h)
 endforeach()
 file(GLOB SLDS_PUBLIC_HEADERS CONFIGURE_DEPENDS ${SLDS_HEADER_GLOBS})
-set(SLDS_UMBRELLA_INCLUDES "#include \"slds/models/version.h\"\n")
+set(SLDS_UMBRELLA_INCLUDES "#include \"slds/base/version.h\"\n")
 foreach(header ${SLDS_PUBLIC_HEADERS})
   file(RELATIVE_PATH relative ${PROJECT_SOURCE_DIR} ${header})
   string(APPEND SLDS_UMBRELLA_INCLUDES "#include \"slds/${relative}\"\n")
@@ -134,8 +135,8 @@ foreach(dir ${SLDS_LIBRARY_FOLDERS})
   install(DIRECTORY ${dir}/ DESTINATION include/slds/${dir} FILES_MATCHING PATTERN "*.h"
           PATTERN "fuzz" EXCLUDE PATTERN "internal" EXCLUDE)
 endforeach()
-install(FILES ${SLDS_GENERATED_INCLUDE_DIR}/slds/models/version.h
-        DESTINATION include/slds/models)
+install(FILES ${SLDS_GENERATED_INCLUDE_DIR}/slds/base/version.h
+        DESTINATION include/slds/base)
 install(FILES ${SLDS_GENERATED_INCLUDE_DIR}/slds/slds.h DESTINATION include/slds)
 # pkg-config (slds.pc), relocatable: the prefix is found from the file's own folder, so
 # `cmake --install build --prefix DIR` gives a working DIR/.../pkgconfig/slds.pc.

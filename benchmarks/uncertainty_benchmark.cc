@@ -9,11 +9,11 @@
 
 #include <benchmark/benchmark.h>
 
+#include "slds/base/random.h"
 #include "slds/estimation/pca.h"
 #include "slds/estimation/random_system.h"
 #include "slds/gait/predictive_intervals.h"
 #include "slds/models/predictive_covariance.h"
-#include "slds/models/random.h"
 #include "slds/models/switching_predictor.h"
 
 namespace slds {

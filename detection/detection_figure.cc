@@ -1,6 +1,6 @@
 #include "slds/detection/detection_figure.h"
 
-#include "slds/models/gnuplot.h"
+#include "slds/base/gnuplot.h"
 
 namespace slds {
 

@@ -1,7 +1,7 @@
 // A figure like the paper's Figures 2 and 3: the detection channels on top, the
 // residual column norm |E_hat(:, s - i)| below (aligned to samples, so a peak sits on
 // its switch), detected switches as solid red lines and reference switches as dashed
-// blue lines in both panels. Written as PNG through models/gnuplot.h.
+// blue lines in both panels. Written as PNG through base/gnuplot.h.
 //
 //   slds::DetectionFigure figure;
 //   figure.title = "35_01 walk";
@@ -18,8 +18,8 @@
 
 #include <Eigen/Core>
 
+#include "slds/base/status.h"
 #include "slds/models/sequence.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

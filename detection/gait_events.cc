@@ -7,9 +7,9 @@
 
 #include <glog/logging.h>
 
-#include "slds/models/enum_names.h"
-#include "slds/models/numerics.h"
-#include "slds/models/option_checks.h"
+#include "slds/base/enum_names.h"
+#include "slds/base/numerics.h"
+#include "slds/base/option_checks.h"
 
 #include "slds/detection/peaks.h"
 

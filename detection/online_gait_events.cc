@@ -6,8 +6,8 @@
 
 #include <glog/logging.h>
 
+#include "slds/base/option_checks.h"
 #include "slds/detection/peaks.h"
-#include "slds/models/option_checks.h"
 
 namespace slds {
 namespace {

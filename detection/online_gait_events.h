@@ -50,8 +50,8 @@
 
 #include <Eigen/Core>
 
+#include "slds/base/status.h"
 #include "slds/detection/gait_events.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

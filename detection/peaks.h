@@ -26,8 +26,8 @@
 
 #include <Eigen/Core>
 
-#include "slds/models/numerics.h"  // Median, which the thresholds here are built on
-#include "slds/models/status.h"
+#include "slds/base/numerics.h"  // Median, which the thresholds here are built on
+#include "slds/base/status.h"
 
 namespace slds {
 
@@ -57,7 +57,7 @@ double SelectMedian(std::vector<double>* values);
 
 // Weighted median of (value, weight) pairs (non-empty, weights > 0): the smallest value
 // at which the cumulative weight reaches half the total; an exact half split averages
-// the two middle values. (The plain median is slds::Median in slds/models/numerics.h.)
+// the two middle values. (The plain median is slds::Median in slds/base/numerics.h.)
 double WeightedMedian(std::vector<std::pair<double, double>> values);
 
 // Centered moving average of odd width w (edges use the samples available).

@@ -61,10 +61,10 @@
 #include <string>
 #include <vector>
 
+#include "slds/base/status.h"
 #include "slds/detection/gait_events.h"
 #include "slds/detection/projection_residual.h"
 #include "slds/models/sequence.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

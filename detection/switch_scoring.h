@@ -25,7 +25,7 @@
 #include <utility>
 #include <vector>
 
-#include "slds/models/status.h"
+#include "slds/base/status.h"
 
 namespace slds {
 

@@ -30,8 +30,8 @@
 
 #include <Eigen/Core>
 
+#include "slds/base/status.h"
 #include "slds/models/affine_state_space.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

@@ -13,8 +13,8 @@
 #include <ceres/dynamic_autodiff_cost_function.h>
 #include <glog/logging.h>
 
+#include "slds/base/option_checks.h"
 #include "slds/estimation/invariants.h"
-#include "slds/models/option_checks.h"
 
 namespace slds {
 namespace {

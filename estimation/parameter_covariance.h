@@ -45,10 +45,10 @@
 
 #include <Eigen/Core>
 
+#include "slds/base/status.h"
 #include "slds/estimation/invariants.h"
 #include "slds/estimation/prediction_error.h"
 #include "slds/models/affine_state_space.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

@@ -7,7 +7,7 @@
 #include <Eigen/SVD>
 #include <glog/logging.h>
 
-#include "slds/models/option_checks.h"
+#include "slds/base/option_checks.h"
 
 namespace slds {
 

@@ -17,10 +17,10 @@
 #include <ceres/ceres.h>
 #include <glog/logging.h>
 
+#include "slds/base/enum_names.h"
+#include "slds/base/numerics.h"
+#include "slds/base/option_checks.h"
 #include "slds/estimation/initial_state.h"
-#include "slds/models/enum_names.h"
-#include "slds/models/numerics.h"
-#include "slds/models/option_checks.h"
 
 namespace slds {
 namespace {

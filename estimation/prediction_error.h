@@ -59,8 +59,8 @@
 #include <Eigen/Core>
 #include <ceres/cost_function.h>
 
+#include "slds/base/status.h"
 #include "slds/models/affine_state_space.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

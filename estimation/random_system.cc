@@ -5,8 +5,8 @@
 #include <Eigen/QR>
 #include <glog/logging.h>
 
-#include "slds/models/option_checks.h"
-#include "slds/models/random.h"
+#include "slds/base/option_checks.h"
+#include "slds/base/random.h"
 
 namespace slds {
 
@@ -27,7 +27,7 @@ AffineStateSpace RandomSeparatedSystem(int n, int m, const RandomSystemOptions& 
   CHECK(generator != nullptr);
   CHECK_GE(n, 1);
   CHECK_GE(m, 1);
-  // Every draw goes through models/random.h, so a seed gives the same system with every
+  // Every draw goes through base/random.h, so a seed gives the same system with every
   // standard library (std:: distributions are implementation-defined).
   const auto modulus = [&] {
     return options.min_modulus +

@@ -39,7 +39,7 @@ struct RandomSystemOptions {
 
 // A generator of test systems for code that sets its options itself: it CHECKs
 // options.IsValid and that (n + 1) / 2 moduli fit min_separation apart in the range (call
-// IsValid first on options that come from a user). Draws through models/random.h, so a
+// IsValid first on options that come from a user). Draws through base/random.h, so a
 // seed gives the same system on every platform.
 AffineStateSpace RandomSeparatedSystem(int n, int m, const RandomSystemOptions& options,
                                        std::mt19937_64* generator);

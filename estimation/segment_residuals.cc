@@ -1,8 +1,8 @@
 // The residual blocks of the prediction-error refinement (estimation/prediction_error.h):
 // the predictor recursion of one segment with autodiff, analytic and compressed
 // Jacobians, CreateSegmentResidual, and the data cost of a criterion.
-#include "slds/estimation/prediction_error.h"
 #include "slds/estimation/internal/prediction_error_internal.h"
+#include "slds/estimation/prediction_error.h"
 
 #include <algorithm>
 #include <chrono>
@@ -20,8 +20,8 @@
 #include <ceres/ceres.h>
 #include <glog/logging.h>
 
+#include "slds/base/numerics.h"
 #include "slds/estimation/initial_state.h"
-#include "slds/models/numerics.h"
 
 namespace slds {
 namespace {

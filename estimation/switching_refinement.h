@@ -45,9 +45,9 @@
 
 #include <Eigen/Core>
 
+#include "slds/base/status.h"
 #include "slds/estimation/prediction_error.h"
 #include "slds/estimation/subspace_identification.h"
-#include "slds/models/status.h"
 #include "slds/models/switching_system.h"
 
 namespace slds {

@@ -30,7 +30,7 @@
 #include "slds/gait/gait_data.h"
 #include "slds/gait/gait_pipeline.h"
 #include "experiments/common/program.h"
-#include "slds/models/file_util.h"
+#include "slds/base/file_util.h"
 
 DEFINE_string(cmu_dir, "../shared/data/cmu", "Folder with the shared CMU clips.");
 DEFINE_string(more_dir, "../shared/data/cmu_more", "Folder with the cmu_more clips.");

@@ -29,7 +29,7 @@
 #include "slds/gait/detection_input.h"
 #include "experiments/common/gait_scoring.h"
 #include "experiments/common/program.h"
-#include "slds/models/file_util.h"
+#include "slds/base/file_util.h"
 
 DEFINE_string(cmu_dir, "../shared/data/cmu", "Folder with the shared CMU clips.");
 DEFINE_string(more_dir, "../shared/data/cmu_more", "Folder with the cmu_more clips.");

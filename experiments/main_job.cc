@@ -37,13 +37,13 @@
 #include "slds/gait/gait_data.h"
 #include "slds/gait/gait_pipeline.h"
 #include "experiments/common/program.h"
-#include "slds/gait/gait_synthesis.h"
 #include "slds/gait/foot_planting.h"
+#include "slds/gait/gait_synthesis.h"
 #include "experiments/common/walker_experiment.h"
 #include "experiments/common/walker_figures.h"
+#include "slds/base/file_util.h"
 #include "slds/mocap/bvh.h"
 #include "slds/mocap/figures.h"
-#include "slds/models/file_util.h"
 
 DEFINE_string(output_dir, "",
               "Folder for the figures, tables, models and report (required; the README "

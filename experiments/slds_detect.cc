@@ -28,7 +28,7 @@
 #include "slds/detection/switch_scoring.h"
 #include "slds/gait/detection_input.h"
 #include "experiments/common/program.h"
-#include "slds/models/file_util.h"
+#include "slds/base/file_util.h"
 #include "slds/models/sequence_io.h"
 
 DEFINE_string(input, "", "Motion: .amc (needs --asf), .bvh or .csv with a header row.");

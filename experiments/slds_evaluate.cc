@@ -30,11 +30,11 @@
 
 #include <gflags/gflags.h>
 
+#include "slds/base/file_util.h"
 #include "slds/gait/gait_data.h"
 #include "slds/gait/gait_pipeline.h"
 #include "slds/gait/paired_bootstrap.h"
 #include "slds/gait/predictive_intervals.h"
-#include "slds/models/file_util.h"
 #include "experiments/common/program.h"
 #include "experiments/common/shards.h"
 #include "experiments/common/uncertainty_figures.h"

@@ -23,7 +23,7 @@
 
 #include "slds/detection/switch_scoring.h"
 #include "experiments/common/program.h"
-#include "slds/models/file_util.h"
+#include "slds/base/file_util.h"
 #include "slds/models/model_io.h"
 
 DEFINE_string(detected, "", "Detected switches: comma list of frames, or a JSON summary.");

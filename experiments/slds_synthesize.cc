@@ -24,10 +24,10 @@
 #include "slds/gait/gait_model.h"
 #include "slds/gait/gait_synthesis.h"
 #include "experiments/common/program.h"
+#include "slds/base/file_util.h"
 #include "slds/mocap/bvh.h"
 #include "slds/mocap/figures.h"
 #include "slds/mocap/motion.h"
-#include "slds/models/file_util.h"
 
 DEFINE_string(model, "", "Gait model JSON (slds_learn --model_out).");
 DEFINE_bool(allow_unstable, false, "Use a model whose A has spectral radius above 1.05.");

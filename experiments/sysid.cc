@@ -34,7 +34,7 @@
 #include "slds/estimation/prediction_error.h"
 #include "slds/estimation/subspace_identification.h"
 #include "experiments/common/program.h"
-#include "slds/models/file_util.h"
+#include "slds/base/file_util.h"
 #include "slds/models/model_io.h"
 #include "slds/models/sequence_io.h"
 

@@ -37,7 +37,7 @@
 
 #include "experiments/common/program.h"
 #include "experiments/common/sysid_sections.h"
-#include "slds/models/file_util.h"
+#include "slds/base/file_util.h"
 
 DEFINE_string(sections, "noise_free,noise,refinement,daisy,switching",
               "Comma list of sections to run (see the header of experiments/sysid_accuracy.cc).");

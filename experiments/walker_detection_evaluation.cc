@@ -30,8 +30,8 @@
 #include "slds/detection/switch_detector.h"
 #include "slds/detection/switch_scoring.h"
 #include "experiments/common/program.h"
-#include "slds/models/file_util.h"
-#include "slds/models/gnuplot.h"
+#include "slds/base/file_util.h"
+#include "slds/base/gnuplot.h"
 #include "slds/models/passive_walker.h"
 
 DEFINE_string(output_dir, "", "Table, figure and JSON go here (required).");

@@ -42,7 +42,7 @@ slds_fuzz_core(slds_mocap_fuzz_core
   ${PROJECT_SOURCE_DIR}/mocap/skeleton.cc
   ${PROJECT_SOURCE_DIR}/mocap/motion.cc
   ${PROJECT_SOURCE_DIR}/mocap/kinematics.cc
-  ${PROJECT_SOURCE_DIR}/models/file_util.cc
+  ${PROJECT_SOURCE_DIR}/base/file_util.cc
   ${PROJECT_SOURCE_DIR}/models/sequence.cc)
 foreach(name asf_fuzzer amc_fuzzer)
   slds_fuzzer(${name} ${PROJECT_SOURCE_DIR}/mocap/fuzz/${name}.cc slds_mocap_fuzz_core)
@@ -56,8 +56,8 @@ endforeach()
 #   cmake --build build-fuzz -j1 --target model_fuzzer shard_fuzzer
 find_package(nlohmann_json REQUIRED)
 slds_fuzz_core(slds_model_fuzz_core
-  ${PROJECT_SOURCE_DIR}/models/file_util.cc
-  ${PROJECT_SOURCE_DIR}/models/random.cc
+  ${PROJECT_SOURCE_DIR}/base/file_util.cc
+  ${PROJECT_SOURCE_DIR}/base/random.cc
   ${PROJECT_SOURCE_DIR}/models/affine_state_space.cc
   ${PROJECT_SOURCE_DIR}/models/switching_system.cc
   ${PROJECT_SOURCE_DIR}/models/model_io.cc

@@ -9,10 +9,10 @@
 #include <Eigen/Cholesky>
 #include <glog/logging.h>
 
+#include "slds/base/enum_names.h"
+#include "slds/base/gnuplot.h"
+#include "slds/base/option_checks.h"
 #include "slds/gait/gait_pipeline.h"
-#include "slds/models/enum_names.h"
-#include "slds/models/gnuplot.h"
-#include "slds/models/option_checks.h"
 #include "slds/models/switching_predictor.h"
 
 namespace slds {

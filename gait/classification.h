@@ -35,9 +35,9 @@
 
 #include <Eigen/Core>
 
+#include "slds/base/status.h"
 #include "slds/gait/gait_data.h"
 #include "slds/gait/gait_model.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

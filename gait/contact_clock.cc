@@ -6,7 +6,7 @@
 
 #include <glog/logging.h>
 
-#include "slds/models/enum_names.h"
+#include "slds/base/enum_names.h"
 #include "slds/models/switching_predictor.h"
 
 namespace slds {

@@ -4,12 +4,12 @@
 #include <cctype>
 #include <filesystem>
 
+#include "slds/base/file_util.h"
 #include "slds/mocap/angle_continuity.h"
 #include "slds/mocap/bvh.h"
 #include "slds/mocap/contact_reference.h"
 #include "slds/mocap/motion.h"
 #include "slds/mocap/skeleton.h"
-#include "slds/models/file_util.h"
 #include "slds/mocap/skeleton_map.h"
 #include "slds/models/sequence_io.h"
 

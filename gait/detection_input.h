@@ -19,8 +19,8 @@
 #include <string>
 #include <vector>
 
+#include "slds/base/status.h"
 #include "slds/models/sequence.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

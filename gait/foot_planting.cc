@@ -8,9 +8,9 @@
 #include <Eigen/QR>
 #include <glog/logging.h>
 
+#include "slds/base/option_checks.h"
 #include "slds/gait/root_motion.h"
 #include "slds/mocap/kinematics.h"
-#include "slds/models/option_checks.h"
 
 namespace slds {
 namespace {

@@ -45,11 +45,11 @@
 
 #include <Eigen/Core>
 
+#include "slds/base/status.h"
 #include "slds/gait/gait_model.h"
 #include "slds/mocap/motion.h"
 #include "slds/mocap/skeleton.h"
 #include "slds/mocap/skeleton_map.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

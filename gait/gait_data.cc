@@ -9,8 +9,8 @@
 
 #include <glog/logging.h>
 
+#include "slds/base/file_util.h"
 #include "slds/mocap/bvh.h"
-#include "slds/models/file_util.h"
 
 namespace slds {
 

@@ -36,12 +36,12 @@
 
 #include <Eigen/Core>
 
+#include "slds/base/status.h"
 #include "slds/mocap/angle_continuity.h"
 #include "slds/mocap/contact_reference.h"
 #include "slds/mocap/motion.h"
 #include "slds/mocap/skeleton.h"
 #include "slds/mocap/skeleton_map.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

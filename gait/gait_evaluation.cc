@@ -8,12 +8,12 @@
 
 #include <glog/logging.h>
 
+#include "slds/base/file_util.h"
 #include "slds/estimation/autoregressive.h"
 #include "slds/estimation/initial_state.h"
 #include "slds/gait/full_var_baseline.h"
 #include "slds/gait/online_segmentation.h"
 #include "slds/gait/predictive_intervals.h"
-#include "slds/models/file_util.h"
 #include "slds/models/switching_predictor.h"
 
 namespace slds {

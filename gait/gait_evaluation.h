@@ -21,12 +21,12 @@
 
 #include <Eigen/Core>
 
+#include "slds/base/status.h"
 #include "slds/gait/contact_clock.h"
 #include "slds/gait/gait_data.h"
 #include "slds/gait/gait_model.h"
 #include "slds/gait/gait_segmentation.h"
 #include "slds/gait/prediction_metrics.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

@@ -48,12 +48,12 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "slds/base/status.h"
 #include "slds/estimation/prediction_error.h"
 #include "slds/gait/gait_data.h"
 #include "slds/gait/gait_model.h"
 #include "slds/gait/gait_segmentation.h"
 #include "slds/gait/linear_model_cache.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

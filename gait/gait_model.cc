@@ -12,10 +12,10 @@
 #include <glog/logging.h>
 #include <nlohmann/json.hpp>
 
+#include "slds/base/file_util.h"
+#include "slds/base/option_checks.h"
 #include "slds/mocap/skeleton_json.h"
-#include "slds/models/file_util.h"
 #include "slds/models/model_io.h"
-#include "slds/models/option_checks.h"
 
 namespace slds {
 namespace {

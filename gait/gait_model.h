@@ -47,6 +47,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "slds/base/status.h"
 #include "slds/gait/horizon_blend.h"
 #include "slds/gait/interval_calibration.h"
 #include "slds/gait/phase_template.h"
@@ -54,7 +55,6 @@
 #include "slds/mocap/skeleton.h"
 #include "slds/models/affine_state_space.h"
 #include "slds/models/cycle_stability.h"
-#include "slds/models/status.h"
 #include "slds/models/switching_system.h"
 
 namespace slds {

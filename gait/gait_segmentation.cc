@@ -5,8 +5,8 @@
 
 #include <glog/logging.h>
 
+#include "slds/base/enum_names.h"
 #include "slds/detection/switch_detector.h"
-#include "slds/models/enum_names.h"
 #include "slds/models/sequence.h"
 
 namespace slds {

@@ -24,10 +24,10 @@
 #include <string>
 #include <vector>
 
+#include "slds/base/status.h"
 #include "slds/detection/gait_events.h"
 #include "slds/gait/gait_data.h"
 #include "slds/gait/gait_model.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

@@ -14,10 +14,10 @@
 #include <Eigen/QR>
 #include <glog/logging.h>
 
+#include "slds/base/option_checks.h"
+#include "slds/base/random.h"
 #include "slds/gait/root_motion.h"
 #include "slds/mocap/kinematics.h"
-#include "slds/models/option_checks.h"
-#include "slds/models/random.h"
 #include "slds/models/switching_system.h"
 
 namespace slds {

@@ -27,10 +27,10 @@
 
 #include <Eigen/Core>
 
+#include "slds/base/status.h"
 #include "slds/gait/contact_clock.h"
 #include "slds/gait/horizon_blend.h"
 #include "slds/gait/phase_template.h"
-#include "slds/models/status.h"
 #include "slds/models/switching_system.h"
 
 namespace slds {

@@ -24,12 +24,12 @@
 
 #include <vector>
 
+#include "slds/base/status.h"
 #include "slds/gait/gait_data.h"
 #include "slds/gait/gait_evaluation.h"
 #include "slds/gait/gait_model.h"
 #include "slds/gait/held_out_blend.h"
 #include "slds/gait/interval_calibration.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

@@ -33,7 +33,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "slds/models/status.h"
+#include "slds/base/status.h"
 
 namespace slds {
 

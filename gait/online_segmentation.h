@@ -15,10 +15,10 @@
 
 #include <vector>
 
+#include "slds/base/status.h"
 #include "slds/detection/gait_events.h"
 #include "slds/detection/online_gait_events.h"
 #include "slds/gait/gait_data.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

@@ -7,8 +7,8 @@
 
 #include <glog/logging.h>
 
-#include "slds/models/option_checks.h"
-#include "slds/models/random.h"
+#include "slds/base/option_checks.h"
+#include "slds/base/random.h"
 
 namespace slds {
 namespace {

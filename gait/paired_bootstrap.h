@@ -10,7 +10,7 @@
 // more than one group (subject) it draws in two stages: groups with replacement, then
 // units with replacement inside each drawn group, so that the interval also covers
 // the variation between people. The interval is the percentile interval of the
-// replicates at the given confidence; draws come from models/random.h, so a seed gives
+// replicates at the given confidence; draws come from base/random.h, so a seed gives
 // the same interval everywhere. "Significant" means the interval excludes 0.
 //
 //   std::vector<slds::PairedUnit> units = {{s_a, s_b, count, "35"}, ...};
@@ -26,8 +26,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "slds/base/status.h"
 #include "slds/gait/prediction_metrics.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

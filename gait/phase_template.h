@@ -37,7 +37,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
-#include "slds/models/status.h"
+#include "slds/base/status.h"
 
 namespace slds {
 

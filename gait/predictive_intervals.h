@@ -36,9 +36,9 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "slds/base/status.h"
 #include "slds/gait/gait_model.h"
 #include "slds/gait/interval_calibration.h"
-#include "slds/models/status.h"
 #include "slds/models/switching_predictor.h"
 
 namespace slds {

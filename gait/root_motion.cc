@@ -8,11 +8,11 @@
 #include <Eigen/QR>
 #include <glog/logging.h>
 
+#include "slds/base/numerics.h"
+#include "slds/base/option_checks.h"
 #include "slds/estimation/initial_state.h"
 #include "slds/mocap/kinematics.h"
 #include "slds/mocap/realism.h"
-#include "slds/models/numerics.h"
-#include "slds/models/option_checks.h"
 
 namespace slds {
 namespace {

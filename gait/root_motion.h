@@ -49,13 +49,13 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "slds/base/status.h"
 #include "slds/gait/gait_data.h"
 #include "slds/gait/gait_model.h"
 #include "slds/gait/gait_pipeline.h"
 #include "slds/mocap/motion.h"
 #include "slds/mocap/realism.h"
 #include "slds/mocap/skeleton.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

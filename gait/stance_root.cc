@@ -8,8 +8,8 @@
 
 #include <glog/logging.h>
 
+#include "slds/base/option_checks.h"
 #include "slds/mocap/kinematics.h"
-#include "slds/models/option_checks.h"
 
 namespace slds {
 namespace {

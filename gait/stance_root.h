@@ -60,11 +60,11 @@
 
 #include <Eigen/Core>
 
+#include "slds/base/status.h"
 #include "slds/gait/foot_planting.h"
 #include "slds/mocap/motion.h"
 #include "slds/mocap/skeleton.h"
 #include "slds/mocap/skeleton_map.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

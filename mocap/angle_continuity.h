@@ -32,9 +32,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "slds/base/status.h"
 #include "slds/mocap/motion.h"
 #include "slds/mocap/skeleton.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

@@ -7,12 +7,12 @@
 
 #include <set>
 
-#include "slds/mocap/kinematics.h"
+#include "slds/base/enum_names.h"
+#include "slds/base/file_util.h"
+#include "slds/base/numerics.h"
+#include "slds/base/option_checks.h"
 #include "slds/mocap/internal/text_lines.h"
-#include "slds/models/enum_names.h"
-#include "slds/models/file_util.h"
-#include "slds/models/numerics.h"
-#include "slds/models/option_checks.h"
+#include "slds/mocap/kinematics.h"
 
 namespace slds {
 namespace {

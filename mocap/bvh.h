@@ -69,9 +69,9 @@
 
 #include <Eigen/Core>
 
+#include "slds/base/status.h"
 #include "slds/mocap/motion.h"
 #include "slds/mocap/skeleton.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

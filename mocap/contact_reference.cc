@@ -4,8 +4,8 @@
 #include <cmath>
 #include <sstream>
 
-#include "slds/models/enum_names.h"
-#include "slds/models/option_checks.h"
+#include "slds/base/enum_names.h"
+#include "slds/base/option_checks.h"
 
 namespace slds {
 

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <cstdio>
 
+#include "slds/base/gnuplot.h"
+#include "slds/base/option_checks.h"
 #include "slds/mocap/kinematics.h"
-#include "slds/models/gnuplot.h"
-#include "slds/models/option_checks.h"
 
 namespace slds {
 namespace {

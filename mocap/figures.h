@@ -1,6 +1,6 @@
 // Pictures of motion: a stick-figure filmstrip (frames side by side, as in the paper's
 // Figure 4) and a plot of chosen channels over time with the contacts marked. Both are
-// gnuplot scripts rendered to PNG through models/gnuplot.h.
+// gnuplot scripts rendered to PNG through base/gnuplot.h.
 //
 // Filmstrip: the skeleton seen from the side. Each drawn frame is projected on the
 // vertical plane of the direction of travel (the root's overall horizontal
@@ -22,11 +22,11 @@
 
 #include <Eigen/Core>
 
+#include "slds/base/status.h"
 #include "slds/mocap/contact_reference.h"
 #include "slds/mocap/motion.h"
 #include "slds/mocap/skeleton.h"
 #include "slds/models/sequence.h"
-#include "slds/models/status.h"
 
 namespace slds {
 
@@ -51,7 +51,7 @@ Status RenderFilmstripComparison(const Skeleton& top_skeleton, const Motion& top
                                  const FilmstripOptions& bottom_options,
                                  const std::string& png_path);
 
-// Animated side-by-side (a GIF, models/gnuplot.h RenderGnuplotGif): panels of motions
+// Animated side-by-side (a GIF, base/gnuplot.h RenderGnuplotGif): panels of motions
 // (e.g. a training clip, the switching and the linear model's synthesis) played
 // together, each seen from the side along its own overall direction of travel, the
 // camera following its root horizontally, its floor drawn as a line (the plane's

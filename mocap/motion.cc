@@ -5,9 +5,9 @@
 #include <cstdio>
 #include <map>
 
+#include "slds/base/file_util.h"
+#include "slds/base/option_checks.h"
 #include "slds/mocap/internal/text_lines.h"
-#include "slds/models/file_util.h"
-#include "slds/models/option_checks.h"
 
 namespace slds {
 

@@ -26,9 +26,9 @@
 
 #include <Eigen/Core>
 
+#include "slds/base/status.h"
 #include "slds/mocap/skeleton.h"
 #include "slds/models/sequence.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

@@ -10,8 +10,8 @@
 #include <Eigen/QR>
 #include <glog/logging.h>
 
+#include "slds/base/option_checks.h"
 #include "slds/mocap/contact_reference.h"
-#include "slds/models/option_checks.h"
 
 namespace slds {
 

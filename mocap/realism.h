@@ -52,11 +52,11 @@
 
 #include <Eigen/Core>
 
+#include "slds/base/status.h"
 #include "slds/mocap/contact_reference.h"
 #include "slds/mocap/kinematics.h"
 #include "slds/mocap/motion.h"
 #include "slds/mocap/skeleton.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

@@ -6,9 +6,9 @@
 #include <set>
 #include <utility>
 
+#include "slds/base/enum_names.h"
+#include "slds/base/file_util.h"
 #include "slds/mocap/internal/text_lines.h"
-#include "slds/models/enum_names.h"
-#include "slds/models/file_util.h"
 
 namespace slds {
 namespace {

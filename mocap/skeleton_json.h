@@ -20,8 +20,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "slds/base/status.h"
 #include "slds/mocap/skeleton.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

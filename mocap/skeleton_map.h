@@ -50,10 +50,10 @@
 #include <string>
 #include <vector>
 
+#include "slds/base/status.h"
 #include "slds/mocap/contact_reference.h"
 #include "slds/mocap/realism.h"
 #include "slds/mocap/skeleton.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

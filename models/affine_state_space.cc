@@ -8,9 +8,9 @@
 #include <Eigen/LU>
 #include <glog/logging.h>
 
-#include "slds/models/numerics.h"
-#include "slds/models/option_checks.h"
-#include "slds/models/random.h"
+#include "slds/base/numerics.h"
+#include "slds/base/option_checks.h"
+#include "slds/base/random.h"
 
 namespace slds {
 namespace {

@@ -30,7 +30,7 @@
 
 #include <Eigen/Core>
 
-#include "slds/models/status.h"
+#include "slds/base/status.h"
 
 namespace slds {
 
@@ -72,7 +72,7 @@ Eigen::MatrixXd Simulate(const AffineStateSpace& model, const Eigen::VectorXd& x
                          Eigen::MatrixXd* states = nullptr);
 
 // Stochastic simulation: innovations e[k] ~ N(0, R) drawn from the generator with
-// models/random.h (so a seeded generator gives bit-identical output everywhere).
+// base/random.h (so a seeded generator gives bit-identical output everywhere).
 // innovations, if given, receives e (m x T).
 Eigen::MatrixXd SimulateWithInnovations(const AffineStateSpace& model,
                                         const Eigen::VectorXd& x0, int T,

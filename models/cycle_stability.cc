@@ -6,7 +6,7 @@
 
 #include <glog/logging.h>
 
-#include "slds/models/numerics.h"
+#include "slds/base/numerics.h"
 
 namespace slds {
 namespace {

@@ -10,9 +10,9 @@
 #include <glog/logging.h>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "slds/base/option_checks.h"
+#include "slds/base/random.h"
 #include "slds/models/dormand_prince.h"
-#include "slds/models/option_checks.h"
-#include "slds/models/random.h"
 
 namespace slds {
 namespace {

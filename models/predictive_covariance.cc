@@ -8,7 +8,7 @@
 
 #include <glog/logging.h>
 
-#include "slds/models/option_checks.h"
+#include "slds/base/option_checks.h"
 
 namespace slds {
 namespace {

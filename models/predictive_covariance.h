@@ -41,8 +41,8 @@
 
 #include <Eigen/Core>
 
+#include "slds/base/status.h"
 #include "slds/models/affine_state_space.h"
-#include "slds/models/status.h"
 #include "slds/models/switching_predictor.h"
 #include "slds/models/switching_system.h"
 

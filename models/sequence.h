@@ -19,7 +19,7 @@
 
 #include <Eigen/Core>
 
-#include "slds/models/status.h"
+#include "slds/base/status.h"
 
 namespace slds {
 

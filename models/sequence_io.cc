@@ -8,7 +8,7 @@
 
 #include <glog/logging.h>
 
-#include "slds/models/file_util.h"
+#include "slds/base/file_util.h"
 
 namespace slds {
 namespace {

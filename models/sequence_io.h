@@ -18,8 +18,8 @@
 
 #include <Eigen/Core>
 
+#include "slds/base/status.h"
 #include "slds/models/sequence.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

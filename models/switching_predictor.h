@@ -33,7 +33,7 @@
 
 #include <Eigen/Core>
 
-#include "slds/models/status.h"
+#include "slds/base/status.h"
 #include "slds/models/switching_system.h"
 
 namespace slds {

@@ -72,7 +72,8 @@ endforeach()
 # The usage examples of the public headers, extracted unchanged at build time into the
 # source that header_examples_test compiles (tests/header_examples/).
 add_executable(extract_header_examples ${CMAKE_CURRENT_SOURCE_DIR}/header_examples/extract_examples.cc)
-file(GLOB SLDS_EXAMPLE_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/models/*.h
+file(GLOB SLDS_EXAMPLE_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/base/*.h
+     ${PROJECT_SOURCE_DIR}/models/*.h
      ${PROJECT_SOURCE_DIR}/mocap/*.h ${PROJECT_SOURCE_DIR}/detection/*.h
      ${PROJECT_SOURCE_DIR}/estimation/*.h ${PROJECT_SOURCE_DIR}/gait/*.h)
 set(SLDS_EXAMPLES_DIR ${CMAKE_BINARY_DIR}/header_examples)

@@ -39,7 +39,7 @@
 
 extern char** environ;
 
-#include "slds/models/file_util.h"
+#include "slds/base/file_util.h"
 #include "tests/testing/test_util.h"
 
 namespace slds {

@@ -6,8 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "slds/base/file_util.h"
 #include "slds/mocap/motion.h"
-#include "slds/models/file_util.h"
 #include "tests/mocap_test_edit.h"
 #include "tests/testing/test_util.h"
 

@@ -4,8 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "slds/base/file_util.h"
 #include "slds/mocap/skeleton.h"
-#include "slds/models/file_util.h"
 #include "tests/mocap_test_edit.h"
 #include "tests/testing/test_util.h"
 

@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "slds/models/random.h"
+#include "slds/base/random.h"
 
 namespace slds {
 namespace {

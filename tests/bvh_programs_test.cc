@@ -9,10 +9,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "slds/base/file_util.h"
 #include "slds/gait/detection_input.h"
 #include "slds/mocap/bvh.h"
 #include "slds/mocap/skeleton_map.h"
-#include "slds/models/file_util.h"
 #include "slds/models/sequence_io.h"
 #include "tests/mocap_test_edit.h"
 #include "tests/testing/test_util.h"

@@ -5,9 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include "slds/base/file_util.h"
 #include "slds/mocap/bvh.h"
 #include "slds/mocap/kinematics.h"
-#include "slds/models/file_util.h"
 #include "tests/mocap_test_edit.h"
 #include "tests/testing/test_util.h"
 

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "slds/models/numerics.h"
+#include "slds/base/numerics.h"
 #include "tests/testing/test_util.h"
 
 namespace slds {

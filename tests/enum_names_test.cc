@@ -1,6 +1,6 @@
-// models/enum_names.h: one table gives both directions, and the library's tables
+// base/enum_names.h: one table gives both directions, and the library's tables
 // round-trip every enumerator.
-#include "slds/models/enum_names.h"
+#include "slds/base/enum_names.h"
 
 #include <string>
 

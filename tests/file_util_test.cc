@@ -1,4 +1,4 @@
-#include "slds/models/file_util.h"
+#include "slds/base/file_util.h"
 
 #include <sys/stat.h>
 #include <unistd.h>
@@ -9,7 +9,7 @@
 
 #include <gtest/gtest.h>
 
-#include "slds/models/gnuplot.h"
+#include "slds/base/gnuplot.h"
 #include "tests/testing/test_util.h"
 
 namespace slds {

@@ -33,7 +33,7 @@ const char* const kNotYetCompiled[] = {
     "gait/classification.h",           "gait/gait_learning.h",
     "gait/gait_pipeline.h",            "gait/linear_model_cache.h",
     "gait/paired_bootstrap.h",         "gait/predictive_intervals.h",
-    "mocap/contact_reference.h",       "models/status.h",
+    "mocap/contact_reference.h",       "base/status.h",
 };
 
 // The header's opening comment (the lines before its first non-comment line) has an
@@ -57,7 +57,7 @@ TEST(HeaderExamples, EveryExampleIsCompiledOrListed) {
   const std::set<std::string> listed(std::begin(kNotYetCompiled), std::end(kNotYetCompiled));
   std::ostringstream report;
   int headers_with_examples = 0;
-  for (const char* folder : {"models", "mocap", "detection", "estimation", "gait"}) {
+  for (const char* folder : {"base", "models", "mocap", "detection", "estimation", "gait"}) {
     for (const fs::directory_entry& entry : fs::directory_iterator(root / folder)) {
       if (!entry.is_regular_file() || entry.path().extension() != ".h") continue;
       const std::string header = std::string(folder) + "/" + entry.path().filename().string();

@@ -1,7 +1,9 @@
 // The library's layering (docs/design.md, "Layout"): arrows point down only,
 //
-//   gait -> estimation, detection, mocap -> models
+//   gait -> estimation, detection, mocap -> models -> base
 //
+// base (status, files, random numbers, numerics, plotting through gnuplot, name tables,
+// option checks) includes nothing of the library; every folder may include it.
 // detection and estimation are siblings (neither includes the other), and a folder's
 // internal headers (<folder>/internal/*.h, not installed) are included only by that
 // folder's own files. This test reads every library source and fails on an include that
@@ -23,11 +25,12 @@ namespace fs = std::filesystem;
 
 const std::map<std::string, std::set<std::string>>& AllowedIncludes() {
   static const std::map<std::string, std::set<std::string>> allowed = {
-      {"models", {"models"}},
-      {"mocap", {"models", "mocap"}},
-      {"detection", {"models", "detection"}},
-      {"estimation", {"models", "estimation"}},
-      {"gait", {"models", "mocap", "detection", "estimation", "gait"}},
+      {"base", {"base"}},
+      {"models", {"base", "models"}},
+      {"mocap", {"base", "models", "mocap"}},
+      {"detection", {"base", "models", "detection"}},
+      {"estimation", {"base", "models", "estimation"}},
+      {"gait", {"base", "models", "mocap", "detection", "estimation", "gait"}},
   };
   return allowed;
 }
@@ -109,7 +112,7 @@ TEST(IncludeLayers, CheckFindsEveryKindOfViolation) {
   std::ofstream(root / "gait" / "internals.cc") << "#include \"slds/mocap/internal/text_lines.h\"\n";
   std::ofstream(root / "gait" / "program.cc") << "#include \"experiments/common/program.h\"\n";
   std::ofstream(root / "gait" / "clean.cc")
-      << "#include \"slds/models/status.h\"\n#include \"slds/gait/internal/x.h\"\n#include <vector>\n";
+      << "#include \"slds/base/status.h\"\n#include \"slds/gait/internal/x.h\"\n#include <vector>\n";
   const std::vector<IncludeViolation> violations = CheckTree(root);
   std::set<std::string> files;
   for (const IncludeViolation& v : violations) files.insert(fs::path(v.file).filename().string());
@@ -127,7 +130,8 @@ TEST(IncludeLayers, BuildIncludePrefixHoldsOnlyLibraryFolders) {
   for (const fs::directory_entry& entry : fs::directory_iterator(prefix)) {
     names.insert(entry.path().filename().string());
   }
-  EXPECT_EQ(names, (std::set<std::string>{"models", "mocap", "detection", "estimation", "gait"}));
+  EXPECT_EQ(names, (std::set<std::string>{"base", "models", "mocap", "detection", "estimation",
+                                           "gait"}));
   EXPECT_FALSE(fs::exists(prefix / "experiments" / "common" / "program.h"));
 }
 

@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
+#include "slds/base/file_util.h"
 #include "slds/mocap/figures.h"
-#include "slds/models/file_util.h"
 #include "tests/testing/test_util.h"
 
 namespace slds {

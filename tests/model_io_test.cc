@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "slds/models/file_util.h"
+#include "slds/base/file_util.h"
 #include "tests/testing/test_util.h"
 
 namespace slds {

@@ -5,8 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "slds/base/random.h"
 #include "slds/gait/predictive_intervals.h"
-#include "slds/models/random.h"
 
 namespace slds {
 namespace {

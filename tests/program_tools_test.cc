@@ -13,7 +13,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "slds/models/version.h"
+#include "slds/base/version.h"
 #include "tests/testing/test_util.h"
 
 namespace slds {

@@ -6,12 +6,12 @@
 
 #include <gtest/gtest.h>
 
+#include "slds/base/file_util.h"
 #include "slds/detection/switch_detector.h"
 #include "slds/gait/detection_input.h"
 #include "slds/mocap/angle_continuity.h"
 #include "slds/mocap/bvh.h"
 #include "slds/mocap/kinematics.h"
-#include "slds/models/file_util.h"
 #include "tests/mocap_test_edit.h"
 #include "tests/testing/test_util.h"
 

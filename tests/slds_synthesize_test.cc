@@ -11,11 +11,11 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "slds/base/file_util.h"
 #include "slds/estimation/pca.h"
 #include "slds/gait/root_motion.h"
 #include "slds/mocap/bvh.h"
 #include "slds/mocap/motion.h"
-#include "slds/models/file_util.h"
 #include "tests/testing/test_util.h"
 
 namespace slds {

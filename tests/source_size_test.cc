@@ -88,8 +88,8 @@ TEST(SourceSize, NoLongFilesOrFunctionsOutsideTests) {
   std::ostringstream report;
   int problems = 0;
   const fs::path root = SLDS_SOURCE_DIR;
-  for (const char* folder : {"models", "mocap", "detection", "estimation", "gait", "experiments",
-                             "benchmarks", "python", "fuzz"}) {
+  for (const char* folder : {"base", "models", "mocap", "detection", "estimation", "gait",
+                             "experiments", "benchmarks", "python", "fuzz"}) {
     if (!fs::is_directory(root / folder)) continue;
     for (const fs::directory_entry& entry : fs::recursive_directory_iterator(root / folder)) {
       const std::string ext = entry.path().extension().string();

@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "slds/models/random.h"
+#include "slds/base/random.h"
 #include "slds/models/switching_predictor.h"
 
 namespace slds {

@@ -6,7 +6,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "slds/models/file_util.h"
+#include "slds/base/file_util.h"
 #include "tests/testing/test_util.h"
 
 namespace slds {

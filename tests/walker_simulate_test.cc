@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "slds/models/file_util.h"
+#include "slds/base/file_util.h"
 #include "slds/models/passive_walker.h"
 #include "slds/models/sequence_io.h"
 #include "tests/testing/test_util.h"

@@ -12,11 +12,11 @@
 #include <glog/logging.h>
 
 #include "experiments/common/ablation_figures.h"
+#include "slds/base/enum_names.h"
+#include "slds/base/file_util.h"
+#include "slds/base/gnuplot.h"
 #include "slds/gait/paired_bootstrap.h"
 #include "slds/mocap/kinematics.h"
-#include "slds/models/enum_names.h"
-#include "slds/models/file_util.h"
-#include "slds/models/gnuplot.h"
 
 namespace slds {
 namespace {

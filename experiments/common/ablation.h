@@ -28,9 +28,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "slds/base/status.h"
 #include "slds/gait/gait_data.h"
 #include "slds/gait/gait_pipeline.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

@@ -6,8 +6,8 @@
 #include <cstdlib>
 #include <set>
 
+#include "slds/base/gnuplot.h"
 #include "slds/gait/paired_bootstrap.h"
-#include "slds/models/gnuplot.h"
 
 namespace slds {
 namespace {

@@ -28,10 +28,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "slds/base/status.h"
 #include "slds/gait/gait_data.h"
 #include "slds/gait/gait_pipeline.h"
 #include "slds/gait/predictive_intervals.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

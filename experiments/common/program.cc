@@ -23,9 +23,9 @@
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
-#include "slds/models/file_util.h"
-#include "slds/models/gnuplot.h"
-#include "slds/models/version.h"
+#include "slds/base/file_util.h"
+#include "slds/base/gnuplot.h"
+#include "slds/base/version.h"
 
 namespace slds {
 namespace {

@@ -24,8 +24,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "slds/models/file_util.h"
-#include "slds/models/status.h"
+#include "slds/base/file_util.h"
+#include "slds/base/status.h"
 
 // The clip-input flags of the programs that read gait clips (slds_learn, slds_evaluate,
 // slds_classify), defined in the program's own file (so --helpon=PROGRAM lists them) with
@@ -83,7 +83,7 @@ void WriteSummaryOrExit(const std::string& path, const nlohmann::json& summary);
 // The program name (argv[0] without directories), for messages.
 const std::string& ProgramName();
 
-// The outputs of a run, written transactionally (slds/models/file_util.h): each goes to
+// The outputs of a run, written transactionally (slds/base/file_util.h): each goes to
 // a staging path, and CommitOrExit() moves all of them into place at the successful end.
 // Any earlier exit (a bad input found late, exit code 2, a crash, an exception) leaves
 // every pre-existing file as it was and no new file behind. Output paths are checked up

@@ -14,7 +14,7 @@
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
-#include "slds/models/file_util.h"
+#include "slds/base/file_util.h"
 
 namespace slds {
 namespace {

@@ -13,16 +13,16 @@
 #include <glog/logging.h>
 
 #include "experiments/common/program.h"
+#include "slds/base/file_util.h"
+#include "slds/base/gnuplot.h"
+#include "slds/base/numerics.h"
+#include "slds/base/random.h"
 #include "slds/estimation/initial_state.h"
 #include "slds/estimation/invariants.h"
 #include "slds/estimation/prediction_error.h"
 #include "slds/estimation/random_system.h"
 #include "slds/estimation/subspace_identification.h"
 #include "slds/estimation/switching_refinement.h"
-#include "slds/models/file_util.h"
-#include "slds/models/gnuplot.h"
-#include "slds/models/numerics.h"
-#include "slds/models/random.h"
 #include "slds/models/sequence_io.h"
 
 namespace slds {
@@ -93,7 +93,7 @@ double AlignedGainError(const AffineStateSpace& truth, const AffineStateSpace& e
 // ------------------------------------------------------------------ noise_free
 
 nlohmann::json RunNoiseFree(const SysidAccuracyOptions& o, std::mt19937_64* generator) {
-  // Integers uniform in [low, high], through models/random.h (portable draws).
+  // Integers uniform in [low, high], through base/random.h (portable draws).
   const auto draw = [generator](int low, int high) {
     return low + DrawIndex(high - low + 1, generator);
   };

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "slds/models/gnuplot.h"
+#include "slds/base/gnuplot.h"
 
 namespace slds {
 

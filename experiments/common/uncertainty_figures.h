@@ -1,5 +1,5 @@
 // Figures of the predictive intervals (docs/uncertainty.md), drawn with gnuplot
-// (models/gnuplot.h):
+// (base/gnuplot.h):
 //   bands: the true angle and the k-step prediction of the switching and the linear
 //          model side by side, with their 50 % and 95 % bands, for two
 //          channels (a hip and a knee) over one held-out clip;
@@ -15,10 +15,10 @@
 #include <string>
 #include <vector>
 
+#include "slds/base/status.h"
 #include "slds/gait/gait_data.h"
 #include "slds/gait/gait_pipeline.h"
 #include "slds/gait/predictive_intervals.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

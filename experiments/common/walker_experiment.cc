@@ -8,15 +8,15 @@
 
 #include <glog/logging.h>
 
+#include "slds/base/file_util.h"
+#include "slds/base/gnuplot.h"
+#include "slds/base/option_checks.h"
 #include "slds/detection/projection_residual.h"
 #include "slds/detection/switch_detector.h"
 #include "slds/estimation/initial_state.h"
 #include "slds/estimation/prediction_error.h"
 #include "slds/estimation/subspace_identification.h"
 #include "slds/estimation/switching_refinement.h"
-#include "slds/models/file_util.h"
-#include "slds/models/gnuplot.h"
-#include "slds/models/option_checks.h"
 
 namespace slds {
 namespace {

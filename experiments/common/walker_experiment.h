@@ -45,9 +45,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "slds/base/status.h"
 #include "slds/detection/switch_scoring.h"
 #include "slds/models/passive_walker.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

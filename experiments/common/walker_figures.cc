@@ -6,8 +6,8 @@
 
 #include <glog/logging.h>
 
-#include "slds/models/file_util.h"
-#include "slds/models/gnuplot.h"
+#include "slds/base/file_util.h"
+#include "slds/base/gnuplot.h"
 #include "slds/models/sequence_io.h"
 
 namespace slds {

@@ -13,9 +13,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "slds/base/status.h"
 #include "slds/models/passive_walker.h"
 #include "slds/models/sequence.h"
-#include "slds/models/status.h"
 
 namespace slds {
 

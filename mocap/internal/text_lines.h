@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "slds/models/status.h"
+#include "slds/base/status.h"
 
 namespace slds {
 

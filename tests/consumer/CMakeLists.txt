@@ -3,6 +3,6 @@
 cmake_minimum_required(VERSION 3.16)
 project(slds_consumer LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 17)
-find_package(slds 0.2 REQUIRED)
+find_package(slds 0.3 REQUIRED)
 add_executable(consumer consumer.cc)
 target_link_libraries(consumer PRIVATE slds::slds)

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "slds/base/status.h"
+#include "slds/base/version.h"
 #include "slds/detection/switch_detector.h"
 #include "slds/detection/switch_scoring.h"
 #include "slds/gait/detection_input.h"
@@ -20,8 +22,6 @@
 #include "slds/gait/gait_model.h"
 #include "slds/gait/gait_pipeline.h"
 #include "slds/gait/gait_synthesis.h"
-#include "slds/models/status.h"
-#include "slds/models/version.h"
 
 namespace {
 

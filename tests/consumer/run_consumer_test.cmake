@@ -12,7 +12,7 @@ if(NOT rc EQUAL 0)
 endif()
 # The install has headers only under include/slds/, no fuzzing headers, and the
 # generated version header.
-foreach(expected include/slds/models/status.h include/slds/models/version.h
+foreach(expected include/slds/base/status.h include/slds/base/version.h
                  include/slds/gait/gait_pipeline.h include/slds/gait/gait_model.h)
   if(NOT EXISTS ${WORK_DIR}/prefix/${expected})
     message(FATAL_ERROR "the install lacks ${expected}")

@@ -1,4 +1,4 @@
-# The shared library: its soname carries SOVERSION (libslds.so.0.2 for 0.2.x), the program
+# The shared library: its soname carries SOVERSION (libslds.so.0.3 for 0.3.x), the program
 # linked against it needs that soname and loads it (ldd), and runs the README's example on
 # the shipped clips. Fails on any step.
 

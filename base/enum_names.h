@@ -23,8 +23,8 @@
 //
 // (A Name and a Parse function then read: return slds::NameOf(kColorNames, c);
 // return slds::ParseName(kColorNames, s, c);)
-#ifndef SLDS_MODELS_ENUM_NAMES_H_
-#define SLDS_MODELS_ENUM_NAMES_H_
+#ifndef SLDS_BASE_ENUM_NAMES_H_
+#define SLDS_BASE_ENUM_NAMES_H_
 
 #include <cstddef>
 #include <string>
@@ -71,4 +71,4 @@ std::string NameList(const EnumName<Enum> (&table)[N]) {
 
 }  // namespace slds
 
-#endif  // SLDS_MODELS_ENUM_NAMES_H_
+#endif  // SLDS_BASE_ENUM_NAMES_H_

@@ -1,4 +1,4 @@
-#include "slds/models/gnuplot.h"
+#include "slds/base/gnuplot.h"
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -8,7 +8,7 @@
 
 #include <glog/logging.h>
 
-#include "slds/models/file_util.h"
+#include "slds/base/file_util.h"
 
 namespace slds {
 

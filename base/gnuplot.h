@@ -9,15 +9,15 @@
 //   slds::PlotOptions options;
 //   options.width = 800;
 //   slds::Status status = slds::RenderGnuplotPng(script, "line.png", options);
-#ifndef SLDS_MODELS_GNUPLOT_H_
-#define SLDS_MODELS_GNUPLOT_H_
+#ifndef SLDS_BASE_GNUPLOT_H_
+#define SLDS_BASE_GNUPLOT_H_
 
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
-#include "slds/models/status.h"
+#include "slds/base/status.h"
 
 namespace slds {
 
@@ -54,4 +54,4 @@ std::string GnuplotQuote(const std::string& text);
 
 }  // namespace slds
 
-#endif  // SLDS_MODELS_GNUPLOT_H_
+#endif  // SLDS_BASE_GNUPLOT_H_

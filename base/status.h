@@ -9,8 +9,8 @@
 //     std::cerr << status.message() << "\n";
 //     return 2;
 //   }
-#ifndef SLDS_MODELS_STATUS_H_
-#define SLDS_MODELS_STATUS_H_
+#ifndef SLDS_BASE_STATUS_H_
+#define SLDS_BASE_STATUS_H_
 
 #include <ostream>
 #include <string>
@@ -55,4 +55,4 @@ inline std::ostream& operator<<(std::ostream& os, const Status& status) {
 
 }  // namespace slds
 
-#endif  // SLDS_MODELS_STATUS_H_
+#endif  // SLDS_BASE_STATUS_H_

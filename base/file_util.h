@@ -18,15 +18,15 @@
 //   status = outputs.AddFile("out/walk.csv", &csv);    // checked: writable, not an input
 //   status = slds::WriteFileAtomically(csv, text);     // ... every output of the run
 //   status = outputs.Commit();                         // all renamed into place
-#ifndef SLDS_MODELS_FILE_UTIL_H_
-#define SLDS_MODELS_FILE_UTIL_H_
+#ifndef SLDS_BASE_FILE_UTIL_H_
+#define SLDS_BASE_FILE_UTIL_H_
 
 #include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
 
-#include "slds/models/status.h"
+#include "slds/base/status.h"
 
 namespace slds {
 
@@ -133,4 +133,4 @@ class OutputTransaction {
 
 }  // namespace slds
 
-#endif  // SLDS_MODELS_FILE_UTIL_H_
+#endif  // SLDS_BASE_FILE_UTIL_H_

@@ -18,8 +18,8 @@
 //   double rho = slds::SpectralRadius(A);            // |0.9 +- 0.2i| = 0.922
 //   double mean, stddev;
 //   slds::MeanAndStddev({66, 68, 69}, &mean, &stddev);  // 67.67, 1.53
-#ifndef SLDS_MODELS_NUMERICS_H_
-#define SLDS_MODELS_NUMERICS_H_
+#ifndef SLDS_BASE_NUMERICS_H_
+#define SLDS_BASE_NUMERICS_H_
 
 #include <vector>
 
@@ -45,4 +45,4 @@ void MeanAndStddev(const std::vector<double>& values, double* mean, double* stdd
 
 }  // namespace slds
 
-#endif  // SLDS_MODELS_NUMERICS_H_
+#endif  // SLDS_BASE_NUMERICS_H_

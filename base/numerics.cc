@@ -1,4 +1,4 @@
-#include "slds/models/numerics.h"
+#include "slds/base/numerics.h"
 
 #include <algorithm>
 #include <cmath>

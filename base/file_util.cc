@@ -1,4 +1,4 @@
-#include "slds/models/file_util.h"
+#include "slds/base/file_util.h"
 
 #include <fcntl.h>
 #include <linux/fs.h>

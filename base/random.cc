@@ -1,4 +1,4 @@
-#include "slds/models/random.h"
+#include "slds/base/random.h"
 
 #include <cmath>
 

@@ -14,8 +14,8 @@
 //
 // Checks stay ordinary if statements (not a chain of calls) so that a later check may
 // rely on an earlier one, e.g. index a vector whose size was checked above.
-#ifndef SLDS_MODELS_OPTION_CHECKS_H_
-#define SLDS_MODELS_OPTION_CHECKS_H_
+#ifndef SLDS_BASE_OPTION_CHECKS_H_
+#define SLDS_BASE_OPTION_CHECKS_H_
 
 #include <string>
 #include <utility>
@@ -29,4 +29,4 @@ inline bool InvalidOption(std::string* error, std::string message) {
 
 }  // namespace slds
 
-#endif  // SLDS_MODELS_OPTION_CHECKS_H_
+#endif  // SLDS_BASE_OPTION_CHECKS_H_

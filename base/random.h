@@ -8,8 +8,8 @@
 //   std::mt19937_64 generator(seed);
 //   double z = slds::DrawStandardNormal(&generator);
 //   int index = slds::DrawIndex(bank_size, &generator);
-#ifndef SLDS_MODELS_RANDOM_H_
-#define SLDS_MODELS_RANDOM_H_
+#ifndef SLDS_BASE_RANDOM_H_
+#define SLDS_BASE_RANDOM_H_
 
 #include <cstdint>
 #include <random>
@@ -28,4 +28,4 @@ int DrawIndex(int n, std::mt19937_64* generator);
 
 }  // namespace slds
 
-#endif  // SLDS_MODELS_RANDOM_H_
+#endif  // SLDS_BASE_RANDOM_H_
