@@ -8,6 +8,7 @@
 
 #include <glog/logging.h>
 
+#include "slds/base/enum_names.h"
 #include "slds/base/file_util.h"
 #include "slds/estimation/autoregressive.h"
 #include "slds/estimation/initial_state.h"
@@ -122,23 +123,18 @@ std::vector<Eigen::MatrixXd> CarriedResiduals(const Eigen::MatrixXd& residual, c
 
 }  // namespace
 
+constexpr EnumName<ResidualCarry> kResidualCarryNames[] = {
+    {ResidualCarry::kNone, "none"},
+    {ResidualCarry::kLast, "last"},
+    {ResidualCarry::kWindowMean, "window_mean"},
+    {ResidualCarry::kAdaptive, "adaptive"}};
+
 bool ParseResidualCarry(const std::string& name, ResidualCarry* carry) {
-  if (name == "none") *carry = ResidualCarry::kNone;
-  else if (name == "last") *carry = ResidualCarry::kLast;
-  else if (name == "window_mean") *carry = ResidualCarry::kWindowMean;
-  else if (name == "adaptive") *carry = ResidualCarry::kAdaptive;
-  else return false;
-  return true;
+  return ParseName(kResidualCarryNames, name, carry);
 }
 
 const char* ResidualCarryName(ResidualCarry carry) {
-  switch (carry) {
-    case ResidualCarry::kNone: return "none";
-    case ResidualCarry::kLast: return "last";
-    case ResidualCarry::kWindowMean: return "window_mean";
-    case ResidualCarry::kAdaptive: return "adaptive";
-  }
-  return "none";
+  return NameOf(kResidualCarryNames, carry, "none");
 }
 
 bool GaitEvaluateOptions::IsValid(std::string* error) const {

@@ -10,6 +10,7 @@
 
 #include <glog/logging.h>
 
+#include "slds/base/enum_names.h"
 #include "slds/estimation/autoregressive.h"
 #include "slds/estimation/pca.h"
 #include "slds/estimation/switching_autoregressive.h"
@@ -94,26 +95,25 @@ std::vector<Run> CyclicRuns(const std::vector<ClipSegmentation>& segmentations,
 
 }  // namespace gait_internal
 
+constexpr EnumName<ModeFamily> kModeFamilyNames[] = {{ModeFamily::kAutoregressive, "var"},
+                                                     {ModeFamily::kStateSpace, "state_space"}};
+constexpr EnumName<ModeStart> kModeStartNames[] = {
+    {ModeStart::kFromLinear, "from_linear"}, {ModeStart::kSubspacePerMode, "subspace_per_mode"}};
+
 bool ParseModeFamily(const std::string& name, ModeFamily* family) {
-  if (name == "var") *family = ModeFamily::kAutoregressive;
-  else if (name == "state_space") *family = ModeFamily::kStateSpace;
-  else return false;
-  return true;
+  return ParseName(kModeFamilyNames, name, family);
 }
 
 const char* ModeFamilyName(ModeFamily family) {
-  return family == ModeFamily::kAutoregressive ? "var" : "state_space";
+  return NameOf(kModeFamilyNames, family, "state_space");
 }
 
 bool ParseModeStart(const std::string& name, ModeStart* start) {
-  if (name == "from_linear") *start = ModeStart::kFromLinear;
-  else if (name == "subspace_per_mode") *start = ModeStart::kSubspacePerMode;
-  else return false;
-  return true;
+  return ParseName(kModeStartNames, name, start);
 }
 
 const char* ModeStartName(ModeStart start) {
-  return start == ModeStart::kFromLinear ? "from_linear" : "subspace_per_mode";
+  return NameOf(kModeStartNames, start, "subspace_per_mode");
 }
 
 bool GaitLearnOptions::IsValid(std::string* error) const {
