@@ -53,7 +53,7 @@
 //   slds::SwitchDetectorOptions options;          // robust, i = 3
 //   slds::SwitchDetection detection;
 //   slds::Status status = slds::DetectSwitches(sequence, options, &detection);
-//   for (int s : detection.switches) ...           // heel strikes / switches
+//   for (int s : detection.switches) std::cout << s << "\n";  // heel strikes / switches
 #ifndef SLDS_DETECTION_SWITCH_DETECTOR_H_
 #define SLDS_DETECTION_SWITCH_DETECTOR_H_
 

@@ -8,7 +8,7 @@
 //                                          gauge b -> b + (I - A) c with C c = 0)
 //
 //   double e = slds::MaxRelativeEigenvalueError(truth.A, estimate.A);
-//   Eigen::MatrixXd markov = slds::MarkovParameters(estimate, truth.K, 10);
+//   Eigen::MatrixXd markov = slds::MarkovParameters(estimate.A, estimate.C, estimate.K, 10);
 #ifndef SLDS_ESTIMATION_INVARIANTS_H_
 #define SLDS_ESTIMATION_INVARIANTS_H_
 

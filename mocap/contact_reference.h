@@ -26,7 +26,10 @@
 //   SLDS_RETURN_IF_ERROR(slds::ComputeContactReference(skeleton, motion,
 //                                                      slds::ContactReferenceOptions(),
 //                                                      &reference));
-//   for (const slds::ContactEvent& e : reference.events) { ... e.frame, e.kind, e.side }
+//   for (const slds::ContactEvent& e : reference.events) {
+//     std::cout << slds::SideName(e.side) << " " << slds::ContactKindName(e.kind) << " at frame "
+//               << e.frame << "\n";
+//   }
 //   std::cout << reference.BriefReport() << "\n";
 #ifndef SLDS_MOCAP_CONTACT_REFERENCE_H_
 #define SLDS_MOCAP_CONTACT_REFERENCE_H_

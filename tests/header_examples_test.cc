@@ -20,20 +20,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Headers whose examples are not compiled yet: written with "..." or a return from main
-// (classification, gait_pipeline, paired_bootstrap, contact_reference, status), or in files
-// other work was changing when the test was written.
+// Headers whose examples are not compiled yet: status.h's example returns an exit code from
+// main, which a Status-returning example body cannot.
 const char* const kNotYetCompiled[] = {
-    "detection/projection_residual.h", "detection/switch_detector.h",
-    "estimation/autoregressive.h",     "estimation/initial_state.h",
-    "estimation/invariants.h",         "estimation/parameter_covariance.h",
-    "estimation/pca.h",                "estimation/prediction_error.h",
-    "estimation/random_system.h",      "estimation/subspace_identification.h",
-    "estimation/switching_autoregressive.h", "estimation/switching_refinement.h",
-    "gait/classification.h",           "gait/gait_learning.h",
-    "gait/gait_pipeline.h",            "gait/linear_model_cache.h",
-    "gait/paired_bootstrap.h",         "gait/predictive_intervals.h",
-    "mocap/contact_reference.h",       "base/status.h",
+    "base/status.h",
 };
 
 // The header's opening comment (the lines before its first non-comment line) has an
