@@ -32,6 +32,7 @@
 #include "experiments/common/program.h"
 #include "slds/base/file_util.h"
 #include "slds/base/gnuplot.h"
+#include "slds/base/string_printf.h"
 #include "slds/models/passive_walker.h"
 
 DEFINE_string(output_dir, "", "Table, figure and JSON go here (required).");
@@ -125,9 +126,7 @@ double Minimum(const std::vector<double>& v) {
 }
 
 std::string Fixed(double value, int digits = 3) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.*f", digits, value);
-  return buffer;
+  return slds::StringPrintf("%.*f", digits, value);
 }
 
 // 1. The linearized walker (exact switching data): robust switches exact, and where the

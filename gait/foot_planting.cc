@@ -9,6 +9,7 @@
 #include <glog/logging.h>
 
 #include "slds/base/option_checks.h"
+#include "slds/base/string_printf.h"
 #include "slds/gait/root_motion.h"
 #include "slds/mocap/kinematics.h"
 
@@ -354,13 +355,11 @@ bool FootPlantingOptions::IsValid(std::string* error) const {
 }
 
 std::string FootPlantingSummary::BriefReport() const {
-  char buffer[256];
-  std::snprintf(buffer, sizeof(buffer),
-                "%d plants (%d left alone) over %d frames; pose change %.2f deg RMS (max %.1f), "
-                "root %.3f m RMS, constraint error %.1e m, %d unconverged frames",
-                plants, own_plants, planted_frames, pose_change_rms_deg, pose_change_max_deg,
-                root_change_rms_m, max_constraint_error_m, unconverged_frames);
-  return buffer;
+  return StringPrintf(
+      "%d plants (%d left alone) over %d frames; pose change %.2f deg RMS (max %.1f), "
+      "root %.3f m RMS, constraint error %.1e m, %d unconverged frames",
+      plants, own_plants, planted_frames, pose_change_rms_deg, pose_change_max_deg,
+      root_change_rms_m, max_constraint_error_m, unconverged_frames);
 }
 
 namespace {

@@ -10,6 +10,7 @@
 
 #include "slds/base/enum_names.h"
 #include "slds/base/file_util.h"
+#include "slds/base/string_printf.h"
 #include "slds/estimation/autoregressive.h"
 #include "slds/estimation/initial_state.h"
 #include "slds/gait/full_var_baseline.h"
@@ -169,10 +170,10 @@ Status EvaluationOptionsForClip(const GaitModel& model, const GaitClip& clip,
   std::string error;
   if (!raw_options.IsValid(&error)) return Status::Error("GaitEvaluateOptions: " + error);
   if (clip.sample_rate_hz != model.sample_rate_hz) {
-    char buffer[96];
-    std::snprintf(buffer, sizeof(buffer), ": %g Hz, but the model was learned at %g Hz",
-                  clip.sample_rate_hz, model.sample_rate_hz);
-    return Status::Error(clip.spec.amc_path + buffer + " (resample the clip first)");
+    return Status::Error(clip.spec.amc_path +
+                         StringPrintf(": %g Hz, but the model was learned at %g Hz",
+                                      clip.sample_rate_hz, model.sample_rate_hz) +
+                         " (resample the clip first)");
   }
   *options = raw_options;
   options->near_radius = FramesAtRate(raw_options.near_radius, clip.sample_rate_hz, 0);

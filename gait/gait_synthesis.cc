@@ -16,6 +16,7 @@
 
 #include "slds/base/option_checks.h"
 #include "slds/base/random.h"
+#include "slds/base/string_printf.h"
 #include "slds/gait/root_motion.h"
 #include "slds/mocap/kinematics.h"
 #include "slds/models/switching_system.h"
@@ -172,15 +173,14 @@ std::string RealismTableMarkdown(const GaitSynthesisResult& result) {
   text << "| motion | skating (m/s) | penetration (mm) | contact fraction | foot speed p99 (m/s) | "
           "foot speed max (m/s) | landing ankle (cm) | skate ratio |\n"
        << "|---|---|---|---|---|---|---|---|\n";
-  char buffer[256];
   for (const RealismTableRow& row : RealismTable(result)) {
     const RealismSummary& r = row.realism;
-    std::snprintf(buffer, sizeof(buffer), "| %s | %.3f | %.1f | %.2f | %.2f | %.2f | %s | %.3f |\n",
-                  row.label.c_str(), r.skating_mean_mps, 1000.0 * r.penetration_mean_m,
-                  r.contact_fraction, r.foot_speed_p99_mps, r.foot_speed_max_mps,
-                  std::isfinite(r.landing_ankle_height_m) ? Short(100.0 * r.landing_ankle_height_m).c_str() : "-",
-                  r.skate_ratio);
-    text << buffer;
+    const std::string landing =
+        std::isfinite(r.landing_ankle_height_m) ? Short(100.0 * r.landing_ankle_height_m) : "-";
+    text << StringPrintf("| %s | %.3f | %.1f | %.2f | %.2f | %.2f | %s | %.3f |\n",
+                         row.label.c_str(), r.skating_mean_mps, 1000.0 * r.penetration_mean_m,
+                         r.contact_fraction, r.foot_speed_p99_mps, r.foot_speed_max_mps,
+                         landing.c_str(), r.skate_ratio);
   }
   return text.str();
 }

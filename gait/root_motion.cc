@@ -10,6 +10,7 @@
 
 #include "slds/base/numerics.h"
 #include "slds/base/option_checks.h"
+#include "slds/base/string_printf.h"
 #include "slds/estimation/initial_state.h"
 #include "slds/mocap/kinematics.h"
 #include "slds/mocap/realism.h"
@@ -191,15 +192,13 @@ bool RootMotionOptions::IsValid(std::string* error) const {
 }
 
 std::string RootMotionSummary::BriefReport() const {
-  char buffer[320];
-  std::snprintf(buffer, sizeof(buffer),
-                "root motion from %d clips: %s map (held-out error state %.3f, phase %.3f); "
-                "contact below %.3f m and %.3f m/s, stance height L %.3f R %.3f m, "
-                "swing clearance %.3f m, contact in %.2f of training frames",
-                clips, kind.c_str(), held_out_state_error, held_out_phase_error,
-                contact_height_m, contact_speed_mps, stance_height_m[0], stance_height_m[1],
-                swing_clearance_m, training_contact_fraction);
-  return buffer;
+  return StringPrintf(
+      "root motion from %d clips: %s map (held-out error state %.3f, phase %.3f); "
+      "contact below %.3f m and %.3f m/s, stance height L %.3f R %.3f m, "
+      "swing clearance %.3f m, contact in %.2f of training frames",
+      clips, kind.c_str(), held_out_state_error, held_out_phase_error, contact_height_m,
+      contact_speed_mps, stance_height_m[0], stance_height_m[1], swing_clearance_m,
+      training_contact_fraction);
 }
 
 nlohmann::json RootMotionSummary::ToJson() const {

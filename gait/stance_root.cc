@@ -9,6 +9,7 @@
 #include <glog/logging.h>
 
 #include "slds/base/option_checks.h"
+#include "slds/base/string_printf.h"
 #include "slds/mocap/kinematics.h"
 
 namespace slds {
@@ -157,13 +158,10 @@ bool StanceRootOptions::IsValid(std::string* error) const {
 }
 
 std::string StanceRootSummary::BriefReport() const {
-  char buffer[256];
-  std::snprintf(buffer, sizeof(buffer),
-                "%d stances (anchored %.2f of frames); root %.3f m RMS horizontally, lifted %.3f m; "
-                "speed %.2f -> %.2f m/s",
-                stances, anchored_share, root_change_rms_m, height_change_mean_m, raw_speed_mps,
-                speed_mps);
-  return buffer;
+  return StringPrintf(
+      "%d stances (anchored %.2f of frames); root %.3f m RMS horizontally, lifted %.3f m; "
+      "speed %.2f -> %.2f m/s",
+      stances, anchored_share, root_change_rms_m, height_change_mean_m, raw_speed_mps, speed_mps);
 }
 
 void ApplySkeletonMap(const SkeletonMap& map, StanceRootOptions* options) {

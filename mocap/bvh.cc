@@ -11,6 +11,7 @@
 #include "slds/base/file_util.h"
 #include "slds/base/numerics.h"
 #include "slds/base/option_checks.h"
+#include "slds/base/string_printf.h"
 #include "slds/mocap/internal/text_lines.h"
 #include "slds/mocap/kinematics.h"
 
@@ -37,9 +38,7 @@ bool ParseChannel(const std::string& token, BvhChannel* channel) {
 }
 
 std::string FormatNumber(double value, int precision) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof(buffer), "%.*g", precision, value);
-  return buffer;
+  return StringPrintf("%.*g", precision, value);
 }
 
 std::string FormatVector(const Eigen::Vector3d& v, int precision) {
@@ -410,17 +409,11 @@ bool BvhSkeletonOptions::IsValid(std::string* error) const {
 }
 
 std::string BvhSkeletonSummary::BriefReport() const {
-  char buffer[160];
   std::string text = std::to_string(connector_bones) + " connector bones";
   for (const std::string& name : dropped_joints) text += ", dropped identity root " + name;
-  std::snprintf(buffer, sizeof(buffer), ", %g m per unit", metres_per_unit);
-  text += buffer;
-  if (unit_inferred) {
-    std::snprintf(buffer, sizeof(buffer), " (inferred: body %.1f units)", body_size_units);
-    text += buffer;
-  }
-  std::snprintf(buffer, sizeof(buffer), ", %g Hz", sample_rate_hz);
-  return text + buffer;
+  text += StringPrintf(", %g m per unit", metres_per_unit);
+  if (unit_inferred) text += StringPrintf(" (inferred: body %.1f units)", body_size_units);
+  return text + StringPrintf(", %g Hz", sample_rate_hz);
 }
 
 namespace {
@@ -627,12 +620,10 @@ Status InferMetresPerUnit(const Skeleton& skeleton, const Eigen::MatrixXd& value
     }
   }
   if (matches != 1) {
-    char buffer[200];
-    std::snprintf(buffer, sizeof(buffer),
-                  "bvh: cannot tell the length unit: the body is %.4g units tall, which is "
-                  "1.0-2.5 m in %s of m, cm, mm and inches; give the metres per unit",
-                  size, matches == 0 ? "none" : "more than one");
-    return Status::Error(buffer);
+    return Status::Error(
+        StringPrintf("bvh: cannot tell the length unit: the body is %.4g units tall, which is "
+                     "1.0-2.5 m in %s of m, cm, mm and inches; give the metres per unit",
+                     size, matches == 0 ? "none" : "more than one"));
   }
   return Status::Ok();
 }

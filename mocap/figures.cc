@@ -6,16 +6,13 @@
 
 #include "slds/base/gnuplot.h"
 #include "slds/base/option_checks.h"
+#include "slds/base/string_printf.h"
 #include "slds/mocap/kinematics.h"
 
 namespace slds {
 namespace {
 
-std::string Number(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.6g", value);
-  return buffer;
-}
+std::string Number(double value) { return StringPrintf("%.6g", value); }
 
 // 0 = left limb, 1 = right limb, 2 = trunk/head (by the CMU naming: l*/r* prefix).
 int LimbOf(const std::string& name) {

@@ -11,6 +11,7 @@
 #include <glog/logging.h>
 
 #include "slds/base/option_checks.h"
+#include "slds/base/string_printf.h"
 #include "slds/mocap/contact_reference.h"
 
 namespace slds {
@@ -34,15 +35,12 @@ bool RealismOptions::IsValid(std::string* error) const {
 }
 
 std::string RealismSummary::BriefReport() const {
-  char buffer[320];
-  std::snprintf(buffer, sizeof(buffer),
-                "skating %.3f m/s (p95 %.3f), penetration mean %.4f m max %.4f m, "
-                "%d contact frames of %d, foot speed p99 %.2f max %.2f m/s, landing ankle "
-                "%.3f m",
-                skating_mean_mps, skating_p95_mps, penetration_mean_m, penetration_max_m,
-                contact_frames, frames, foot_speed_p99_mps, foot_speed_max_mps,
-                landing_ankle_height_m);
-  return buffer;
+  return StringPrintf(
+      "skating %.3f m/s (p95 %.3f), penetration mean %.4f m max %.4f m, "
+      "%d contact frames of %d, foot speed p99 %.2f max %.2f m/s, landing ankle "
+      "%.3f m",
+      skating_mean_mps, skating_p95_mps, penetration_mean_m, penetration_max_m, contact_frames,
+      frames, foot_speed_p99_mps, foot_speed_max_mps, landing_ankle_height_m);
 }
 
 namespace {
@@ -238,10 +236,8 @@ Status ComputeRealism(const Skeleton& skeleton, const JointPositions& joints,
 }
 
 std::string GaitStatistics::BriefReport() const {
-  char buffer[160];
-  std::snprintf(buffer, sizeof(buffer), "%d heel strikes: step %.3f s, %.3f m, speed %.3f m/s",
-                heel_strikes, step_time_s, step_length_m, speed_mps);
-  return buffer;
+  return StringPrintf("%d heel strikes: step %.3f s, %.3f m, speed %.3f m/s", heel_strikes,
+                      step_time_s, step_length_m, speed_mps);
 }
 
 Status ComputeGaitStatistics(const Skeleton& skeleton, const Motion& motion,

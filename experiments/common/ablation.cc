@@ -15,6 +15,7 @@
 #include "slds/base/enum_names.h"
 #include "slds/base/file_util.h"
 #include "slds/base/gnuplot.h"
+#include "slds/base/string_printf.h"
 #include "slds/gait/paired_bootstrap.h"
 #include "slds/mocap/kinematics.h"
 
@@ -37,9 +38,7 @@ std::vector<std::string> Split(const std::string& text, char separator) {
 
 std::string Format(double value, int precision = 3) {
   if (!std::isfinite(value)) return "-";
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.*f", precision, value);
-  return buffer;
+  return StringPrintf("%.*f", precision, value);
 }
 
 struct Job {

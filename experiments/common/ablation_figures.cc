@@ -7,6 +7,7 @@
 #include <set>
 
 #include "slds/base/gnuplot.h"
+#include "slds/base/string_printf.h"
 #include "slds/gait/paired_bootstrap.h"
 
 namespace slds {
@@ -14,9 +15,7 @@ namespace {
 
 std::string Fixed(double value, int precision) {
   if (!std::isfinite(value)) return "-";
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.*f", precision, value);
-  return buffer;
+  return StringPrintf("%.*f", precision, value);
 }
 
 // The scored horizon nearest k.

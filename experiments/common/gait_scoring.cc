@@ -4,6 +4,8 @@
 
 #include <glog/logging.h>
 
+#include "slds/base/string_printf.h"
+
 namespace slds {
 
 int HeelStrikeTolerance(Gait gait) { return gait == Gait::kWalk ? 4 : 6; }
@@ -22,10 +24,6 @@ SwitchScore ScoreHeelStrikes(const std::vector<int>& detected, const std::vector
   return score;
 }
 
-std::string FixedDigits(double value, int digits) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.*f", digits, value);
-  return buffer;
-}
+std::string FixedDigits(double value, int digits) { return StringPrintf("%.*f", digits, value); }
 
 }  // namespace slds
