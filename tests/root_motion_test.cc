@@ -3,7 +3,6 @@
 #include "slds/gait/root_motion.h"
 
 #include <cmath>
-#include <fstream>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -43,11 +42,10 @@ TEST(OtsuThresholdTest, SplitsTwoClustersBetweenThem) {
 class RootMotionDataTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const std::string dir = testing::RepoCmuDir();
-    if (!std::ifstream(dir + "/35.asf").good() || !std::ifstream(dir + "/35_01.amc").good()) {
-      GTEST_SKIP() << "data/cmu/35.asf or 35_01.amc missing from the repository";
-    }
-    ASSERT_TRUE(ReadAsfAmc(dir + "/35.asf", dir + "/35_01.amc", &skeleton_, &motion_).ok());
+    std::string asf, amc;
+    const std::string missing = testing::MissingShippedClip("35_01", &asf, &amc);
+    if (!missing.empty()) GTEST_SKIP() << missing;
+    ASSERT_TRUE(ReadAsfAmc(asf, amc, &skeleton_, &motion_).ok());
   }
   int Row(const std::string& name) const {
     for (int c = 0; c < motion_.num_channels(); ++c) {

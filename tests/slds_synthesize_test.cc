@@ -43,12 +43,8 @@ AffineStateSpace Oscillator(double period, const Eigen::MatrixXd& C) {
 class SldsSynthesizeTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const std::string dir = testing::RepoCmuDir();
-    asf_ = dir + "/35.asf";
-    amc_ = dir + "/35_01.amc";
-    if (!std::ifstream(asf_).good() || !std::ifstream(amc_).good()) {
-      GTEST_SKIP() << "data/cmu/35.asf or 35_01.amc missing from the repository";
-    }
+    const std::string missing = testing::MissingShippedClip("35_01", &asf_, &amc_);
+    if (!missing.empty()) GTEST_SKIP() << missing;
     Skeleton skeleton;
     Motion motion;
     ASSERT_TRUE(ReadAsfAmc(asf_, amc_, &skeleton, &motion).ok());

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 
 #include <gtest/gtest.h>
 
@@ -17,11 +16,10 @@ namespace {
 class StanceRootTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const std::string dir = testing::RepoCmuDir();
-    if (!std::ifstream(dir + "/35.asf").good() || !std::ifstream(dir + "/35_01.amc").good()) {
-      GTEST_SKIP() << "data/cmu/35.asf or 35_01.amc missing from the repository";
-    }
-    ASSERT_TRUE(ReadAsfAmc(dir + "/35.asf", dir + "/35_01.amc", &skeleton_, &motion_).ok());
+    std::string asf, amc;
+    const std::string missing = testing::MissingShippedClip("35_01", &asf, &amc);
+    if (!missing.empty()) GTEST_SKIP() << missing;
+    ASSERT_TRUE(ReadAsfAmc(asf, amc, &skeleton_, &motion_).ok());
     ASSERT_EQ(motion_.channel_names[0], "root.tx");
     ASSERT_EQ(motion_.channel_names[1], "root.ty");
     ASSERT_EQ(motion_.channel_names[2], "root.tz");

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 
 #include <Eigen/QR>
 #include <gtest/gtest.h>
@@ -42,6 +43,13 @@ std::string SharedCmuDir() { return ExistingDirOrEmpty(SharedDataDir() + "/cmu")
 std::string SharedSysidDir() { return ExistingDirOrEmpty(SharedDataDir() + "/sysid"); }
 std::string SharedBandaiDir() { return ExistingDirOrEmpty(SharedDataDir() + "/bandai"); }
 std::string RepoCmuDir() { return std::string(SLDS_SOURCE_DIR) + "/data/cmu"; }
+
+std::string MissingShippedClip(const std::string& clip, std::string* asf, std::string* amc) {
+  *asf = RepoCmuDir() + "/35.asf";
+  *amc = RepoCmuDir() + "/" + clip + ".amc";
+  if (std::ifstream(*asf).good() && std::ifstream(*amc).good()) return "";
+  return "data/cmu/35.asf or " + clip + ".amc missing from the repository";
+}
 
 std::string TempPath(const std::string& name) {
   const std::string dir = std::string(SLDS_BINARY_DIR) + "/test_tmp";

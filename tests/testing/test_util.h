@@ -20,6 +20,10 @@ std::string SharedSysidDir();
 std::string SharedBandaiDir();
 // data/cmu inside the repository (the shipped subject-35 sample).
 std::string RepoCmuDir();
+// The shipped skeleton data/cmu/35.asf and clip data/cmu/<clip>.amc: their paths in *asf
+// and *amc, and an empty string; or, when either file is missing from the repository,
+// the message the caller skips with (GTEST_SKIP() << message).
+std::string MissingShippedClip(const std::string& clip, std::string* asf, std::string* amc);
 
 // A path under build/test_tmp/ (created), for files a test writes.
 std::string TempPath(const std::string& name);
