@@ -69,7 +69,8 @@ DEFINE_string(anchor_height_target, slds::StanceRootOptions().height_target,
               "With --anchor_root: the lift puts the scheduled stance ball at its stance height "
               "(ball) or the lowest foot point on the floor where some foot stands (support).");
 DEFINE_int32(anchor_edge_frames, slds::StanceRootOptions().edge_frames,
-             "With --anchor_root: ramp frames at a stance edge without double support, >= 1.");
+             "With --anchor_root: ramp at a stance edge without double support, in frames at "
+             "120 Hz (converted to the model's rate), >= 1.");
 DEFINE_int32(blend_frames, 6, "Frames over which each plant blends in and out at least, >= 0.");
 DEFINE_int32(switch_blend_frames, 12,
              "Frames over which each switch cross-fades the previous segment into the new one "

@@ -554,6 +554,11 @@ GaitSynthesisOptions PlantingOptions(const GaitModel& model, const GaitSynthesis
     result.stance_root.max_correction_mps =
         options.anchor_correction_fraction * model.reference.statistics.speed_mps;
   }
+  // The stance root's frame counts are times at 120 Hz (gait/stance_root.h).
+  const double rate = model.sample_rate_hz;
+  result.stance_root.edge_frames = FramesAtRate(options.stance_root.edge_frames, rate, 1);
+  result.stance_root.min_stance_frames = FramesAtRate(options.stance_root.min_stance_frames, rate, 1);
+  if (rate > 0.0) result.stance_root.weight_smoothing_frames *= rate / 120.0;
   return result;
 }
 

@@ -92,6 +92,10 @@ struct StanceRootOptions {
   std::string stance_source = "schedule";
   double ground_height_m = 0.01;
   double ground_blend_m = 0.02;
+  // The three frame counts below are frames of the motion given. Their defaults are
+  // times at CMU's 120 Hz; SynthesizeGait converts them to the model's rate
+  // (gait_data.h FramesAtRate; unchanged at 120 Hz), so they hold the same time at
+  // any rate.
   double weight_smoothing_frames = 2.0;
   // Ramp (frames) at a stance edge without double support: 6 frames, 50 ms at 120 Hz,
   // as the foot planting's blends. Shortened to half the stance where it is shorter.
